@@ -1,0 +1,335 @@
+//! The contact interface between a vehicle and the ground.
+//!
+//! A vehicle model (wheel rig, rover, tracked vehicle) describes what one wheel
+//! is doing relative to the ground — [`ContactInput`] — and a contact model
+//! answers with the forces the ground exerts on that wheel — [`ContactOutput`].
+//! Contact models live in their own crates (`contact-coulomb`,
+//! `contact-pacejka`, `contact-yoshida`, `contact-bekker`, plugins) and implement
+//! [`ContactModel`]; vehicles hold a `Box<dyn ContactModel>` and never know
+//! which one they drive on.
+//!
+//! # Frames and signs (SI units throughout)
+//! The *contact frame* sits at the contact point: `x` forward along the ground
+//! tangent in the wheel's heading plane, `z` along the ground normal pointing
+//! out of the ground, `y = z × x` (to the left).
+//! * `v_x`, `v_y` — velocity of the wheel centre in that frame, m/s.
+//! * `omega` — wheel spin rate, rad/s, positive when the wheel rolls forward
+//!   (circumferential speed `r·omega` along `+x`).
+//! * Forces are those the ground exerts **on the wheel**: `normal_force ≥ 0`
+//!   along `+z`, `longitudinal_force` along `+x` (positive = traction, the
+//!   drawbar pull of a test rig), `lateral_force` along `+y`.
+//! * `resistance_torque` is the moment of the contact stresses about the axle,
+//!   positive when it opposes a positive `omega`; in steady state it equals the
+//!   driving torque the motor must supply.
+//!
+//! # Slip
+//! The two seeds define the longitudinal slip ratio with opposite signs; both
+//! are provided here, once: [`slip_ratio_drive_positive`] (seed 000, Sapienza:
+//! positive when accelerating) and [`slip_ratio_drive_negative`] (seed 004,
+//! Yoshida et al. eq. 1: negative when accelerating).
+#![forbid(unsafe_code)]
+
+use serde::{Deserialize, Serialize};
+
+mod slip;
+mod soil;
+
+pub use slip::{
+    SLIP_VELOCITY_FLOOR, slip_angle, slip_ratio_drive_negative, slip_ratio_drive_positive,
+};
+pub use soil::{Soil, SoilError};
+
+/// How the wheel is held against the ground.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum Support {
+    /// The vehicle dynamics give the geometric penetration of the rigid wheel
+    /// profile into the undeformed ground (m, ≥ 0 means touching) and its rate
+    /// (m/s, positive when the wheel moves into the ground). The contact model
+    /// computes the normal force from it (compliance or soil pressure).
+    Penetration {
+        /// Penetration depth, m (negative: the wheel is above the ground).
+        depth: f64,
+        /// Penetration rate, m/s (positive: moving into the ground).
+        rate: f64,
+    },
+    /// A test rig imposes the vertical load, N (≥ 0). The contact model finds
+    /// the sinkage at which the ground carries it (zero on rigid ground).
+    Load(f64),
+}
+
+/// What one wheel is doing relative to the ground, in the contact frame.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ContactInput {
+    /// Wheel radius, m (> 0).
+    pub radius: f64,
+    /// Wheel width, m (> 0).
+    pub width: f64,
+    /// Wheel spin rate, rad/s, positive rolling forward.
+    pub omega: f64,
+    /// Longitudinal velocity of the wheel centre, m/s.
+    pub v_x: f64,
+    /// Lateral velocity of the wheel centre, m/s.
+    pub v_y: f64,
+    /// Penetration (vehicle dynamics) or imposed load (test rig).
+    pub support: Support,
+}
+
+/// The forces and geometry of one wheel's contact. All values SI.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct ContactOutput {
+    /// Normal force on the wheel, N, never negative.
+    pub normal_force: f64,
+    /// Longitudinal force on the wheel, N (positive = traction / drawbar pull).
+    pub longitudinal_force: f64,
+    /// Lateral force on the wheel, N (along contact-frame `+y`).
+    pub lateral_force: f64,
+    /// Moment of the contact stresses about the axle, N·m, positive opposing
+    /// a positive spin rate.
+    pub resistance_torque: f64,
+    /// Sinkage of the wheel below the undeformed surface, m (0 on rigid ground).
+    pub sinkage: f64,
+    /// Entry (front) contact angle from the vertical, rad (0 on rigid ground).
+    pub entry_angle: f64,
+    /// Exit (rear) contact angle from the vertical, rad (0 on rigid ground).
+    pub exit_angle: f64,
+}
+
+impl ContactOutput {
+    /// No contact: every force zero.
+    pub const NONE: ContactOutput = ContactOutput {
+        normal_force: 0.0,
+        longitudinal_force: 0.0,
+        lateral_force: 0.0,
+        resistance_torque: 0.0,
+        sinkage: 0.0,
+        entry_angle: 0.0,
+        exit_angle: 0.0,
+    };
+
+    /// `Ok(self)` when every field is finite, otherwise an error naming the
+    /// first non-finite field. Vehicles call it on every answer of a model
+    /// they do not control (plugins), models call it before returning.
+    pub fn check_finite(self, model: &str) -> Result<Self, ContactError> {
+        let fields = [
+            ("normal_force", self.normal_force),
+            ("longitudinal_force", self.longitudinal_force),
+            ("lateral_force", self.lateral_force),
+            ("resistance_torque", self.resistance_torque),
+            ("sinkage", self.sinkage),
+            ("entry_angle", self.entry_angle),
+            ("exit_angle", self.exit_angle),
+        ];
+        for (name, value) in fields {
+            if !value.is_finite() {
+                return Err(ContactError::NonFinite {
+                    model: model.to_owned(),
+                    quantity: name,
+                    value,
+                });
+            }
+        }
+        Ok(self)
+    }
+}
+
+/// Why a contact evaluation failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ContactError {
+    /// A model produced a NaN or infinite value.
+    #[error("contact model '{model}' returned a non-finite {quantity} ({value})")]
+    NonFinite {
+        /// Model name.
+        model: String,
+        /// Name of the offending output.
+        quantity: &'static str,
+        /// The value it returned.
+        value: f64,
+    },
+    /// The input itself is unusable (non-finite, non-positive radius, …).
+    #[error("invalid contact input: {name} = {value} ({rule})")]
+    InvalidInput {
+        /// Input name.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+        /// The rule it broke.
+        rule: &'static str,
+    },
+    /// No sinkage carries the imposed load (the wheel would sink past its axle).
+    #[error("no static equilibrium: the soil cannot carry a load of {load} N on this wheel ({detail})")]
+    NoEquilibrium {
+        /// Imposed load, N.
+        load: f64,
+        /// What went wrong.
+        detail: String,
+    },
+    /// A third-party model reported a failure.
+    #[error("contact plugin '{model}' failed: {message}")]
+    Plugin {
+        /// Plugin name.
+        model: String,
+        /// Its message.
+        message: String,
+    },
+}
+
+/// A tire–soil (or tire–road) contact law.
+///
+/// Implementations are immutable once built (all configuration — friction
+/// coefficients, soil — is fixed at construction), so one instance can serve
+/// every wheel of a vehicle and may be shared between threads.
+pub trait ContactModel: Send + Sync + std::fmt::Debug {
+    /// Short identifier, used in log and error messages.
+    fn name(&self) -> &str;
+
+    /// Forces on one wheel. Must return finite values or an error, never panic.
+    fn evaluate(&self, input: &ContactInput) -> Result<ContactOutput, ContactError>;
+}
+
+impl ContactInput {
+    /// Checks that every field is finite and the geometry is positive.
+    pub fn validate(&self) -> Result<(), ContactError> {
+        let finite = |name: &'static str, value: f64| {
+            if value.is_finite() {
+                Ok(())
+            } else {
+                Err(ContactError::InvalidInput {
+                    name,
+                    value,
+                    rule: "must be finite",
+                })
+            }
+        };
+        finite("omega", self.omega)?;
+        finite("v_x", self.v_x)?;
+        finite("v_y", self.v_y)?;
+        for (name, value) in [("radius", self.radius), ("width", self.width)] {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(ContactError::InvalidInput {
+                    name,
+                    value,
+                    rule: "must be finite and > 0",
+                });
+            }
+        }
+        match self.support {
+            Support::Penetration { depth, rate } => {
+                finite("penetration depth", depth)?;
+                finite("penetration rate", rate)
+            }
+            Support::Load(load) => {
+                if load.is_finite() && load >= 0.0 {
+                    Ok(())
+                } else {
+                    Err(ContactError::InvalidInput {
+                        name: "load",
+                        value: load,
+                        rule: "must be finite and >= 0",
+                    })
+                }
+            }
+        }
+    }
+
+    /// Seed-000 slip ratio of this wheel (positive when driving).
+    pub fn slip_drive_positive(&self) -> f64 {
+        slip_ratio_drive_positive(self.radius * self.omega, self.v_x)
+    }
+}
+
+/// Linear spring–damper normal compliance of a rigid-ground contact,
+/// seed 004 eq. (3): `fn = −Kw·h − Dw·ḣ` with `h` the (negative) deformation.
+/// Here the penetration `depth = −h` is positive, so `fn = Kw·depth + Dw·rate`,
+/// clipped at zero so the ground never pulls the wheel.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct NormalCompliance {
+    /// Contact stiffness Kw, N/m (> 0).
+    pub stiffness: f64,
+    /// Contact damping Dw, N·s/m (≥ 0).
+    pub damping: f64,
+}
+
+impl NormalCompliance {
+    /// Normal force and sinkage for the given support. Under an imposed load
+    /// the ground is rigid: normal force = load, sinkage 0.
+    pub fn normal_force(&self, support: Support) -> (f64, f64) {
+        match support {
+            Support::Load(load) => (load, 0.0),
+            Support::Penetration { depth, rate } => {
+                if depth <= 0.0 {
+                    (0.0, 0.0)
+                } else {
+                    (
+                        (self.stiffness * depth + self.damping * rate).max(0.0),
+                        0.0,
+                    )
+                }
+            }
+        }
+    }
+}
+
+impl Default for NormalCompliance {
+    /// Kw = 1e6 N/m, Dw = 1e4 N·s/m: the values seed 002 (ED4060, §7) used in
+    /// its Simscape spring–damper contact.
+    fn default() -> Self {
+        NormalCompliance {
+            stiffness: 1.0e6,
+            damping: 1.0e4,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn compliance_never_pulls() {
+        let c = NormalCompliance::default();
+        let (f, _) = c.normal_force(Support::Penetration {
+            depth: 1e-4,
+            rate: -1.0,
+        });
+        assert_eq!(f, 0.0);
+        let (f, _) = c.normal_force(Support::Penetration {
+            depth: -1e-3,
+            rate: 1.0,
+        });
+        assert_eq!(f, 0.0);
+        let (f, s) = c.normal_force(Support::Penetration {
+            depth: 1e-3,
+            rate: 0.0,
+        });
+        approx::assert_relative_eq!(f, 1000.0);
+        assert_eq!(s, 0.0);
+    }
+
+    #[test]
+    fn non_finite_outputs_are_named() {
+        let out = ContactOutput {
+            lateral_force: f64::NAN,
+            ..ContactOutput::NONE
+        };
+        let err = out.check_finite("test").unwrap_err();
+        assert!(err.to_string().contains("lateral_force"), "{err}");
+    }
+
+    #[test]
+    fn invalid_inputs_are_refused() {
+        let mut input = ContactInput {
+            radius: 0.1,
+            width: 0.05,
+            omega: 1.0,
+            v_x: 0.1,
+            v_y: 0.0,
+            support: Support::Load(10.0),
+        };
+        assert!(input.validate().is_ok());
+        input.radius = 0.0;
+        assert!(input.validate().is_err());
+        input.radius = 0.1;
+        input.support = Support::Load(-1.0);
+        assert!(input.validate().is_err());
+    }
+}
