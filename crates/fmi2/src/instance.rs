@@ -1,0 +1,669 @@
+//! One FMU instance: the FMI 2.0 state machine, checked get/set, stepping,
+//! FMU state snapshots. Pure Rust apart from calling the host's logger.
+
+use std::ffi::CString;
+
+use serde::{Deserialize, Serialize};
+
+use crate::ffi;
+use crate::model::{Environment, Model, ModelError};
+use crate::values::Values;
+use crate::variables::{Causality, Kind, Value, ValueRef, Variability, Variable};
+
+/// Status of an FMI call, as seen by the Rust side.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Status {
+    /// fmi2OK
+    Ok,
+    /// fmi2Warning
+    Warning,
+    /// fmi2Discard
+    Discard,
+    /// fmi2Error
+    Error,
+    /// fmi2Fatal
+    Fatal,
+}
+
+impl Status {
+    /// The C value.
+    pub fn to_c(self) -> ffi::fmi2Status {
+        match self {
+            Status::Ok => ffi::fmi2OK,
+            Status::Warning => ffi::fmi2Warning,
+            Status::Discard => ffi::fmi2Discard,
+            Status::Error => ffi::fmi2Error,
+            Status::Fatal => ffi::fmi2Fatal,
+        }
+    }
+
+    fn category(self) -> &'static str {
+        match self {
+            Status::Ok => "logEvents",
+            Status::Warning => "logStatusWarning",
+            Status::Discard => "logStatusDiscard",
+            Status::Error => "logStatusError",
+            Status::Fatal => "logStatusFatal",
+        }
+    }
+}
+
+/// The states of the FMI 2.0 Co-Simulation state machine (spec §4.2.4).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Phase {
+    /// After fmi2Instantiate or fmi2Reset.
+    Instantiated,
+    /// Between fmi2EnterInitializationMode and fmi2ExitInitializationMode.
+    InitializationMode,
+    /// Ready for fmi2DoStep.
+    StepComplete,
+    /// fmi2DoStep returned fmi2Discard: the model cannot go on.
+    StepFailed,
+    /// After fmi2Terminate.
+    Terminated,
+    /// A call failed with fmi2Error: only get, reset, set-state and free.
+    Error,
+    /// A call failed with fmi2Fatal (a caught panic): only free.
+    Fatal,
+}
+
+impl Phase {
+    /// Bit of this phase in a [`Mask`].
+    pub const fn bit(self) -> u8 {
+        1 << (self as u8)
+    }
+}
+
+/// A set of phases in which a function may be called.
+#[derive(Debug, Clone, Copy)]
+pub struct Mask(pub u8);
+
+impl Mask {
+    /// Every phase but Fatal.
+    pub const NOT_FATAL: Mask = Mask(0x7F & !Phase::Fatal.bit());
+
+    /// Whether `phase` is in the mask.
+    pub fn allows(self, phase: Phase) -> bool {
+        self.0 & phase.bit() != 0
+    }
+
+    /// The phases in the mask, for error messages.
+    pub fn describe(self) -> String {
+        use Phase::*;
+        [
+            Instantiated,
+            InitializationMode,
+            StepComplete,
+            StepFailed,
+            Terminated,
+            Error,
+            Fatal,
+        ]
+        .into_iter()
+        .filter(|p| self.allows(*p))
+        .map(|p| format!("{p:?}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+    }
+}
+
+/// A failed call: status and message. `enter_error` moves the instance to
+/// the Error phase (the model's state is no longer trustworthy); a call that
+/// was refused before it changed anything leaves the instance as it was.
+#[derive(Debug, Clone)]
+pub struct Failure {
+    /// The status to return.
+    pub status: Status,
+    /// The log message.
+    pub message: String,
+    /// Whether the instance moves to the Error phase.
+    pub enter_error: bool,
+}
+
+impl Failure {
+    /// A refused call: fmi2Error, nothing changed.
+    pub fn refused(message: impl Into<String>) -> Self {
+        Failure {
+            status: Status::Error,
+            message: message.into(),
+            enter_error: false,
+        }
+    }
+
+    /// A failed computation: fmi2Error, instance enters the Error phase.
+    pub fn error(message: impl Into<String>) -> Self {
+        Failure {
+            status: Status::Error,
+            message: message.into(),
+            enter_error: true,
+        }
+    }
+}
+
+/// The host's logger and the categories it wants.
+pub(crate) struct Logger {
+    callback: ffi::fmi2CallbackLogger,
+    env: ffi::fmi2ComponentEnvironment,
+    instance_name: CString,
+    /// Debug logging switched on (fmi2Instantiate loggingOn / fmi2SetDebugLogging).
+    pub(crate) debug: bool,
+    /// Categories enabled by fmi2SetDebugLogging (empty: all of them).
+    pub(crate) categories: Vec<String>,
+}
+
+fn c_text(s: &str) -> CString {
+    CString::new(s.replace('\0', " ")).unwrap_or_default()
+}
+
+impl Logger {
+    pub(crate) fn new(
+        callback: ffi::fmi2CallbackLogger,
+        env: ffi::fmi2ComponentEnvironment,
+        instance_name: &str,
+        debug: bool,
+    ) -> Self {
+        Logger {
+            callback,
+            env,
+            instance_name: c_text(instance_name),
+            debug,
+            categories: Vec::new(),
+        }
+    }
+
+    /// Sends a message to the host. Warnings and worse are always sent;
+    /// other messages only when debug logging is on for their category.
+    pub(crate) fn log(&self, status: Status, category: &str, message: &str) {
+        let wanted = status >= Status::Warning
+            || (self.debug
+                && (self.categories.is_empty()
+                    || self
+                        .categories
+                        .iter()
+                        .any(|c| c == category || c == "logAll")));
+        if !wanted {
+            return;
+        }
+        if let Some(callback) = self.callback {
+            let category = c_text(category);
+            let message = c_text(message);
+            // SAFETY: the callback was given by the host for exactly this use;
+            // all strings are valid NUL-terminated C strings that outlive the
+            // call; the format is the literal "%s" so host printf never
+            // interprets user text.
+            unsafe {
+                callback(
+                    self.env,
+                    self.instance_name.as_ptr(),
+                    status.to_c(),
+                    category.as_ptr(),
+                    c"%s".as_ptr(),
+                    message.as_ptr(),
+                );
+            }
+        }
+    }
+}
+
+/// A copy of everything needed to continue: fmi2GetFMUstate / serialization.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Snapshot<S> {
+    pub(crate) phase: Phase,
+    pub(crate) time: f64,
+    pub(crate) start_time: f64,
+    pub(crate) stop_time: Option<f64>,
+    pub(crate) values: Values,
+    pub(crate) state: Option<S>,
+    pub(crate) terminated: bool,
+    pub(crate) last_successful_time: f64,
+}
+
+/// One FMU instance.
+pub struct Instance<M: Model> {
+    pub(crate) phase: Phase,
+    pub(crate) logger: Logger,
+    env: Environment,
+    values: Values,
+    model: Option<M>,
+    state: Option<M::State>,
+    time: f64,
+    start_time: f64,
+    stop_time: Option<f64>,
+    /// A parameter changed since the model was built.
+    model_stale: bool,
+    /// Something changed since the outputs were computed.
+    outputs_stale: bool,
+    terminated: bool,
+    last_successful_time: f64,
+    /// Strings handed out by fmi2GetString; valid until the next call.
+    pub(crate) string_cache: Vec<CString>,
+}
+
+/// Tolerance when comparing a communication point with the instance's time.
+fn time_tolerance(t: f64) -> f64 {
+    1e-9 * (1.0 + t.abs())
+}
+
+impl<M: Model> Instance<M> {
+    pub(crate) fn new(logger: Logger, env: Environment) -> Self {
+        Instance {
+            phase: Phase::Instantiated,
+            logger,
+            env,
+            values: Values::from_start(M::description()),
+            model: None,
+            state: None,
+            time: 0.0,
+            start_time: 0.0,
+            stop_time: None,
+            model_stale: true,
+            outputs_stale: true,
+            terminated: false,
+            last_successful_time: 0.0,
+            string_cache: Vec::new(),
+        }
+    }
+
+    /// The current communication time.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// The current phase.
+    pub fn phase(&self) -> Phase {
+        self.phase
+    }
+
+    pub(crate) fn log(&self, status: Status, message: &str) {
+        self.logger.log(status, status.category(), message);
+    }
+
+    pub(crate) fn event(&self, message: &str) {
+        self.logger.log(Status::Ok, "logEvents", message);
+    }
+
+    /// fmi2SetupExperiment.
+    pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Result<Status, Failure> {
+        if !start.is_finite() {
+            return Err(Failure::refused(format!(
+                "fmi2SetupExperiment: startTime = {start} must be finite"
+            )));
+        }
+        if let Some(stop) = stop {
+            if !(stop.is_finite() && stop >= start) {
+                return Err(Failure::refused(format!(
+                    "fmi2SetupExperiment: stopTime = {stop} must be finite and >= startTime = {start}"
+                )));
+            }
+        }
+        self.start_time = start;
+        self.time = start;
+        self.last_successful_time = start;
+        self.stop_time = stop;
+        Ok(Status::Ok)
+    }
+
+    /// fmi2EnterInitializationMode.
+    pub fn enter_initialization(&mut self) -> Result<Status, Failure> {
+        self.phase = Phase::InitializationMode;
+        Ok(Status::Ok)
+    }
+
+    /// fmi2ExitInitializationMode: builds the model, computes the initial state
+    /// and outputs.
+    pub fn exit_initialization(&mut self) -> Result<Status, Failure> {
+        self.model_stale = true;
+        self.refresh()?;
+        self.phase = Phase::StepComplete;
+        self.event(&format!("initialized at t = {} s", self.time));
+        Ok(Status::Ok)
+    }
+
+    fn model_failure(func: &str, e: ModelError) -> Failure {
+        match e {
+            ModelError::Invalid(m) => Failure::error(format!("{func}: {m}")),
+            ModelError::Discard(m) => Failure {
+                status: Status::Discard,
+                message: format!("{func}: {m}"),
+                enter_error: false,
+            },
+        }
+    }
+
+    /// Brings model, state and outputs up to date with the values.
+    fn refresh(&mut self) -> Result<(), Failure> {
+        let init = matches!(self.phase, Phase::Instantiated | Phase::InitializationMode);
+        if self.model_stale || self.model.is_none() {
+            let model = M::build(&self.values, &self.env)
+                .map_err(|e| Self::model_failure("initialization", e))?;
+            self.model = Some(model);
+            self.model_stale = false;
+            self.outputs_stale = true;
+            if init {
+                self.state = None;
+            }
+        }
+        let model = self.model.as_ref().expect("built above");
+        if init && (self.state.is_none() || self.outputs_stale) {
+            let s = model
+                .initial_state(&self.values, self.start_time)
+                .map_err(|e| Self::model_failure("initialization", e))?;
+            self.state = Some(s);
+            self.outputs_stale = true;
+        }
+        if self.outputs_stale {
+            if let Some(state) = &self.state {
+                model.outputs(state, &mut self.values);
+            }
+            self.outputs_stale = false;
+        }
+        Ok(())
+    }
+
+    /// Makes outputs current before a get (no-op in phases without a model).
+    pub(crate) fn prepare_get(&mut self) -> Result<(), Failure> {
+        match self.phase {
+            Phase::InitializationMode | Phase::StepComplete => self.refresh(),
+            _ => {
+                if self.outputs_stale {
+                    if let (Some(model), Some(state)) = (&self.model, &self.state) {
+                        model.outputs(state, &mut self.values);
+                        self.outputs_stale = false;
+                    }
+                }
+                Ok(())
+            }
+        }
+    }
+
+    /// The variable of `vr`, or a refusal naming the function.
+    fn variable(func: &str, vr: ValueRef) -> Result<&'static Variable, Failure> {
+        M::description().variable(vr).ok_or_else(|| {
+            Failure::refused(format!(
+                "{func}: unknown value reference {vr} (this model has {} variables)",
+                M::description().variables.len()
+            ))
+        })
+    }
+
+    fn check_type(func: &str, var: &Variable, expected: &str) -> Result<(), Failure> {
+        let actual = match var.kind {
+            Kind::Enumeration { .. } => "Integer",
+            _ => var.type_name(),
+        };
+        if actual == expected {
+            Ok(())
+        } else {
+            Err(Failure::refused(format!(
+                "{func}: variable '{}' (vr {}) is of type {}, not {expected}",
+                var.name,
+                var.vr,
+                var.type_name()
+            )))
+        }
+    }
+
+    /// Reads values of one FMI type.
+    pub(crate) fn get_values(
+        &mut self,
+        func: &str,
+        expected: &str,
+        vrs: &[ValueRef],
+    ) -> Result<Vec<Value>, Failure> {
+        for &vr in vrs {
+            Self::check_type(func, Self::variable(func, vr)?, expected)?;
+        }
+        self.prepare_get()?;
+        Ok(vrs
+            .iter()
+            .map(|&vr| self.values.get(vr).cloned().expect("checked above"))
+            .collect())
+    }
+
+    /// Checks one value for one variable in the current phase.
+    fn check_set(&self, func: &str, var: &Variable, value: &Value) -> Result<(), Failure> {
+        let name = var.name;
+        let early = matches!(self.phase, Phase::Instantiated | Phase::InitializationMode);
+        let allowed = match var.causality {
+            Causality::Input => true,
+            Causality::Parameter => early || var.variability == Variability::Tunable,
+            _ => false,
+        };
+        if !allowed {
+            let why = match var.causality {
+                Causality::Parameter => format!(
+                    "parameter '{name}' is fixed: set it before fmi2ExitInitializationMode (it may not change in phase {:?})",
+                    self.phase
+                ),
+                c => format!("variable '{name}' has causality {c:?} and cannot be set"),
+            };
+            return Err(Failure::refused(format!("{func}: {why}")));
+        }
+        match (&var.kind, value) {
+            (Kind::Real { min, max, unit, .. }, Value::Real(x)) => {
+                if !x.is_finite() {
+                    return Err(Failure::refused(format!(
+                        "{func}: {name} = {x} is not allowed: values must be finite"
+                    )));
+                }
+                if min.is_some_and(|m| *x < m) || max.is_some_and(|m| *x > m) {
+                    return Err(Failure::refused(format!(
+                        "{func}: {name} = {x} {unit} is out of range: allowed [{}, {}] {unit}",
+                        min.map_or("-inf".into(), |m| m.to_string()),
+                        max.map_or("+inf".into(), |m| m.to_string()),
+                    )));
+                }
+            }
+            (Kind::Integer { min, max }, Value::Integer(x)) => {
+                if min.is_some_and(|m| *x < m) || max.is_some_and(|m| *x > m) {
+                    return Err(Failure::refused(format!(
+                        "{func}: {name} = {x} is out of range: allowed [{}, {}]",
+                        min.map_or("-inf".into(), |m| m.to_string()),
+                        max.map_or("+inf".into(), |m| m.to_string()),
+                    )));
+                }
+            }
+            (Kind::Enumeration { type_name }, Value::Integer(x)) => {
+                let e = M::description()
+                    .enum_type(type_name)
+                    .expect("checked by ModelDescription::new");
+                if !e.contains(*x) {
+                    let items: Vec<String> = e
+                        .items
+                        .iter()
+                        .map(|i| format!("{}={}", i.value, i.name))
+                        .collect();
+                    return Err(Failure::refused(format!(
+                        "{func}: {name} = {x} is not an item of enumeration {type_name}: allowed {}",
+                        items.join(", ")
+                    )));
+                }
+            }
+            _ => {}
+        }
+        Ok(())
+    }
+
+    /// Writes values of one FMI type: every value is checked before any is
+    /// applied, so a refused call changes nothing. A tunable-parameter change
+    /// during the simulation rebuilds the model; if the model refuses the new
+    /// combination, the old values are restored.
+    pub(crate) fn set_values(
+        &mut self,
+        func: &str,
+        expected: &str,
+        vrs: &[ValueRef],
+        new: Vec<Value>,
+    ) -> Result<Status, Failure> {
+        for (&vr, value) in vrs.iter().zip(&new) {
+            let var = Self::variable(func, vr)?;
+            Self::check_type(func, var, expected)?;
+            self.check_set(func, var, value)?;
+        }
+        let desc = M::description();
+        let parameter_changed = vrs.iter().zip(&new).any(|(&vr, v)| {
+            desc.variables[vr as usize].causality == Causality::Parameter
+                && self.values.get(vr) != Some(v)
+        });
+        let old = self.values.clone();
+        for (&vr, value) in vrs.iter().zip(new) {
+            self.values.set(vr, value);
+        }
+        self.outputs_stale = true;
+        if parameter_changed {
+            if self.phase == Phase::StepComplete {
+                match M::build(&self.values, &self.env) {
+                    Ok(model) => {
+                        self.model = Some(model);
+                        self.event(&format!(
+                            "{func}: tunable parameters changed at t = {} s",
+                            self.time
+                        ));
+                    }
+                    Err(e) => {
+                        self.values = old;
+                        return Err(Failure::refused(format!(
+                            "{func}: {e}; the previous values are kept"
+                        )));
+                    }
+                }
+            } else {
+                self.model_stale = true;
+            }
+        }
+        Ok(Status::Ok)
+    }
+
+    /// fmi2DoStep.
+    pub fn do_step(&mut self, t: f64, h: f64) -> Result<Status, Failure> {
+        if !(h.is_finite() && h > 0.0) {
+            return Err(Failure::refused(format!(
+                "fmi2DoStep: communicationStepSize = {h} s is not allowed: it must be finite and > 0"
+            )));
+        }
+        if !t.is_finite() || (t - self.time).abs() > time_tolerance(self.time) {
+            return Err(Failure::refused(format!(
+                "fmi2DoStep: currentCommunicationPoint = {t} s does not match the FMU's time {} s",
+                self.time
+            )));
+        }
+        if let Some(stop) = self.stop_time {
+            if t + h > stop + time_tolerance(stop) {
+                return Err(Failure::refused(format!(
+                    "fmi2DoStep: step to {} s would pass stopTime = {stop} s set by fmi2SetupExperiment",
+                    t + h
+                )));
+            }
+        }
+        self.refresh()?;
+        let model = self.model.as_ref().expect("refreshed");
+        let mut next = self.state.clone().expect("refreshed");
+        match model.do_step(&mut next, &self.values, self.time, h) {
+            Ok(()) => {
+                self.state = Some(next);
+                self.time += h;
+                self.last_successful_time = self.time;
+                self.outputs_stale = true;
+                Ok(Status::Ok)
+            }
+            Err(ModelError::Discard(m)) => {
+                self.terminated = true;
+                self.last_successful_time = self.time;
+                self.phase = Phase::StepFailed;
+                Err(Failure {
+                    status: Status::Discard,
+                    message: format!(
+                        "fmi2DoStep: {m} (during the step from t = {t} s; the last successful time is {t} s)"
+                    ),
+                    enter_error: false,
+                })
+            }
+            Err(ModelError::Invalid(m)) => {
+                Err(Failure::error(format!("fmi2DoStep at t = {t} s: {m}")))
+            }
+        }
+    }
+
+    /// fmi2Terminate.
+    pub fn terminate(&mut self) -> Result<Status, Failure> {
+        self.phase = Phase::Terminated;
+        Ok(Status::Ok)
+    }
+
+    /// fmi2Reset: back to the state right after fmi2Instantiate.
+    pub fn reset(&mut self) -> Result<Status, Failure> {
+        self.values = Values::from_start(M::description());
+        self.model = None;
+        self.state = None;
+        self.time = 0.0;
+        self.start_time = 0.0;
+        self.stop_time = None;
+        self.model_stale = true;
+        self.outputs_stale = true;
+        self.terminated = false;
+        self.last_successful_time = 0.0;
+        self.phase = Phase::Instantiated;
+        Ok(Status::Ok)
+    }
+
+    /// fmi2GetRealStatus(fmi2LastSuccessfulTime).
+    pub fn last_successful_time(&self) -> f64 {
+        self.last_successful_time
+    }
+
+    /// fmi2GetBooleanStatus(fmi2Terminated).
+    pub fn terminated(&self) -> bool {
+        self.terminated
+    }
+
+    /// A snapshot of everything needed to continue.
+    pub fn snapshot(&self) -> Snapshot<M::State> {
+        Snapshot {
+            phase: self.phase,
+            time: self.time,
+            start_time: self.start_time,
+            stop_time: self.stop_time,
+            values: self.values.clone(),
+            state: self.state.clone(),
+            terminated: self.terminated,
+            last_successful_time: self.last_successful_time,
+        }
+    }
+
+    /// Restores a snapshot. The model is rebuilt only when the parameters
+    /// differ from the current ones.
+    pub fn restore(&mut self, snap: &Snapshot<M::State>) -> Result<Status, Failure> {
+        if snap.values.len() != self.values.len() {
+            return Err(Failure::refused(format!(
+                "fmi2SetFMUstate: the state holds {} variables, this model has {}",
+                snap.values.len(),
+                self.values.len()
+            )));
+        }
+        let desc = M::description();
+        let same_parameters = desc
+            .variables
+            .iter()
+            .filter(|v| v.causality == Causality::Parameter)
+            .all(|v| self.values.get(v.vr) == snap.values.get(v.vr));
+        let needs_model = !matches!(snap.phase, Phase::Instantiated | Phase::InitializationMode);
+        if needs_model && (!same_parameters || self.model.is_none()) {
+            let model = M::build(&snap.values, &self.env)
+                .map_err(|e| Failure::refused(format!("fmi2SetFMUstate: {e}")))?;
+            self.model = Some(model);
+            self.model_stale = false;
+        } else if !same_parameters {
+            self.model_stale = true;
+        }
+        self.phase = snap.phase;
+        self.time = snap.time;
+        self.start_time = snap.start_time;
+        self.stop_time = snap.stop_time;
+        self.values = snap.values.clone();
+        self.state = snap.state.clone();
+        self.terminated = snap.terminated;
+        self.last_successful_time = snap.last_successful_time;
+        self.outputs_stale = true;
+        Ok(Status::Ok)
+    }
+}

@@ -1,0 +1,74 @@
+//! What a model provides to the FMI layer.
+
+use std::path::PathBuf;
+
+use serde::Serialize;
+use serde::de::DeserializeOwned;
+
+use crate::description::ModelDescription;
+use crate::values::Values;
+
+/// Why a model call failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ModelError {
+    /// A parameter or input breaks a rule. Becomes fmi2Error; the message
+    /// names the variable, the value and the rule.
+    #[error("{0}")]
+    Invalid(String),
+    /// The model cannot go on (tipped over, non-finite state). Becomes
+    /// fmi2Discard: the instance keeps the last good state and reports
+    /// fmi2Terminated and fmi2LastSuccessfulTime.
+    #[error("{0}")]
+    Discard(String),
+}
+
+impl ModelError {
+    /// The standard message for a value outside its allowed range.
+    pub fn out_of_range(name: &str, value: impl std::fmt::Display, rule: &str) -> Self {
+        ModelError::Invalid(format!("{name} = {value} is not allowed: {rule}"))
+    }
+}
+
+/// Where an instance runs: what the host told fmi2Instantiate.
+#[derive(Debug, Clone, Default)]
+pub struct Environment {
+    /// The instance name.
+    pub instance_name: String,
+    /// The unzipped FMU's `resources/` directory, if the host gave one.
+    pub resource_dir: Option<PathBuf>,
+}
+
+/// A co-simulation model.
+///
+/// The model itself is immutable configuration built from the parameter
+/// values ([`Model::build`]); everything that changes while simulating lives
+/// in [`Model::State`], so the FMI layer can copy and serialize it for
+/// fmi2GetFMUstate. A model never sees a C pointer.
+pub trait Model: Sized + Send + 'static {
+    /// The dynamic state: everything needed to continue bit-identically.
+    type State: Clone + Send + Serialize + DeserializeOwned + 'static;
+
+    /// The variable table and static facts (build it once, e.g. in a
+    /// `OnceLock`).
+    fn description() -> &'static ModelDescription;
+
+    /// Builds the configured model from the current parameter values,
+    /// refusing non-physical combinations with [`ModelError::Invalid`].
+    fn build(values: &Values, env: &Environment) -> Result<Self, ModelError>;
+
+    /// The state at the start time, from the parameters and inputs.
+    fn initial_state(&self, values: &Values, start_time: f64) -> Result<Self::State, ModelError>;
+
+    /// Advances `state` from `time` to `time + h`, reading inputs from
+    /// `values`. On error the FMI layer discards the partly advanced state.
+    fn do_step(
+        &self,
+        state: &mut Self::State,
+        values: &Values,
+        time: f64,
+        h: f64,
+    ) -> Result<(), ModelError>;
+
+    /// Writes every output into `values` from the state and the inputs.
+    fn outputs(&self, state: &Self::State, values: &mut Values);
+}

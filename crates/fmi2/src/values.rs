@@ -1,0 +1,90 @@
+//! The value store of one instance: the current value of every variable,
+//! indexed by value reference.
+
+use serde::{Deserialize, Serialize};
+
+use crate::description::ModelDescription;
+use crate::variables::{Value, ValueRef};
+
+/// Current values of all variables of an instance. Models read parameters and
+/// inputs from it and write outputs into it; the FMI layer does all checking
+/// before a value lands here.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Values {
+    values: Vec<Value>,
+}
+
+impl Values {
+    /// The start values of a description.
+    pub fn from_start(desc: &ModelDescription) -> Self {
+        Values {
+            values: desc.variables.iter().map(|v| v.start.clone()).collect(),
+        }
+    }
+
+    /// Number of variables.
+    pub fn len(&self) -> usize {
+        self.values.len()
+    }
+
+    /// Whether there are no variables.
+    pub fn is_empty(&self) -> bool {
+        self.values.is_empty()
+    }
+
+    /// The raw value.
+    pub fn get(&self, vr: ValueRef) -> Option<&Value> {
+        self.values.get(vr as usize)
+    }
+
+    pub(crate) fn set(&mut self, vr: ValueRef, value: Value) {
+        if let Some(slot) = self.values.get_mut(vr as usize) {
+            *slot = value;
+        }
+    }
+
+    /// A Real value. A value reference of another type reads as NaN, which
+    /// the model's own table tests rule out.
+    pub fn real(&self, vr: ValueRef) -> f64 {
+        match self.get(vr) {
+            Some(Value::Real(x)) => *x,
+            _ => f64::NAN,
+        }
+    }
+
+    /// An Integer or Enumeration value (0 for another type).
+    pub fn integer(&self, vr: ValueRef) -> i32 {
+        match self.get(vr) {
+            Some(Value::Integer(x)) => *x,
+            _ => 0,
+        }
+    }
+
+    /// A Boolean value (false for another type).
+    pub fn boolean(&self, vr: ValueRef) -> bool {
+        matches!(self.get(vr), Some(Value::Boolean(true)))
+    }
+
+    /// A String value ("" for another type).
+    pub fn string(&self, vr: ValueRef) -> &str {
+        match self.get(vr) {
+            Some(Value::String(s)) => s,
+            _ => "",
+        }
+    }
+
+    /// Writes a Real output.
+    pub fn set_real(&mut self, vr: ValueRef, x: f64) {
+        self.set(vr, Value::Real(x));
+    }
+
+    /// Writes an Integer output.
+    pub fn set_integer(&mut self, vr: ValueRef, x: i32) {
+        self.set(vr, Value::Integer(x));
+    }
+
+    /// Writes a Boolean output.
+    pub fn set_boolean(&mut self, vr: ValueRef, x: bool) {
+        self.set(vr, Value::Boolean(x));
+    }
+}
