@@ -156,7 +156,9 @@ pub enum ContactError {
         rule: &'static str,
     },
     /// No sinkage carries the imposed load (the wheel would sink past its axle).
-    #[error("no static equilibrium: the soil cannot carry a load of {load} N on this wheel ({detail})")]
+    #[error(
+        "no static equilibrium: the soil cannot carry a load of {load} N on this wheel ({detail})"
+    )]
     NoEquilibrium {
         /// Imposed load, N.
         load: f64,
@@ -259,10 +261,7 @@ impl NormalCompliance {
                 if depth <= 0.0 {
                     (0.0, 0.0)
                 } else {
-                    (
-                        (self.stiffness * depth + self.damping * rate).max(0.0),
-                        0.0,
-                    )
+                    ((self.stiffness * depth + self.damping * rate).max(0.0), 0.0)
                 }
             }
         }

@@ -78,8 +78,18 @@ impl Soil {
             self.shear_modulus > 0.0,
             "K > 0 m",
         )?;
-        check("a0", self.a0, (0.0..=1.0).contains(&self.a0), "0 <= a0 <= 1")?;
-        check("a1", self.a1, (-1.0..=1.0).contains(&self.a1), "-1 <= a1 <= 1")?;
+        check(
+            "a0",
+            self.a0,
+            (0.0..=1.0).contains(&self.a0),
+            "0 <= a0 <= 1",
+        )?;
+        check(
+            "a1",
+            self.a1,
+            (-1.0..=1.0).contains(&self.a1),
+            "-1 <= a1 <= 1",
+        )?;
         check(
             "rear_angle_ratio",
             self.rear_angle_ratio,

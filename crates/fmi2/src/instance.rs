@@ -353,7 +353,9 @@ impl<M: Model> Instance<M> {
         }
         if self.outputs_stale {
             if let Some(state) = &self.state {
-                model.outputs(state, &mut self.values);
+                model
+                    .outputs(state, &mut self.values)
+                    .map_err(|e| Self::model_failure("computing outputs", e))?;
             }
             self.outputs_stale = false;
         }
@@ -367,7 +369,9 @@ impl<M: Model> Instance<M> {
             _ => {
                 if self.outputs_stale {
                     if let (Some(model), Some(state)) = (&self.model, &self.state) {
-                        model.outputs(state, &mut self.values);
+                        model
+                            .outputs(state, &mut self.values)
+                            .map_err(|e| Self::model_failure("computing outputs", e))?;
                         self.outputs_stale = false;
                     }
                 }
@@ -507,7 +511,7 @@ impl<M: Model> Instance<M> {
         });
         let old = self.values.clone();
         for (&vr, value) in vrs.iter().zip(new) {
-            self.values.set(vr, value);
+            self.values.set_from_host(vr, value);
         }
         self.outputs_stale = true;
         if parameter_changed {

@@ -70,5 +70,7 @@ pub trait Model: Sized + Send + 'static {
     ) -> Result<(), ModelError>;
 
     /// Writes every output into `values` from the state and the inputs.
-    fn outputs(&self, state: &Self::State, values: &mut Values);
+    /// Fails when the current inputs are outside what the model can
+    /// evaluate (the get call then returns the error).
+    fn outputs(&self, state: &Self::State, values: &mut Values) -> Result<(), ModelError>;
 }

@@ -12,6 +12,8 @@ use crate::variables::{Value, ValueRef};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Values {
     values: Vec<Value>,
+    /// Which variables the host has set since instantiation or reset.
+    set_by_host: Vec<bool>,
 }
 
 impl Values {
@@ -19,6 +21,7 @@ impl Values {
     pub fn from_start(desc: &ModelDescription) -> Self {
         Values {
             values: desc.variables.iter().map(|v| v.start.clone()).collect(),
+            set_by_host: vec![false; desc.variables.len()],
         }
     }
 
@@ -41,6 +44,21 @@ impl Values {
         if let Some(slot) = self.values.get_mut(vr as usize) {
             *slot = value;
         }
+    }
+
+    /// A value set by the host through fmi2Set*.
+    pub(crate) fn set_from_host(&mut self, vr: ValueRef, value: Value) {
+        self.set(vr, value);
+        if let Some(flag) = self.set_by_host.get_mut(vr as usize) {
+            *flag = true;
+        }
+    }
+
+    /// Whether the host has set this variable since instantiation or reset
+    /// (lets a model tell "left at its default" from "chosen", e.g. a soil
+    /// parameter overriding the library value of the chosen soil).
+    pub fn is_set_by_host(&self, vr: ValueRef) -> bool {
+        self.set_by_host.get(vr as usize).copied().unwrap_or(false)
     }
 
     /// A Real value. A value reference of another type reads as NaN, which
@@ -81,6 +99,11 @@ impl Values {
     /// Writes an Integer output.
     pub fn set_integer(&mut self, vr: ValueRef, x: i32) {
         self.set(vr, Value::Integer(x));
+    }
+
+    /// Writes a String output.
+    pub fn set_string(&mut self, vr: ValueRef, x: &str) {
+        self.set(vr, Value::String(x.to_owned()));
     }
 
     /// Writes a Boolean output.

@@ -513,6 +513,13 @@ fn strings_stay_valid_until_the_next_get_string() {
         h.step(0.0, 0.01);
         h.real(X);
         assert_eq!(CStr::from_ptr(out).to_str().unwrap(), "hello wheel");
+        let vrs = [LABEL, LABEL_OUT];
+        let mut outs: [fmi2String; 2] = [std::ptr::null(); 2];
+        assert_eq!(
+            api::get_string::<M>(h.c, vrs.as_ptr(), 2, outs.as_mut_ptr()),
+            fmi2OK
+        );
+        assert_eq!(CStr::from_ptr(outs[1]).to_str().unwrap(), "hello wheel!");
     }
 }
 

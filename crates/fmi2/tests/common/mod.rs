@@ -158,12 +158,13 @@ impl Model for Oscillator {
         Ok(())
     }
 
-    fn outputs(&self, s: &OscState, values: &mut Values) {
+    fn outputs(&self, s: &OscState, values: &mut Values) -> Result<(), ModelError> {
         values.set_real(X, s.x);
         values.set_real(V, s.v);
         values.set_boolean(MOVING, s.v != 0.0);
-        let label = values.string(LABEL).to_owned();
-        let _ = label; // strings are set by the layer only for parameters
+        let label = format!("{}!", values.string(LABEL));
+        values.set_string(LABEL_OUT, &label);
+        Ok(())
     }
 }
 

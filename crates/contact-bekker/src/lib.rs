@@ -1,0 +1,639 @@
+//! Bekker / Wong–Reece rigid-wheel terramechanics contact model.
+//!
+//! A rigid wheel of radius `r` and width `b` sinks `z` into a deformable soil
+//! (parameters [`contact::Soil`]). The soil pushes on the contact arc between
+//! the exit angle `−θr` (behind bottom dead centre) and the entry angle `θf`
+//! (in front), angles measured from the downward vertical through the axle,
+//! positive towards the direction of travel.
+//!
+//! ```
+//! use contact::{ContactInput, ContactModel, Support};
+//! use contact_bekker::{BekkerWong, BekkerWongParams};
+//!
+//! // dry sand (Wong's table), a 0.25 m × 0.125 m wheel carrying 150 N at 30 % slip
+//! let model = BekkerWong::new(BekkerWongParams::default())?;
+//! let out = model.evaluate(&ContactInput {
+//!     radius: 0.25,
+//!     width: 0.125,
+//!     omega: 0.4,  // rω = 0.1 m/s
+//!     v_x: 0.07,   // s = (rω − v)/(rω) = 0.3
+//!     v_y: 0.0,
+//!     support: Support::Load(150.0),
+//! })?;
+//! approx::assert_relative_eq!(out.normal_force, 150.0, max_relative = 1e-6);
+//! assert!(out.longitudinal_force > 0.0 && out.resistance_torque > 0.0);
+//! assert!(out.sinkage > 0.0 && out.sinkage < 0.25);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
+//! # Equations
+//! * Bekker pressure–sinkage (Bekker 1969; Wong, *Theory of Ground
+//!   Vehicles* §2.2; seed 003): `p = (kc/b + kphi)·z^n`.
+//! * Contact angles: `θf = acos(1 − z/r)`, `θr = rear_angle_ratio·θf`.
+//! * Angle of maximum stress (Wong & Reece 1967): `θm = (a0 + a1·s)·θf`, with
+//!   `s` the seed-000 (drive-positive) slip ratio
+//!   [`contact::slip_ratio_drive_positive`]. Wong–Reece fitted `a1` to driven
+//!   wheels only, so for braking (`s < 0`) the slip in `θm` is taken as 0
+//!   (`θm = a0·θf`); the factor `a0 + a1·s` is clamped to [0, 1].
+//! * Normal stress (Wong & Reece 1967): front region `θm ≤ θ ≤ θf` is the
+//!   Bekker pressure at the local sinkage `r(cos θ − cos θf)`,
+//!   `σ1 = k·rⁿ(cos θ − cos θf)ⁿ`, `k = kc/b + kphi`; rear region
+//!   `−θr ≤ θ ≤ θm` by the equivalent-angle mapping
+//!   `σ2 = k·rⁿ(cos θe − cos θf)ⁿ`, `θe = θf − (θ + θr)/(θm + θr)·(θf − θm)`,
+//!   so that `σ2(−θr) = 0` and `σ2(θm) = σ1(θm)`.
+//! * Shear stress (Mohr–Coulomb strength with the Janosi–Hanamoto 1961
+//!   deformation law): `τ = sgn(j)·(c + σ tan φ)(1 − e^(−|j|/K))`.
+//! * Shear displacement, from integrating the tangential slip velocity
+//!   `rω − v cos θ` over the contact time `dθ/ω` (Wong & Reece 1967):
+//!   `j(θ) = r[(θf − θ) − ρ(sin θf − sin θ)]` with the travel ratio
+//!   `ρ = v/(rω)`. For a driven wheel `ρ = 1 − s`, which is the formula of
+//!   TERRAMECHANICS-DATA.md; for a braked wheel the seed-000 slip is
+//!   `s = (rω − v)/v`, so `ρ = 1/(1 + s)` (floored denominator: a locked
+//!   wheel has `j → ∞`, fully developed negative shear). `j < 0` (braking)
+//!   gives a negative shear stress through `sgn(j)`.
+//! * Forces on the wheel (Wong & Reece 1967):
+//!   `W = r·b∫(σ cos θ + τ sin θ)dθ` (normal force),
+//!   `DP = r·b∫(τ cos θ − σ sin θ)dθ` (drawbar pull, `longitudinal_force`),
+//!   `T = r²·b∫τ dθ` (resistance torque), integrals over `[−θr, θf]`.
+//! * Lateral force (Ishigami, Miwa, Nagatani & Yoshida 2007, J. Field
+//!   Robotics 24(3), the side-shear part of their model; their bulldozing
+//!   term on the wheel's side face is **not** included): lateral shear
+//!   displacement `jy(θ) = r(1 − s)(θf − θ)·tan β` for a driven wheel with
+//!   slip angle `β`, `τy = (c + σ tan φ)(1 − e^(−jy/Ky))`,
+//!   `Fy = −sgn(v_y)·r·b∫τy dθ`, opposing the lateral velocity. Since
+//!   `(1 − s)·tan β = (v_x/(rω))·(v_y/v_x) = v_y/(rω)`, it is evaluated as
+//!   `jy = r(θf − θ)·|v_y|/|rω|` — the lateral velocity times the contact
+//!   time `(θf − θ)/ω` — which is Ishigami's form when driving and also
+//!   covers braking and a wheel spinning while sliding sideways (`v_x = 0`);
+//!   `|rω|` is floored at [`contact::SLIP_VELOCITY_FLOOR`] so a locked wheel
+//!   has fully developed lateral shear and standstill stays finite. `Ky`
+//!   defaults
+//!   to the soil's `K`. As in Ishigami's model, the longitudinal and lateral
+//!   shear stresses are each limited by Mohr–Coulomb separately (not their
+//!   vector sum).
+//!
+//! # Supports
+//! * [`Support::Penetration`]: the sinkage is the penetration depth (clamped
+//!   at the radius — the model is not valid past the axle); the normal force
+//!   is the stress integral plus `damping·rate` (N·s/m), which damps the stiff
+//!   soil spring in vehicle dynamics. If that sum is ≤ 0 (the wheel leaves
+//!   the soil faster than the damping allows) the output is zero force.
+//! * [`Support::Load`]: the sinkage that carries the load is found by Brent's
+//!   method on `z ∈ (0, r]` (the vertical force balance `W(z) = load` is
+//!   bracketed by `W(0) = 0` and `W(r)`); if even `z = r` does not carry it,
+//!   [`ContactError::NoEquilibrium`].
+//!
+//! # Reverse travel
+//! When `rω + v_x < 0` the wheel rolls backwards: the model is evaluated for
+//! the mirrored motion (`−ω`, `−v_x`) and `longitudinal_force` and
+//! `resistance_torque` change sign. `entry_angle` is then the angle at the
+//! leading (physically rear) edge.
+//!
+//! # Quadrature and its convergence study
+//! The integrand has a kink at `θm` (the stress peak) and, for `n < 1`, an
+//! infinite slope at the contact edges (`σ ∝ (θf − θ)ⁿ`). Each of
+//! `[−θr, θm]` and `[θm, θf]` is integrated with its own `N`-point
+//! Gauss–Legendre rule (`quadrature_order = N`, so `2N` stress evaluations).
+//! Study (`cargo run --release -p contact-bekker --example convergence_study`):
+//! wheel r = 0.25 m, b = 0.125 m, sinkage 0.02 m (θf = 0.403 rad), slip 0.3,
+//! slip angle 0. Relative change of each force when going from N to 2N
+//! (largest of |ΔW|/W, |ΔDP|/W, |ΔT|/(rW)):
+//!
+//! | N | dry sand (n 1.1) | LETE sand (n 0.79) | lunar nominal (n 1.0) | sandy loam LLL 15 % (n 0.7) | heavy clay WES 25 % (n 0.13) |
+//! |---|---|---|---|---|---|
+//! | 4 | 1.1e-4 | 4.2e-4 | 5.7e-8 | 6.9e-4 | 1.6e-3 |
+//! | 6 | 2.2e-5 | 1.1e-4 | 8.3e-13 | 2.0e-4 | 7.2e-4 |
+//! | 8 | 7.1e-6 | 4.3e-5 | 4.3e-16 | 7.9e-5 | 4.0e-4 |
+//! | **12** | 1.4e-6 | 1.1e-5 | 5.8e-16 | 2.1e-5 | 1.7e-4 |
+//! | 16 | 4.3e-7 | 4.0e-6 | 7.2e-16 | 8.3e-6 | 9.0e-5 |
+//! | 24 | 8.2e-8 | 9.6e-7 | 2.9e-16 | 2.2e-6 | 3.7e-5 |
+//! | 32 | 2.5e-8 | 3.5e-7 | 1.0e-15 | 8.3e-7 | 2.0e-5 |
+//!
+//! For `n = 1` the integrand is analytic on each sub-arc and the rule
+//! converges exponentially; for other `n` the edge behaviour `(θf − θ)ⁿ`
+//! limits Gauss–Legendre to algebraic convergence, error ≈ N^(−2(1+n)).
+//! The default `N = 12` (24 stress evaluations, ≈ 1.4 µs) keeps the change
+//! below 1e-4 for every library soil with `n ≥ 0.7` (the sands, loams,
+//! regoliths and snow; the test `forces_converge_when_the_quadrature_order_doubles`
+//! checks it over slips −0.3…0.8, sinkages 0.01–0.05 m and side slip). The
+//! low-`n` WES clays and LLL 22 % loam (n 0.11–0.2) reach 1e-4 only near
+//! N = 16 (all five at ≤ 9.6e-5); at N = 12 their error is ≤ 1.8e-4, small against the scatter of
+//! the soil data — raise `quadrature_order` for them if it matters.
+//!
+//! # Cross-check against Bekker's closed form
+//! `cargo run --release -p contact-bekker --example rc_ratio`: r = 0.25 m,
+//! b = 0.125 m, default parameters. `ratio s=0` is the Wong–Reece motion
+//! resistance `−DP` at zero slip over [`bekker_compaction_resistance`];
+//! `ratio towed` the same at the braking slip where the torque vanishes
+//! (a towed wheel, Bekker's case).
+//!
+//! | soil | load N | z WR mm | z0 Bekker mm | ratio s=0 | towed slip | ratio towed |
+//! |---|---|---|---|---|---|---|
+//! | dry sand | 50 | 11.77 | 9.50 | 1.127 | −0.024 | 1.405 |
+//! | dry sand | 150 | 23.44 | 18.88 | 0.952 | −0.049 | 1.425 |
+//! | dry sand | 400 | 43.17 | 34.85 | 0.691 | −0.093 | 1.462 |
+//! | LETE sand | 150 | 2.81 | 2.22 | 1.293 | −0.006 | 1.414 |
+//! | lunar nominal | 50 | 12.68 | 10.14 | 0.995 | −0.027 | 1.423 |
+//! | lunar nominal | 400 | 49.69 | 40.55 | 0.143 | −0.110 | 1.493 |
+//! | Toyoura sand | 150 | 26.49 | 21.20 | 0.736 | −0.056 | 1.448 |
+//!
+//! At zero slip the Janosi shear displacement `j ≈ r(θf³ − θ³)/6` is not zero,
+//! so a driving shear offsets part of the resistance (more at large θf and
+//! φ); the towed wheel is the like-for-like comparison and sits a stable
+//! 1.4–1.5 above Bekker: the Wong–Reece wheel sinks ≈ 24 % deeper (stress
+//! peak ahead of bottom dead centre, exact chord) and `Rc ∝ z^(n+1)`. With
+//! `a0 = a1 = 0` and no shear strength the model reproduces Bekker's rut
+//! integral `b∫p dz` exactly (test
+//! `motion_resistance_equals_bekker_rut_work_when_stress_peaks_at_bottom`).
+#![forbid(unsafe_code)]
+
+use contact::{ContactError, ContactInput, ContactModel, ContactOutput, Soil, SoilError, Support};
+use serde::{Deserialize, Serialize};
+
+mod closed_form;
+mod quadrature;
+
+pub use closed_form::{
+    bekker_compaction_resistance, bekker_plate_sinkage, bekker_pressure, bekker_static_sinkage,
+};
+use quadrature::GaussLegendre;
+
+/// Smallest accepted `quadrature_order` (points per sub-interval).
+pub const MIN_QUADRATURE_ORDER: usize = 2;
+/// Largest accepted `quadrature_order` (points per sub-interval).
+pub const MAX_QUADRATURE_ORDER: usize = 64;
+/// Default `quadrature_order`, chosen by the convergence study in the crate docs.
+pub const DEFAULT_QUADRATURE_ORDER: usize = 12;
+
+/// Floor of `1 + s` for braking slip `s → −1` (locked wheel), so the travel
+/// ratio `ρ = 1/(1 + s)` stays finite; `j` is then ~1e9·r, i.e. the shear is
+/// fully developed, which is the locked-wheel limit.
+const LOCKED_WHEEL_FLOOR: f64 = 1.0e-9;
+
+/// A parameter outside its allowed range.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ParamError {
+    /// A soil parameter is non-physical.
+    #[error(transparent)]
+    Soil(#[from] SoilError),
+    /// A model or geometry parameter is out of range.
+    #[error("parameter {name} = {value} is out of range: {rule}")]
+    OutOfRange {
+        /// Parameter name.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+        /// The allowed range.
+        rule: &'static str,
+    },
+}
+
+impl ParamError {
+    /// `Ok` when `value` is finite and `ok` holds, else [`ParamError::OutOfRange`].
+    fn check(name: &'static str, value: f64, ok: bool, rule: &'static str) -> Result<(), Self> {
+        if value.is_finite() && ok {
+            Ok(())
+        } else {
+            Err(ParamError::OutOfRange { name, value, rule })
+        }
+    }
+}
+
+/// Configuration of the [`BekkerWong`] model.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct BekkerWongParams {
+    /// The soil (Bekker, Mohr–Coulomb, Janosi–Hanamoto, Wong–Reece), SI.
+    pub soil: Soil,
+    /// Damping added to the normal force under [`Support::Penetration`],
+    /// N·s/m (≥ 0): `Fn = W(z) + damping·rate`. It plays the role of the
+    /// soil's energy loss in fast vertical motion; raise it if a vehicle
+    /// bounces on the soil spring, set 0 for the quasi-static model.
+    /// Ignored under [`Support::Load`].
+    pub damping: f64,
+    /// Gauss–Legendre points on each of the two sub-arcs
+    /// ([`MIN_QUADRATURE_ORDER`]..=[`MAX_QUADRATURE_ORDER`]); cost is linear
+    /// in it. See the convergence study in the crate docs.
+    pub quadrature_order: usize,
+    /// Lateral shear deformation modulus `Ky`, m (> 0); `None` uses the
+    /// soil's longitudinal `K` (`soil.shear_modulus`).
+    pub lateral_shear_modulus: Option<f64>,
+}
+
+impl BekkerWongParams {
+    /// Dry sand (Land Locomotion Laboratory) from Wong's terrain-value table
+    /// (*Theory of Ground Vehicles*): n = 1.1, kc = 0.99 kN/m^(n+1),
+    /// kphi = 1528.43 kN/m^(n+2), c = 1.04 kPa, φ = 28°, with the soil
+    /// library's K = 0.025 m (loose sand) and Wong–Reece a0 = 0.40,
+    /// a1 = 0.15, no rear angle. The same values as `soil::by_key("dry_sand")`
+    /// (checked by a test).
+    pub const DRY_SAND: Soil = Soil {
+        n: 1.1,
+        kc: 990.0,
+        kphi: 1_528_430.0,
+        cohesion: 1_040.0,
+        friction_angle: 28.0 * std::f64::consts::PI / 180.0,
+        shear_modulus: 0.025,
+        a0: 0.40,
+        a1: 0.15,
+        rear_angle_ratio: 0.0,
+    };
+
+    /// Parameters with this soil and the defaults for everything else.
+    pub fn with_soil(soil: Soil) -> Self {
+        BekkerWongParams {
+            soil,
+            ..Self::default()
+        }
+    }
+
+    /// Checks every parameter.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        self.soil.validate()?;
+        ParamError::check("damping", self.damping, self.damping >= 0.0, ">= 0 N*s/m")?;
+        let order = self.quadrature_order;
+        if !(MIN_QUADRATURE_ORDER..=MAX_QUADRATURE_ORDER).contains(&order) {
+            return Err(ParamError::OutOfRange {
+                name: "quadrature_order",
+                value: order as f64,
+                rule: "2 <= quadrature_order <= 64",
+            });
+        }
+        if let Some(ky) = self.lateral_shear_modulus {
+            ParamError::check("lateral_shear_modulus", ky, ky > 0.0, "> 0 m")?;
+        }
+        Ok(())
+    }
+}
+
+impl Default for BekkerWongParams {
+    /// [`Self::DRY_SAND`], damping 200 N·s/m (about 10–20 % of critical for a
+    /// 10–20 kg wheel load on the ~1e4–1e5 N/m sinkage stiffness of sand),
+    /// [`DEFAULT_QUADRATURE_ORDER`], lateral `Ky = K`.
+    fn default() -> Self {
+        BekkerWongParams {
+            soil: Self::DRY_SAND,
+            damping: 200.0,
+            quadrature_order: DEFAULT_QUADRATURE_ORDER,
+            lateral_shear_modulus: None,
+        }
+    }
+}
+
+/// The stress resultants of one contact arc.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct Resultants {
+    /// Normal force, N.
+    normal: f64,
+    /// Drawbar pull, N.
+    drawbar: f64,
+    /// Resistance torque, N·m.
+    torque: f64,
+    /// Lateral force magnitude (before the sign of `v_y`), N.
+    lateral: f64,
+    /// Entry angle, rad.
+    theta_f: f64,
+    /// Exit angle, rad.
+    theta_r: f64,
+}
+
+/// Kinematic state of the wheel that the stresses depend on.
+#[derive(Debug, Clone, Copy)]
+struct Kinematics {
+    /// Drive-positive slip ratio (for θm).
+    slip: f64,
+    /// Travel ratio `ρ = v/(rω)` (for the shear displacements).
+    travel_ratio: f64,
+    /// `|v_y|/|rω|` (floored `|rω|`): lateral shear displacement per radian
+    /// of contact arc per unit radius (dimensionless).
+    lateral_ratio: f64,
+}
+
+/// The Bekker / Wong–Reece rigid-wheel model (see the crate docs).
+#[derive(Debug, Clone)]
+pub struct BekkerWong {
+    params: BekkerWongParams,
+    rule: GaussLegendre,
+    tan_phi: f64,
+    lateral_k: f64,
+}
+
+impl BekkerWong {
+    /// Builds the model; refuses non-physical parameters.
+    pub fn new(params: BekkerWongParams) -> Result<Self, ParamError> {
+        params.validate()?;
+        Ok(BekkerWong {
+            rule: GaussLegendre::new(params.quadrature_order),
+            tan_phi: params.soil.friction_angle.tan(),
+            lateral_k: params
+                .lateral_shear_modulus
+                .unwrap_or(params.soil.shear_modulus),
+            params,
+        })
+    }
+
+    /// The parameters it was built with.
+    pub fn params(&self) -> &BekkerWongParams {
+        &self.params
+    }
+
+    /// Stress resultants at sinkage `z` (0 < z ≤ r).
+    fn resultants(&self, z: f64, r: f64, b: f64, k: f64, kin: Kinematics) -> Resultants {
+        let soil = &self.params.soil;
+        let n = soil.n;
+        let cos_f = (1.0 - z / r).clamp(-1.0, 1.0);
+        let theta_f = cos_f.acos();
+        let sin_f = theta_f.sin();
+        let theta_r = soil.rear_angle_ratio * theta_f;
+        let factor = (soil.a0 + soil.a1 * kin.slip.max(0.0)).clamp(0.0, 1.0);
+        let theta_m = factor * theta_f;
+        let k_rn = k * r.powf(n);
+        let c = soil.cohesion;
+        let kx = soil.shear_modulus;
+        let ky = self.lateral_k;
+        let rho = kin.travel_ratio;
+        let lateral_ratio = kin.lateral_ratio;
+        let unit_power = n == 1.0;
+
+        // ∫σcos, ∫σsin, ∫τcos, ∫τsin, ∫τ, ∫τy
+        let mut acc = [0.0_f64; 6];
+        let mut arc = |lo: f64, hi: f64, rear: bool| {
+            if hi <= lo {
+                return;
+            }
+            let half = 0.5 * (hi - lo);
+            let mid = 0.5 * (hi + lo);
+            let span_rear = theta_m + theta_r;
+            for (x, w) in self.rule.nodes.iter().zip(&self.rule.weights) {
+                let theta = mid + half * x;
+                let (sin_t, cos_t) = theta.sin_cos();
+                let depth_cos = if rear {
+                    let theta_e = theta_f - (theta + theta_r) / span_rear * (theta_f - theta_m);
+                    theta_e.cos() - cos_f
+                } else {
+                    cos_t - cos_f
+                };
+                let base = depth_cos.max(0.0);
+                let sigma = if unit_power {
+                    k_rn * base
+                } else {
+                    k_rn * base.powf(n)
+                };
+                let strength = c + sigma * self.tan_phi;
+                let j = r * ((theta_f - theta) - rho * (sin_f - sin_t));
+                let tau = (strength * (1.0 - (-j.abs() / kx).exp())).copysign(j);
+                let tau_y = if lateral_ratio > 0.0 {
+                    let jy = r * lateral_ratio * (theta_f - theta);
+                    strength * (1.0 - (-jy / ky).exp())
+                } else {
+                    0.0
+                };
+                let wh = w * half;
+                acc[0] += wh * sigma * cos_t;
+                acc[1] += wh * sigma * sin_t;
+                acc[2] += wh * tau * cos_t;
+                acc[3] += wh * tau * sin_t;
+                acc[4] += wh * tau;
+                acc[5] += wh * tau_y;
+            }
+        };
+        arc(-theta_r, theta_m, true);
+        arc(theta_m, theta_f, false);
+        let rb = r * b;
+        Resultants {
+            normal: rb * (acc[0] + acc[3]),
+            drawbar: rb * (acc[2] - acc[1]),
+            torque: r * rb * acc[4],
+            lateral: rb * acc[5],
+            theta_f,
+            theta_r,
+        }
+    }
+
+    /// Sinkage carrying `load` (N), by Brent's method on `(0, r]`.
+    fn equilibrium_sinkage(
+        &self,
+        load: f64,
+        r: f64,
+        b: f64,
+        k: f64,
+        kin: Kinematics,
+    ) -> Result<f64, ContactError> {
+        let f = |z: f64| self.resultants(z, r, b, k, kin).normal - load;
+        let no_equilibrium = |carried: f64| ContactError::NoEquilibrium {
+            load,
+            detail: format!(
+                "even a sinkage equal to the wheel radius ({r} m) carries only {carried:.6e} N"
+            ),
+        };
+        // Narrow first bracket around Bekker's closed-form sinkage scaled by
+        // 1.25 (the Wong–Reece wheel sinks ≈ 1.2–1.35× deeper, see the crate
+        // docs); it only speeds the search, the fall-backs keep it robust.
+        let n = self.params.soil.n;
+        let z_bekker =
+            (3.0 * load / ((3.0 - n) * b * k * (2.0 * r).sqrt())).powf(2.0 / (2.0 * n + 1.0));
+        let z_guess = 1.25 * z_bekker;
+        let (lo, f_lo, hi, f_hi) = if z_guess.is_finite() && z_guess > 0.0 && z_guess < r {
+            let f_guess = f(z_guess);
+            if f_guess >= 0.0 {
+                let z_lo = 0.85 * z_guess;
+                let f_low = f(z_lo);
+                if f_low <= 0.0 {
+                    (z_lo, f_low, z_guess, f_guess)
+                } else {
+                    (0.0, -load, z_lo, f_low)
+                }
+            } else {
+                let z_hi = (1.2 * z_guess).min(r);
+                let f_high = f(z_hi);
+                if f_high >= 0.0 {
+                    (z_guess, f_guess, z_hi, f_high)
+                } else {
+                    let f_r = f(r);
+                    if f_r.is_nan() || f_r < 0.0 {
+                        return Err(no_equilibrium(f_r + load));
+                    }
+                    (z_hi, f_high, r, f_r)
+                }
+            }
+        } else {
+            let f_r = f(r);
+            if f_r.is_nan() || f_r < 0.0 {
+                return Err(no_equilibrium(f_r + load));
+            }
+            (0.0, -load, r, f_r)
+        };
+        brent(f, lo, f_lo, hi, f_hi, 1e-12 * r, 1e-10 * load).ok_or_else(|| {
+            ContactError::NoEquilibrium {
+                load,
+                detail: "the sinkage search did not converge".to_owned(),
+            }
+        })
+    }
+}
+
+/// Brent's root finder (Brent 1973, *Algorithms for Minimization without
+/// Derivatives*, ch. 4) on a bracket `[a, b]` with `f(a)·f(b) ≤ 0`; stops when
+/// the bracket is narrower than `xtol` or `|f| ≤ ftol`.
+fn brent(
+    f: impl Fn(f64) -> f64,
+    mut a: f64,
+    mut fa: f64,
+    mut b: f64,
+    mut fb: f64,
+    xtol: f64,
+    ftol: f64,
+) -> Option<f64> {
+    if fa == 0.0 {
+        return Some(a);
+    }
+    if fb == 0.0 {
+        return Some(b);
+    }
+    if fa * fb > 0.0 {
+        return None;
+    }
+    let mut c = a;
+    let mut fc = fa;
+    let mut d = b - a;
+    let mut e = d;
+    for _ in 0..200 {
+        if fb * fc > 0.0 {
+            c = a;
+            fc = fa;
+            d = b - a;
+            e = d;
+        }
+        if fc.abs() < fb.abs() {
+            a = b;
+            b = c;
+            c = a;
+            fa = fb;
+            fb = fc;
+            fc = fa;
+        }
+        let tol = 2.0 * f64::EPSILON * b.abs() + 0.5 * xtol;
+        let m = 0.5 * (c - b);
+        if m.abs() <= tol || fb.abs() <= ftol {
+            return Some(b);
+        }
+        if e.abs() >= tol && fa.abs() > fb.abs() {
+            // inverse quadratic interpolation, or secant when a == c
+            let s = fb / fa;
+            let (mut p, mut q);
+            if a == c {
+                p = 2.0 * m * s;
+                q = 1.0 - s;
+            } else {
+                let qa = fa / fc;
+                let rb = fb / fc;
+                p = s * (2.0 * m * qa * (qa - rb) - (b - a) * (rb - 1.0));
+                q = (qa - 1.0) * (rb - 1.0) * (s - 1.0);
+            }
+            if p > 0.0 {
+                q = -q;
+            } else {
+                p = -p;
+            }
+            if 2.0 * p < (3.0 * m * q - (tol * q).abs()).min((e * q).abs()) {
+                e = d;
+                d = p / q;
+            } else {
+                d = m;
+                e = m;
+            }
+        } else {
+            d = m;
+            e = m;
+        }
+        a = b;
+        fa = fb;
+        b += if d.abs() > tol { d } else { tol.copysign(m) };
+        fb = f(b);
+    }
+    None
+}
+
+impl ContactModel for BekkerWong {
+    fn name(&self) -> &str {
+        "bekker-wong"
+    }
+
+    fn evaluate(&self, input: &ContactInput) -> Result<ContactOutput, ContactError> {
+        input.validate()?;
+        let r = input.radius;
+        let b = input.width;
+        let k = self.params.soil.bekker_modulus(b);
+        if k.is_nan() || k <= 0.0 {
+            return Err(ContactError::InvalidInput {
+                name: "width",
+                value: b,
+                rule: "kc/b + kphi must be > 0 for this soil (wheel too narrow for a negative kc)",
+            });
+        }
+        let r_omega = r * input.omega;
+        let reverse = r_omega + input.v_x < 0.0;
+        let (r_omega, v_x) = if reverse {
+            (-r_omega, -input.v_x)
+        } else {
+            (r_omega, input.v_x)
+        };
+        let slip = contact::slip_ratio_drive_positive(r_omega, v_x);
+        let travel_ratio = if slip >= 0.0 {
+            1.0 - slip
+        } else {
+            1.0 / (1.0 + slip).max(LOCKED_WHEEL_FLOOR)
+        };
+        let kin = Kinematics {
+            slip,
+            travel_ratio,
+            lateral_ratio: input.v_y.abs() / r_omega.abs().max(contact::SLIP_VELOCITY_FLOOR),
+        };
+
+        let (z, damping_force) = match input.support {
+            Support::Penetration { depth, rate } => {
+                if depth <= 0.0 {
+                    return Ok(ContactOutput::NONE);
+                }
+                (depth.min(r), self.params.damping * rate)
+            }
+            Support::Load(load) => {
+                if load == 0.0 {
+                    return Ok(ContactOutput::NONE);
+                }
+                (self.equilibrium_sinkage(load, r, b, k, kin)?, 0.0)
+            }
+        };
+        let res = self.resultants(z, r, b, k, kin);
+        let normal = res.normal + damping_force;
+        let out = if normal <= 0.0 {
+            ContactOutput {
+                sinkage: z,
+                entry_angle: res.theta_f,
+                exit_angle: res.theta_r,
+                ..ContactOutput::NONE
+            }
+        } else {
+            let dir = if reverse { -1.0 } else { 1.0 };
+            let lateral = if input.v_y > 0.0 {
+                -res.lateral
+            } else if input.v_y < 0.0 {
+                res.lateral
+            } else {
+                0.0
+            };
+            ContactOutput {
+                normal_force: normal,
+                longitudinal_force: dir * res.drawbar,
+                lateral_force: lateral,
+                resistance_torque: dir * res.torque,
+                sinkage: z,
+                entry_angle: res.theta_f,
+                exit_angle: res.theta_r,
+            }
+        };
+        out.check_finite(self.name())
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,658 @@
+//! Unit tests: closed forms, physical trends, equilibrium, quadrature.
+
+use super::*;
+use approx::assert_relative_eq;
+
+/// A small planetary-rover wheel: r = 0.25 m, b = 0.125 m.
+const R: f64 = 0.25;
+const B: f64 = 0.125;
+
+fn model(soil: Soil) -> BekkerWong {
+    BekkerWong::new(BekkerWongParams::with_soil(soil)).unwrap()
+}
+
+fn input(slip: f64, support: Support) -> ContactInput {
+    // drive-positive slip s (seed-000 definitions): driving, rω = 0.1 m/s and
+    // v = rω(1 − s); braking, v = 0.1 m/s and rω = v(1 + s).
+    let (r_omega, v) = if slip >= 0.0 {
+        (0.1, 0.1 * (1.0 - slip))
+    } else {
+        (0.1 * (1.0 + slip), 0.1)
+    };
+    ContactInput {
+        radius: R,
+        width: B,
+        omega: r_omega / R,
+        v_x: v,
+        v_y: 0.0,
+        support,
+    }
+}
+
+fn at_load(m: &BekkerWong, slip: f64, load: f64) -> ContactOutput {
+    m.evaluate(&input(slip, Support::Load(load))).unwrap()
+}
+
+/// Soil without shear strength and with the stress peak at bottom dead
+/// centre: the Wong–Reece integrals reduce to Bekker's plate integrals.
+fn frictionless(n: f64) -> Soil {
+    Soil {
+        n,
+        cohesion: 0.0,
+        friction_angle: 0.0,
+        a0: 0.0,
+        a1: 0.0,
+        rear_angle_ratio: 0.0,
+        ..BekkerWongParams::DRY_SAND
+    }
+}
+
+#[test]
+fn input_helper_produces_the_requested_slip() {
+    for s in [-0.5, -0.1, 0.0, 0.2, 0.7] {
+        assert_relative_eq!(
+            input(s, Support::Load(1.0)).slip_drive_positive(),
+            s,
+            epsilon = 1e-12
+        );
+    }
+}
+
+#[test]
+fn default_soil_is_the_library_dry_sand() {
+    let lib = soil::by_key("dry_sand").unwrap().soil;
+    let d = BekkerWongParams::DRY_SAND;
+    for (a, b) in [
+        (d.n, lib.n),
+        (d.kc, lib.kc),
+        (d.kphi, lib.kphi),
+        (d.cohesion, lib.cohesion),
+        (d.friction_angle, lib.friction_angle),
+        (d.shear_modulus, lib.shear_modulus),
+        (d.a0, lib.a0),
+        (d.a1, lib.a1),
+        (d.rear_angle_ratio, lib.rear_angle_ratio),
+    ] {
+        assert_relative_eq!(a, b, max_relative = 1e-14);
+    }
+}
+
+#[test]
+fn bekker_plate_pressure_scales_as_sinkage_to_the_n_and_inverts() {
+    let soil = BekkerWongParams::DRY_SAND;
+    let z = 0.03;
+    let p = bekker_pressure(&soil, B, z);
+    assert_relative_eq!(
+        p,
+        (soil.kc / B + soil.kphi) * z.powf(soil.n),
+        max_relative = 1e-14
+    );
+    assert_relative_eq!(
+        bekker_pressure(&soil, B, 2.0 * z) / p,
+        2f64.powf(1.1),
+        max_relative = 1e-12
+    );
+    // a narrower plate sinks the cohesive term kc/b deeper into the modulus
+    let narrow = bekker_pressure(&soil, B / 2.0, z);
+    assert_relative_eq!(
+        narrow - p,
+        soil.kc / B * z.powf(soil.n),
+        max_relative = 1e-9
+    );
+    assert_relative_eq!(
+        bekker_plate_sinkage(&soil, B, p).unwrap(),
+        z,
+        max_relative = 1e-12
+    );
+    assert_eq!(bekker_pressure(&soil, B, -0.01), 0.0);
+}
+
+#[test]
+fn bekker_compaction_resistance_for_n_1_has_the_published_constant_0_85854() {
+    // Rc = k'/2 · z0², z0 = (3W/(2k'√D))^(2/3)  ⇒  Rc = ½(3/2)^(4/3)·(W/√D)^(4/3)/k'^(1/3)
+    let constant = 0.5 * 1.5f64.powf(4.0 / 3.0);
+    assert!((constant - 0.85854).abs() < 0.5e-5, "{constant}");
+    let soil = Soil {
+        n: 1.0,
+        ..BekkerWongParams::DRY_SAND
+    };
+    for (w, r, b) in [(100.0, 0.25, 0.125), (1500.0, 0.4, 0.3), (5.0, 0.05, 0.03)] {
+        let kb = soil.kc + b * soil.kphi;
+        let d: f64 = 2.0 * r;
+        let expected = constant * (w / d.sqrt()).powf(4.0 / 3.0) / kb.powf(1.0 / 3.0);
+        let rc = bekker_compaction_resistance(w, &soil, r, b).unwrap();
+        assert_relative_eq!(rc, expected, max_relative = 1e-12);
+    }
+}
+
+#[test]
+fn closed_forms_refuse_bad_geometry_naming_the_parameter() {
+    let soil = BekkerWongParams::DRY_SAND;
+    let err = bekker_static_sinkage(10.0, &soil, -0.1, B).unwrap_err();
+    assert!(err.to_string().contains("radius = -0.1"), "{err}");
+    let err = bekker_static_sinkage(-1.0, &soil, R, B).unwrap_err();
+    assert!(err.to_string().contains("load"), "{err}");
+    let bad = Soil { n: 3.0, ..soil };
+    assert!(bekker_compaction_resistance(10.0, &bad, R, B).is_err());
+}
+
+/// With no shear strength and θm = θr = 0 the stress is radial Bekker
+/// pressure at the local depth, so −DP = r·b∫σ sin θ dθ = b∫₀^z p dz′ exactly
+/// — Bekker's compaction resistance integral — for any n.
+#[test]
+fn motion_resistance_equals_bekker_rut_work_when_stress_peaks_at_bottom() {
+    for n in [0.5, 1.0, 1.1, 1.6] {
+        let m = BekkerWong::new(BekkerWongParams {
+            quadrature_order: MAX_QUADRATURE_ORDER,
+            ..BekkerWongParams::with_soil(frictionless(n))
+        })
+        .unwrap();
+        let z = 0.03;
+        let out = m
+            .evaluate(&input(
+                0.2,
+                Support::Penetration {
+                    depth: z,
+                    rate: 0.0,
+                },
+            ))
+            .unwrap();
+        let soil = frictionless(n);
+        let rut_work = B * soil.bekker_modulus(B) * z.powf(n + 1.0) / (n + 1.0);
+        assert_relative_eq!(-out.longitudinal_force, rut_work, max_relative = 1e-5);
+        assert_eq!(out.resistance_torque, 0.0);
+    }
+}
+
+/// Same frictionless soil: W = b∫p dx exactly; Bekker's closed form
+/// approximates the chord by x² ≈ D(z0 − z), so its sinkage approaches the
+/// exact one as z0/D → 0. This holds for n = 1 only: Bekker's factor
+/// (3 − n)/3 is itself a fit of the exact chord integral B(n+1, ½)/2, exact
+/// at n = 0 and n = 1 (at n = 1.1 it is 2.4 % low: 0.6333 vs 0.6487).
+#[test]
+fn shallow_sinkage_tends_to_bekker_static_sinkage_for_n_1() {
+    let soil = frictionless(1.0);
+    let m = model(soil);
+    let mut last = f64::INFINITY;
+    for load in [400.0, 40.0, 4.0] {
+        let exact = at_load(&m, 0.0, load).sinkage;
+        let bekker = bekker_static_sinkage(load, &soil, R, B).unwrap();
+        let err = (exact / bekker - 1.0).abs();
+        assert!(err < last, "error {err} did not shrink with the load");
+        assert!(
+            err < 0.05 * (exact / (2.0 * R)).sqrt() + 1e-4,
+            "z {exact}, error {err}"
+        );
+        last = err;
+    }
+    assert!(last < 5e-3, "{last}");
+}
+
+#[test]
+fn static_equilibrium_under_load_matches_the_load() {
+    for key in [
+        "dry_sand",
+        "lete_sand",
+        "lunar_nominal",
+        "heavy_clay_wes_25",
+        "snow_us",
+    ] {
+        let m = model(soil::by_key(key).unwrap().soil);
+        for slip in [-0.4, 0.0, 0.3, 0.9] {
+            let out = at_load(&m, slip, 150.0);
+            assert_relative_eq!(out.normal_force, 150.0, max_relative = 1e-6);
+            assert!(
+                out.sinkage > 0.0 && out.sinkage < R,
+                "{key}: {}",
+                out.sinkage
+            );
+        }
+    }
+}
+
+#[test]
+fn penetration_at_the_equilibrium_sinkage_gives_back_the_load() {
+    let m = model(BekkerWongParams::DRY_SAND);
+    let loaded = at_load(&m, 0.25, 200.0);
+    let pen = m
+        .evaluate(&input(
+            0.25,
+            Support::Penetration {
+                depth: loaded.sinkage,
+                rate: 0.0,
+            },
+        ))
+        .unwrap();
+    assert_relative_eq!(pen.normal_force, 200.0, max_relative = 1e-6);
+    assert_relative_eq!(
+        pen.longitudinal_force,
+        loaded.longitudinal_force,
+        max_relative = 1e-9
+    );
+    assert_relative_eq!(
+        pen.resistance_torque,
+        loaded.resistance_torque,
+        max_relative = 1e-9
+    );
+}
+
+#[test]
+fn damping_adds_damping_times_rate_to_the_normal_force_only() {
+    let m = model(BekkerWongParams::DRY_SAND);
+    let still = m
+        .evaluate(&input(
+            0.2,
+            Support::Penetration {
+                depth: 0.02,
+                rate: 0.0,
+            },
+        ))
+        .unwrap();
+    let moving = m
+        .evaluate(&input(
+            0.2,
+            Support::Penetration {
+                depth: 0.02,
+                rate: 0.05,
+            },
+        ))
+        .unwrap();
+    assert_relative_eq!(
+        moving.normal_force - still.normal_force,
+        m.params().damping * 0.05,
+        max_relative = 1e-9
+    );
+    assert_eq!(moving.longitudinal_force, still.longitudinal_force);
+    // pulling out faster than the damping allows: no force at all
+    let leaving = m
+        .evaluate(&input(
+            0.2,
+            Support::Penetration {
+                depth: 0.02,
+                rate: -1e3,
+            },
+        ))
+        .unwrap();
+    assert_eq!(leaving.normal_force, 0.0);
+    assert_eq!(leaving.longitudinal_force, 0.0);
+}
+
+#[test]
+fn no_force_above_the_ground() {
+    let m = model(BekkerWongParams::DRY_SAND);
+    for depth in [0.0, -0.01] {
+        let out = m
+            .evaluate(&input(0.3, Support::Penetration { depth, rate: 1.0 }))
+            .unwrap();
+        assert_eq!(out, ContactOutput::NONE);
+    }
+    assert_eq!(at_load(&m, 0.3, 0.0), ContactOutput::NONE);
+}
+
+#[test]
+fn sinkage_and_entry_angle_rise_with_load() {
+    let m = model(BekkerWongParams::DRY_SAND);
+    let mut last = ContactOutput::NONE;
+    for load in [20.0, 50.0, 100.0, 200.0, 400.0, 800.0] {
+        let out = at_load(&m, 0.2, load);
+        assert!(out.sinkage > last.sinkage, "load {load}: {}", out.sinkage);
+        assert_relative_eq!(
+            out.entry_angle,
+            (1.0 - out.sinkage / R).acos(),
+            max_relative = 1e-12
+        );
+        assert!(out.entry_angle > last.entry_angle);
+        assert_eq!(out.exit_angle, 0.0);
+        last = out;
+    }
+}
+
+#[test]
+fn drawbar_pull_and_torque_rise_with_slip() {
+    for key in [
+        "dry_sand",
+        "lete_sand",
+        "lunar_nominal",
+        "sandy_loam_michigan_23",
+    ] {
+        let m = model(soil::by_key(key).unwrap().soil);
+        let mut last = at_load(&m, 0.0, 150.0);
+        for i in 1..=19 {
+            let s = i as f64 * 0.05;
+            let out = at_load(&m, s, 150.0);
+            assert!(
+                out.longitudinal_force > last.longitudinal_force,
+                "{key} s = {s}: {} after {}",
+                out.longitudinal_force,
+                last.longitudinal_force
+            );
+            assert!(
+                out.resistance_torque > last.resistance_torque,
+                "{key} s = {s}"
+            );
+            last = out;
+        }
+    }
+}
+
+#[test]
+fn loose_dry_sand_resists_at_low_slip_and_pulls_at_high_slip() {
+    let m = model(BekkerWongParams::DRY_SAND);
+    let low = at_load(&m, 0.02, 150.0);
+    let high = at_load(&m, 0.6, 150.0);
+    assert!(low.longitudinal_force < 0.0, "{}", low.longitudinal_force);
+    assert!(high.longitudinal_force > 0.0, "{}", high.longitudinal_force);
+}
+
+#[test]
+fn torque_is_positive_when_driving_and_negative_when_braking() {
+    let m = model(BekkerWongParams::DRY_SAND);
+    for s in [0.05, 0.3, 1.0] {
+        assert!(at_load(&m, s, 150.0).resistance_torque > 0.0);
+    }
+    for s in [-0.3, -1.0] {
+        let out = at_load(&m, s, 150.0);
+        assert!(out.resistance_torque < 0.0, "s = {s}");
+        assert!(out.longitudinal_force < 0.0, "s = {s}");
+    }
+}
+
+/// s = 1 (spinning in place) with φ = 0 and K → 0: τ = c on the whole arc,
+/// so T = r²·b·c·(θf + θr) exactly.
+#[test]
+fn fully_mobilised_cohesive_shear_gives_torque_r2_b_c_times_arc() {
+    let soil = Soil {
+        friction_angle: 0.0,
+        shear_modulus: 1e-9,
+        rear_angle_ratio: 0.3,
+        cohesion: 5_000.0,
+        ..BekkerWongParams::DRY_SAND
+    };
+    let m = model(soil);
+    let out = m
+        .evaluate(&ContactInput {
+            radius: R,
+            width: B,
+            omega: 2.0,
+            v_x: 0.0,
+            v_y: 0.0,
+            support: Support::Penetration {
+                depth: 0.02,
+                rate: 0.0,
+            },
+        })
+        .unwrap();
+    let arc = out.entry_angle + out.exit_angle;
+    assert_relative_eq!(out.exit_angle, 0.3 * out.entry_angle, max_relative = 1e-12);
+    assert_relative_eq!(
+        out.resistance_torque,
+        R * R * B * 5_000.0 * arc,
+        max_relative = 1e-6
+    );
+}
+
+#[test]
+fn locked_wheel_skids_with_finite_forces() {
+    let m = model(BekkerWongParams::DRY_SAND);
+    let out = m
+        .evaluate(&ContactInput {
+            radius: R,
+            width: B,
+            omega: 0.0,
+            v_x: 0.2,
+            v_y: 0.0,
+            support: Support::Load(150.0),
+        })
+        .unwrap();
+    assert!(out.longitudinal_force < 0.0);
+    // fully developed negative shear: at most the Mohr–Coulomb limit
+    let limit = 150.0 * BekkerWongParams::DRY_SAND.friction_angle.tan()
+        + BekkerWongParams::DRY_SAND.cohesion * R * B * (out.entry_angle + out.exit_angle)
+        + 1.0;
+    assert!(-out.longitudinal_force < 2.0 * limit);
+}
+
+#[test]
+fn rolling_backwards_mirrors_drawbar_pull_and_torque() {
+    let m = model(BekkerWongParams::DRY_SAND);
+    let fwd = input(0.3, Support::Load(150.0));
+    let back = ContactInput {
+        omega: -fwd.omega,
+        v_x: -fwd.v_x,
+        ..fwd
+    };
+    let a = m.evaluate(&fwd).unwrap();
+    let b = m.evaluate(&back).unwrap();
+    assert_relative_eq!(a.normal_force, b.normal_force, max_relative = 1e-12);
+    assert_relative_eq!(a.sinkage, b.sinkage, max_relative = 1e-12);
+    assert_relative_eq!(
+        a.longitudinal_force,
+        -b.longitudinal_force,
+        max_relative = 1e-12
+    );
+    assert_relative_eq!(
+        a.resistance_torque,
+        -b.resistance_torque,
+        max_relative = 1e-12
+    );
+}
+
+#[test]
+fn lateral_force_opposes_side_slip_grows_with_slip_angle_and_stays_below_shear_strength() {
+    let soil = BekkerWongParams::DRY_SAND;
+    let m = model(soil);
+    let base = input(0.2, Support::Load(150.0));
+    assert_eq!(m.evaluate(&base).unwrap().lateral_force, 0.0);
+    let mut last = 0.0;
+    for deg in [2.0_f64, 5.0, 10.0, 20.0, 40.0, 80.0] {
+        let vy = base.v_x * deg.to_radians().tan();
+        let left = m.evaluate(&ContactInput { v_y: vy, ..base }).unwrap();
+        let right = m.evaluate(&ContactInput { v_y: -vy, ..base }).unwrap();
+        assert!(left.lateral_force < 0.0);
+        assert_relative_eq!(
+            left.lateral_force,
+            -right.lateral_force,
+            max_relative = 1e-12
+        );
+        assert!(-left.lateral_force > last, "{deg} deg");
+        last = -left.lateral_force;
+        // τy ≤ c + σ tanφ on the arc; σ's vertical resultant is ≤ W (τ sinθ ≥ 0 when driving)
+        let arc = left.entry_angle + left.exit_angle;
+        let bound = soil.cohesion * R * B * arc
+            + left.normal_force * soil.friction_angle.tan() / left.entry_angle.cos();
+        assert!(last <= bound, "{last} > {bound}");
+    }
+    // a wheel spinning on the spot (v_x = 0) while sliding sideways still
+    // shears the soil laterally: jy = r(θf − θ)·v_y/(rω)
+    let spinning = m
+        .evaluate(&ContactInput {
+            v_x: 0.0,
+            v_y: 0.05,
+            ..base
+        })
+        .unwrap();
+    assert!(spinning.lateral_force < 0.0, "{}", spinning.lateral_force);
+}
+
+#[test]
+fn penetration_past_the_axle_is_clamped_and_finite() {
+    let m = model(BekkerWongParams::DRY_SAND);
+    let out = m
+        .evaluate(&input(
+            0.3,
+            Support::Penetration {
+                depth: 2.0 * R,
+                rate: 0.0,
+            },
+        ))
+        .unwrap();
+    assert_eq!(out.sinkage, R);
+    assert_relative_eq!(
+        out.entry_angle,
+        std::f64::consts::FRAC_PI_2,
+        max_relative = 1e-12
+    );
+    assert!(out.normal_force > 0.0);
+}
+
+/// Wong–Reece at zero slip versus Bekker's Rc at the same load (table in the
+/// crate docs). At s = 0 the Janosi shear displacement is not zero,
+/// j = r[(θf − θ) − (sin θf − sin θ)] ≈ r(θf³ − θ³)/6 > 0, so a driving shear
+/// offsets part of the compaction resistance; the offset grows with θf and
+/// tan φ, so the ratio falls with load (dry sand 1.13 → 0.69 from 50 to
+/// 400 N; lunar soil reaches 0.14 at 400 N). Only the loose band (0.5, 2) is
+/// asserted, for dry sand at moderate loads.
+#[test]
+fn zero_slip_motion_resistance_is_within_a_factor_two_of_bekker_compaction_resistance() {
+    let soil = BekkerWongParams::DRY_SAND;
+    let m = model(soil);
+    for load in [50.0, 150.0, 400.0] {
+        let out = at_load(&m, 0.0, load);
+        let rc = bekker_compaction_resistance(load, &soil, R, B).unwrap();
+        let ratio = -out.longitudinal_force / rc;
+        assert!((0.5..2.0).contains(&ratio), "load {load}: ratio {ratio}");
+    }
+}
+
+/// A towed wheel (braking slip at which the torque vanishes) is what Bekker's
+/// Rc describes. Its Wong–Reece resistance must exceed Rc: with θm = a0·θf
+/// the rear-region stress is below the Bekker pressure at the local depth,
+/// and Bekker's chord x² ≈ D(z0 − z) overstates the bearing length, so the
+/// Wong–Reece wheel sinks deeper (≈ 1.24×) and −DP = b∫p dz grows as
+/// z^(n+1). Found: 1.40–1.49 over four sands and regoliths and 50–400 N;
+/// asserted: 1 ≤ ratio < 2.
+#[test]
+fn towed_wheel_resistance_exceeds_bekker_compaction_resistance() {
+    for key in ["dry_sand", "lete_sand", "lunar_nominal"] {
+        let soil = soil::by_key(key).unwrap().soil;
+        let m = model(soil);
+        for load in [50.0, 400.0] {
+            let (mut lo, mut hi) = (-0.99, 0.0);
+            for _ in 0..50 {
+                let mid = 0.5 * (lo + hi);
+                if at_load(&m, mid, load).resistance_torque > 0.0 {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                }
+            }
+            let towed = at_load(&m, 0.5 * (lo + hi), load);
+            assert!(towed.resistance_torque.abs() < 1e-6 * load * R);
+            let rc = bekker_compaction_resistance(load, &soil, R, B).unwrap();
+            let ratio = -towed.longitudinal_force / rc;
+            assert!((1.0..2.0).contains(&ratio), "{key} {load} N: ratio {ratio}");
+        }
+    }
+}
+
+fn forces(m: &BekkerWong, slip: f64, depth: f64, vy: f64) -> [f64; 4] {
+    let out = m
+        .evaluate(&ContactInput {
+            v_y: vy,
+            ..input(slip, Support::Penetration { depth, rate: 0.0 })
+        })
+        .unwrap();
+    [
+        out.normal_force,
+        out.longitudinal_force,
+        out.resistance_torque / R,
+        out.lateral_force,
+    ]
+}
+
+/// Doubling the quadrature order from the default changes no force by more
+/// than 1e-4 of the normal force (sands and regoliths, n ≥ 0.7).
+#[test]
+fn forces_converge_when_the_quadrature_order_doubles() {
+    for key in [
+        "dry_sand",
+        "lete_sand",
+        "lunar_nominal",
+        "toyoura_sand",
+        "snow_us",
+    ] {
+        let soil = soil::by_key(key).unwrap().soil;
+        let coarse = model(soil);
+        let fine = BekkerWong::new(BekkerWongParams {
+            quadrature_order: 2 * DEFAULT_QUADRATURE_ORDER,
+            ..BekkerWongParams::with_soil(soil)
+        })
+        .unwrap();
+        for (slip, depth, vy) in [
+            (0.0, 0.01, 0.0),
+            (0.3, 0.02, 0.02),
+            (0.8, 0.05, 0.05),
+            (-0.3, 0.02, 0.0),
+        ] {
+            let a = forces(&coarse, slip, depth, vy);
+            let b = forces(&fine, slip, depth, vy);
+            for i in 0..4 {
+                let change = (a[i] - b[i]).abs() / b[0];
+                assert!(
+                    change < 1e-4,
+                    "{key} s {slip} z {depth}: component {i} changed {change}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn no_equilibrium_when_the_wheel_would_sink_past_its_axle() {
+    let snow = soil::by_key("snow_us").unwrap().soil;
+    let m = model(snow);
+    let err = m.evaluate(&input(0.2, Support::Load(1e6))).unwrap_err();
+    assert!(matches!(err, ContactError::NoEquilibrium { .. }), "{err}");
+}
+
+#[test]
+fn non_physical_parameters_are_refused_naming_parameter_value_and_range() {
+    let bad = |p: BekkerWongParams| BekkerWong::new(p).unwrap_err().to_string();
+    let d = BekkerWongParams::default();
+    let msg = bad(BekkerWongParams {
+        quadrature_order: 1,
+        ..d
+    });
+    assert!(
+        msg.contains("quadrature_order = 1") && msg.contains("64"),
+        "{msg}"
+    );
+    let msg = bad(BekkerWongParams {
+        quadrature_order: 65,
+        ..d
+    });
+    assert!(msg.contains("quadrature_order"), "{msg}");
+    let msg = bad(BekkerWongParams { damping: -1.0, ..d });
+    assert!(msg.contains("damping = -1"), "{msg}");
+    let msg = bad(BekkerWongParams {
+        lateral_shear_modulus: Some(0.0),
+        ..d
+    });
+    assert!(msg.contains("lateral_shear_modulus"), "{msg}");
+    let msg = bad(BekkerWongParams {
+        soil: Soil { n: -1.0, ..d.soil },
+        ..d
+    });
+    assert!(msg.contains("n = -1"), "{msg}");
+    let msg = bad(BekkerWongParams {
+        damping: f64::NAN,
+        ..d
+    });
+    assert!(msg.contains("damping"), "{msg}");
+}
+
+#[test]
+fn invalid_inputs_are_errors_not_panics() {
+    let m = model(BekkerWongParams::DRY_SAND);
+    let mut i = input(0.2, Support::Load(100.0));
+    i.radius = f64::NAN;
+    assert!(m.evaluate(&i).is_err());
+    let narrow = model(Soil {
+        kc: -1e6,
+        ..BekkerWongParams::DRY_SAND
+    });
+    let err = narrow
+        .evaluate(&input(0.2, Support::Load(100.0)))
+        .unwrap_err();
+    assert!(err.to_string().contains("width"), "{err}");
+}

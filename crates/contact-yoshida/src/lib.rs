@@ -1,0 +1,367 @@
+//! The load–traction-factor contact law of Yoshida, Asai and Hamano
+//! (seed 004, §4 "Simulation model", eqs. 1–3, Fig. 10).
+//!
+//! # Model
+//! * **Slip ratio** — seed 004 eq. (1), `s = (vx − vw)/vx` braking,
+//!   `s = (vx − vw)/vw` accelerating, with `vw = r·ω`:
+//!   [`contact::slip_ratio_drive_negative`]. `s < 0` when the wheel drives,
+//!   `s = −1` for a wheel spinning on a stalled rover.
+//! * **Traction** — seed 004 eq. (2): `ft = fn·f(s)` where the load–traction
+//!   factor `f(s) ∈ [−1, 1]`. The seed identified `f` from its test-bed runs
+//!   as "a quadratic function estimated by the least square computation"
+//!   (Fig. 10: traction-force coefficient ≈ 0.1–0.2 over `s ∈ [−1, 0]`). Here
+//!   `f` is the odd quadratic
+//!
+//!   `f(s) = −(a1·s + a2·s·|s|)`, clamped to `[−1, 1]`,
+//!
+//!   so that for a driving wheel (`s = −u`, `u = |s|`) `f = a1·u + a2·u²`,
+//!   and a braking wheel gets the same magnitude with the opposite sign.
+//!   Being odd, `f(0) = 0`: a free-rolling wheel transmits no traction.
+//! * **Normal force** — seed 004 eq. (3), `fn = −Kw·h − Dw·ḣ`
+//!   ([`contact::NormalCompliance`], penetration `depth = −h`); an imposed
+//!   load ([`contact::Support::Load`]) is carried by rigid ground (sinkage 0).
+//! * **Lateral force** — the seed models traction only. For a usable 3-D
+//!   model a regularised Coulomb side force is added,
+//!   `fy = −μy·fn·tanh(v_y / v_reg)` (opposes lateral sliding). Longitudinal
+//!   and lateral forces are independent (no combined-slip coupling).
+//! * **Resistance torque** `T = ft·r` (positive opposes a positive spin).
+//!
+//! # Default coefficients — an approximation of Fig. 10, not a fit
+//! The figure's data are not given in the seed's text. The defaults
+//! `a1 = 0.44`, `a2 = −0.22` are chosen to have the figure's shape: `f(0) = 0`,
+//! the driving traction coefficient rising with `|s|` and saturating at
+//! `|s| = 1` (`df/ds = 0` there) at a peak of `f(−1) = 0.22`, passing 0.1
+//! near `s = −0.27` and 0.2 near `s = −0.7`. Replace them with a least-squares
+//! fit to your own drawbar-pull data for quantitative work.
+#![forbid(unsafe_code)]
+
+use contact::{
+    ContactError, ContactInput, ContactModel, ContactOutput, NormalCompliance,
+    slip_ratio_drive_negative,
+};
+use serde::{Deserialize, Serialize};
+
+/// Parameters of the load–traction-factor law.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct YoshidaParams {
+    /// Linear coefficient a1 of `f(s) = −(a1·s + a2·s·|s|)`, dimensionless,
+    /// `0 ≤ a1 ≤ 10` (the initial slope of traction against driving slip).
+    /// Default 0.44 (shape of seed 004 Fig. 10, see crate docs).
+    pub a1: f64,
+    /// Quadratic coefficient a2, dimensionless, `−10 ≤ a2 ≤ 10` and
+    /// `a1 + a2 ≥ 0` (traction never reverses on `|s| ≤ 1`). Negative values
+    /// make the curve saturate. Default −0.22.
+    pub a2: f64,
+    /// Normal spring–damper Kw, Dw of seed 004 eq. (3). Default Kw = 1e6 N/m,
+    /// Dw = 1e4 N·s/m.
+    pub compliance: NormalCompliance,
+    /// Lateral friction coefficient μy, dimensionless, `0 ≤ μy ≤ 10`.
+    /// Not in seed 004; default 0.3, the wheel–ground friction of seed 002
+    /// §7.5.
+    pub lateral_friction: f64,
+    /// Regularisation velocity `v_reg` of the lateral force, m/s, `> 0`: the
+    /// side-slip speed at which the side force reaches 76 % of `μy·fn`.
+    /// Default 0.01 m/s.
+    pub lateral_regularisation_velocity: f64,
+}
+
+impl Default for YoshidaParams {
+    fn default() -> Self {
+        YoshidaParams {
+            a1: 0.44,
+            a2: -0.22,
+            compliance: NormalCompliance::default(),
+            lateral_friction: 0.3,
+            lateral_regularisation_velocity: 0.01,
+        }
+    }
+}
+
+/// A parameter outside its physical range.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("Yoshida contact parameter {name} = {value} is out of range: {rule}")]
+pub struct ParamError {
+    /// Parameter name.
+    pub name: &'static str,
+    /// Its value.
+    pub value: f64,
+    /// The allowed range.
+    pub rule: &'static str,
+}
+
+fn check(name: &'static str, value: f64, ok: bool, rule: &'static str) -> Result<(), ParamError> {
+    if value.is_finite() && ok {
+        Ok(())
+    } else {
+        Err(ParamError { name, value, rule })
+    }
+}
+
+impl YoshidaParams {
+    /// Checks every parameter against its physical range.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        check(
+            "a1",
+            self.a1,
+            (0.0..=10.0).contains(&self.a1),
+            "0 <= a1 <= 10",
+        )?;
+        check(
+            "a2",
+            self.a2,
+            (-10.0..=10.0).contains(&self.a2),
+            "-10 <= a2 <= 10",
+        )?;
+        check(
+            "a1 + a2",
+            self.a1 + self.a2,
+            self.a1 + self.a2 >= 0.0,
+            "a1 + a2 >= 0 (traction must not reverse sign for |s| <= 1)",
+        )?;
+        check(
+            "compliance.stiffness",
+            self.compliance.stiffness,
+            self.compliance.stiffness > 0.0,
+            "finite and > 0 N/m",
+        )?;
+        check(
+            "compliance.damping",
+            self.compliance.damping,
+            self.compliance.damping >= 0.0,
+            "finite and >= 0 N*s/m",
+        )?;
+        check(
+            "lateral_friction",
+            self.lateral_friction,
+            (0.0..=10.0).contains(&self.lateral_friction),
+            "0 <= mu_y <= 10",
+        )?;
+        check(
+            "lateral_regularisation_velocity",
+            self.lateral_regularisation_velocity,
+            self.lateral_regularisation_velocity > 0.0,
+            "finite and > 0 m/s",
+        )
+    }
+
+    /// The load–traction factor `f(s) = −(a1·s + a2·s·|s|)` clamped to
+    /// `[−1, 1]`, with `s` the seed-004 slip ratio (negative when driving).
+    pub fn traction_factor(&self, s: f64) -> f64 {
+        (-(self.a1 * s + self.a2 * s * s.abs())).clamp(-1.0, 1.0)
+    }
+}
+
+/// The seed-004 contact model (see the crate documentation).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Yoshida {
+    params: YoshidaParams,
+}
+
+impl Yoshida {
+    /// Builds the model after validating `params`.
+    pub fn new(params: YoshidaParams) -> Result<Yoshida, ParamError> {
+        params.validate()?;
+        Ok(Yoshida { params })
+    }
+
+    /// The (validated) parameters.
+    pub fn params(&self) -> &YoshidaParams {
+        &self.params
+    }
+}
+
+impl ContactModel for Yoshida {
+    fn name(&self) -> &str {
+        "yoshida"
+    }
+
+    fn evaluate(&self, input: &ContactInput) -> Result<ContactOutput, ContactError> {
+        input.validate()?;
+        let p = &self.params;
+        let (normal_force, sinkage) = p.compliance.normal_force(input.support);
+        let s = slip_ratio_drive_negative(input.radius * input.omega, input.v_x);
+        let longitudinal_force = normal_force * p.traction_factor(s);
+        let lateral_force = -p.lateral_friction
+            * normal_force
+            * (input.v_y / p.lateral_regularisation_velocity).tanh();
+        ContactOutput {
+            normal_force,
+            longitudinal_force,
+            lateral_force,
+            resistance_torque: longitudinal_force * input.radius,
+            sinkage,
+            entry_angle: 0.0,
+            exit_angle: 0.0,
+        }
+        .check_finite(self.name())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+    use contact::Support;
+
+    fn input(omega: f64, v_x: f64, v_y: f64, load: f64) -> ContactInput {
+        ContactInput {
+            radius: 0.1,
+            width: 0.05,
+            omega,
+            v_x,
+            v_y,
+            support: Support::Load(load),
+        }
+    }
+
+    fn model() -> Yoshida {
+        Yoshida::new(YoshidaParams::default()).unwrap()
+    }
+
+    #[test]
+    fn free_rolling_wheel_transmits_no_traction() {
+        let p = YoshidaParams::default();
+        assert_eq!(p.traction_factor(0.0), 0.0);
+        let out = model().evaluate(&input(5.0, 0.5, 0.0, 100.0)).unwrap();
+        assert_eq!(out.longitudinal_force, 0.0);
+        assert_eq!(out.resistance_torque, 0.0);
+    }
+
+    #[test]
+    fn accelerating_wheel_has_negative_slip_and_forward_traction() {
+        // eq. 1 accelerating: vw = rω = 0.5, vx = 0.4 → s = (0.4−0.5)/0.5 = −0.2
+        let out = model().evaluate(&input(5.0, 0.4, 0.0, 100.0)).unwrap();
+        let f = 0.44 * 0.2 - 0.22 * 0.04; // a1·|s| + a2·s²
+        assert_relative_eq!(out.longitudinal_force, 100.0 * f, epsilon = 1e-9);
+        assert!(out.longitudinal_force > 0.0);
+        assert_relative_eq!(out.resistance_torque, out.longitudinal_force * 0.1);
+    }
+
+    #[test]
+    fn braking_wheel_gets_the_opposite_traction() {
+        // eq. 1 braking: vw = 0.4, vx = 0.5 → s = (0.5−0.4)/0.5 = +0.2
+        let brake = model().evaluate(&input(4.0, 0.5, 0.0, 100.0)).unwrap();
+        let drive = model().evaluate(&input(5.0, 0.4, 0.0, 100.0)).unwrap();
+        assert!(brake.longitudinal_force < 0.0);
+        assert_relative_eq!(
+            brake.longitudinal_force,
+            -drive.longitudinal_force,
+            epsilon = 1e-12
+        );
+    }
+
+    #[test]
+    fn traction_factor_is_odd_in_slip() {
+        let p = YoshidaParams::default();
+        for i in 0..=100 {
+            let s = i as f64 / 100.0;
+            assert_eq!(p.traction_factor(-s), -p.traction_factor(s));
+        }
+    }
+
+    #[test]
+    fn default_factor_saturates_at_full_slip_like_fig_10() {
+        let p = YoshidaParams::default();
+        // monotone rise on [−1, 0] towards s = −1 ...
+        let mut last = 0.0;
+        for i in 1..=100 {
+            let f = p.traction_factor(-(i as f64) / 100.0);
+            assert!(f > last, "not rising at s = -{i}/100");
+            last = f;
+        }
+        // ... to a peak in the figure's 0.2–0.25 band with zero slope there
+        assert_relative_eq!(p.traction_factor(-1.0), 0.22, epsilon = 1e-12);
+        let slope = (p.traction_factor(-1.0) - p.traction_factor(-1.0 + 1e-6)) / 1e-6;
+        assert!(slope.abs() < 1e-5, "slope at s = -1: {slope}");
+        // a stalled rover with a spinning wheel: s = −1 (eq. 1)
+        let out = model().evaluate(&input(5.0, 0.0, 0.0, 100.0)).unwrap();
+        assert_relative_eq!(out.longitudinal_force, 22.0, epsilon = 1e-9);
+    }
+
+    #[test]
+    fn factor_is_clamped_to_unit_magnitude() {
+        let p = YoshidaParams {
+            a1: 5.0,
+            a2: 0.0,
+            ..Default::default()
+        };
+        assert_eq!(p.traction_factor(-0.5), 1.0);
+        assert_eq!(p.traction_factor(0.5), -1.0);
+        let out = Yoshida::new(p)
+            .unwrap()
+            .evaluate(&input(5.0, 0.0, 0.0, 40.0))
+            .unwrap();
+        assert_eq!(out.longitudinal_force, 40.0);
+    }
+
+    #[test]
+    fn normal_force_is_the_spring_damper_of_eq_3() {
+        let out = model()
+            .evaluate(&ContactInput {
+                support: Support::Penetration {
+                    depth: 5e-4,
+                    rate: 0.02,
+                },
+                ..input(5.0, 0.5, 0.0, 0.0)
+            })
+            .unwrap();
+        assert_relative_eq!(out.normal_force, 1e6 * 5e-4 + 1e4 * 0.02);
+        assert_eq!(out.sinkage, 0.0);
+    }
+
+    #[test]
+    fn lateral_force_opposes_side_slip_and_saturates_at_mu_y_fn() {
+        let m = model();
+        let fast = m.evaluate(&input(5.0, 0.5, 1.0, 100.0)).unwrap();
+        assert_relative_eq!(fast.lateral_force, -30.0, epsilon = 1e-9);
+        let slow = m.evaluate(&input(5.0, 0.5, -0.01, 100.0)).unwrap();
+        assert_relative_eq!(slow.lateral_force, 30.0 * 1f64.tanh(), epsilon = 1e-12);
+    }
+
+    #[test]
+    fn non_physical_parameters_are_refused_by_name() {
+        let d = YoshidaParams::default();
+        let cases = [
+            (YoshidaParams { a1: -0.1, ..d }, "a1"),
+            (YoshidaParams { a2: f64::NAN, ..d }, "a2"),
+            (
+                YoshidaParams {
+                    a1: 0.1,
+                    a2: -0.3,
+                    ..d
+                },
+                "a1 + a2",
+            ),
+            (
+                YoshidaParams {
+                    compliance: NormalCompliance {
+                        stiffness: 0.0,
+                        damping: 0.0,
+                    },
+                    ..d
+                },
+                "compliance.stiffness",
+            ),
+            (
+                YoshidaParams {
+                    lateral_friction: -1.0,
+                    ..d
+                },
+                "lateral_friction",
+            ),
+            (
+                YoshidaParams {
+                    lateral_regularisation_velocity: 0.0,
+                    ..d
+                },
+                "lateral_regularisation_velocity",
+            ),
+        ];
+        for (p, name) in cases {
+            let err = Yoshida::new(p).unwrap_err();
+            assert_eq!(err.name, name);
+            assert!(err.to_string().contains(name), "{err}");
+        }
+        assert!(d.validate().is_ok());
+    }
+}

@@ -1,0 +1,164 @@
+//! Wheel–terrain contact geometry.
+//!
+//! The wheel is a disc of radius `r`. Its contact with a height field is
+//! sought in the vertical section through the wheel centre `c` along the
+//! wheel's horizontal heading `ĥ`: the section curve `s ↦ (s, g(c + s ĥ) − c_z)`,
+//! `|s| ≤ r`. A contact is a local minimum of the distance `d(s)` from the
+//! centre to that curve with `d < r`; its penetration is `r − d`, its point
+//! `P` the closest point, and its normal the direction from `P` to the centre,
+//! completed by the terrain's lateral slope at `P` (so lateral slopes tilt the
+//! normal as the gradient says). This *closest point* search (instead of
+//! "lowest point below the axle") finds the face of a step or a wall in front
+//! of the wheel (seed 002 §6.5.1, §7.5.2) and the flank of a rock (seed 004
+//! Fig. 11), giving the seed-000 contact angle `α = atan2(−n·ĥ, n_z)`: zero on
+//! flat ground, positive while climbing, negative while descending.
+//!
+//! The distance is sampled at 17 points over `[−r, r]`; every sampled local
+//! minimum closer than `r` is refined by golden-section search on its
+//! neighbouring interval. At most two contacts are kept (the deepest), so a
+//! wheel in the corner between floor and wall touches both. Limits: the wheel
+//! is treated as upright for the search (camber from chassis roll is ignored
+//! in the geometry; the forces still act in 3D), and features narrower than
+//! `2r/16` that lie between samples can be missed unless they are the closest
+//! point near a sample.
+
+use nalgebra::Vector3;
+use terrain::Terrain;
+
+type V3 = Vector3<f64>;
+
+const SAMPLES: usize = 17;
+const GOLDEN_ITERATIONS: usize = 22;
+
+/// One contact of a wheel with the ground (world frame).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct GroundContact {
+    /// Closest ground point.
+    pub point: V3,
+    /// Unit ground normal (out of the ground).
+    pub normal: V3,
+    /// Penetration `r − d`, m (> 0).
+    pub depth: f64,
+    /// Horizontal heading used for the section.
+    pub heading: V3,
+}
+
+fn dist2(terrain: &dyn Terrain, c: &V3, h: &V3, s: f64) -> f64 {
+    let z = terrain.height(c.x + s * h.x, c.y + s * h.y) - c.z;
+    s * s + z * z
+}
+
+/// Contacts of a wheel with centre `c` and forward direction `forward` (world).
+pub(crate) fn find_contacts(
+    terrain: &dyn Terrain,
+    c: &V3,
+    forward: &V3,
+    radius: f64,
+) -> ([Option<GroundContact>; 2], usize) {
+    let mut h = V3::new(forward.x, forward.y, 0.0);
+    let hn = h.norm();
+    if hn < 1e-9 {
+        h = V3::x();
+    } else {
+        h /= hn;
+    }
+    // quick rejection: the whole section is farther than r below the centre
+    let ds = 2.0 * radius / (SAMPLES - 1) as f64;
+    let mut d2 = [0.0; SAMPLES];
+    for (k, d) in d2.iter_mut().enumerate() {
+        let s = -radius + ds * k as f64;
+        *d = dist2(terrain, c, &h, s);
+    }
+    let r2 = radius * radius;
+    let mut found: [Option<GroundContact>; 2] = [None, None];
+    let mut n_found = 0;
+    for k in 0..SAMPLES {
+        let left = if k > 0 { d2[k - 1] } else { f64::INFINITY };
+        let right = if k + 1 < SAMPLES {
+            d2[k + 1]
+        } else {
+            f64::INFINITY
+        };
+        // a local minimum of the samples (ties resolved to the first)
+        if !(d2[k] < left && d2[k] <= right) {
+            continue;
+        }
+        // the true minimum may be below r even if the sample is not, by at most ds
+        if d2[k].sqrt() > radius + ds {
+            continue;
+        }
+        let mut a = -radius + ds * (k as f64 - 1.0).max(0.0);
+        let mut b = -radius + ds * ((k + 1).min(SAMPLES - 1) as f64);
+        let inv_phi = 0.618_033_988_749_894_9;
+        let mut x1 = b - inv_phi * (b - a);
+        let mut x2 = a + inv_phi * (b - a);
+        let mut f1 = dist2(terrain, c, &h, x1);
+        let mut f2 = dist2(terrain, c, &h, x2);
+        for _ in 0..GOLDEN_ITERATIONS {
+            if f1 < f2 {
+                b = x2;
+                x2 = x1;
+                f2 = f1;
+                x1 = b - inv_phi * (b - a);
+                f1 = dist2(terrain, c, &h, x1);
+            } else {
+                a = x1;
+                x1 = x2;
+                f1 = f2;
+                x2 = a + inv_phi * (b - a);
+                f2 = dist2(terrain, c, &h, x2);
+            }
+        }
+        let (s, f) = if f1 < f2 { (x1, f1) } else { (x2, f2) };
+        let (s, f) = if d2[k] < f {
+            (-radius + ds * k as f64, d2[k])
+        } else {
+            (s, f)
+        };
+        if f >= r2 {
+            continue;
+        }
+        let d = f.sqrt();
+        let px = c.x + s * h.x;
+        let py = c.y + s * h.y;
+        let pz = terrain.height(px, py);
+        let point = V3::new(px, py, pz);
+        let to_c = c - point;
+        let n_geo = if d > 1e-12 { to_c / d } else { V3::z() };
+        // lateral slope from the gradient
+        let (gx, gy) = terrain.gradient(px, py);
+        let lat = V3::new(-h.y, h.x, 0.0);
+        let g_lat = gx * lat.x + gy * lat.y;
+        let n_h = n_geo.dot(&h);
+        let n_z = n_geo.z;
+        let normal = (h * n_h + lat * (-n_z * g_lat) + V3::z() * n_z).normalize();
+        let contact = GroundContact {
+            point,
+            normal,
+            depth: radius - d,
+            heading: h,
+        };
+        // merge near-duplicates (keep the deeper), else keep the two deepest
+        let near = (0..n_found)
+            .find(|&j| found[j].is_some_and(|g| (g.point - point).norm() < 0.05 * radius));
+        if let Some(j) = near {
+            if found[j].is_some_and(|g| g.depth < contact.depth) {
+                found[j] = Some(contact);
+            }
+        } else if n_found < 2 {
+            found[n_found] = Some(contact);
+            n_found += 1;
+        } else {
+            let depth = |j: usize| found[j].map_or(0.0, |g| g.depth);
+            let weakest = if depth(0) < depth(1) { 0 } else { 1 };
+            if depth(weakest) < contact.depth {
+                found[weakest] = Some(contact);
+            }
+        }
+    }
+    // order: deepest first
+    if n_found == 2 && found[0].map_or(0.0, |g| g.depth) < found[1].map_or(0.0, |g| g.depth) {
+        found.swap(0, 1);
+    }
+    (found, n_found)
+}

@@ -1,0 +1,335 @@
+//! Kinematics of the rocker-bogie: body poses, velocity Jacobians and the
+//! velocity-product (Coriolis/centrifugal) accelerations, all in the chassis
+//! frame.
+//!
+//! Generalized velocities `u` (15): `[v_c (3), ω_b (3), δ̇, β̇_L, β̇_R, ω_1..6]`,
+//! where `v_c` is the chassis centre-of-mass velocity and `ω_b` the chassis
+//! angular velocity, both in chassis coordinates; `δ` the differential angle
+//! (left rocker `+δ`, right rocker `−δ` about the chassis `+y`, seed 002 §5);
+//! `β_L`, `β_R` the bogie angles relative to their rockers (about `+y`);
+//! `ω_i` the wheel spin rates relative to their carriers (about the axle,
+//! positive rolling forward).
+//!
+//! For a point `r` of body `k` the chassis-frame velocity is `J_k u`; its
+//! acceleration with `u̇ = 0` (the velocity-product term) is
+//! `a⁰ = ω_b×v_c + ω_b×(ω_b×r) + 2ω_b×ṙ + r̈⁰`, with `ṙ`, `r̈⁰` the velocity and
+//! velocity-product acceleration relative to the chassis (revolute chain about
+//! parallel axes: `r̈⁰ = Ω_r×ṙ_B + Ω_b×(ṙ − ṙ_B)` on a bogie, `Ω_r×ṙ` on a
+//! rocker). Body angular velocity `ω_k = ω_b + Ω_rel`, `α⁰ = ω_b×Ω_rel + Ω̇⁰_rel`
+//! (`Ω̇⁰ = ω_i Ω_carrier×a` for a wheel's rotating axle `a`).
+
+use nalgebra::{Matrix3, Vector3};
+
+use crate::params::{RockerWheel, RoverParams};
+
+/// Number of generalized velocities.
+pub const NDOF: usize = 15;
+/// Index of the differential rate in `u`.
+pub const I_DELTA: usize = 6;
+/// Index of the left bogie rate (right is `I_BOGIE + 1`).
+pub const I_BOGIE: usize = 7;
+/// Index of the first wheel spin rate.
+pub const I_SPIN: usize = 9;
+
+pub(crate) type V3 = Vector3<f64>;
+
+/// Rotation about `+y` by `a` applied to `v`.
+pub(crate) fn rot_y(a: f64, v: V3) -> V3 {
+    let (s, c) = a.sin_cos();
+    V3::new(c * v.x + s * v.z, v.y, -s * v.x + c * v.z)
+}
+
+fn rot_y_mat(a: f64) -> Matrix3<f64> {
+    let (s, c) = a.sin_cos();
+    Matrix3::new(c, 0.0, s, 0.0, 1.0, 0.0, -s, 0.0, c)
+}
+
+fn rot_z_mat(a: f64) -> Matrix3<f64> {
+    let (s, c) = a.sin_cos();
+    Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0)
+}
+
+/// Level-pose geometry of one side, derived from the parameters.
+#[derive(Debug, Clone)]
+pub(crate) struct SideGeometry {
+    /// Rocker pivot in the chassis frame.
+    pub pivot: V3,
+    /// Rocker wheel centre relative to the pivot.
+    pub rocker_wheel: V3,
+    /// Bogie pivot relative to the rocker pivot.
+    pub bogie_pivot: V3,
+    /// Bogie wheel centres relative to the bogie pivot: `[front arm, rear arm]`.
+    pub bogie_wheels: [V3; 2],
+    /// Rocker and bogie centres of mass relative to their pivots.
+    pub rocker_com: V3,
+    /// Bogie centre of mass relative to the bogie pivot.
+    pub bogie_com: V3,
+}
+
+/// Precomputed constant geometry.
+#[derive(Debug, Clone)]
+pub(crate) struct Geom {
+    pub sides: [SideGeometry; 2],
+    pub rocker_wheel_front: bool,
+}
+
+impl Geom {
+    pub fn new(p: &RoverParams) -> Geom {
+        let g = &p.geometry;
+        let sigma = match g.rocker_wheel {
+            RockerWheel::Front => 1.0,
+            RockerWheel::Rear => -1.0,
+        };
+        let (sg, cg) = (0.5 * g.gamma).sin_cos();
+        let (sb, cb) = (0.5 * g.beta).sin_cos();
+        let side = |s: f64| SideGeometry {
+            pivot: V3::new(g.pivot_x, s * 0.5 * g.track_width, g.pivot_z),
+            rocker_wheel: V3::new(sigma * g.l1 * sg, 0.0, -g.l1 * cg),
+            bogie_pivot: V3::new(-sigma * g.lb * sg, 0.0, -g.lb * cg),
+            bogie_wheels: [
+                V3::new(g.l2 * sb, 0.0, -g.l2 * cb),
+                V3::new(-g.l2 * sb, 0.0, -g.l2 * cb),
+            ],
+            rocker_com: V3::new(p.rocker.com[0], 0.0, p.rocker.com[1]),
+            bogie_com: V3::new(p.bogie.com[0], 0.0, p.bogie.com[1]),
+        };
+        Geom {
+            sides: [side(1.0), side(-1.0)],
+            rocker_wheel_front: sigma > 0.0,
+        }
+    }
+}
+
+/// Side sign: left `+1`, right `−1`.
+pub(crate) fn side_sign(side: usize) -> f64 {
+    if side == 0 { 1.0 } else { -1.0 }
+}
+
+/// A sparse 6×15 body Jacobian (rows: linear velocity of the body point,
+/// angular velocity of the body, chassis coordinates).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct BodyJac {
+    pub idx: [usize; 10],
+    pub lin: [V3; 10],
+    pub ang: [V3; 10],
+    pub n: usize,
+}
+
+impl BodyJac {
+    fn base(r: V3) -> BodyJac {
+        let mut j = BodyJac {
+            idx: [0; 10],
+            lin: [V3::zeros(); 10],
+            ang: [V3::zeros(); 10],
+            n: 6,
+        };
+        for k in 0..3 {
+            j.idx[k] = k;
+            j.lin[k][k] = 1.0;
+            j.idx[3 + k] = 3 + k;
+            let mut e = V3::zeros();
+            e[k] = 1.0;
+            // ω_b × r = −r × ω_b: column k is e_k × r
+            j.lin[3 + k] = e.cross(&r);
+            j.ang[3 + k] = e;
+        }
+        j
+    }
+    fn push(&mut self, index: usize, lin: V3, ang: V3) {
+        self.idx[self.n] = index;
+        self.lin[self.n] = lin;
+        self.ang[self.n] = ang;
+        self.n += 1;
+    }
+    /// Linear velocity `J_lin u`.
+    pub fn lin_vel(&self, u: &[f64; NDOF]) -> V3 {
+        let mut v = V3::zeros();
+        for k in 0..self.n {
+            v += self.lin[k] * u[self.idx[k]];
+        }
+        v
+    }
+    /// Adds `J_linᵀ f + J_angᵀ m` to `q`.
+    pub fn add_transpose(&self, f: &V3, m: &V3, q: &mut [f64; NDOF]) {
+        for k in 0..self.n {
+            q[self.idx[k]] += self.lin[k].dot(f) + self.ang[k].dot(m);
+        }
+    }
+}
+
+/// One rigid body of the rover in the current configuration.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct BodyState {
+    /// Centre of mass (or wheel centre) in the chassis frame.
+    pub r: V3,
+    pub mass: f64,
+    /// Inertia about the centre of mass, chassis coordinates.
+    pub inertia: Matrix3<f64>,
+    pub jac: BodyJac,
+    /// Velocity-product acceleration of the centre, chassis coordinates.
+    pub a0: V3,
+    /// Angular velocity, chassis coordinates.
+    pub omega: V3,
+    /// Velocity-product angular acceleration.
+    pub alpha0: V3,
+}
+
+/// Per-wheel geometry in the current configuration (chassis frame).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct WheelFrame {
+    /// Wheel centre.
+    pub centre: V3,
+    /// Axle direction (positive spin about it rolls forward).
+    pub axle: V3,
+    /// Forward direction of the wheel (heading).
+    pub forward: V3,
+    /// Index of the wheel's body in the body list.
+    pub body: usize,
+}
+
+/// Joint coordinates: differential, bogies, steering of the 6 wheels.
+pub(crate) struct Config<'a> {
+    pub delta: f64,
+    pub bogie: [f64; 2],
+    pub steer: [f64; 6],
+    pub u: &'a [f64; NDOF],
+}
+
+/// Body index of wheel `i` (0..6) in the list built by [`bodies`].
+pub(crate) const fn wheel_body(i: usize) -> usize {
+    5 + i
+}
+
+/// All 11 bodies (chassis, rocker L/R, bogie L/R, wheels LF LM LR RF RM RR)
+/// and the wheel frames.
+pub(crate) fn bodies(
+    p: &RoverParams,
+    geo: &Geom,
+    cfg: &Config,
+) -> ([BodyState; 11], [WheelFrame; 6]) {
+    let u = cfg.u;
+    let v_c = V3::new(u[0], u[1], u[2]);
+    let w_b = V3::new(u[3], u[4], u[5]);
+    let ey = V3::y();
+    let diag = |i: [f64; 3]| Matrix3::from_diagonal(&V3::new(i[0], i[1], i[2]));
+    let finish = |r: V3,
+                  rdot: V3,
+                  rdd0: V3,
+                  mass: f64,
+                  inertia: Matrix3<f64>,
+                  jac: BodyJac,
+                  omega_rel: V3,
+                  alpha_rel0: V3| BodyState {
+        r,
+        mass,
+        inertia,
+        jac,
+        a0: w_b.cross(&v_c) + w_b.cross(&w_b.cross(&r)) + 2.0 * w_b.cross(&rdot) + rdd0,
+        omega: w_b + omega_rel,
+        alpha0: w_b.cross(&omega_rel) + alpha_rel0,
+    };
+    let zero = V3::zeros();
+    let chassis = finish(
+        zero,
+        zero,
+        zero,
+        p.chassis.mass,
+        diag(p.chassis.inertia),
+        BodyJac::base(zero),
+        zero,
+        zero,
+    );
+    let mut list = [chassis; 11];
+    let wf0 = WheelFrame {
+        centre: zero,
+        axle: ey,
+        forward: V3::x(),
+        body: 0,
+    };
+    let mut wheels = [wf0; 6];
+    let wheel_inertia = diag([
+        p.wheel.transverse_inertia,
+        p.wheel.spin_inertia,
+        p.wheel.transverse_inertia,
+    ]);
+    for side in 0..2 {
+        let s = side_sign(side);
+        let sg = &geo.sides[side];
+        let phi = s * cfg.delta;
+        let phib = phi + cfg.bogie[side];
+        let om_r = ey * (s * u[I_DELTA]);
+        let om_b = om_r + ey * u[I_BOGIE + side];
+        let p_piv = sg.pivot;
+        let b_piv = p_piv + rot_y(phi, sg.bogie_pivot);
+        let b_dot = om_r.cross(&(b_piv - p_piv));
+        let b_dd0 = om_r.cross(&b_dot);
+        // Jacobian builders
+        let rocker_jac = |r: V3| {
+            let mut j = BodyJac::base(r);
+            j.push(I_DELTA, (ey * s).cross(&(r - p_piv)), ey * s);
+            j
+        };
+        let bogie_jac = |r: V3| {
+            let mut j = rocker_jac(r);
+            j.push(I_BOGIE + side, ey.cross(&(r - b_piv)), ey);
+            j
+        };
+        let on_rocker = |r: V3| {
+            let rd = om_r.cross(&(r - p_piv));
+            (rd, om_r.cross(&rd))
+        };
+        let on_bogie = |r: V3| {
+            let rd = b_dot + om_b.cross(&(r - b_piv));
+            (rd, b_dd0 + om_b.cross(&(rd - b_dot)))
+        };
+        // rocker
+        let rc = p_piv + rot_y(phi, sg.rocker_com);
+        let (rd, rdd) = on_rocker(rc);
+        let ri = rot_y_mat(phi) * diag(p.rocker.inertia) * rot_y_mat(phi).transpose();
+        list[1 + side] = finish(rc, rd, rdd, p.rocker.mass, ri, rocker_jac(rc), om_r, zero);
+        // bogie
+        let bc = b_piv + rot_y(phib, sg.bogie_com);
+        let (rd, rdd) = on_bogie(bc);
+        let bi = rot_y_mat(phib) * diag(p.bogie.inertia) * rot_y_mat(phib).transpose();
+        list[3 + side] = finish(bc, rd, rdd, p.bogie.mass, bi, bogie_jac(bc), om_b, zero);
+        // wheels: k = 0 front, 1 middle, 2 rear
+        for k in 0..3 {
+            let i = 3 * side + k;
+            let on_rocker_wheel =
+                (k == 0 && geo.rocker_wheel_front) || (k == 2 && !geo.rocker_wheel_front);
+            let (centre, carrier_angle, om_c, mut jac, (rd, rdd)) = if on_rocker_wheel {
+                let c = p_piv + rot_y(phi, sg.rocker_wheel);
+                (c, phi, om_r, rocker_jac(c), on_rocker(c))
+            } else {
+                let arm = if geo.rocker_wheel_front { k - 1 } else { k };
+                let c = b_piv + rot_y(phib, sg.bogie_wheels[arm]);
+                (c, phib, om_b, bogie_jac(c), on_bogie(c))
+            };
+            let rw = rot_y_mat(carrier_angle) * rot_z_mat(cfg.steer[i]);
+            let axle = rw * ey;
+            let forward = rw * V3::x();
+            let spin = u[I_SPIN + i];
+            jac.push(I_SPIN + i, zero, axle);
+            let inertia = rw * wheel_inertia * rw.transpose();
+            let omega_rel = om_c + axle * spin;
+            let alpha_rel0 = om_c.cross(&axle) * spin;
+            list[wheel_body(i)] = finish(
+                centre,
+                rd,
+                rdd,
+                p.wheel.mass,
+                inertia,
+                jac,
+                omega_rel,
+                alpha_rel0,
+            );
+            wheels[i] = WheelFrame {
+                centre,
+                axle,
+                forward,
+                body: wheel_body(i),
+            };
+        }
+    }
+    (list, wheels)
+}

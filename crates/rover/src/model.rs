@@ -1,0 +1,789 @@
+//! The configured rover, its state, inputs, outputs and the integrator.
+
+use contact::{
+    ContactInput, ContactModel, ContactOutput, Support, slip_ratio_drive_negative,
+    slip_ratio_drive_positive,
+};
+use nalgebra::{Matrix3, Quaternion, SMatrix, SVector, UnitQuaternion};
+use serde::{Deserialize, Serialize};
+use terrain::Terrain;
+
+use crate::RoverError;
+use crate::ground::{GroundContact, find_contacts};
+use crate::kin::{self, BodyState, Config, Geom, I_BOGIE, I_DELTA, I_SPIN, NDOF, V3, WheelFrame};
+use crate::params::{DriveMode, RoverParams};
+
+type MatN = SMatrix<f64, NDOF, NDOF>;
+type VecN = SVector<f64, NDOF>;
+
+/// Wheel order used by every per-wheel array: left front, left middle, left
+/// rear, right front, right middle, right rear.
+pub const WHEEL_NAMES: [&str; 6] = [
+    "left_front",
+    "left_middle",
+    "left_rear",
+    "right_front",
+    "right_middle",
+    "right_rear",
+];
+
+/// Wheels that steer (MER-style corner wheels), in the order of
+/// [`RoverInput::steering`]: left front, left rear, right front, right rear.
+pub const STEERED_WHEELS: [usize; 4] = [0, 2, 3, 5];
+
+/// Inputs held constant over a communication step.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct RoverInput {
+    /// Per wheel (order [`WHEEL_NAMES`]): motor torque in N·m
+    /// ([`DriveMode::Torque`]) or commanded spin rate in rad/s
+    /// ([`DriveMode::Speed`]). Positive drives forward.
+    pub wheel: [f64; 6],
+    /// Steering angles of the corner wheels, rad, positive turning the wheel's
+    /// heading to the left (about the carrier's `+z`); order [`STEERED_WHEELS`].
+    pub steering: [f64; 4],
+}
+
+/// Every dynamic variable of the rover (plain data; cloning and restoring it
+/// continues bit-identically).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RoverState {
+    /// Simulation time, s.
+    pub time: f64,
+    /// Chassis centre of mass, world frame, m.
+    pub position: [f64; 3],
+    /// Chassis attitude, unit quaternion `[w, x, y, z]` (chassis → world).
+    pub orientation: [f64; 4],
+    /// Differential angle δ, rad (left rocker `+δ`, right `−δ` about chassis `+y`).
+    pub differential: f64,
+    /// Bogie angles relative to their rockers `[left, right]`, rad.
+    pub bogie: [f64; 2],
+    /// Wheel spin angles, rad.
+    pub spin_angle: [f64; 6],
+    /// Generalized velocities `[v_c (3, chassis frame, m/s), ω_b (3, chassis
+    /// frame, rad/s), δ̇, β̇_L, β̇_R, ω_1..6]`.
+    pub velocity: [f64; NDOF],
+    /// Integral of the speed error of each wheel's PI controller, rad.
+    pub motor_integral: [f64; 6],
+}
+
+/// Per-wheel outputs.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct WheelOutput {
+    /// Normal force of the (deepest) contact, N.
+    pub normal_force: f64,
+    /// Normal force of a second simultaneous contact (wheel in a corner), N.
+    pub normal_force_secondary: f64,
+    /// Longitudinal force on the wheel (positive = traction), N.
+    pub longitudinal_force: f64,
+    /// Lateral force on the wheel, N.
+    pub lateral_force: f64,
+    /// Resistance torque about the axle, N·m.
+    pub resistance_torque: f64,
+    /// Slip ratio, seed 000 convention (positive driving).
+    pub slip_drive_positive: f64,
+    /// Slip ratio, seed 004 convention (negative driving).
+    pub slip_drive_negative: f64,
+    /// Contact angle (seed 000), rad: 0 on flat ground, > 0 climbing.
+    pub contact_angle: f64,
+    /// Whether the ground carries the wheel (normal force > 0).
+    pub in_contact: bool,
+    /// Sinkage reported by the contact model, m.
+    pub sinkage: f64,
+    /// Geometric penetration of the rigid wheel into the ground, m.
+    pub penetration: f64,
+    /// Wheel spin rate relative to its carrier, rad/s.
+    pub spin_rate: f64,
+    /// Motor torque applied, N·m.
+    pub motor_torque: f64,
+}
+
+/// Outputs of the rover at one instant.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RoverOutputs {
+    /// Time, s.
+    pub time: f64,
+    /// Chassis centre of mass, world, m.
+    pub position: [f64; 3],
+    /// Roll (about world-aligned `x` after yaw and pitch), rad; Tait–Bryan
+    /// z-y-x angles, `x` forward, `y` left, `z` up.
+    pub roll: f64,
+    /// Pitch, rad (rotation about `+y` left: positive = nose down).
+    pub pitch: f64,
+    /// Yaw, rad (positive turning left).
+    pub yaw: f64,
+    /// Chassis centre-of-mass velocity, world frame, m/s.
+    pub velocity: [f64; 3],
+    /// Chassis angular velocity, chassis frame, rad/s.
+    pub angular_velocity: [f64; 3],
+    /// Rocker angles relative to the chassis `[left, right] = [δ, −δ]`, rad.
+    pub rocker: [f64; 2],
+    /// Bogie angles relative to the rockers `[left, right]`, rad.
+    pub bogie: [f64; 2],
+    /// Differential angle δ, rad.
+    pub differential: f64,
+    /// Per wheel, order [`WHEEL_NAMES`].
+    pub wheels: [WheelOutput; 6],
+    /// Total drive power `Σ τ_i ω_i`, W.
+    pub drive_power: f64,
+    /// Kinetic energy `½uᵀMu`, J.
+    pub kinetic_energy: f64,
+    /// Gravitational potential energy `Σ m g z`, J.
+    pub potential_energy: f64,
+    /// Elastic energy of the contacts `Σ ½ Kw d²` with `contact.stiffness`
+    /// (exact for a linear-compliance contact model), J.
+    pub elastic_energy: f64,
+    /// Sum of the three energies, J.
+    pub total_energy: f64,
+}
+
+/// The configured rover: parameters, contact model and terrain (immutable).
+#[derive(Debug)]
+pub struct Rover {
+    params: RoverParams,
+    contact: Box<dyn ContactModel>,
+    terrain: Box<dyn Terrain>,
+    geo: Geom,
+}
+
+/// A soft pin and extra damping used while settling the initial condition.
+#[derive(Debug, Clone, Copy)]
+struct Settle {
+    target: [f64; 2],
+    yaw: f64,
+    /// Mass-proportional damping rate, 1/s.
+    alpha: f64,
+    /// Pin natural frequency, rad/s.
+    omega: f64,
+}
+
+/// One contact, evaluated.
+#[derive(Debug, Clone, Copy)]
+struct EvalContact {
+    ground: GroundContact,
+    out: ContactOutput,
+    v_x: f64,
+}
+
+/// Everything the integrator and the outputs need at one state.
+struct Evaluation {
+    bodies: [BodyState; 11],
+    wheels: [WheelFrame; 6],
+    mass: MatN,
+    /// Generalized applied forces minus velocity-product inertial forces.
+    force: VecN,
+    /// ∂force/∂u.
+    damping: MatN,
+    /// ∂force/∂q mapped onto u (contact penetration stiffness).
+    stiffness: MatN,
+    contacts: [[Option<EvalContact>; 2]; 6],
+    motor: [f64; 6],
+    motor_saturated: [bool; 6],
+    rotation: Matrix3<f64>,
+}
+
+fn quat(o: &[f64; 4]) -> UnitQuaternion<f64> {
+    UnitQuaternion::new_normalize(Quaternion::new(o[0], o[1], o[2], o[3]))
+}
+
+impl Rover {
+    /// Builds a rover after validating the parameters.
+    pub fn new(
+        params: RoverParams,
+        contact: Box<dyn ContactModel>,
+        terrain: Box<dyn Terrain>,
+    ) -> Result<Rover, RoverError> {
+        params.validate()?;
+        let geo = Geom::new(&params);
+        Ok(Rover {
+            params,
+            contact,
+            terrain,
+            geo,
+        })
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &RoverParams {
+        &self.params
+    }
+
+    /// The terrain.
+    pub fn terrain(&self) -> &dyn Terrain {
+        self.terrain.as_ref()
+    }
+
+    /// The contact model.
+    pub fn contact_model(&self) -> &dyn ContactModel {
+        self.contact.as_ref()
+    }
+
+    fn steer6(input: &RoverInput) -> [f64; 6] {
+        let mut s = [0.0; 6];
+        for (k, &w) in STEERED_WHEELS.iter().enumerate() {
+            s[w] = input.steering[k];
+        }
+        s
+    }
+
+    fn check_input(&self, input: &RoverInput) -> Result<(), RoverError> {
+        for (i, v) in input.wheel.iter().enumerate() {
+            if !v.is_finite() {
+                return Err(RoverError::InvalidInput {
+                    name: WHEEL_NAMES[i],
+                    value: *v,
+                    rule: "wheel input must be finite",
+                });
+            }
+        }
+        for v in input.steering {
+            if !(v.is_finite() && v.abs() <= std::f64::consts::FRAC_PI_2) {
+                return Err(RoverError::InvalidInput {
+                    name: "steering",
+                    value: v,
+                    rule: "|steering| <= pi/2 rad",
+                });
+            }
+        }
+        Ok(())
+    }
+
+    fn evaluate(
+        &self,
+        st: &RoverState,
+        input: &RoverInput,
+        jacobians: bool,
+        settle: Option<&Settle>,
+    ) -> Result<Evaluation, RoverError> {
+        let p = &self.params;
+        let u = &st.velocity;
+        let steer = Self::steer6(input);
+        let cfg = Config {
+            delta: st.differential,
+            bogie: st.bogie,
+            steer,
+            u,
+        };
+        let (bodies, wheels) = kin::bodies(p, &self.geo, &cfg);
+        let q = quat(&st.orientation);
+        let rot = *q.to_rotation_matrix().matrix();
+        let rot_t = rot.transpose();
+        let pos = V3::new(st.position[0], st.position[1], st.position[2]);
+        let g_c = rot_t * V3::new(0.0, 0.0, -p.gravity);
+
+        let mut mass = MatN::zeros();
+        let mut f = [0.0; NDOF];
+        for b in &bodies {
+            let j = &b.jac;
+            let im = b.inertia;
+            for a in 0..j.n {
+                let ia = j.idx[a];
+                let ang_a = im * j.ang[a];
+                for c in a..j.n {
+                    let ic = j.idx[c];
+                    let v = b.mass * j.lin[a].dot(&j.lin[c]) + ang_a.dot(&j.ang[c]);
+                    mass[(ia, ic)] += v;
+                    if ia != ic {
+                        mass[(ic, ia)] += v;
+                    }
+                }
+            }
+            // gravity minus velocity-product inertial forces
+            let force = b.mass * (g_c - b.a0);
+            let moment = -(im * b.alpha0 + b.omega.cross(&(im * b.omega)));
+            j.add_transpose(&force, &moment, &mut f);
+        }
+        let mut damping = MatN::zeros();
+        let mut stiffness = MatN::zeros();
+        // joint damping
+        let d = &p.damping;
+        f[I_DELTA] -= d.differential * u[I_DELTA];
+        damping[(I_DELTA, I_DELTA)] -= d.differential;
+        for s in 0..2 {
+            f[I_BOGIE + s] -= d.bogie * u[I_BOGIE + s];
+            damping[(I_BOGIE + s, I_BOGIE + s)] -= d.bogie;
+        }
+        // motors
+        let mut motor = [0.0; 6];
+        let mut motor_saturated = [false; 6];
+        let tau_max = p.motor.torque_limit;
+        for i in 0..6 {
+            let w = u[I_SPIN + i];
+            f[I_SPIN + i] -= d.wheel * w;
+            damping[(I_SPIN + i, I_SPIN + i)] -= d.wheel;
+            if settle.is_some() {
+                continue;
+            }
+            let (tau, dtau_dw) = match p.motor.mode {
+                DriveMode::Torque => (input.wheel[i], 0.0),
+                DriveMode::Speed => {
+                    let e = input.wheel[i] - w;
+                    (
+                        p.motor.kp * e + p.motor.ki * st.motor_integral[i],
+                        -p.motor.kp,
+                    )
+                }
+            };
+            if tau.abs() > tau_max {
+                motor[i] = tau.signum() * tau_max;
+                motor_saturated[i] = true;
+            } else {
+                motor[i] = tau;
+                damping[(I_SPIN + i, I_SPIN + i)] += dtau_dw;
+            }
+            f[I_SPIN + i] += motor[i];
+        }
+        // contacts
+        let radius = p.geometry.wheel_radius;
+        let width = p.geometry.wheel_width;
+        let mut contacts: [[Option<EvalContact>; 2]; 6] = [[None; 2]; 6];
+        for (i, wf) in wheels.iter().enumerate() {
+            let centre_w = pos + rot * wf.centre;
+            let forward_w = rot * wf.forward;
+            let (found, n) = find_contacts(self.terrain.as_ref(), &centre_w, &forward_w, radius);
+            let jac = &bodies[wf.body].jac;
+            let v_centre = jac.lin_vel(u);
+            let omega = u[I_SPIN + i];
+            for (slot, gc) in found.iter().take(n).enumerate() {
+                let Some(gc) = gc else { continue };
+                let n_c = rot_t * gc.normal;
+                let mut t_x = wf.forward - n_c * wf.forward.dot(&n_c);
+                let tn = t_x.norm();
+                if tn < 1e-9 {
+                    // wheel heading along the normal (should not happen): skip
+                    continue;
+                }
+                t_x /= tn;
+                let t_y = n_c.cross(&t_x);
+                let s_in = [
+                    t_x.dot(&v_centre),
+                    t_y.dot(&v_centre),
+                    omega,
+                    -n_c.dot(&v_centre),
+                ];
+                let eval = |s: &[f64; 4], depth: f64| -> Result<ContactOutput, RoverError> {
+                    let ci = ContactInput {
+                        radius,
+                        width,
+                        omega: s[2],
+                        v_x: s[0],
+                        v_y: s[1],
+                        support: Support::Penetration { depth, rate: s[3] },
+                    };
+                    let out = self.contact.evaluate(&ci).map_err(RoverError::Contact)?;
+                    Ok(out
+                        .check_finite(self.contact.name())
+                        .map_err(RoverError::Contact)?)
+                };
+                let settle_filter = |mut o: ContactOutput| {
+                    if settle.is_some() {
+                        o.longitudinal_force = 0.0;
+                        o.lateral_force = 0.0;
+                        o.resistance_torque = 0.0;
+                    }
+                    o
+                };
+                let out = settle_filter(eval(&s_in, gc.depth)?);
+                contacts[i][slot] = Some(EvalContact {
+                    ground: *gc,
+                    out,
+                    v_x: s_in[0],
+                });
+                if out.normal_force <= 0.0 && !jacobians {
+                    continue;
+                }
+                // generalized force columns G (15×4) for w = (Fx, Fy, Fn, Mres)
+                let arm = rot_t * (gc.point - centre_w);
+                let axle = wf.axle;
+                let perp = |m: V3| m - axle * m.dot(&axle);
+                let mut g_cols = [[0.0; NDOF]; 4];
+                for (k, e) in [t_x, t_y, n_c].iter().enumerate() {
+                    jac.add_transpose(e, &perp(arm.cross(e)), &mut g_cols[k]);
+                }
+                jac.add_transpose(&V3::zeros(), &(-axle), &mut g_cols[3]);
+                let w = [
+                    out.longitudinal_force,
+                    out.lateral_force,
+                    out.normal_force,
+                    out.resistance_torque,
+                ];
+                for k in 0..4 {
+                    for (fi, gi) in f.iter_mut().zip(&g_cols[k]) {
+                        *fi += gi * w[k];
+                    }
+                }
+                if !jacobians {
+                    continue;
+                }
+                // B rows (4×15): s = B u
+                let mut b_rows = [[0.0; NDOF]; 4];
+                for k in 0..jac.n {
+                    let idx = jac.idx[k];
+                    b_rows[0][idx] += t_x.dot(&jac.lin[k]);
+                    b_rows[1][idx] += t_y.dot(&jac.lin[k]);
+                    b_rows[3][idx] -= n_c.dot(&jac.lin[k]);
+                }
+                b_rows[2][I_SPIN + i] = 1.0;
+                // finite-difference Jacobian of the contact law
+                let mut dw_ds = [[0.0; 4]; 4]; // [w][s]
+                for k in 0..4 {
+                    let hstep = 1e-7 * (1.0 + s_in[k].abs());
+                    let mut s2 = s_in;
+                    s2[k] += hstep;
+                    let o2 = settle_filter(eval(&s2, gc.depth)?);
+                    let w2 = [
+                        o2.longitudinal_force,
+                        o2.lateral_force,
+                        o2.normal_force,
+                        o2.resistance_torque,
+                    ];
+                    for m in 0..4 {
+                        dw_ds[m][k] = (w2[m] - w[m]) / hstep;
+                    }
+                }
+                let hd = 1e-9 + 1e-6 * gc.depth;
+                let o2 = settle_filter(eval(&s_in, gc.depth + hd)?);
+                let w2 = [
+                    o2.longitudinal_force,
+                    o2.lateral_force,
+                    o2.normal_force,
+                    o2.resistance_torque,
+                ];
+                let dw_dd: [f64; 4] = std::array::from_fn(|m| (w2[m] - w[m]) / hd);
+                // damping += G (dw/ds) B ; stiffness += G (dw/dd) b_rate
+                let mut gd = [[0.0; NDOF]; 4]; // column k of G·D
+                let mut gk = [0.0; NDOF];
+                for m in 0..4 {
+                    for a in 0..NDOF {
+                        let gm = g_cols[m][a];
+                        if gm == 0.0 {
+                            continue;
+                        }
+                        for k in 0..4 {
+                            gd[k][a] += gm * dw_ds[m][k];
+                        }
+                        gk[a] += gm * dw_dd[m];
+                    }
+                }
+                for a in 0..NDOF {
+                    for k in 0..4 {
+                        let v = gd[k][a];
+                        if v == 0.0 {
+                            continue;
+                        }
+                        for c in 0..NDOF {
+                            damping[(a, c)] += v * b_rows[k][c];
+                        }
+                    }
+                    if gk[a] != 0.0 {
+                        for c in 0..NDOF {
+                            stiffness[(a, c)] += gk[a] * b_rows[3][c];
+                        }
+                    }
+                }
+            }
+        }
+        // settling pin (explicit soft spring-damper in world x, y and yaw)
+        if let Some(s) = settle {
+            let m_tot = p.total_mass();
+            let k_lin = m_tot * s.omega * s.omega;
+            let c_lin = 2.0 * m_tot * s.omega;
+            let v_w = rot * V3::new(u[0], u[1], u[2]);
+            let f_w = V3::new(
+                -k_lin * (pos.x - s.target[0]) - c_lin * v_w.x,
+                -k_lin * (pos.y - s.target[1]) - c_lin * v_w.y,
+                0.0,
+            );
+            let izz = mass[(5, 5)].max(1e-9);
+            let (_, _, yaw) = q.euler_angles();
+            let w_w = rot * V3::new(u[3], u[4], u[5]);
+            let dyaw = (yaw - s.yaw + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI)
+                - std::f64::consts::PI;
+            let tz = -izz * s.omega * s.omega * dyaw - 2.0 * izz * s.omega * w_w.z;
+            let fc = rot_t * f_w;
+            let tc = rot_t * V3::new(0.0, 0.0, tz);
+            for k in 0..3 {
+                f[k] += fc[k];
+                f[3 + k] += tc[k];
+            }
+        }
+        Ok(Evaluation {
+            bodies,
+            wheels,
+            mass,
+            force: VecN::from_column_slice(&f),
+            damping,
+            stiffness,
+            contacts,
+            motor,
+            motor_saturated,
+            rotation: rot,
+        })
+    }
+
+    /// One internal step of the linearly implicit Euler method (see crate docs).
+    fn internal_step(
+        &self,
+        st: &RoverState,
+        input: &RoverInput,
+        h: f64,
+        t_new: f64,
+        settle: Option<&Settle>,
+    ) -> Result<RoverState, RoverError> {
+        let ev = self.evaluate(st, input, true, settle)?;
+        let u = VecN::from_column_slice(&st.velocity);
+        let mut a = ev.mass - ev.damping * h - ev.stiffness * (h * h);
+        let mut b = (ev.force + ev.stiffness * u * h) * h;
+        if let Some(s) = settle {
+            a += ev.mass * (h * s.alpha);
+            b -= ev.mass * u * (h * s.alpha);
+        }
+        let du = a.lu().solve(&b).ok_or(RoverError::NonFinite {
+            time: st.time,
+            what: "singular iteration matrix".into(),
+        })?;
+        let u_new = u + du;
+        let mut next = st.clone();
+        for k in 0..NDOF {
+            next.velocity[k] = u_new[k];
+        }
+        let v_w = ev.rotation * V3::new(u_new[0], u_new[1], u_new[2]);
+        for k in 0..3 {
+            next.position[k] += h * v_w[k];
+        }
+        let w = V3::new(u_new[3], u_new[4], u_new[5]);
+        let q = quat(&st.orientation) * UnitQuaternion::from_scaled_axis(w * h);
+        next.orientation = [q.w, q.i, q.j, q.k];
+        next.differential += h * u_new[I_DELTA];
+        for s in 0..2 {
+            next.bogie[s] += h * u_new[I_BOGIE + s];
+        }
+        for i in 0..6 {
+            next.spin_angle[i] += h * u_new[I_SPIN + i];
+            if settle.is_none()
+                && self.params.motor.mode == DriveMode::Speed
+                && !ev.motor_saturated[i]
+            {
+                next.motor_integral[i] += h * (input.wheel[i] - u_new[I_SPIN + i]);
+            }
+        }
+        next.time = t_new;
+        check_state_finite(&next)?;
+        Ok(next)
+    }
+
+    /// Advances `state` by the communication step `h` (s) with `input` held
+    /// constant, in `ceil(h / max_step)` equal internal steps. On error the
+    /// state is left at the last internal step that succeeded.
+    pub fn step(
+        &self,
+        state: &mut RoverState,
+        input: &RoverInput,
+        h: f64,
+    ) -> Result<(), RoverError> {
+        if !(h.is_finite() && h > 0.0) {
+            return Err(RoverError::InvalidStep { h });
+        }
+        self.check_input(input)?;
+        let n = (h / self.params.numerics.max_step - 1e-9).ceil().max(1.0) as usize;
+        let dt = h / n as f64;
+        let t0 = state.time;
+        for k in 0..n {
+            let t_new = if k + 1 == n {
+                t0 + h
+            } else {
+                t0 + dt * (k + 1) as f64
+            };
+            let next = self.internal_step(state, input, dt, t_new, None)?;
+            let (roll, pitch, _) = quat(&next.orientation).euler_angles();
+            if roll.abs() > self.params.limits.max_tilt || pitch.abs() > self.params.limits.max_tilt
+            {
+                return Err(RoverError::TippedOver {
+                    time: next.time,
+                    roll,
+                    pitch,
+                });
+            }
+            *state = next;
+        }
+        Ok(())
+    }
+
+    /// Outputs at `state` with `input` (the motor torques depend on it).
+    pub fn outputs(
+        &self,
+        state: &RoverState,
+        input: &RoverInput,
+    ) -> Result<RoverOutputs, RoverError> {
+        self.check_input(input)?;
+        let ev = self.evaluate(state, input, false, None)?;
+        let p = &self.params;
+        let u = &state.velocity;
+        let q = quat(&state.orientation);
+        let (roll, pitch, yaw) = q.euler_angles();
+        let v_w = ev.rotation * V3::new(u[0], u[1], u[2]);
+        let r = p.geometry.wheel_radius;
+        let mut wheels = [WheelOutput::default(); 6];
+        let mut elastic = 0.0;
+        let mut drive_power = 0.0;
+        for i in 0..6 {
+            let w = u[I_SPIN + i];
+            let wo = &mut wheels[i];
+            wo.spin_rate = w;
+            wo.motor_torque = ev.motor[i];
+            drive_power += ev.motor[i] * w;
+            for c in ev.contacts[i].iter().flatten() {
+                elastic += 0.5 * p.contact.stiffness * c.ground.depth * c.ground.depth;
+            }
+            if let Some(c) = ev.contacts[i][0] {
+                wo.normal_force = c.out.normal_force;
+                wo.longitudinal_force = c.out.longitudinal_force;
+                wo.lateral_force = c.out.lateral_force;
+                wo.resistance_torque = c.out.resistance_torque;
+                wo.sinkage = c.out.sinkage;
+                wo.penetration = c.ground.depth;
+                wo.in_contact = c.out.normal_force > 0.0;
+                let n = c.ground.normal;
+                wo.contact_angle = (-n.dot(&c.ground.heading)).atan2(n.z);
+                wo.slip_drive_positive = slip_ratio_drive_positive(r * w, c.v_x);
+                wo.slip_drive_negative = slip_ratio_drive_negative(r * w, c.v_x);
+            }
+            if let Some(c) = ev.contacts[i][1] {
+                wo.normal_force_secondary = c.out.normal_force;
+                wo.in_contact |= c.out.normal_force > 0.0;
+            }
+        }
+        let uv = VecN::from_column_slice(u);
+        let kinetic = 0.5 * uv.dot(&(ev.mass * uv));
+        let pos = V3::new(state.position[0], state.position[1], state.position[2]);
+        let potential: f64 = ev
+            .bodies
+            .iter()
+            .map(|b| b.mass * p.gravity * (pos + ev.rotation * b.r).z)
+            .sum();
+        let _ = &ev.wheels;
+        Ok(RoverOutputs {
+            time: state.time,
+            position: state.position,
+            roll,
+            pitch,
+            yaw,
+            velocity: [v_w.x, v_w.y, v_w.z],
+            angular_velocity: [u[3], u[4], u[5]],
+            rocker: [state.differential, -state.differential],
+            bogie: state.bogie,
+            differential: state.differential,
+            wheels,
+            drive_power,
+            kinetic_energy: kinetic,
+            potential_energy: potential,
+            elastic_energy: elastic,
+            total_energy: kinetic + potential + elastic,
+        })
+    }
+
+    /// World positions of the six wheel centres at `state` (steering as given).
+    pub fn wheel_centres(&self, state: &RoverState, input: &RoverInput) -> [[f64; 3]; 6] {
+        let u = [0.0; NDOF];
+        let cfg = Config {
+            delta: state.differential,
+            bogie: state.bogie,
+            steer: Self::steer6(input),
+            u: &u,
+        };
+        let (_, wheels) = kin::bodies(&self.params, &self.geo, &cfg);
+        let rot = quat(&state.orientation).to_rotation_matrix();
+        let pos = V3::new(state.position[0], state.position[1], state.position[2]);
+        std::array::from_fn(|i| {
+            let c = pos + rot * wheels[i].centre;
+            [c.x, c.y, c.z]
+        })
+    }
+
+    /// Places the rover at rest on the terrain at `(x, y)` with heading `yaw`
+    /// (rad), all wheels touching and the suspension in static equilibrium.
+    ///
+    /// Procedure: zero suspension angles and roll/pitch, chassis height such
+    /// that the highest ground point under a wheel centre is touched; then the
+    /// dynamics run with the tangential contact forces switched off (so no
+    /// friction pre-stress is locked in), the chassis held in `x`, `y`, yaw by a
+    /// soft pin (2 rad/s) and mass-proportional damping (8 1/s), until every
+    /// velocity is below 1e-7 (at most 30 s of simulated time). The result has
+    /// zero velocities, zero controller integrals and time 0.
+    pub fn initial_state(&self, x: f64, y: f64, yaw: f64) -> Result<RoverState, RoverError> {
+        for (name, v) in [("x", x), ("y", y), ("yaw", yaw)] {
+            if !v.is_finite() {
+                return Err(RoverError::InvalidInput {
+                    name,
+                    value: v,
+                    rule: "initial position must be finite",
+                });
+            }
+        }
+        let q = UnitQuaternion::from_euler_angles(0.0, 0.0, yaw);
+        let mut st = RoverState {
+            time: 0.0,
+            position: [x, y, 0.0],
+            orientation: [q.w, q.i, q.j, q.k],
+            differential: 0.0,
+            bogie: [0.0; 2],
+            spin_angle: [0.0; 6],
+            velocity: [0.0; NDOF],
+            motor_integral: [0.0; 6],
+        };
+        let input = RoverInput::default();
+        let r = self.params.geometry.wheel_radius;
+        let mut z = f64::NEG_INFINITY;
+        for c in self.wheel_centres(&st, &input) {
+            z = z.max(self.terrain.height(c[0], c[1]) + r - c[2]);
+        }
+        st.position[2] = z;
+        let settle = Settle {
+            target: [x, y],
+            yaw,
+            alpha: 8.0,
+            omega: 2.0,
+        };
+        let h = self.params.numerics.max_step;
+        let max_steps = (30.0 / h) as usize;
+        let min_steps = (0.5 / h) as usize;
+        for k in 0..max_steps {
+            st = self.internal_step(&st, &input, h, 0.0, Some(&settle))?;
+            let vmax = st.velocity.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            if k > min_steps && vmax < 1e-7 {
+                st.velocity = [0.0; NDOF];
+                st.time = 0.0;
+                return Ok(st);
+            }
+        }
+        Err(RoverError::NoEquilibrium { x, y })
+    }
+}
+
+fn check_state_finite(s: &RoverState) -> Result<(), RoverError> {
+    let bad = |what: &str| {
+        Err(RoverError::NonFinite {
+            time: s.time,
+            what: what.to_owned(),
+        })
+    };
+    if s.position.iter().any(|v| !v.is_finite()) {
+        return bad("chassis position");
+    }
+    if s.orientation.iter().any(|v| !v.is_finite()) {
+        return bad("chassis orientation");
+    }
+    if !s.differential.is_finite() || s.bogie.iter().any(|v| !v.is_finite()) {
+        return bad("suspension angles");
+    }
+    if s.velocity.iter().any(|v| !v.is_finite()) {
+        return bad("velocities");
+    }
+    if s.spin_angle
+        .iter()
+        .chain(&s.motor_integral)
+        .any(|v| !v.is_finite())
+    {
+        return bad("wheel spin angles or motor integrals");
+    }
+    Ok(())
+}

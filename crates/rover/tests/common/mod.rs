@@ -1,0 +1,71 @@
+//! Shared test helpers: a small regularised-Coulomb contact model (test-only,
+//! so the rover crate stays independent of the contact crates) and loaders.
+#![allow(dead_code)]
+
+use contact::{ContactError, ContactInput, ContactModel, ContactOutput, NormalCompliance};
+use rover::{Rover, RoverParams};
+use terrain::Profile;
+
+/// Regularised Coulomb friction on a linear spring–damper normal law
+/// (seed 004 eq. 3): `F_t = −μ F_n v_s / √(|v_s|² + v_reg²)`, with the slip
+/// velocity of the contact point `v_s = (v_x − rω, v_y)`; the resistance torque
+/// is the moment `r F_x` of the traction about the axle.
+#[derive(Debug, Clone)]
+pub struct TestCoulomb {
+    pub compliance: NormalCompliance,
+    pub mu: f64,
+    pub v_reg: f64,
+}
+
+impl TestCoulomb {
+    pub fn from_params(p: &RoverParams) -> TestCoulomb {
+        TestCoulomb {
+            compliance: NormalCompliance {
+                stiffness: p.contact.stiffness,
+                damping: p.contact.damping,
+            },
+            mu: p.contact.friction,
+            v_reg: 0.01,
+        }
+    }
+}
+
+impl ContactModel for TestCoulomb {
+    fn name(&self) -> &str {
+        "test-coulomb"
+    }
+    fn evaluate(&self, input: &ContactInput) -> Result<ContactOutput, ContactError> {
+        input.validate()?;
+        let (fn_, sinkage) = self.compliance.normal_force(input.support);
+        let sx = input.v_x - input.radius * input.omega;
+        let sy = input.v_y;
+        let k = self.mu * fn_ / (sx * sx + sy * sy + self.v_reg * self.v_reg).sqrt();
+        let fx = -k * sx;
+        let fy = -k * sy;
+        ContactOutput {
+            normal_force: fn_,
+            longitudinal_force: fx,
+            lateral_force: fy,
+            resistance_torque: input.radius * fx,
+            sinkage,
+            entry_angle: 0.0,
+            exit_angle: 0.0,
+        }
+        .check_finite("test-coulomb")
+    }
+}
+
+pub fn params(name: &str) -> RoverParams {
+    let text = match name {
+        "tohoku" => include_str!("../../../../models/rover/tohoku.toml"),
+        "ed4060" => include_str!("../../../../models/rover/ed4060.toml"),
+        "mer" => include_str!("../../../../models/rover/mer.toml"),
+        _ => panic!("unknown parameter set {name}"),
+    };
+    RoverParams::from_toml_str(text).expect("parameter file is valid")
+}
+
+pub fn rover(p: RoverParams, terrain: Profile) -> Rover {
+    let c = TestCoulomb::from_params(&p);
+    Rover::new(p, Box::new(c), Box::new(terrain)).expect("valid rover")
+}

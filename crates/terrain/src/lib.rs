@@ -1,0 +1,112 @@
+//! Ground height fields for the vehicle models (2.5D: `z = g(x, y)`).
+//!
+//! # Coordinates and conventions
+//! World frame: `x` forward (the direction the test scenarios drive), `y` to
+//! the left, `z` up; metres. A [`Terrain`] answers the height `g(x, y)` of the
+//! undeformed ground and its gradient `(∂g/∂x, ∂g/∂y)`; the outward unit normal
+//! follows from the gradient, `n = (−g_x, −g_y, 1)/√(1 + g_x² + g_y²)`
+//! ([`normal_from_gradient`]). Angles are radians.
+//!
+//! # Profiles
+//! [`Profile`] is a closed set of analytic profiles used by the scenarios of the
+//! seeds (all `z = g(x)` except [`Profile::Split`], which puts different
+//! profiles on the left (`y ≥ 0`) and right (`y < 0`) side):
+//! * flat ground, a constant slope starting at `x0`;
+//! * a single step (seed 002 §7.5.2: 7 cm) and a vertical wall (seed 002
+//!   §6.5.1). A height field cannot hold a vertical face, so both are a linear
+//!   ramp of horizontal width `edge_width` (default 1 mm, i.e. 89.4° for a 7 cm
+//!   step). Vehicles that look for the *closest* point of the ground to a wheel
+//!   centre (the rover does) then find the face and a horizontal normal, which is
+//!   what a wheel pressing against a wall needs;
+//! * a smooth round bump (seed 004 §3 EXP-3 and §5 Fig. 11: a single round
+//!   rock), `z = h·(1 + cos(2π(x − xc)/L))/2` for `|x − xc| < L/2` — continuous
+//!   slope, peak height `h`, base length `L`;
+//! * a sinusoid `z = A·sin(2πx/λ)`;
+//! * an increasing slope (seed 004 §3 EXP-1, Fig. 8: "a smooth but gradually
+//!   increasing slope"): inclination `θ(x) = k·(x − x0)` for `x ≥ x0`, capped at
+//!   `θmax < π/2`, so `z = −ln(cos(k(x − x0)))/k` up to the cap and a straight
+//!   continuation beyond it;
+//! * a piecewise-linear profile `z = g(x)` read from CSV text (columns `x,z`,
+//!   strictly increasing `x`, constant extrapolation beyond the ends);
+//! * a left/right split (seed 002 §7.5.1: a one-sided obstacle).
+//!
+//! Parameters are validated ([`Profile::validate`], and every constructor);
+//! a refused value is reported as a [`TerrainError`] naming it, its value and
+//! the allowed range. Nothing here does I/O except the thin
+//! [`read_profile_csv`] wrapper.
+#![forbid(unsafe_code)]
+
+mod csv_profile;
+mod profile;
+
+pub use csv_profile::{parse_profile_csv, read_profile_csv};
+pub use profile::Profile;
+
+use std::fmt::Debug;
+
+/// A ground height field `z = g(x, y)` (SI units, world frame).
+pub trait Terrain: Send + Sync + Debug {
+    /// Height of the undeformed ground at `(x, y)`, m.
+    fn height(&self, x: f64, y: f64) -> f64;
+
+    /// Gradient `(∂g/∂x, ∂g/∂y)` at `(x, y)`, dimensionless.
+    fn gradient(&self, x: f64, y: f64) -> (f64, f64);
+
+    /// Outward unit normal at `(x, y)`, from the gradient.
+    fn normal(&self, x: f64, y: f64) -> [f64; 3] {
+        let (gx, gy) = self.gradient(x, y);
+        normal_from_gradient(gx, gy)
+    }
+}
+
+/// Outward unit normal `(−g_x, −g_y, 1)/√(1 + g_x² + g_y²)` of a height field
+/// with gradient `(g_x, g_y)`.
+pub fn normal_from_gradient(gx: f64, gy: f64) -> [f64; 3] {
+    let norm = (1.0 + gx * gx + gy * gy).sqrt();
+    [-gx / norm, -gy / norm, 1.0 / norm]
+}
+
+/// A terrain parameter or data file that is not physical or not readable.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum TerrainError {
+    /// A parameter outside its allowed range.
+    #[error("terrain parameter {name} = {value} is out of range: {rule}")]
+    Parameter {
+        /// Parameter name.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+        /// The allowed range.
+        rule: &'static str,
+    },
+    /// A malformed line of a CSV profile.
+    #[error("profile CSV line {line}: {message}")]
+    Csv {
+        /// 1-based line number in the text.
+        line: usize,
+        /// What is wrong with it.
+        message: String,
+    },
+    /// The CSV file could not be read.
+    #[error("cannot read profile CSV '{path}': {message}")]
+    Io {
+        /// Path given.
+        path: String,
+        /// The operating system's message.
+        message: String,
+    },
+}
+
+/// Checks `value` is finite and satisfies `ok`, else a [`TerrainError::Parameter`].
+pub(crate) fn check(
+    name: &'static str,
+    value: f64,
+    ok: bool,
+    rule: &'static str,
+) -> Result<(), TerrainError> {
+    if value.is_finite() && ok {
+        Ok(())
+    } else {
+        Err(TerrainError::Parameter { name, value, rule })
+    }
+}

@@ -1,0 +1,430 @@
+//! A complete Co-Simulation run: start values, input table, stepping,
+//! recording, early stop on fmi2Discard, wall time and real-time factor.
+
+use std::io::Write;
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+use crate::error::{Error, Result};
+use crate::ffi::{Instance, InstanceOptions, LogSink, Status, stderr_sink};
+use crate::fmu::Fmu;
+use crate::input::{InputTable, Interpolation};
+use crate::model_description::{Causality, Variability, VariableType};
+use crate::schedule::StepSchedule;
+
+/// Default number of steps when neither the caller nor the DefaultExperiment
+/// gives a step size.
+pub const DEFAULT_STEPS: u32 = 500;
+
+/// Progress of a running simulation, reported after each step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Progress {
+    /// Simulation time reached.
+    pub time: f64,
+    /// Start time of the run.
+    pub start: f64,
+    /// Stop time of the run.
+    pub stop: f64,
+    /// Fraction of the time span done, 0..=1.
+    pub fraction: f64,
+    /// Steps done.
+    pub steps: usize,
+}
+
+/// A progress callback.
+pub type ProgressFn = Box<dyn Fn(&Progress)>;
+
+/// Options of [`simulate`]. `Default` runs the DefaultExperiment with all outputs.
+#[derive(Default)]
+pub struct SimulationOptions {
+    /// Start time (default: DefaultExperiment startTime, else 0).
+    pub start_time: Option<f64>,
+    /// Stop time (default: DefaultExperiment stopTime, else start + 1).
+    pub stop_time: Option<f64>,
+    /// Tolerance passed to fmi2SetupExperiment (default: DefaultExperiment tolerance).
+    pub tolerance: Option<f64>,
+    /// Communication steps (default: DefaultExperiment stepSize, else
+    /// span / [`DEFAULT_STEPS`]).
+    pub step: Option<StepSchedule>,
+    /// Start values as (variable name, text), set before initialization.
+    pub start_values: Vec<(String, String)>,
+    /// Input signals, set before every step.
+    pub input: Option<InputTable>,
+    /// Variables to record (default: all outputs).
+    pub outputs: Option<Vec<String>>,
+    /// Called after every step.
+    pub progress: Option<ProgressFn>,
+    /// Where FMU log messages go (default: stderr).
+    pub log_sink: Option<LogSink>,
+    /// `loggingOn` for fmi2Instantiate and fmi2SetDebugLogging.
+    pub logging_on: bool,
+    /// Instance name (default: the model identifier).
+    pub instance_name: Option<String>,
+}
+
+/// Why a simulation ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum StopReason {
+    /// The stop time was reached.
+    Completed,
+    /// fmi2DoStep returned fmi2Discard: the run stopped early.
+    Discarded {
+        /// Communication point of the discarded step.
+        at: f64,
+        /// fmi2GetRealStatus(fmi2LastSuccessfulTime), when available.
+        last_successful_time: Option<f64>,
+        /// fmi2GetBooleanStatus(fmi2Terminated), when available.
+        terminated: Option<bool>,
+    },
+}
+
+/// The recorded result of [`simulate`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimulationResult {
+    /// Column names: `time`, then the recorded variables.
+    pub columns: Vec<String>,
+    /// One row per communication point (the start included), same order as `columns`.
+    pub rows: Vec<Vec<f64>>,
+    /// Why the run ended.
+    pub stop_reason: StopReason,
+    /// Start time.
+    pub start_time: f64,
+    /// Last simulated time reached.
+    pub end_time: f64,
+    /// Communication steps done.
+    pub steps: usize,
+    /// Wall-clock time of initialization plus stepping.
+    pub wall_time: Duration,
+}
+
+impl SimulationResult {
+    /// Simulated seconds per wall-clock second.
+    pub fn real_time_factor(&self) -> f64 {
+        let wall = self.wall_time.as_secs_f64();
+        let sim = self.end_time - self.start_time;
+        if wall > 0.0 {
+            sim / wall
+        } else {
+            f64::INFINITY
+        }
+    }
+
+    /// The index of a column.
+    pub fn column_index(&self, name: &str) -> Option<usize> {
+        self.columns.iter().position(|c| c == name)
+    }
+
+    /// A whole column by name.
+    pub fn column(&self, name: &str) -> Option<Vec<f64>> {
+        let i = self.column_index(name)?;
+        Some(self.rows.iter().map(|r| r[i]).collect())
+    }
+
+    /// Writes the table as CSV (header row, then one row per time).
+    pub fn write_csv_to<W: Write>(&self, writer: W) -> std::result::Result<(), csv::Error> {
+        let mut w = csv::Writer::from_writer(writer);
+        w.write_record(&self.columns)?;
+        for row in &self.rows {
+            w.write_record(row.iter().map(|v| v.to_string()))?;
+        }
+        w.flush()?;
+        Ok(())
+    }
+
+    /// Writes the table as a CSV file.
+    pub fn write_csv(&self, path: impl AsRef<Path>) -> Result<()> {
+        let path = path.as_ref();
+        let file = std::fs::File::create(path).map_err(|source| Error::Io {
+            action: "creating",
+            path: path.to_path_buf(),
+            source,
+        })?;
+        self.write_csv_to(std::io::BufWriter::new(file))
+            .map_err(|source| Error::Csv {
+                path: path.to_path_buf(),
+                source,
+            })
+    }
+}
+
+/// Value references of the recorded variables, grouped by type.
+struct Recorder {
+    reals: Vec<(usize, u32)>,
+    integers: Vec<(usize, u32)>,
+    booleans: Vec<(usize, u32)>,
+    width: usize,
+}
+
+impl Recorder {
+    fn row(&self, inst: &mut Instance<'_>, time: f64) -> Result<Vec<f64>> {
+        let mut row = vec![0.0; self.width + 1];
+        row[0] = time;
+        if !self.reals.is_empty() {
+            let vrs: Vec<u32> = self.reals.iter().map(|&(_, vr)| vr).collect();
+            for ((col, _), v) in self.reals.iter().zip(inst.get_real(&vrs)?) {
+                row[col + 1] = v;
+            }
+        }
+        if !self.integers.is_empty() {
+            let vrs: Vec<u32> = self.integers.iter().map(|&(_, vr)| vr).collect();
+            for ((col, _), v) in self.integers.iter().zip(inst.get_integer(&vrs)?) {
+                row[col + 1] = f64::from(v);
+            }
+        }
+        if !self.booleans.is_empty() {
+            let vrs: Vec<u32> = self.booleans.iter().map(|&(_, vr)| vr).collect();
+            for ((col, _), v) in self.booleans.iter().zip(inst.get_boolean(&vrs)?) {
+                row[col + 1] = if v { 1.0 } else { 0.0 };
+            }
+        }
+        Ok(row)
+    }
+}
+
+/// An input column bound to a variable.
+struct BoundInput {
+    column: usize,
+    vr: u32,
+    var_type: VariableType,
+    mode: Interpolation,
+}
+
+fn bind_inputs(fmu: &Fmu, table: &InputTable) -> Result<Vec<BoundInput>> {
+    let err = |message: String| Error::Input {
+        source_name: table.source().to_owned(),
+        message,
+    };
+    let mut out = Vec::new();
+    for (column, name) in table.columns().iter().enumerate() {
+        let var = fmu
+            .variable(name)
+            .ok_or_else(|| err(format!("column '{name}' names no variable of the model")))?;
+        let settable = var.causality == Causality::Input
+            || (var.causality == Causality::Parameter && var.variability == Variability::Tunable);
+        if !settable {
+            return Err(err(format!(
+                "column '{name}': variable has causality {}, expected input (or tunable parameter)",
+                var.causality.as_str()
+            )));
+        }
+        if var.var_type == VariableType::String {
+            return Err(err(format!(
+                "column '{name}': String inputs cannot come from a numeric table"
+            )));
+        }
+        let mode =
+            if var.var_type == VariableType::Real && var.variability == Variability::Continuous {
+                Interpolation::Linear
+            } else {
+                Interpolation::Hold
+            };
+        out.push(BoundInput {
+            column,
+            vr: var.value_reference,
+            var_type: var.var_type,
+            mode,
+        });
+    }
+    Ok(out)
+}
+
+fn apply_inputs(
+    inst: &mut Instance<'_>,
+    table: &InputTable,
+    inputs: &[BoundInput],
+    t: f64,
+) -> Result<()> {
+    for b in inputs {
+        let v = table.value_at(b.column, t, b.mode);
+        match b.var_type {
+            VariableType::Real => inst.set_real(&[b.vr], &[v])?,
+            VariableType::Integer | VariableType::Enumeration => {
+                inst.set_integer(&[b.vr], &[v.round() as i32])?
+            }
+            VariableType::Boolean => inst.set_boolean(&[b.vr], &[v != 0.0])?,
+            VariableType::String => Status::Ok,
+        };
+    }
+    Ok(())
+}
+
+fn recorder(fmu: &Fmu, names: &[String]) -> Result<Recorder> {
+    let mut r = Recorder {
+        reals: Vec::new(),
+        integers: Vec::new(),
+        booleans: Vec::new(),
+        width: names.len(),
+    };
+    for (col, name) in names.iter().enumerate() {
+        let var = fmu
+            .variable(name)
+            .ok_or_else(|| Error::UnknownVariable { name: name.clone() })?;
+        let vr = var.value_reference;
+        match var.var_type {
+            VariableType::Real => r.reals.push((col, vr)),
+            VariableType::Integer | VariableType::Enumeration => r.integers.push((col, vr)),
+            VariableType::Boolean => r.booleans.push((col, vr)),
+            VariableType::String => {
+                return Err(Error::InvalidValue {
+                    name: name.clone(),
+                    value: String::new(),
+                    reason: "String variables cannot be recorded in the numeric result".to_owned(),
+                });
+            }
+        }
+    }
+    Ok(r)
+}
+
+/// Runs a complete simulation of `fmu` and records the selected variables.
+pub fn simulate(fmu: &Fmu, options: &SimulationOptions) -> Result<SimulationResult> {
+    let md = fmu.model_description();
+    let cs = md
+        .co_simulation
+        .as_ref()
+        .ok_or_else(|| Error::NotCoSimulation {
+            model: md.model_name.clone(),
+        })?;
+    let de = md.default_experiment.unwrap_or_default();
+    let start = options.start_time.or(de.start_time).unwrap_or(0.0);
+    let stop = options.stop_time.or(de.stop_time).unwrap_or(start + 1.0);
+    let tolerance = options.tolerance.or(de.tolerance);
+    let schedule = match (&options.step, de.step_size) {
+        (Some(s), _) => s.clone(),
+        (None, Some(h)) => StepSchedule::Fixed(h),
+        (None, None) => StepSchedule::Fixed((stop - start) / f64::from(DEFAULT_STEPS)),
+    };
+    let points = schedule.communication_points(start, stop)?;
+
+    let names: Vec<String> = match &options.outputs {
+        Some(list) => list.clone(),
+        None => md
+            .outputs()
+            .into_iter()
+            .filter(|v| v.var_type != VariableType::String)
+            .map(|v| v.name.clone())
+            .collect(),
+    };
+    let rec = recorder(fmu, &names)?;
+    let inputs = match &options.input {
+        Some(table) => bind_inputs(fmu, table)?,
+        None => Vec::new(),
+    };
+    for (name, _) in &options.start_values {
+        if fmu.variable(name).is_none() {
+            return Err(Error::UnknownVariable { name: name.clone() });
+        }
+    }
+
+    let instance_options = InstanceOptions {
+        visible: false,
+        logging_on: options.logging_on,
+        log_sink: options.log_sink.clone().unwrap_or_else(stderr_sink),
+    };
+    let name = options
+        .instance_name
+        .clone()
+        .unwrap_or_else(|| cs.model_identifier.clone());
+    let wall_start = Instant::now();
+    let mut inst = fmu.instantiate(&name, &instance_options)?;
+
+    if !cs.can_handle_variable_communication_step_size {
+        let h0 = points[0] - start;
+        let uneven = points
+            .windows(2)
+            .any(|w| ((w[1] - w[0]) - h0).abs() > 1e-9 * h0.abs());
+        if uneven {
+            inst.log(
+                Status::Warning,
+                "fmu-runner",
+                "the FMU does not declare canHandleVariableCommunicationStepSize, but the schedule has steps of different sizes",
+            );
+        }
+    }
+
+    inst.setup_experiment(tolerance, start, Some(stop))?;
+    for (var, text) in &options.start_values {
+        inst.set_from_str(var, text).map_err(|e| match e {
+            e @ (Error::InvalidValue { .. } | Error::UnknownVariable { .. }) => e,
+            other => Error::InvalidValue {
+                name: var.clone(),
+                value: text.clone(),
+                reason: format!("the FMU refused the start value: {other}"),
+            },
+        })?;
+    }
+    if let Some(table) = &options.input {
+        apply_inputs(&mut inst, table, &inputs, start)?;
+    }
+    inst.enter_initialization_mode()?;
+    inst.exit_initialization_mode()?;
+
+    let mut rows = vec![rec.row(&mut inst, start)?];
+    let mut t = start;
+    let mut steps = 0usize;
+    let mut stop_reason = StopReason::Completed;
+    for &next in &points {
+        if let Some(table) = &options.input {
+            apply_inputs(&mut inst, table, &inputs, t)?;
+        }
+        match inst.do_step(t, next - t, true) {
+            Ok(_) => {}
+            Err(Error::Discard { .. }) => {
+                let last = inst.last_successful_time();
+                let terminated = inst.terminated();
+                if let Some(lt) = last
+                    && lt > t
+                {
+                    rows.push(rec.row(&mut inst, lt)?);
+                    t = lt;
+                }
+                stop_reason = StopReason::Discarded {
+                    at: t,
+                    last_successful_time: last,
+                    terminated,
+                };
+                inst.log(
+                    Status::Discard,
+                    "fmu-runner",
+                    &format!(
+                        "fmi2DoStep discarded the step from t = {t}; stopping early (last successful time {})",
+                        last.map_or_else(|| "unknown".to_owned(), |v| v.to_string())
+                    ),
+                );
+                break;
+            }
+            Err(e) => return Err(e),
+        }
+        t = next;
+        steps += 1;
+        rows.push(rec.row(&mut inst, t)?);
+        if let Some(progress) = &options.progress {
+            progress(&Progress {
+                time: t,
+                start,
+                stop,
+                fraction: ((t - start) / (stop - start)).clamp(0.0, 1.0),
+                steps,
+            });
+        }
+    }
+    // After a discard the FMU may refuse to terminate; that does not change the result.
+    let terminate = inst.terminate();
+    if stop_reason == StopReason::Completed {
+        terminate?;
+    }
+    drop(inst);
+    let wall_time = wall_start.elapsed();
+
+    let mut columns = vec!["time".to_owned()];
+    columns.extend(names);
+    Ok(SimulationResult {
+        columns,
+        rows,
+        stop_reason,
+        start_time: start,
+        end_time: t,
+        steps,
+        wall_time,
+    })
+}
