@@ -29,6 +29,9 @@ fn forces(m: &BekkerWong, r: f64) -> Result<[f64; 3], Box<dyn std::error::Error>
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let r = 0.25;
     let keys = [
+        "sandy_loam_lll_22",
+        "heavy_clay_wes_40",
+        "lean_clay_wes_32",
         "dry_sand",
         "lete_sand",
         "lunar_nominal",

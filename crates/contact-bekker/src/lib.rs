@@ -67,8 +67,7 @@
 //!   covers braking and a wheel spinning while sliding sideways (`v_x = 0`);
 //!   `|rω|` is floored at [`contact::SLIP_VELOCITY_FLOOR`] so a locked wheel
 //!   has fully developed lateral shear and standstill stays finite. `Ky`
-//!   defaults
-//!   to the soil's `K`. As in Ishigami's model, the longitudinal and lateral
+//!   defaults to the soil's `K`. As in Ishigami's model, the longitudinal and lateral
 //!   shear stresses are each limited by Mohr–Coulomb separately (not their
 //!   vector sum).
 //!
@@ -80,8 +79,10 @@
 //!   the soil faster than the damping allows) the output is zero force.
 //! * [`Support::Load`]: the sinkage that carries the load is found by Brent's
 //!   method on `z ∈ (0, r]` (the vertical force balance `W(z) = load` is
-//!   bracketed by `W(0) = 0` and `W(r)`); if even `z = r` does not carry it,
-//!   [`ContactError::NoEquilibrium`].
+//!   bracketed by `W(0) = 0` and `W(r)`; a narrower first bracket around
+//!   1.25× Bekker's closed-form sinkage saves a few iterations); if even
+//!   `z = r` does not carry it, [`ContactError::NoEquilibrium`]. About 8–9
+//!   stress integrals per call (≈ 11 µs at the default order).
 //!
 //! # Reverse travel
 //! When `rω + v_x < 0` the wheel rolls backwards: the model is evaluated for
@@ -116,9 +117,10 @@
 //! below 1e-4 for every library soil with `n ≥ 0.7` (the sands, loams,
 //! regoliths and snow; the test `forces_converge_when_the_quadrature_order_doubles`
 //! checks it over slips −0.3…0.8, sinkages 0.01–0.05 m and side slip). The
-//! low-`n` WES clays and LLL 22 % loam (n 0.11–0.2) reach 1e-4 only near
-//! N = 16 (all five at ≤ 9.6e-5); at N = 12 their error is ≤ 1.8e-4, small against the scatter of
-//! the soil data — raise `quadrature_order` for them if it matters.
+//! low-`n` soils (WES clays, LLL 22 % loam, n 0.11–0.2) reach 1e-4 at
+//! N = 16 (heavy clay 25 % and 40 %, lean clay 32 %, loam 22 % measured:
+//! ≤ 9.6e-5); at N = 12 their change is ≤ 1.8e-4, small against the scatter
+//! of the soil data — raise `quadrature_order` for them if it matters.
 //!
 //! # Cross-check against Bekker's closed form
 //! `cargo run --release -p contact-bekker --example rc_ratio`: r = 0.25 m,

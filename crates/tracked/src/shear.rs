@@ -126,6 +126,10 @@ pub struct TrackShearForces {
     pub dissipation: f64,
 }
 
+/// Weight of the cell-scale regularisation of the stress direction (see
+/// [`track_shear_forces`]), dimensionless.
+pub const DIRECTION_BLEND: f64 = 1.0;
+
 /// Integrates the shear-stress field of one track.
 ///
 /// For each point `p` of the patch the model needs the shear displacement
@@ -134,11 +138,19 @@ pub struct TrackShearForces {
 /// * sliding velocity of the belt over the ground (eq. 33 numerators):
 ///   `v_s = (u − r·p_y − V_t, v + r·p_x)`; the stress opposes it:
 ///   `dF = −τ·v_s/|v_s|·dA` (eqs. 28, 30, 33). Deviation: the unit vector
-///   is regularised, `v_s/√(|v_s|² + ε²)` with ε = 1 mm/s
-///   (contact::SLIP_VELOCITY_FLOOR). The seed's direction jumps where the
-///   sliding velocity passes through zero while |j| > 0 (a braking inner
-///   track in a tight turn), which makes any quadrature of it, and the
-///   vehicle dynamics, discontinuous.
+///   is taken along `v_s + ε·j/|j|` with `ε = |r|·h_cell` (h_cell the
+///   larger quadrature cell size, times [`DIRECTION_BLEND`] = 1). The
+///   seed's direction turns through 360° around the single point of the
+///   patch where v_s = 0 while |j| > 0 (e.g. a braking inner track in a
+///   tight turn); a quadrature node near that point makes the integral,
+///   hence the dynamics and the steady-turn solver, jump whenever the point
+///   crosses a node. ε is the spread of the sliding speed across one
+///   quadrature cell, so the blend only acts where the cell cannot resolve
+///   the direction; it vanishes in straight running (r = 0, exact
+///   Janosi–Hanamoto) and as the quadrature is refined (tests: the seed's
+///   eqs. 24–33 on a fine grid are matched to < 1 % with the default 24 × 3
+///   points and closer with more).
+/// * dissipation: `−dF·v_s` summed (≥ 0 up to the blend).
 /// * shear displacement (eqs. 24–27, generalised): with the twist held
 ///   constant over the contact time τ_c, the belt element now at `p` was at
 ///   body point `q = p + (V_t·τ_c, 0)` a time τ_c ago, and
@@ -173,6 +185,9 @@ pub fn track_shear_forces(
         r,
         belt_speed,
     } = *motion;
+    // Sliding-speed spread across one quadrature cell (see the doc above).
+    let cell = (patch.length / xi_nodes.len() as f64).max(patch.width / eta_nodes.len() as f64);
+    let blend = DIRECTION_BLEND * r.abs() * cell;
     for (&xn, &xw) in xi_nodes.iter().zip(xi_weights) {
         let xi = half_l * xn;
         let sigma = (mean_pressure * (1.0 + gradient * xi)).max(0.0);
@@ -199,34 +214,46 @@ pub fn track_shear_forces(
             let (jx, jy) = displacement(px, py, u, v, r, belt_speed, tc);
             let j = jx.hypot(jy);
             let tau = strength * (-(-j / soil.shear_modulus).exp_m1());
-            // Direction of the sliding velocity, regularised below
-            // SLIP_VELOCITY_FLOOR so that the stress turns continuously where
-            // the sliding velocity passes through zero with j ≠ 0.
-            let speed2 = vs_x * vs_x + vs_y * vs_y;
-            let inv = 1.0 / (speed2 + SLIP_VELOCITY_FLOOR * SLIP_VELOCITY_FLOOR).sqrt();
-            let fx = -tau * vs_x * inv * area;
-            let fy = -tau * vs_y * inv * area;
-            out.longitudinal += fx;
-            out.lateral += fy;
-            out.moment_longitudinal += -py * fx;
-            out.moment_lateral += px * fy;
-            out.dissipation += tau * speed2 * inv * area;
+            // Direction of the sliding velocity, regularised at the cell scale
+            // so that it stays continuous where v_s passes through zero with
+            // j ≠ 0. In straight running (r = 0) no change.
+            let (mut dx, mut dy) = (vs_x, vs_y);
+            if j > 0.0 {
+                dx += blend * jx / j;
+                dy += blend * jy / j;
+            }
+            let dn = dx.hypot(dy);
+            if dn > 0.0 {
+                let fx = -tau * dx / dn * area;
+                let fy = -tau * dy / dn * area;
+                out.longitudinal += fx;
+                out.lateral += fy;
+                out.moment_longitudinal += -py * fx;
+                out.moment_lateral += px * fy;
+                out.dissipation += -(fx * vs_x + fy * vs_y);
+            }
         }
     }
     out
+}
+
+/// `(sin θ/r, (1 − cos θ)/r)` with θ = r·τ_c: the integrals of cos(r·t) and
+/// sin(r·t) over the contact time; series in θ below |θ| = 1e-4.
+fn rotation_integrals(r: f64, tc: f64) -> (f64, f64) {
+    let theta = r * tc;
+    if theta.abs() < 1.0e-4 {
+        let t2 = theta * theta;
+        (tc * (1.0 - t2 / 6.0), tc * theta * (0.5 - t2 / 24.0))
+    } else {
+        (theta.sin() / r, (1.0 - theta.cos()) / r)
+    }
 }
 
 /// Shear displacement vector of the belt element now at (px, py), see
 /// [`track_shear_forces`].
 fn displacement(px: f64, py: f64, u: f64, v: f64, r: f64, vt: f64, tc: f64) -> (f64, f64) {
     let theta = r * tc;
-    // s1 = sin θ / r, s2 = (1 − cos θ)/r, both → τ_c-series for small θ.
-    let (s1, s2) = if theta.abs() < 1.0e-4 {
-        let t2 = theta * theta;
-        (tc * (1.0 - t2 / 6.0), tc * theta * (0.5 - t2 / 24.0))
-    } else {
-        (theta.sin() / r, (1.0 - theta.cos()) / r)
-    };
+    let (s1, s2) = rotation_integrals(r, tc);
     let (qx, qy) = (px + vt * tc, py);
     let (st, ct) = theta.sin_cos();
     // Rot(−θ)·q
@@ -266,12 +293,17 @@ mod tests {
     }
 
     #[test]
-    fn small_rotation_series_matches_closed_form() {
-        let a = displacement(0.1, 0.3, 0.8, 0.05, 0.999e-4 / 0.2, 1.0, 0.2);
-        let b = displacement(0.1, 0.3, 0.8, 0.05, 1.001e-4 / 0.2, 1.0, 0.2);
-        assert!(
-            (a.0 - b.0).abs() < 1e-8 && (a.1 - b.1).abs() < 1e-8,
-            "{a:?} {b:?}"
-        );
+    fn rotation_integrals_are_continuous_across_the_series_switch() {
+        let tc = 0.2;
+        for theta in [0.9999e-4, 1.0001e-4, -0.9999e-4, -1.0001e-4] {
+            let r = theta / tc;
+            let (s1, s2) = rotation_integrals(r, tc);
+            // reference: longer Taylor series of sin θ/r and (1 − cos θ)/r
+            let t2 = theta * theta;
+            let e1 = tc * (1.0 - t2 / 6.0 + t2 * t2 / 120.0);
+            let e2 = tc * theta * (0.5 - t2 / 24.0 + t2 * t2 / 720.0);
+            assert!((s1 - e1).abs() < 1e-15 * tc, "{s1} {e1}");
+            assert!((s2 - e2).abs() < 1e-7 * e2.abs(), "{s2} {e2}");
+        }
     }
 }

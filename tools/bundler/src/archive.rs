@@ -41,7 +41,10 @@ pub fn validate_entry_name(name: &str) -> Result<()> {
     if name.starts_with('/') {
         return bad("absolute name");
     }
-    if name.split('/').any(|p| p.is_empty() || p == "." || p == "..") {
+    if name
+        .split('/')
+        .any(|p| p.is_empty() || p == "." || p == "..")
+    {
         return bad("empty, '.' or '..' path component");
     }
     Ok(())
@@ -129,14 +132,19 @@ impl Archive {
             }
         };
         std::fs::create_dir_all(dir).map_err(io("creating directory", dir))?;
-        let tmp = tempfile::NamedTempFile::new_in(dir).map_err(io("creating a temporary file in", dir))?;
+        let tmp = tempfile::NamedTempFile::new_in(dir)
+            .map_err(io("creating a temporary file in", dir))?;
         let zip_err = |source| BundleError::Zip {
             path: path.to_path_buf(),
             source,
         };
         let mut zip = zip::ZipWriter::new(tmp.reopen().map_err(io("reopening", tmp.path()))?);
         for (name, source) in &self.entries {
-            let mode = if name.starts_with("binaries/") || name.ends_with(".so") { 0o755 } else { 0o644 };
+            let mode = if name.starts_with("binaries/") || name.ends_with(".so") {
+                0o755
+            } else {
+                0o644
+            };
             let options = SimpleFileOptions::default()
                 .compression_method(CompressionMethod::Deflated)
                 .unix_permissions(mode);
@@ -182,19 +190,28 @@ mod tests {
         std::fs::write(&so, vec![7u8; 4096]).unwrap();
 
         let mut a = Archive::new();
-        a.add("modelDescription.xml", Source::Bytes(b"<x/>".to_vec())).unwrap();
-        a.add("binaries/linux64/m.so", Source::File(so.clone())).unwrap();
-        a.add("documentation/index.html", Source::Bytes(b"<html></html>".to_vec())).unwrap();
+        a.add("modelDescription.xml", Source::Bytes(b"<x/>".to_vec()))
+            .unwrap();
+        a.add("binaries/linux64/m.so", Source::File(so.clone()))
+            .unwrap();
+        a.add(
+            "documentation/index.html",
+            Source::Bytes(b"<html></html>".to_vec()),
+        )
+        .unwrap();
         a.add_dir("resources", &res).unwrap();
         a.add_path("resources", &so).unwrap();
         let err = a.add_path("resources", &so).unwrap_err().to_string();
-        assert!(err.contains("resources/libm.so") && err.contains("twice"), "{err}");
+        assert!(
+            err.contains("resources/libm.so") && err.contains("twice"),
+            "{err}"
+        );
         assert!(a.add_path("resources", &dir.path().join("absent")).is_err());
 
         let out = dir.path().join("out/m.fmu");
         a.write(&out).unwrap();
         let mut zip = zip::ZipArchive::new(std::fs::File::open(&out).unwrap()).unwrap();
-        let mut names: Vec<String> = zip.file_names().map(str::to_owned).collect();
+        let mut names: Vec<String> = zip.file_names().map(|n| n.unwrap().into_owned()).collect();
         names.sort();
         assert_eq!(
             names,
@@ -209,11 +226,16 @@ mod tests {
         );
         for i in 0..zip.len() {
             let f = zip.by_index(i).unwrap();
-            assert!(!f.name().contains('\\'));
-            assert_eq!(f.compression(), CompressionMethod::Deflated, "{}", f.name());
+            let name = f.name().unwrap().into_owned();
+            assert!(!name.contains('\\'));
+            assert_eq!(f.compression(), CompressionMethod::Deflated, "{name}");
         }
         let mut s = String::new();
-        std::io::Read::read_to_string(&mut zip.by_name("resources/soils/dry/sand.toml").unwrap(), &mut s).unwrap();
+        std::io::Read::read_to_string(
+            &mut zip.by_name("resources/soils/dry/sand.toml").unwrap(),
+            &mut s,
+        )
+        .unwrap();
         assert_eq!(s, "phi = 30");
         let so_entry = zip.by_name("binaries/linux64/m.so").unwrap();
         assert_eq!(so_entry.size(), 4096);

@@ -40,7 +40,8 @@ impl BundleConfig {
             let p = Path::new(extra);
             if extra.is_empty()
                 || p.is_absolute()
-                || p.components().any(|c| matches!(c, std::path::Component::ParentDir))
+                || p.components()
+                    .any(|c| matches!(c, std::path::Component::ParentDir))
             {
                 return Err(BundleError::Config {
                     path: path.to_path_buf(),
@@ -51,7 +52,10 @@ impl BundleConfig {
             }
         }
         if let Some(bad) = config.resources.cdylibs.iter().find(|c| {
-            c.is_empty() || !c.chars().all(|ch| ch.is_ascii_alphanumeric() || ch == '-' || ch == '_')
+            c.is_empty()
+                || !c
+                    .chars()
+                    .all(|ch| ch.is_ascii_alphanumeric() || ch == '-' || ch == '_')
         }) {
             return Err(BundleError::Config {
                 path: path.to_path_buf(),
@@ -182,7 +186,10 @@ cdylibs = ["contact-plugin-example"]
         let c = BundleConfig::parse(text, Path::new("bundle.toml")).unwrap();
         assert_eq!(c.resources.extra, ["models/wheel_rig.toml", "models/soils"]);
         assert_eq!(c.resources.cdylibs, ["contact-plugin-example"]);
-        assert_eq!(BundleConfig::parse("", Path::new("b")).unwrap(), BundleConfig::default());
+        assert_eq!(
+            BundleConfig::parse("", Path::new("b")).unwrap(),
+            BundleConfig::default()
+        );
         let only = BundleConfig::parse("[resources]\ncdylibs = [\"x\"]\n", Path::new("b")).unwrap();
         assert!(only.resources.extra.is_empty());
     }
@@ -190,11 +197,20 @@ cdylibs = ["contact-plugin-example"]
     #[test]
     fn rejects_typos_and_escaping_paths() {
         let p = Path::new("fmu/x/bundle.toml");
-        let e = BundleConfig::parse("[resources]\nextras = []\n", p).unwrap_err().to_string();
-        assert!(e.contains("fmu/x/bundle.toml") && e.contains("extras"), "{e}");
-        let e = BundleConfig::parse("[resource]\n", p).unwrap_err().to_string();
+        let e = BundleConfig::parse("[resources]\nextras = []\n", p)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("fmu/x/bundle.toml") && e.contains("extras"),
+            "{e}"
+        );
+        let e = BundleConfig::parse("[resource]\n", p)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("resource"), "{e}");
-        let e = BundleConfig::parse("[resources]\nextra = [\"../secret\"]\n", p).unwrap_err().to_string();
+        let e = BundleConfig::parse("[resources]\nextra = [\"../secret\"]\n", p)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("'../secret'"), "{e}");
         assert!(BundleConfig::parse("[resources]\nextra = [\"/etc/passwd\"]\n", p).is_err());
         assert!(BundleConfig::parse("[resources]\ncdylibs = [\"a b\"]\n", p).is_err());
@@ -215,11 +231,24 @@ cdylibs = ["contact-plugin-example"]
         mk("wheel_rig", "[package]\nname = \"wheel_rig\"\n");
         let d = mk("my-rover", "[package]\nname = \"my-rover\"\n");
         std::fs::write(d.join("bundle.toml"), "[resources]\ncdylibs = [\"p\"]\n").unwrap();
-        mk("custom", "[package]\nname = \"custom-pkg\"\n[lib]\nname = \"rover_x\"\n");
+        mk(
+            "custom",
+            "[package]\nname = \"custom-pkg\"\n[lib]\nname = \"rover_x\"\n",
+        );
         mk("no_manifest", "");
         let found = discover_fmu_crates(root.path()).unwrap();
-        let names: Vec<_> = found.iter().map(|c| (c.package.as_str(), c.lib_name.as_str())).collect();
-        assert_eq!(names, [("custom-pkg", "rover_x"), ("my-rover", "my_rover"), ("wheel_rig", "wheel_rig")]);
+        let names: Vec<_> = found
+            .iter()
+            .map(|c| (c.package.as_str(), c.lib_name.as_str()))
+            .collect();
+        assert_eq!(
+            names,
+            [
+                ("custom-pkg", "rover_x"),
+                ("my-rover", "my_rover"),
+                ("wheel_rig", "wheel_rig")
+            ]
+        );
         assert_eq!(found[1].config.resources.cdylibs, ["p"]);
     }
 }

@@ -30,7 +30,10 @@ fn num(v: Option<f64>) -> String {
 }
 
 /// min/max of a variable, falling back to its declared type.
-fn bounds<'a>(md: &'a ModelDescription, v: &'a ScalarVariable) -> (Option<&'a str>, Option<&'a str>) {
+fn bounds<'a>(
+    md: &'a ModelDescription,
+    v: &'a ScalarVariable,
+) -> (Option<&'a str>, Option<&'a str>) {
     let (tmin, tmax) = match md.declared_type(v).map(|t| &t.kind) {
         Some(SimpleTypeKind::Real { min, max, .. } | SimpleTypeKind::Integer { min, max, .. }) => {
             (min.as_deref(), max.as_deref())
@@ -64,20 +67,32 @@ pub fn documentation_page(md: &ModelDescription) -> String {
     row("FMI version", escape(&md.fmi_version));
     row("GUID", format!("<code>{}</code>", escape(&md.guid)));
     if let Some(cs) = &md.co_simulation {
-        row("Co-Simulation model identifier", format!("<code>{}</code>", escape(&cs.model_identifier)));
+        row(
+            "Co-Simulation model identifier",
+            format!("<code>{}</code>", escape(&cs.model_identifier)),
+        );
         let flags = [
-            ("canHandleVariableCommunicationStepSize", cs.can_handle_variable_communication_step_size),
+            (
+                "canHandleVariableCommunicationStepSize",
+                cs.can_handle_variable_communication_step_size,
+            ),
             ("canInterpolateInputs", cs.can_interpolate_inputs),
             ("canGetAndSetFMUstate", cs.can_get_and_set_fmu_state),
             ("canSerializeFMUstate", cs.can_serialize_fmu_state),
-            ("canNotUseMemoryManagementFunctions", cs.can_not_use_memory_management_functions),
-            ("canBeInstantiatedOnlyOncePerProcess", cs.can_be_instantiated_only_once_per_process),
-            ("providesDirectionalDerivative", cs.provides_directional_derivative),
+            (
+                "canNotUseMemoryManagementFunctions",
+                cs.can_not_use_memory_management_functions,
+            ),
+            (
+                "canBeInstantiatedOnlyOncePerProcess",
+                cs.can_be_instantiated_only_once_per_process,
+            ),
+            (
+                "providesDirectionalDerivative",
+                cs.provides_directional_derivative,
+            ),
         ];
-        let list: Vec<String> = flags
-            .iter()
-            .map(|(n, b)| format!("{n}={b}"))
-            .collect();
+        let list: Vec<String> = flags.iter().map(|(n, b)| format!("{n}={b}")).collect();
         row("Capabilities", escape(&list.join(", ")));
     }
     for (k, v) in [
@@ -145,7 +160,10 @@ pub fn documentation_page(md: &ModelDescription) -> String {
     let _ = writeln!(h, "</table>");
 
     if !md.unit_definitions.is_empty() {
-        let _ = writeln!(h, "<h2>Units</h2>\n<table>\n<tr><th>Unit</th><th>SI base</th></tr>");
+        let _ = writeln!(
+            h,
+            "<h2>Units</h2>\n<table>\n<tr><th>Unit</th><th>SI base</th></tr>"
+        );
         for u in &md.unit_definitions {
             let base = u.base_unit.as_ref().map(|b| {
                 let parts: Vec<String> = [
@@ -160,9 +178,19 @@ pub fn documentation_page(md: &ModelDescription) -> String {
                 ]
                 .iter()
                 .filter(|(_, e)| *e != 0)
-                .map(|(n, e)| if *e == 1 { (*n).to_owned() } else { format!("{n}^{e}") })
+                .map(|(n, e)| {
+                    if *e == 1 {
+                        (*n).to_owned()
+                    } else {
+                        format!("{n}^{e}")
+                    }
+                })
                 .collect();
-                let mut s = if parts.is_empty() { "1".to_owned() } else { parts.join("·") };
+                let mut s = if parts.is_empty() {
+                    "1".to_owned()
+                } else {
+                    parts.join("·")
+                };
                 if b.factor != 1.0 {
                     s = format!("{} {s}", b.factor);
                 }
@@ -187,7 +215,10 @@ pub fn documentation_page(md: &ModelDescription) -> String {
                 h,
                 "<li><code>{}</code>{}</li>",
                 escape(&c.name),
-                c.description.as_deref().map(|d| format!(": {}", escape(d))).unwrap_or_default()
+                c.description
+                    .as_deref()
+                    .map(|d| format!(": {}", escape(d)))
+                    .unwrap_or_default()
             );
         }
         let _ = writeln!(h, "</ul>");
@@ -202,7 +233,10 @@ mod tests {
 
     #[test]
     fn escapes_markup_characters() {
-        assert_eq!(escape("a<b>&\"c\"'d'"), "a&lt;b&gt;&amp;&quot;c&quot;&#39;d&#39;");
+        assert_eq!(
+            escape("a<b>&\"c\"'d'"),
+            "a&lt;b&gt;&amp;&quot;c&quot;&#39;d&#39;"
+        );
         assert_eq!(escape("plain ünïcode"), "plain ünïcode");
     }
 
@@ -225,7 +259,10 @@ mod tests {
         assert!(page.contains("<title>Rig &lt;1&gt;</title>"));
         assert!(page.contains("<p>A &amp; B</p>"));
         assert!(page.contains("<code>{g}</code>"));
-        assert!(page.contains("<td>10</td><td>—</td><td>0.001</td>"), "{page}");
+        assert!(
+            page.contains("<td>10</td><td>—</td><td>0.001</td>"),
+            "{page}"
+        );
         assert!(page.contains(
             "<tr><td><code>v</code></td><td>input</td><td>continuous</td><td>Real (Speed)</td><td>m/s</td><td>1</td><td>0</td><td>5</td><td></td><td>speed &lt;x&gt;</td></tr>"
         ), "{page}");

@@ -85,19 +85,43 @@ mod tests {
 
     #[test]
     fn file_names_per_platform() {
-        assert_eq!(Platform::Linux64.cargo_library_file("wheel_rig"), "libwheel_rig.so");
-        assert_eq!(Platform::Win64.cargo_library_file("wheel_rig"), "wheel_rig.dll");
-        assert_eq!(Platform::Darwin64.cargo_library_file("wheel_rig"), "libwheel_rig.dylib");
-        assert_eq!(Platform::Linux64.fmu_binary_entry("wheel_rig"), "binaries/linux64/wheel_rig.so");
-        assert_eq!(Platform::Win64.fmu_binary_entry("r"), "binaries/win64/r.dll");
-        assert_eq!(Platform::Darwin64.fmu_binary_entry("r"), "binaries/darwin64/r.dylib");
+        assert_eq!(
+            Platform::Linux64.cargo_library_file("wheel_rig"),
+            "libwheel_rig.so"
+        );
+        assert_eq!(
+            Platform::Win64.cargo_library_file("wheel_rig"),
+            "wheel_rig.dll"
+        );
+        assert_eq!(
+            Platform::Darwin64.cargo_library_file("wheel_rig"),
+            "libwheel_rig.dylib"
+        );
+        assert_eq!(
+            Platform::Linux64.fmu_binary_entry("wheel_rig"),
+            "binaries/linux64/wheel_rig.so"
+        );
+        assert_eq!(
+            Platform::Win64.fmu_binary_entry("r"),
+            "binaries/win64/r.dll"
+        );
+        assert_eq!(
+            Platform::Darwin64.fmu_binary_entry("r"),
+            "binaries/darwin64/r.dylib"
+        );
     }
 
     #[test]
     fn only_linux64_is_implemented() {
         assert!(Platform::Linux64.ensure_implemented().is_ok());
-        let err = Platform::Win64.ensure_implemented().unwrap_err().to_string();
-        assert!(err.contains("win64") && err.contains("not implemented"), "{err}");
+        let err = Platform::Win64
+            .ensure_implemented()
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("win64") && err.contains("not implemented"),
+            "{err}"
+        );
         assert!(Platform::Darwin64.ensure_implemented().is_err());
         if cfg!(all(target_os = "linux", target_pointer_width = "64")) {
             assert_eq!(Platform::host().unwrap(), Platform::Linux64);

@@ -1,0 +1,129 @@
+"""Shared fixtures of the FMU test suite.
+
+Every test here drives a *built* FMU (target/fmu/*.fmu, produced by the
+bundler) through a real importer: fmpy, libcosimpy (libcosim) or ecospy
+(ecos). Nothing is mocked.
+"""
+from __future__ import annotations
+
+import ctypes
+import os
+import shutil
+import subprocess
+import tempfile
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+FMU_DIR = Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target")) / "fmu"
+
+
+def _ensure_fmus() -> list[Path]:
+    fmus = sorted(FMU_DIR.glob("*.fmu"))
+    if not fmus:
+        subprocess.run(
+            ["cargo", "run", "--release", "-q", "-p", "fmu-bundler", "--", "--all"],
+            cwd=ROOT,
+            check=True,
+        )
+        fmus = sorted(FMU_DIR.glob("*.fmu"))
+    assert fmus, f"the bundler produced no FMU in {FMU_DIR}"
+    return fmus
+
+
+ALL_FMUS = _ensure_fmus()
+
+
+def fmu_path(identifier: str) -> Path:
+    """The built FMU with this model identifier."""
+    p = FMU_DIR / f"{identifier}.fmu"
+    assert p.exists(), f"{p} was not built"
+    return p
+
+
+@pytest.fixture(params=ALL_FMUS, ids=[p.stem for p in ALL_FMUS])
+def any_fmu(request) -> Path:
+    """Each FMU the bundler produced, in turn."""
+    return request.param
+
+
+class LogCapture:
+    """fmi2 callbacks whose logger records (status, category, message).
+
+    fmpy's C logger proxy formats the variadic message, so what is recorded
+    is exactly what a user sees.
+    """
+
+    def __init__(self):
+        from fmpy.fmi2 import (
+            fmi2CallbackFunctions,
+            fmi2CallbackLoggerTYPE,
+            fmi2CallbackAllocateMemoryTYPE,
+            fmi2CallbackFreeMemoryTYPE,
+        )
+        from fmpy import calloc, free
+        from fmpy.logging import addLoggerProxy
+
+        self.messages: list[tuple[int, str, str]] = []
+
+        def logger(env, name, status, category, message):
+            self.messages.append((status, category.decode(), message.decode()))
+
+        self._logger = fmi2CallbackLoggerTYPE(logger)
+        self.callbacks = fmi2CallbackFunctions()
+        self.callbacks.logger = self._logger
+        self.callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        self.callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        addLoggerProxy(ctypes.byref(self.callbacks))
+
+    def last(self) -> str:
+        return self.messages[-1][2] if self.messages else ""
+
+    def text(self) -> str:
+        return "\n".join(m[2] for m in self.messages)
+
+
+@pytest.fixture
+def log() -> LogCapture:
+    return LogCapture()
+
+
+class Opened:
+    """An FMU unzipped once, with its model description and value references."""
+
+    def __init__(self, path: Path):
+        from fmpy import extract, read_model_description
+
+        self.path = path
+        self.md = read_model_description(str(path))
+        self.dir = extract(str(path), unzipdir=tempfile.mkdtemp(prefix=f"{path.stem}-"))
+        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
+        self.var = {v.name: v for v in self.md.modelVariables}
+
+    def slave(self, name: str = "instance", callbacks=None, logging: bool = False):
+        """A new instance, instantiated (not yet initialized)."""
+        from fmpy.fmi2 import FMU2Slave
+
+        s = FMU2Slave(
+            guid=self.md.guid,
+            unzipDirectory=self.dir,
+            modelIdentifier=self.md.coSimulation.modelIdentifier,
+            instanceName=name,
+        )
+        s.instantiate(callbacks=callbacks, loggingOn=logging)
+        return s
+
+    def cleanup(self):
+        shutil.rmtree(self.dir, ignore_errors=True)
+
+
+@pytest.fixture
+def opened(any_fmu):
+    o = Opened(any_fmu)
+    yield o
+    o.cleanup()
+
+
+def open_fmu(identifier: str) -> Opened:
+    return Opened(fmu_path(identifier))
