@@ -121,6 +121,9 @@ pub struct RoverOutputs {
     pub bogie: [f64; 2],
     /// Differential angle δ, rad.
     pub differential: f64,
+    /// Pitch of each rocker in the world `[left, right]`, rad (same convention
+    /// as `pitch`); the differential keeps `pitch` at their mean (seed 002 §5).
+    pub rocker_pitch_world: [f64; 2],
     /// Per wheel, order [`WHEEL_NAMES`].
     pub wheels: [WheelOutput; 6],
     /// Total drive power `Σ τ_i ω_i`, W.
@@ -672,6 +675,9 @@ impl Rover {
             rocker: [state.differential, -state.differential],
             bogie: state.bogie,
             differential: state.differential,
+            rocker_pitch_world: [1.0, -1.0].map(|sgn: f64| {
+                (q * UnitQuaternion::from_euler_angles(0.0, sgn * state.differential, 0.0)).euler_angles().1
+            }),
             wheels,
             drive_power,
             kinetic_energy: kinetic,

@@ -128,7 +128,7 @@ pub struct TrackShearForces {
 
 /// Weight of the cell-scale regularisation of the stress direction (see
 /// [`track_shear_forces`]), dimensionless.
-pub const DIRECTION_BLEND: f64 = 1.0;
+pub const DIRECTION_BLEND: f64 = 1.0e-3;
 
 /// Integrates the shear-stress field of one track.
 ///
@@ -185,9 +185,6 @@ pub fn track_shear_forces(
         r,
         belt_speed,
     } = *motion;
-    // Sliding-speed spread across one quadrature cell (see the doc above).
-    let cell = (patch.length / xi_nodes.len() as f64).max(patch.width / eta_nodes.len() as f64);
-    let blend = DIRECTION_BLEND * r.abs() * cell;
     for (&xn, &xw) in xi_nodes.iter().zip(xi_weights) {
         let xi = half_l * xn;
         let sigma = (mean_pressure * (1.0 + gradient * xi)).max(0.0);
@@ -219,8 +216,8 @@ pub fn track_shear_forces(
             // j ≠ 0. In straight running (r = 0) no change.
             let (mut dx, mut dy) = (vs_x, vs_y);
             if j > 0.0 {
-                dx += blend * jx / j;
-                dy += blend * jy / j;
+                dx += DIRECTION_BLEND * jx / j;
+                dy += DIRECTION_BLEND * jy / j;
             }
             let dn = dx.hypot(dy);
             if dn > 0.0 {

@@ -223,6 +223,7 @@ fn solve_turn(
                 jac[(i, k)] = (fp[i] - fm[i]) / (2.0 * delta);
             }
         }
+        if std::env::var("DBG").is_ok() { eprintln!("z {z:?} f {f:?} det {}", jac.determinant()); }
         let rhs = nalgebra::Vector3::new(-f[0], -f[1], -f[2]);
         let Some(dz) = jac.lu().solve(&rhs) else {
             return Err(norm(f));

@@ -144,7 +144,7 @@ fn description() -> ModelDescription {
         out(DRAWBAR_POWER, "drawbar_power", "W", "Towing power DP*v delivered to the carriage"),
         Variable::real(DRIVE_ENERGY, "drive_energy", Output, "J", 0.0).describe("Mechanical energy supplied by the wheel drive since the start"),
     ];
-    vars.extend(CONTACT_BLOCK.variables(&ContactConfig::default()));
+    vars.extend(CONTACT_BLOCK.variables(&ContactConfig::default(), "dry_sand"));
     ModelDescription::new(
         ModelInfo {
             model_name: "WheelRig",
@@ -166,6 +166,7 @@ fn description() -> ModelDescription {
 pub struct WheelRigFmu {
     rig: WheelRig,
     load_from_input: bool,
+    contact: ContactConfig,
 }
 
 impl WheelRigFmu {
@@ -199,7 +200,7 @@ impl Model for WheelRigFmu {
         D.get_or_init(description)
     }
 
-    fn build(values: &Values, _env: &Environment) -> Result<Self, ModelError> {
+    fn build(values: &Values, env: &Environment) -> Result<Self, ModelError> {
         let mode = match values.integer(vr::DRIVE_MODE) {
             1 => DriveMode::ImposedSlip,
             _ => DriveMode::ImposedSpeeds,
@@ -209,12 +210,13 @@ impl Model for WheelRigFmu {
             width: values.real(vr::WIDTH),
             mode,
         };
-        let contact = CONTACT_BLOCK.build(values)?;
-        let rig =
-            WheelRig::new(params, contact).map_err(|e| ModelError::Invalid(format!("rig.{e}")))?;
+        let contact = CONTACT_BLOCK.build(values, env)?;
+        let rig = WheelRig::new(params, contact.model)
+            .map_err(|e| ModelError::Invalid(format!("rig.{e}")))?;
         Ok(WheelRigFmu {
             rig,
             load_from_input: values.integer(vr::LOAD_SOURCE) == LOAD_FROM_INPUT,
+            contact: contact.config,
         })
     }
 
@@ -260,6 +262,7 @@ impl Model for WheelRigFmu {
         ] {
             values.set_real(vr, x);
         }
+        CONTACT_BLOCK.write_calculated(values, &self.contact);
         Ok(())
     }
 }

@@ -265,6 +265,9 @@ api! {
         get_integer_status: "fmi2GetIntegerStatus" => fn(Component, c_int, *mut c_int) -> c_int;
         get_boolean_status: "fmi2GetBooleanStatus" => fn(Component, c_int, *mut c_int) -> c_int;
         get_string_status: "fmi2GetStringStatus" => fn(Component, c_int, *mut *const c_char) -> c_int;
+        get_directional_derivative: "fmi2GetDirectionalDerivative" => fn(Component, *const u32, usize, *const u32, usize, *const f64, *mut f64) -> c_int;
+        set_real_input_derivatives: "fmi2SetRealInputDerivatives" => fn(Component, *const u32, usize, *const c_int, *const f64) -> c_int;
+        get_real_output_derivatives: "fmi2GetRealOutputDerivatives" => fn(Component, *const u32, usize, *const c_int, *mut f64) -> c_int;
     }
 }
 
@@ -636,6 +639,94 @@ impl<'fmu> Instance<'fmu> {
         let st =
             unsafe { (self.api().set_string)(self.c(), vrs.as_ptr(), vrs.len(), ptrs.as_ptr()) };
         self.check("fmi2SetString", st)
+    }
+
+    /// fmi2SetRealInputDerivatives (optional function): `orders[i]`-th time
+    /// derivative of input `vrs[i]`.
+    pub fn set_real_input_derivatives(
+        &mut self,
+        vrs: &[u32],
+        orders: &[i32],
+        values: &[f64],
+    ) -> Result<Status> {
+        Self::lengths(vrs.len(), orders.len())?;
+        Self::lengths(vrs.len(), values.len())?;
+        let f = self
+            .api()
+            .set_real_input_derivatives
+            .ok_or(Error::Unsupported {
+                symbol: "fmi2SetRealInputDerivatives",
+                purpose: "setting input derivatives",
+            })?;
+        // SAFETY: all three slices hold vrs.len() elements.
+        let st = unsafe {
+            f(
+                self.c(),
+                vrs.as_ptr(),
+                vrs.len(),
+                orders.as_ptr(),
+                values.as_ptr(),
+            )
+        };
+        self.check("fmi2SetRealInputDerivatives", st)
+    }
+
+    /// fmi2GetRealOutputDerivatives (optional function).
+    pub fn get_real_output_derivatives(&mut self, vrs: &[u32], orders: &[i32]) -> Result<Vec<f64>> {
+        Self::lengths(vrs.len(), orders.len())?;
+        let f = self
+            .api()
+            .get_real_output_derivatives
+            .ok_or(Error::Unsupported {
+                symbol: "fmi2GetRealOutputDerivatives",
+                purpose: "reading output derivatives",
+            })?;
+        let mut out = vec![0.0; vrs.len()];
+        // SAFETY: vrs, orders and out all hold vrs.len() elements.
+        let st = unsafe {
+            f(
+                self.c(),
+                vrs.as_ptr(),
+                vrs.len(),
+                orders.as_ptr(),
+                out.as_mut_ptr(),
+            )
+        };
+        self.check("fmi2GetRealOutputDerivatives", st)?;
+        Ok(out)
+    }
+
+    /// fmi2GetDirectionalDerivative (optional function): the derivative of the
+    /// `unknowns` along the seed `seed` of the `knowns`.
+    pub fn get_directional_derivative(
+        &mut self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seed: &[f64],
+    ) -> Result<Vec<f64>> {
+        Self::lengths(knowns.len(), seed.len())?;
+        let f = self
+            .api()
+            .get_directional_derivative
+            .ok_or(Error::Unsupported {
+                symbol: "fmi2GetDirectionalDerivative",
+                purpose: "computing directional derivatives",
+            })?;
+        let mut out = vec![0.0; unknowns.len()];
+        // SAFETY: unknowns/out and knowns/seed have matching lengths.
+        let st = unsafe {
+            f(
+                self.c(),
+                unknowns.as_ptr(),
+                unknowns.len(),
+                knowns.as_ptr(),
+                knowns.len(),
+                seed.as_ptr(),
+                out.as_mut_ptr(),
+            )
+        };
+        self.check("fmi2GetDirectionalDerivative", st)?;
+        Ok(out)
     }
 
     /// fmi2GetFMUstate into a new state.
