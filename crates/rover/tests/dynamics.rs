@@ -3,7 +3,7 @@
 
 mod common;
 
-use rover::{RoverError, RoverInput, RoverOutputs, RoverState, Rover, DriveMode};
+use rover::{Rover, RoverError, RoverInput, RoverOutputs, RoverState};
 use terrain::Profile;
 
 fn speed_input(w: f64) -> RoverInput {

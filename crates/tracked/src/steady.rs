@@ -214,7 +214,7 @@ fn solve_turn(
         }
         let mut jac = nalgebra::Matrix3::<f64>::zeros();
         for k in 0..3 {
-            let delta = 1.0e-6 * z[k].abs().max(1.0e-2);
+            let delta = 1.0e-4 * z[k].abs().max(1.0e-2);
             let (mut zp, mut zm) = (z, z);
             zp[k] += delta;
             zm[k] -= delta;

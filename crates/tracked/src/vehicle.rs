@@ -292,7 +292,8 @@ impl TrackedVehicle {
         t * (headroom / band).clamp(0.0, 1.0)
     }
 
-    pub(crate) fn evaluate_accel(
+    #[doc(hidden)]
+    pub fn evaluate_accel(
         &self,
         w: [f64; 5],
         input: &TrackedInput,

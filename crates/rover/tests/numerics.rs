@@ -1,0 +1,155 @@
+//! Integrator properties: energy, communication-step independence,
+//! bit-identical continuation from a cloned or serialized state.
+
+mod common;
+
+use rover::{NDOF, Rover, RoverInput, RoverState};
+use terrain::Profile;
+
+/// A frictionless, undamped, undriven rover gliding at 0.3 m/s over
+/// different undulations left and right, so the rockers, the bogies and the
+/// chassis move while every wheel follows the ground.
+fn conservative_rover(max_step: f64) -> (Rover, RoverState) {
+    let mut p = common::params("tohoku");
+    p.damping.differential = 0.0;
+    p.damping.bogie = 0.0;
+    p.damping.wheel = 0.0;
+    p.contact.damping = 0.0;
+    p.contact.friction = 0.0;
+    p.motor.mode = rover::DriveMode::Torque;
+    p.numerics.max_step = max_step;
+    let terrain = Profile::split(Profile::sinusoid(0.01, 0.4).unwrap(), Profile::sinusoid(0.008, 0.25).unwrap()).unwrap();
+    let r = common::rover(p, terrain);
+    let mut st = r.initial_state(0.0, 0.0, 0.0).unwrap();
+    st.velocity[0] = 0.3;
+    (r, st)
+}
+
+/// Largest |E − E0| over `steps` 10 ms calls, the initial kinetic energy, and
+/// the largest |δ| and |β_L|.
+fn energy_drift(max_step: f64, steps: usize) -> (f64, f64, f64, f64) {
+    let (r, mut st) = conservative_rover(max_step);
+    let input = RoverInput::default();
+    let o0 = r.outputs(&st, &input).unwrap();
+    let (mut dev, mut delta, mut beta): (f64, f64, f64) = (0.0, 0.0, 0.0);
+    for _ in 0..steps {
+        r.step(&mut st, &input, 0.01).unwrap();
+        let o = r.outputs(&st, &input).unwrap();
+        dev = dev.max((o.total_energy - o0.total_energy).abs());
+        delta = delta.max(o.differential.abs());
+        beta = beta.max(o.bogie[0].abs());
+    }
+    (dev, o0.kinetic_energy, delta, beta)
+}
+
+#[test]
+fn total_energy_is_conserved_without_drive_damping_or_friction() {
+    let (dev, kinetic0, delta, beta) = energy_drift(1e-3, 300);
+    println!("initial kinetic energy {kinetic0} J, largest |E - E0| over 3 s {dev} J ({:.3} % of it), max |delta| {delta}, max |beta_L| {beta}", 100.0 * dev / kinetic0);
+    assert!(delta > 0.01 && beta > 0.01, "the suspension moved");
+    assert!(dev < 0.02 * kinetic0);
+}
+
+#[test]
+fn energy_error_shrinks_with_the_internal_step() {
+    let coarse = energy_drift(1e-3, 100).0;
+    let fine = energy_drift(2.5e-4, 100).0;
+    println!("energy deviation over 1 s at 1 ms: {coarse} J, at 0.25 ms: {fine} J");
+    assert!(fine < 0.5 * coarse);
+}
+
+#[test]
+fn with_damping_the_energy_never_increases() {
+    let p = common::params("tohoku"); // joint, contact damping and friction on
+    let r = common::rover(p, Profile::flat(0.0).unwrap());
+    let mut st = r.initial_state(0.0, 0.0, 0.0).unwrap();
+    st.velocity[rover::I_DELTA] = 0.5;
+    st.velocity[rover::I_BOGIE] = 1.0;
+    st.velocity[0] = 0.2;
+    let input = RoverInput::default();
+    let mut e_prev = r.outputs(&st, &input).unwrap().total_energy;
+    let e0 = e_prev;
+    for k in 0..300 {
+        r.step(&mut st, &input, 0.01).unwrap();
+        let e = r.outputs(&st, &input).unwrap().total_energy;
+        assert!(e <= e_prev + 1e-9 * e0.abs(), "step {k}: energy rose from {e_prev} to {e}");
+        e_prev = e;
+    }
+    println!("energy {e0} -> {e_prev} J");
+    assert!(e_prev < e0, "damping removed energy");
+}
+
+fn bump_run(call: f64, total: f64) -> RoverState {
+    let p = common::params("tohoku");
+    let rad = p.geometry.wheel_radius;
+    let r = common::rover(p, Profile::bump(rad, 0.2, 0.4).unwrap());
+    let mut st = r.initial_state(0.0, 0.0, 0.0).unwrap();
+    let input = RoverInput { wheel: [4.0; 6], steering: [0.0; 4] };
+    let n = (total / call).round() as usize;
+    for _ in 0..n {
+        r.step(&mut st, &input, call).unwrap();
+    }
+    st
+}
+
+#[test]
+fn results_do_not_depend_on_the_communication_step() {
+    // 1 ms internal steps: ten 1 ms calls and one 10 ms call do the same work
+    let a = bump_run(0.010, 3.0);
+    let b = bump_run(0.001, 3.0);
+    let dx = (a.position[0] - b.position[0]).abs();
+    let dz = (a.position[2] - b.position[2]).abs();
+    println!("10 ms vs 1 ms calls: |dx| = {dx:e} m, |dz| = {dz:e} m, t = {} / {}", a.time, b.time);
+    assert!(dx < 1e-9 && dz < 1e-9);
+    assert!((a.time - 3.0).abs() < 1e-12 && (b.time - 3.0).abs() < 1e-9);
+    // 2.5 ms calls give 0.833 ms internal steps: first-order differences only
+    let c = bump_run(0.0025, 3.0);
+    let dx = (a.position[0] - c.position[0]).abs();
+    let dpitch = {
+        let qa = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(a.orientation[0], a.orientation[1], a.orientation[2], a.orientation[3]));
+        let qc = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(c.orientation[0], c.orientation[1], c.orientation[2], c.orientation[3]));
+        qa.angle_to(&qc)
+    };
+    println!("10 ms vs 2.5 ms calls (different internal step): |dx| = {dx:e} m, attitude difference {dpitch:e} rad");
+    assert!(dx < 2e-3 && dpitch < 5e-3);
+}
+
+#[test]
+fn continuing_from_a_cloned_or_serialized_state_is_bit_identical() {
+    let p = common::params("tohoku");
+    let r = common::rover(p, Profile::bump(0.045, 0.2, 0.4).unwrap());
+    let mut st = r.initial_state(0.0, 0.0, 0.0).unwrap();
+    let input = RoverInput { wheel: [4.0; 6], steering: [0.1, 0.0, -0.1, 0.0] };
+    for _ in 0..150 {
+        r.step(&mut st, &input, 0.01).unwrap();
+    }
+    let snapshot = st.clone();
+    let text = toml::to_string(&snapshot).unwrap();
+    let restored: RoverState = toml::from_str(&text).unwrap();
+    assert_eq!(restored, snapshot);
+    let mut a = st;
+    let mut b = snapshot;
+    let mut c = restored;
+    for _ in 0..100 {
+        r.step(&mut a, &input, 0.01).unwrap();
+        r.step(&mut b, &input, 0.01).unwrap();
+        r.step(&mut c, &input, 0.01).unwrap();
+    }
+    assert_eq!(a, b);
+    assert_eq!(a, c);
+    assert_eq!(a.velocity.len(), NDOF);
+    assert_eq!(r.outputs(&a, &input).unwrap(), r.outputs(&c, &input).unwrap());
+}
+
+#[test]
+fn invalid_steps_and_inputs_are_refused_without_touching_the_state() {
+    let r = common::rover(common::params("tohoku"), Profile::flat(0.0).unwrap());
+    let mut st = r.initial_state(0.0, 0.0, 0.0).unwrap();
+    let before = st.clone();
+    assert!(r.step(&mut st, &RoverInput::default(), 0.0).is_err());
+    assert!(r.step(&mut st, &RoverInput::default(), f64::NAN).is_err());
+    let bad = RoverInput { wheel: [f64::INFINITY, 0.0, 0.0, 0.0, 0.0, 0.0], steering: [0.0; 4] };
+    let err = r.step(&mut st, &bad, 0.01).unwrap_err();
+    assert!(err.to_string().contains("left_front"), "{err}");
+    assert_eq!(st, before);
+}
