@@ -485,23 +485,15 @@ impl Rover {
                 }
             }
         }
-        // settling pin (explicit soft spring-damper in world x, y and yaw)
+        // settling pin: explicit soft springs on world x, y and yaw; the
+        // settling damping (mass-proportional, implicit) damps them
         if let Some(s) = settle {
-            let m_tot = p.total_mass();
-            let k_lin = m_tot * s.omega * s.omega;
-            let c_lin = 2.0 * m_tot * s.omega;
-            let v_w = rot * V3::new(u[0], u[1], u[2]);
-            let f_w = V3::new(
-                -k_lin * (pos.x - s.target[0]) - c_lin * v_w.x,
-                -k_lin * (pos.y - s.target[1]) - c_lin * v_w.y,
-                0.0,
-            );
+            let k_lin = p.total_mass() * s.omega * s.omega;
+            let f_w = V3::new(-k_lin * (pos.x - s.target[0]), -k_lin * (pos.y - s.target[1]), 0.0);
             let izz = mass[(5, 5)].max(1e-9);
             let (_, _, yaw) = q.euler_angles();
-            let w_w = rot * V3::new(u[3], u[4], u[5]);
-            let dyaw = (yaw - s.yaw + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI)
-                - std::f64::consts::PI;
-            let tz = -izz * s.omega * s.omega * dyaw - 2.0 * izz * s.omega * w_w.z;
+            let dyaw = (yaw - s.yaw + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI) - std::f64::consts::PI;
+            let tz = -izz * s.omega * s.omega * dyaw;
             let fc = rot_t * f_w;
             let tc = rot_t * V3::new(0.0, 0.0, tz);
             for k in 0..3 {
@@ -712,7 +704,7 @@ impl Rover {
     /// that the highest ground point under a wheel centre is touched; then the
     /// dynamics run with the tangential contact forces switched off (so no
     /// friction pre-stress is locked in), the chassis held in `x`, `y`, yaw by a
-    /// soft pin (2 rad/s) and mass-proportional damping (8 1/s), until every
+    /// soft pin (10 rad/s, undamped) and mass-proportional damping (8 1/s), until every
     /// velocity is below 1e-7 (at most 30 s of simulated time). The result has
     /// zero velocities, zero controller integrals and time 0.
     pub fn initial_state(&self, x: f64, y: f64, yaw: f64) -> Result<RoverState, RoverError> {

@@ -19,8 +19,10 @@ fn conservative_rover(max_step: f64) -> (Rover, RoverState) {
     p.motor.mode = rover::DriveMode::Torque;
     p.numerics.max_step = max_step;
     let terrain = Profile::split(Profile::sinusoid(0.01, 0.4).unwrap(), Profile::sinusoid(0.008, 0.25).unwrap()).unwrap();
+    // settle with the damped parameter set (same static equilibrium), then
+    // continue with the conservative one: the state is plain data
+    let mut st = common::rover(common::params("tohoku"), terrain.clone()).initial_state(0.0, 0.0, 0.0).unwrap();
     let r = common::rover(p, terrain);
-    let mut st = r.initial_state(0.0, 0.0, 0.0).unwrap();
     st.velocity[0] = 0.3;
     (r, st)
 }

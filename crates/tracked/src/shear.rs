@@ -126,9 +126,9 @@ pub struct TrackShearForces {
     pub dissipation: f64,
 }
 
-/// Weight of the cell-scale regularisation of the stress direction (see
-/// [`track_shear_forces`]), dimensionless.
-pub const DIRECTION_BLEND: f64 = 1.0e-3;
+/// Relative sliding speed β below which the stress direction is
+/// regularised (see [`track_shear_forces`]), dimensionless.
+pub const DIRECTION_BLEND: f64 = 0.05;
 
 /// Integrates the shear-stress field of one track.
 ///
@@ -138,19 +138,18 @@ pub const DIRECTION_BLEND: f64 = 1.0e-3;
 /// * sliding velocity of the belt over the ground (eq. 33 numerators):
 ///   `v_s = (u − r·p_y − V_t, v + r·p_x)`; the stress opposes it:
 ///   `dF = −τ·v_s/|v_s|·dA` (eqs. 28, 30, 33). Deviation: the unit vector
-///   is taken along `v_s + ε·j/|j|` with `ε = |r|·h_cell` (h_cell the
-///   larger quadrature cell size, times [`DIRECTION_BLEND`] = 1). The
-///   seed's direction turns through 360° around the single point of the
-///   patch where v_s = 0 while |j| > 0 (e.g. a braking inner track in a
-///   tight turn); a quadrature node near that point makes the integral,
-///   hence the dynamics and the steady-turn solver, jump whenever the point
-///   crosses a node. ε is the spread of the sliding speed across one
-///   quadrature cell, so the blend only acts where the cell cannot resolve
-///   the direction; it vanishes in straight running (r = 0, exact
-///   Janosi–Hanamoto) and as the quadrature is refined (tests: the seed's
-///   eqs. 24–33 on a fine grid are matched to < 1 % with the default 24 × 3
-///   points and closer with more).
-/// * dissipation: `−dF·v_s` summed (≥ 0 up to the blend).
+///   is regularised: `dF = −τ·√(1+β²)·v_s/√(|v_s|² + β²·(|j|/τ_c)²)·dA`,
+///   β = [`DIRECTION_BLEND`] = 0.05, |j|/τ_c the mean sliding speed over
+///   the point's contact history. The seed's unit vector v_s/|v_s| turns
+///   through 360° around any point where v_s = 0 while |j| > 0 (a braking
+///   inner track in a tight turn, where the sliding velocity changes sign
+///   inside the patch); a quadrature node near that point makes the forces,
+///   hence the dynamics and the steady-turn solver, jump. The regularised
+///   stress falls continuously to zero there instead. In straight running
+///   |j|/τ_c = |v_s| exactly, so the factor is 1 (exact Janosi–Hanamoto at
+///   every slip); in turns it only acts where |v_s| ≲ β·|j|/τ_c
+///   (deviation from the literal eqs. 24–33 < 0.5 % in the tests).
+/// * dissipation: `−dF·v_s` summed (≥ 0).
 /// * shear displacement (eqs. 24–27, generalised): with the twist held
 ///   constant over the contact time τ_c, the belt element now at `p` was at
 ///   body point `q = p + (V_t·τ_c, 0)` a time τ_c ago, and
@@ -211,23 +210,21 @@ pub fn track_shear_forces(
             let (jx, jy) = displacement(px, py, u, v, r, belt_speed, tc);
             let j = jx.hypot(jy);
             let tau = strength * (-(-j / soil.shear_modulus).exp_m1());
-            // Direction of the sliding velocity, regularised at the cell scale
-            // so that it stays continuous where v_s passes through zero with
-            // j ≠ 0. In straight running (r = 0) no change.
-            let (mut dx, mut dy) = (vs_x, vs_y);
-            if j > 0.0 {
-                dx += DIRECTION_BLEND * jx / j;
-                dy += DIRECTION_BLEND * jy / j;
-            }
-            let dn = dx.hypot(dy);
-            if dn > 0.0 {
-                let fx = -tau * dx / dn * area;
-                let fy = -tau * dy / dn * area;
+            // Stress along the sliding velocity, regularised where the
+            // sliding velocity is small compared with the mean sliding
+            // velocity |j|/τ_c of this point's contact history (see above).
+            let speed2 = vs_x * vs_x + vs_y * vs_y;
+            let mean = if tc > 0.0 { j / tc } else { 0.0 };
+            let reg2 = speed2 + DIRECTION_BLEND * DIRECTION_BLEND * mean * mean;
+            if reg2 > 0.0 {
+                let scale = tau * (1.0 + DIRECTION_BLEND * DIRECTION_BLEND).sqrt() / reg2.sqrt() * area;
+                let fx = -scale * vs_x;
+                let fy = -scale * vs_y;
                 out.longitudinal += fx;
                 out.lateral += fy;
                 out.moment_longitudinal += -py * fx;
                 out.moment_lateral += px * fy;
-                out.dissipation += -(fx * vs_x + fy * vs_y);
+                out.dissipation += scale * speed2;
             }
         }
     }

@@ -214,7 +214,7 @@ fn solve_turn(
         }
         let mut jac = nalgebra::Matrix3::<f64>::zeros();
         for k in 0..3 {
-            let delta = 1.0e-4 * z[k].abs().max(1.0e-2);
+            let delta = 1.0e-6 * z[k].abs().max(1.0e-2);
             let (mut zp, mut zm) = (z, z);
             zp[k] += delta;
             zm[k] -= delta;
@@ -223,7 +223,6 @@ fn solve_turn(
                 jac[(i, k)] = (fp[i] - fm[i]) / (2.0 * delta);
             }
         }
-        if std::env::var("DBG").is_ok() { eprintln!("z {z:?} f {f:?} det {}", jac.determinant()); }
         let rhs = nalgebra::Vector3::new(-f[0], -f[1], -f[2]);
         let Some(dz) = jac.lu().solve(&rhs) else {
             return Err(norm(f));

@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# The whole test suite: Rust unit and integration tests of every crate, the
+# bundled FMUs through fmpy, libcosim (libcosimpy) and ecos (ecospy).
+set -euo pipefail
+ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+cd "$ROOT"
+bash tools/env.sh
+
+echo "== cargo test (workspace, release) =="
+cargo test --workspace --release --quiet
+
+echo "== bundling every FMU =="
+cargo run --release --quiet -p fmu-bundler -- --all
+
+echo "== pytest: FMUs through real importers and masters =="
+.venv/bin/python -m pytest tests -q -rA --durations=10
