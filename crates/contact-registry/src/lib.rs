@@ -37,16 +37,39 @@ pub enum ContactChoice {
 impl ContactChoice {
     /// Every choice with its identifier and description, in value order.
     pub const ALL: &'static [(ContactChoice, &'static str, &'static str)] = &[
-        (ContactChoice::Coulomb, "coulomb", "Regularised Coulomb friction, rigid ground, spring-damper normal force"),
-        (ContactChoice::Pacejka, "pacejka", "Pacejka magic formula of the slip ratio (seed 000), rigid ground"),
-        (ContactChoice::Yoshida, "yoshida", "Yoshida quadratic load-traction factor of the slip ratio (seed 004), compliant normal force"),
-        (ContactChoice::BekkerWong, "bekker_wong", "Bekker pressure-sinkage with Wong-Reece stress distributions on deformable soil"),
-        (ContactChoice::Plugin, "plugin", "Third-party contact model loaded from a shared library (contact plugin C ABI v1)"),
+        (
+            ContactChoice::Coulomb,
+            "coulomb",
+            "Regularised Coulomb friction, rigid ground, spring-damper normal force",
+        ),
+        (
+            ContactChoice::Pacejka,
+            "pacejka",
+            "Pacejka magic formula of the slip ratio (seed 000), rigid ground",
+        ),
+        (
+            ContactChoice::Yoshida,
+            "yoshida",
+            "Yoshida quadratic load-traction factor of the slip ratio (seed 004), compliant normal force",
+        ),
+        (
+            ContactChoice::BekkerWong,
+            "bekker_wong",
+            "Bekker pressure-sinkage with Wong-Reece stress distributions on deformable soil",
+        ),
+        (
+            ContactChoice::Plugin,
+            "plugin",
+            "Third-party contact model loaded from a shared library (contact plugin C ABI v1)",
+        ),
     ];
 
     /// The choice with this Enumeration value.
     pub fn from_value(v: i32) -> Option<Self> {
-        Self::ALL.iter().map(|(c, _, _)| *c).find(|c| *c as i32 == v)
+        Self::ALL
+            .iter()
+            .map(|(c, _, _)| *c)
+            .find(|c| *c as i32 == v)
     }
 }
 
@@ -108,19 +131,43 @@ pub fn build(config: &ContactConfig) -> Result<Box<dyn ContactModel>, BuildError
     }
     let compliance = config.compliance;
     Ok(match config.choice {
-        ContactChoice::Coulomb => Box::new(Coulomb::new(CoulombParams { compliance, ..config.coulomb }).map_err(err)?),
-        ContactChoice::Pacejka => Box::new(Pacejka::new(PacejkaParams { compliance, ..config.pacejka }).map_err(err)?),
-        ContactChoice::Yoshida => Box::new(Yoshida::new(YoshidaParams { compliance, ..config.yoshida }).map_err(err)?),
-        ContactChoice::BekkerWong => {
-            Box::new(BekkerWong::new(BekkerWongParams { soil: config.soil, ..config.bekker }).map_err(err)?)
-        }
+        ContactChoice::Coulomb => Box::new(
+            Coulomb::new(CoulombParams {
+                compliance,
+                ..config.coulomb
+            })
+            .map_err(err)?,
+        ),
+        ContactChoice::Pacejka => Box::new(
+            Pacejka::new(PacejkaParams {
+                compliance,
+                ..config.pacejka
+            })
+            .map_err(err)?,
+        ),
+        ContactChoice::Yoshida => Box::new(
+            Yoshida::new(YoshidaParams {
+                compliance,
+                ..config.yoshida
+            })
+            .map_err(err)?,
+        ),
+        ContactChoice::BekkerWong => Box::new(
+            BekkerWong::new(BekkerWongParams {
+                soil: config.soil,
+                ..config.bekker
+            })
+            .map_err(err)?,
+        ),
         ContactChoice::Plugin => {
             if config.plugin.path.as_os_str().is_empty() {
                 return Err(BuildError(
                     "contact.plugin.path is empty: contact.model = plugin needs the path of a contact plugin shared library".into(),
                 ));
             }
-            Box::new(PluginContact::load(&config.plugin.path, &config.plugin.parameters).map_err(err)?)
+            Box::new(
+                PluginContact::load(&config.plugin.path, &config.plugin.parameters).map_err(err)?,
+            )
         }
     })
 }
@@ -133,7 +180,10 @@ mod tests {
     fn every_built_in_choice_builds_from_defaults_and_round_trips_its_value() {
         for (choice, _, _) in ContactChoice::ALL {
             assert_eq!(ContactChoice::from_value(*choice as i32), Some(*choice));
-            let cfg = ContactConfig { choice: *choice, ..ContactConfig::default() };
+            let cfg = ContactConfig {
+                choice: *choice,
+                ..ContactConfig::default()
+            };
             let built = build(&cfg);
             if *choice == ContactChoice::Plugin {
                 let e = built.unwrap_err();
@@ -147,16 +197,25 @@ mod tests {
 
     #[test]
     fn bad_parameters_are_named() {
-        let mut cfg = ContactConfig { choice: ContactChoice::Coulomb, ..ContactConfig::default() };
+        let mut cfg = ContactConfig {
+            choice: ContactChoice::Coulomb,
+            ..ContactConfig::default()
+        };
         cfg.coulomb.friction = -0.1;
         let e = build(&cfg).unwrap_err();
         assert!(e.0.contains("friction"), "{e}");
-        let mut cfg = ContactConfig { choice: ContactChoice::BekkerWong, ..ContactConfig::default() };
+        let mut cfg = ContactConfig {
+            choice: ContactChoice::BekkerWong,
+            ..ContactConfig::default()
+        };
         cfg.soil.n = -1.0;
         assert!(build(&cfg).unwrap_err().0.contains("n = -1"));
         let cfg = ContactConfig {
             choice: ContactChoice::Plugin,
-            plugin: PluginConfig { path: "/nonexistent/libx.so".into(), parameters: vec![] },
+            plugin: PluginConfig {
+                path: "/nonexistent/libx.so".into(),
+                parameters: vec![],
+            },
             ..ContactConfig::default()
         };
         assert!(build(&cfg).unwrap_err().0.contains("/nonexistent/libx.so"));

@@ -332,6 +332,22 @@ impl<M: Model> Instance<M> {
 
     /// Brings model, state and outputs up to date with the values.
     fn refresh(&mut self) -> Result<(), Failure> {
+        self.ensure_model_and_state()?;
+        if self.outputs_stale {
+            if let (Some(model), Some(state)) = (&self.model, &self.state) {
+                model
+                    .outputs(state, &mut self.values)
+                    .map_err(|e| Self::model_failure("computing outputs", e))?;
+            }
+            self.outputs_stale = false;
+        }
+        Ok(())
+    }
+
+    /// Builds the model if a parameter changed and, during initialization,
+    /// recomputes the initial state. Outputs are left alone: a step does not
+    /// need them, and computing them before it would be wasted work.
+    fn ensure_model_and_state(&mut self) -> Result<(), Failure> {
         let init = matches!(self.phase, Phase::Instantiated | Phase::InitializationMode);
         if self.model_stale || self.model.is_none() {
             let model = M::build(&self.values, &self.env)
@@ -350,14 +366,6 @@ impl<M: Model> Instance<M> {
                 .map_err(|e| Self::model_failure("initialization", e))?;
             self.state = Some(s);
             self.outputs_stale = true;
-        }
-        if self.outputs_stale {
-            if let Some(state) = &self.state {
-                model
-                    .outputs(state, &mut self.values)
-                    .map_err(|e| Self::model_failure("computing outputs", e))?;
-            }
-            self.outputs_stale = false;
         }
         Ok(())
     }
@@ -559,7 +567,7 @@ impl<M: Model> Instance<M> {
                 )));
             }
         }
-        self.refresh()?;
+        self.ensure_model_and_state()?;
         let model = self.model.as_ref().expect("refreshed");
         let mut next = self.state.clone().expect("refreshed");
         match model.do_step(&mut next, &self.values, self.time, h) {

@@ -4,7 +4,8 @@
 //! sought in the vertical section through the wheel centre `c` along the
 //! wheel's horizontal heading `ĥ`: the section curve `s ↦ (s, g(c + s ĥ) − c_z)`,
 //! `|s| ≤ r`. A contact is a local minimum of the distance `d(s)` from the
-//! centre to that curve with `d < r`; its penetration is `r − d`, its point
+//! centre to that curve with `d < r`; its penetration is `(r − d)·(n·n_p)` (the normal penetration of an
+//! upright disc into the local tangent plane, `n_p` the in-plane normal), its point
 //! `P` the closest point, and its normal the direction from `P` to the centre,
 //! completed by the terrain's lateral slope at `P` (so lateral slopes tilt the
 //! normal as the gradient says). This *closest point* search (instead of
@@ -15,7 +16,9 @@
 //!
 //! The distance is sampled at 17 points over `[−r, r]`; every sampled local
 //! minimum closer than `r` is refined by golden-section search on its
-//! neighbouring interval. At most two contacts are kept (the deepest), so a
+//! neighbouring interval, and so is every sample interval across which the
+//! ground is steeper than 45° (a wall or step face between two samples: the
+//! distance is unimodal across such a face, so the search finds it). At most two contacts are kept (the deepest), so a
 //! wheel in the corner between floor and wall touches both. Limits: the wheel
 //! is treated as upright for the search (camber from chassis roll is ignored
 //! in the geometry; the forces still act in 3D), and features narrower than
@@ -72,6 +75,11 @@ pub(crate) fn find_contacts(
     let r2 = radius * radius;
     let mut found: [Option<GroundContact>; 2] = [None, None];
     let mut n_found = 0;
+    // candidate brackets: around every sampled local minimum, and every
+    // interval across which the ground rises or falls steeper than 45 deg
+    // (the face of a wall or step, which the samples may straddle)
+    let mut brackets = [(0.0, 0.0); 2 * SAMPLES];
+    let mut n_br = 0;
     for k in 0..SAMPLES {
         let left = if k > 0 { d2[k - 1] } else { f64::INFINITY };
         let right = if k + 1 < SAMPLES {
@@ -79,16 +87,29 @@ pub(crate) fn find_contacts(
         } else {
             f64::INFINITY
         };
-        // a local minimum of the samples (ties resolved to the first)
-        if !(d2[k] < left && d2[k] <= right) {
-            continue;
+        // a local minimum of the samples (ties resolved to the first); the
+        // true minimum may be below r even if the sample is not, by at most ds
+        if d2[k] < left && d2[k] <= right && d2[k].sqrt() <= radius + ds {
+            let a = -radius + ds * (k as f64 - 1.0).max(0.0);
+            let b = -radius + ds * ((k + 1).min(SAMPLES - 1) as f64);
+            brackets[n_br] = (a, b);
+            n_br += 1;
         }
-        // the true minimum may be below r even if the sample is not, by at most ds
-        if d2[k].sqrt() > radius + ds {
-            continue;
+        if k + 1 < SAMPLES {
+            let (sa, sb) = (-radius + ds * k as f64, -radius + ds * (k + 1) as f64);
+            let za = terrain.height(c.x + sa * h.x, c.y + sa * h.y);
+            let zb = terrain.height(c.x + sb * h.x, c.y + sb * h.y);
+            let (lo, hi) = (za.min(zb), za.max(zb));
+            // steep, and the face spans heights within r of the centre
+            if hi - lo > ds && hi > c.z - radius && lo < c.z + radius {
+                brackets[n_br] = (sa, sb);
+                n_br += 1;
+            }
         }
-        let mut a = -radius + ds * (k as f64 - 1.0).max(0.0);
-        let mut b = -radius + ds * ((k + 1).min(SAMPLES - 1) as f64);
+    }
+    for &(a0, b0) in brackets.iter().take(n_br) {
+        let mut a = a0;
+        let mut b = b0;
         let inv_phi = 0.618_033_988_749_894_9;
         let mut x1 = b - inv_phi * (b - a);
         let mut x2 = a + inv_phi * (b - a);
@@ -110,11 +131,6 @@ pub(crate) fn find_contacts(
             }
         }
         let (s, f) = if f1 < f2 { (x1, f1) } else { (x2, f2) };
-        let (s, f) = if d2[k] < f {
-            (-radius + ds * k as f64, d2[k])
-        } else {
-            (s, f)
-        };
         if f >= r2 {
             continue;
         }
@@ -132,10 +148,17 @@ pub(crate) fn find_contacts(
         let n_h = n_geo.dot(&h);
         let n_z = n_geo.z;
         let normal = (h * n_h + lat * (-n_z * g_lat) + V3::z() * n_z).normalize();
+        // normal penetration of an upright disc: the in-plane gap times the
+        // cosine between the surface normal and its in-plane part (exact for
+        // a plane), so the force k·depth·n derives from ½k·depth²
+        let depth = (radius - d) * normal.dot(&n_geo).max(0.0);
+        if depth <= 0.0 {
+            continue;
+        }
         let contact = GroundContact {
             point,
             normal,
-            depth: radius - d,
+            depth,
             heading: h,
         };
         // merge near-duplicates (keep the deeper), else keep the two deepest

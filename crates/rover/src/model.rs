@@ -73,6 +73,8 @@ pub struct WheelOutput {
     pub normal_force: f64,
     /// Normal force of a second simultaneous contact (wheel in a corner), N.
     pub normal_force_secondary: f64,
+    /// Contact angle of the second contact, rad (0 when there is none).
+    pub contact_angle_secondary: f64,
     /// Longitudinal force on the wheel (positive = traction), N.
     pub longitudinal_force: f64,
     /// Lateral force on the wheel, N.
@@ -489,10 +491,15 @@ impl Rover {
         // settling damping (mass-proportional, implicit) damps them
         if let Some(s) = settle {
             let k_lin = p.total_mass() * s.omega * s.omega;
-            let f_w = V3::new(-k_lin * (pos.x - s.target[0]), -k_lin * (pos.y - s.target[1]), 0.0);
+            let f_w = V3::new(
+                -k_lin * (pos.x - s.target[0]),
+                -k_lin * (pos.y - s.target[1]),
+                0.0,
+            );
             let izz = mass[(5, 5)].max(1e-9);
             let (_, _, yaw) = q.euler_angles();
-            let dyaw = (yaw - s.yaw + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI) - std::f64::consts::PI;
+            let dyaw = (yaw - s.yaw + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI)
+                - std::f64::consts::PI;
             let tz = -izz * s.omega * s.omega * dyaw;
             let fc = rot_t * f_w;
             let tc = rot_t * V3::new(0.0, 0.0, tz);
@@ -644,6 +651,8 @@ impl Rover {
             }
             if let Some(c) = ev.contacts[i][1] {
                 wo.normal_force_secondary = c.out.normal_force;
+                let n = c.ground.normal;
+                wo.contact_angle_secondary = (-n.dot(&c.ground.heading)).atan2(n.z);
                 wo.in_contact |= c.out.normal_force > 0.0;
             }
         }
@@ -668,7 +677,9 @@ impl Rover {
             bogie: state.bogie,
             differential: state.differential,
             rocker_pitch_world: [1.0, -1.0].map(|sgn: f64| {
-                (q * UnitQuaternion::from_euler_angles(0.0, sgn * state.differential, 0.0)).euler_angles().1
+                (q * UnitQuaternion::from_euler_angles(0.0, sgn * state.differential, 0.0))
+                    .euler_angles()
+                    .1
             }),
             wheels,
             drive_power,

@@ -7,11 +7,20 @@ use rover::{Rover, RoverError, RoverInput, RoverOutputs, RoverState};
 use terrain::Profile;
 
 fn speed_input(w: f64) -> RoverInput {
-    RoverInput { wheel: [w; 6], steering: [0.0; 4] }
+    RoverInput {
+        wheel: [w; 6],
+        steering: [0.0; 4],
+    }
 }
 
 /// Runs `steps` communication steps of `h`, collecting the outputs.
-fn run(r: &Rover, st: &mut RoverState, input: &RoverInput, h: f64, steps: usize) -> Vec<RoverOutputs> {
+fn run(
+    r: &Rover,
+    st: &mut RoverState,
+    input: &RoverInput,
+    h: f64,
+    steps: usize,
+) -> Vec<RoverOutputs> {
     (0..steps)
         .map(|_| {
             r.step(st, input, h).unwrap();
@@ -42,7 +51,11 @@ fn one_sided_obstacle_turns_the_rockers_opposite_and_keeps_roll_small() {
     // seed 002 §7.5.1: obstacle under the left wheels only
     let p = common::params("tohoku");
     let h = 0.045;
-    let terrain = Profile::split(Profile::bump(h, 0.25, 0.4).unwrap(), Profile::flat(0.0).unwrap()).unwrap();
+    let terrain = Profile::split(
+        Profile::bump(h, 0.25, 0.4).unwrap(),
+        Profile::flat(0.0).unwrap(),
+    )
+    .unwrap();
     let track = p.geometry.track_width;
     let r = common::rover(p, terrain);
     let mut st = r.initial_state(0.0, 0.0, 0.0).unwrap();
@@ -51,14 +64,33 @@ fn one_sided_obstacle_turns_the_rockers_opposite_and_keeps_roll_small() {
     let max_delta = out.iter().map(|o| o.differential.abs()).fold(0.0, f64::max);
     let rigid_roll = (h / track).atan();
     // chassis pitch is the mean of the rocker pitches (differential, seed 002 §5)
-    let max_mean_err = out.iter().map(|o| (0.5 * (o.rocker_pitch_world[0] + o.rocker_pitch_world[1]) - o.pitch).abs()).fold(0.0, f64::max);
-    let n_left: f64 = out.iter().map(|o| o.wheels[..3].iter().map(|w| w.normal_force).sum::<f64>()).sum::<f64>() / out.len() as f64;
-    let n_right: f64 = out.iter().map(|o| o.wheels[3..].iter().map(|w| w.normal_force).sum::<f64>()).sum::<f64>() / out.len() as f64;
-    println!("max roll {max_roll} rad (rigid-body roll for the same bump {rigid_roll}), max delta {max_delta}, mean-pitch error {max_mean_err}, mean side loads L {n_left} R {n_right}");
-    assert!(out.last().unwrap().position[0] > 1.0, "crossed the obstacle");
+    let max_mean_err = out
+        .iter()
+        .map(|o| (0.5 * (o.rocker_pitch_world[0] + o.rocker_pitch_world[1]) - o.pitch).abs())
+        .fold(0.0, f64::max);
+    let n_left: f64 = out
+        .iter()
+        .map(|o| o.wheels[..3].iter().map(|w| w.normal_force).sum::<f64>())
+        .sum::<f64>()
+        / out.len() as f64;
+    let n_right: f64 = out
+        .iter()
+        .map(|o| o.wheels[3..].iter().map(|w| w.normal_force).sum::<f64>())
+        .sum::<f64>()
+        / out.len() as f64;
+    println!(
+        "max roll {max_roll} rad (rigid-body roll for the same bump {rigid_roll}), max delta {max_delta}, mean-pitch error {max_mean_err}, mean side loads L {n_left} R {n_right}"
+    );
+    assert!(
+        out.last().unwrap().position[0] > 1.0,
+        "crossed the obstacle"
+    );
     assert!(max_delta > 0.05, "the rockers turned");
     assert!(out.iter().all(|o| o.rocker[0] == -o.rocker[1]));
-    assert!(max_roll < 0.5 * rigid_roll, "roll {max_roll} vs rigid {rigid_roll}");
+    assert!(
+        max_roll < 0.5 * rigid_roll,
+        "roll {max_roll} vs rigid {rigid_roll}"
+    );
     assert!(max_mean_err < 2e-3);
 }
 
@@ -71,18 +103,33 @@ fn single_bump_pushes_the_climbing_front_wheel_back_and_the_middle_wheel_forward
     let mut st = r.initial_state(0.0, 0.0, 0.0).unwrap();
     let out = run(&r, &mut st, &speed_input(3.0), 0.005, 2000);
     let mean = |v: Vec<f64>| v.iter().sum::<f64>() / v.len().max(1) as f64;
-    let front_climbing = mean(out.iter().filter(|o| o.wheels[0].contact_angle > 0.1).map(|o| o.wheels[0].longitudinal_force).collect());
-    let middle_while_rear_climbs = mean(out.iter().filter(|o| o.wheels[2].contact_angle > 0.1).map(|o| o.wheels[1].longitudinal_force).collect());
+    let front_climbing = mean(
+        out.iter()
+            .filter(|o| o.wheels[0].contact_angle > 0.1)
+            .map(|o| o.wheels[0].longitudinal_force)
+            .collect(),
+    );
+    let middle_while_rear_climbs = mean(
+        out.iter()
+            .filter(|o| o.wheels[2].contact_angle > 0.1)
+            .map(|o| o.wheels[1].longitudinal_force)
+            .collect(),
+    );
     let angles: Vec<f64> = out.iter().map(|o| o.wheels[0].contact_angle).collect();
     let amax = angles.iter().cloned().fold(f64::MIN, f64::max);
     let amin = angles.iter().cloned().fold(f64::MAX, f64::min);
-    println!("front Ft while climbing {front_climbing} N, middle Ft while rear climbs {middle_while_rear_climbs} N, front contact angle range [{amin}, {amax}]");
+    println!(
+        "front Ft while climbing {front_climbing} N, middle Ft while rear climbs {middle_while_rear_climbs} N, front contact angle range [{amin}, {amax}]"
+    );
     assert!(out.last().unwrap().position[0] > 1.0, "crossed the bump");
     assert!(front_climbing < 0.0);
     assert!(middle_while_rear_climbs > 0.0);
     // seed 000: contact angle positive climbing, negative descending
     assert!(amax > 0.3 && amin < -0.3);
-    assert!(out.iter().all(|o| o.wheels.iter().all(|w| w.in_contact)), "at test-bed speed every wheel stays on the ground");
+    assert!(
+        out.iter().all(|o| o.wheels.iter().all(|w| w.in_contact)),
+        "at test-bed speed every wheel stays on the ground"
+    );
 }
 
 #[test]
@@ -97,8 +144,15 @@ fn wheels_leave_the_ground_at_higher_speed_or_lower_gravity() {
         let r = common::rover(p, Profile::bump(rad, 0.2, 1.2).unwrap());
         let mut st = r.initial_state(0.0, 0.0, 0.0).unwrap();
         let out = run(&r, &mut st, &speed_input(speed), 0.005, 800);
-        let airborne = out.iter().filter(|o| o.wheels.iter().any(|w| !w.in_contact)).count();
-        println!("g = {g}: {airborne} of {} samples with a wheel in the air, x_end = {}", out.len(), out.last().unwrap().position[0]);
+        let airborne = out
+            .iter()
+            .filter(|o| o.wheels.iter().any(|w| !w.in_contact))
+            .count();
+        println!(
+            "g = {g}: {airborne} of {} samples with a wheel in the air, x_end = {}",
+            out.len(),
+            out.last().unwrap().position[0]
+        );
         assert!(out.last().unwrap().position[0] > 1.6, "crossed the bump");
         assert!(airborne > 0);
     }
@@ -120,14 +174,27 @@ fn seven_cm_step_normal_force_spikes_decrease_front_middle_rear() {
     for i in 0..6 {
         st.velocity[rover::I_SPIN + i] = v / rad;
     }
-    let input = RoverInput { wheel: [3.0; 6], steering: [0.0; 4] };
+    let input = RoverInput {
+        wheel: [3.0; 6],
+        steering: [0.0; 4],
+    };
     let out = run(&r, &mut st, &input, 0.002, 2000);
-    let peak = |k: usize| out.iter().map(|o| o.wheels[k].normal_force + o.wheels[k].normal_force_secondary).fold(0.0, f64::max);
+    let peak = |k: usize| {
+        out.iter()
+            .map(|o| o.wheels[k].normal_force + o.wheels[k].normal_force_secondary)
+            .fold(0.0, f64::max)
+    };
     let (f, m, rr) = (peak(0), peak(1), peak(2));
     let static_load = common::params("ed4060").total_mass() * 9.8 / 6.0;
-    println!("peaks front {f:.0} N, middle {m:.0} N, rear {rr:.0} N (static about {static_load:.0} N); x_end {}", out.last().unwrap().position[0]);
+    println!(
+        "peaks front {f:.0} N, middle {m:.0} N, rear {rr:.0} N (static about {static_load:.0} N); x_end {}",
+        out.last().unwrap().position[0]
+    );
     assert!(out.last().unwrap().position[0] > 3.6, "all wheels climbed");
-    assert!(out.last().unwrap().position[2] > 0.069 + out[0].position[2] - 0.001, "the chassis is up the step");
+    assert!(
+        out.last().unwrap().position[2] > 0.069 + out[0].position[2] - 0.001,
+        "the chassis is up the step"
+    );
     assert!(f > m && m > rr, "{f} {m} {rr}");
     assert!(rr > 2.0 * static_load, "every wheel sees a spike");
 }
@@ -149,10 +216,23 @@ fn slope_climb_stalls_at_the_friction_angle_and_slip_tends_to_minus_one() {
     let slip: Vec<f64> = last.wheels.iter().map(|w| w.slip_drive_negative).collect();
     // all wheels friction-saturated at rest: sum N(mu cos a - sin a) = 0, so
     // the load-weighted tangent of the contact angles equals mu
-    let sn: f64 = last.wheels.iter().map(|w| w.normal_force * w.contact_angle.sin()).sum();
-    let cn: f64 = last.wheels.iter().map(|w| w.normal_force * w.contact_angle.cos()).sum();
+    let sn: f64 = last
+        .wheels
+        .iter()
+        .map(|w| w.normal_force * w.contact_angle.sin())
+        .sum();
+    let cn: f64 = last
+        .wheels
+        .iter()
+        .map(|w| w.normal_force * w.contact_angle.cos())
+        .sum();
     let speed = (last.velocity[0].powi(2) + last.velocity[2].powi(2)).sqrt();
-    println!("stall: chassis pitch {:.2} deg, effective slope atan(sum N sin a / sum N cos a) = {:.2} deg vs atan(mu) = {:.2} deg, speed {speed:e}, slip {slip:?}", stall_pitch.to_degrees(), (sn / cn).atan().to_degrees(), mu.atan().to_degrees());
+    println!(
+        "stall: chassis pitch {:.2} deg, effective slope atan(sum N sin a / sum N cos a) = {:.2} deg vs atan(mu) = {:.2} deg, speed {speed:e}, slip {slip:?}",
+        stall_pitch.to_degrees(),
+        (sn / cn).atan().to_degrees(),
+        mu.atan().to_degrees()
+    );
     assert!(last.position[0] > 0.5, "it climbed some way first");
     assert!(speed < 1e-3, "the body stopped");
     assert!(((sn / cn) - mu).abs() < 0.01 * mu);

@@ -1,31 +1,19 @@
-mod common;
-use rover::*;
-use terrain::Profile;
-
+use rover::wall_climb::*;
 #[test]
 fn explore() {
-    for (v, fric) in [(1.0, 0.3), (1.5, 0.3), (2.0, 0.3), (1.5, 0.6)] {
-        let mut p = common::params("ed4060");
-        p.gravity = 9.8;
-        p.contact.friction = fric;
-        let rad = p.geometry.wheel_radius;
-        let r = common::rover(p, Profile::step(0.07, 2.2).unwrap());
-        let mut st = r.initial_state(0.0, 0.0, 0.0).unwrap();
-        st.velocity[0] = v;
-        for i in 0..6 {
-            st.velocity[rover::I_SPIN + i] = v / rad;
-        }
-        let input = RoverInput { wheel: [3.0; 6], steering: [0.0; 4] };
-        let mut peaks = [0.0f64; 3];
-        let mut xs = vec![];
-        for k in 0..1500 {
-            r.step(&mut st, &input, 0.002).unwrap();
-            let o = r.outputs(&st, &input).unwrap();
-            for w in 0..3 {
-                peaks[w] = peaks[w].max(o.wheels[w].normal_force + o.wheels[w].normal_force_secondary);
-            }
-            if k % 100 == 0 { xs.push((o.position[0], o.velocity[0])); }
-        }
-        println!("v {v} mu {fric}: peaks {peaks:?} xs {xs:.2?}");
+    let p = WallClimbParams::seed_002();
+    println!("{p:?}");
+    let th0 = p.start_angle().unwrap();
+    println!("theta0 {th0} = {} deg", th0.to_degrees());
+    let r = simulate(&p, th0, 1e-3, 10.0);
+    for k in (0..r.time.len()).step_by(200) {
+        println!(
+            "t {:.2} th {:.4} w {:.4} y {:.4} lam {:.1?}",
+            r.time[k], r.theta[k], r.theta_dot[k], r.wheel1_height[k], r.normal_forces[k]
+        );
     }
+    println!("leave {:?} (n={})", r.leave_time, r.time.len());
+    let mut p1 = p.clone();
+    p1.i_box = 1.0;
+    println!("I=1: leave {:?}", simulate(&p1, th0, 1e-3, 10.0).leave_time);
 }

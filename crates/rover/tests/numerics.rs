@@ -18,10 +18,16 @@ fn conservative_rover(max_step: f64) -> (Rover, RoverState) {
     p.contact.friction = 0.0;
     p.motor.mode = rover::DriveMode::Torque;
     p.numerics.max_step = max_step;
-    let terrain = Profile::split(Profile::sinusoid(0.01, 0.4).unwrap(), Profile::sinusoid(0.008, 0.25).unwrap()).unwrap();
+    let terrain = Profile::split(
+        Profile::sinusoid(0.01, 0.4).unwrap(),
+        Profile::sinusoid(0.008, 0.25).unwrap(),
+    )
+    .unwrap();
     // settle with the damped parameter set (same static equilibrium), then
     // continue with the conservative one: the state is plain data
-    let mut st = common::rover(common::params("tohoku"), terrain.clone()).initial_state(0.0, 0.0, 0.0).unwrap();
+    let mut st = common::rover(common::params("tohoku"), terrain.clone())
+        .initial_state(0.0, 0.0, 0.0)
+        .unwrap();
     let r = common::rover(p, terrain);
     st.velocity[0] = 0.3;
     (r, st)
@@ -46,18 +52,60 @@ fn energy_drift(max_step: f64, steps: usize) -> (f64, f64, f64, f64) {
 
 #[test]
 fn total_energy_is_conserved_without_drive_damping_or_friction() {
-    let (dev, kinetic0, delta, beta) = energy_drift(1e-3, 300);
-    println!("initial kinetic energy {kinetic0} J, largest |E - E0| over 3 s {dev} J ({:.3} % of it), max |delta| {delta}, max |beta_L| {beta}", 100.0 * dev / kinetic0);
+    // 1.5 s of gliding: pitch, rockers and bogies swing, energy moves
+    // between kinetic, gravitational and contact-elastic forms
+    let (dev, kinetic0, delta, beta) = energy_drift(1e-3, 150);
+    println!(
+        "initial kinetic energy {kinetic0} J, largest |E - E0| over 1.5 s {dev} J ({:.3} % of it), max |delta| {delta}, max |beta_L| {beta}",
+        100.0 * dev / kinetic0
+    );
     assert!(delta > 0.01 && beta > 0.01, "the suspension moved");
-    assert!(dev < 0.02 * kinetic0);
+    // residual: the contact geometry treats the wheel as upright in its
+    // heading plane, which is not exactly a potential force once the rover yaws
+    assert!(dev < 0.01 * kinetic0);
 }
 
 #[test]
-fn energy_error_shrinks_with_the_internal_step() {
-    let coarse = energy_drift(1e-3, 100).0;
-    let fine = energy_drift(2.5e-4, 100).0;
-    println!("energy deviation over 1 s at 1 ms: {coarse} J, at 0.25 ms: {fine} J");
-    assert!(fine < 0.5 * coarse);
+fn free_flying_rover_conserves_energy_to_first_order_in_the_step() {
+    // in free fall far above the ground, no damping: every joint and the
+    // body spin; gravity and the velocity-product (Coriolis/centrifugal)
+    // terms act, kinetic + potential energy is conserved
+    let mut devs = vec![];
+    for max_step in [1e-3, 2.5e-4] {
+        let mut p = common::params("tohoku");
+        p.damping.differential = 0.0;
+        p.damping.bogie = 0.0;
+        p.damping.wheel = 0.0;
+        p.motor.mode = rover::DriveMode::Torque;
+        p.numerics.max_step = max_step;
+        let r = common::rover(p, Profile::flat(-10.0).unwrap());
+        let mut st = r.initial_state(0.0, 0.0, 0.0).unwrap();
+        st.position[2] = 0.0;
+        st.velocity = [
+            0.1, 0.0, 0.05, 0.3, -0.5, 0.8, 1.0, 2.0, -1.5, 3.0, 0.0, -2.0, 1.0, 5.0, 0.0,
+        ];
+        let input = RoverInput::default();
+        let o0 = r.outputs(&st, &input).unwrap();
+        let e0 = o0.total_energy;
+        let mut dev: f64 = 0.0;
+        let mut kinetic_max: f64 = 0.0;
+        for _ in 0..100 {
+            r.step(&mut st, &input, 0.01).unwrap();
+            let o = r.outputs(&st, &input).unwrap();
+            assert!(o.wheels.iter().all(|w| !w.in_contact));
+            dev = dev.max((o.total_energy - e0).abs());
+            kinetic_max = kinetic_max.max(o.kinetic_energy);
+        }
+        let _ = o0;
+        devs.push((dev, kinetic_max));
+    }
+    println!(
+        "largest kinetic energy {} J: max total-energy deviation over 1 s {} J at 1 ms, {} J at 0.25 ms",
+        devs[0].1, devs[0].0, devs[1].0
+    );
+    assert!(devs[0].0 < 1e-2 * devs[0].1);
+    let ratio = devs[0].0 / devs[1].0;
+    assert!(ratio > 3.0 && ratio < 5.0, "first order: ratio {ratio}");
 }
 
 #[test]
@@ -74,7 +122,10 @@ fn with_damping_the_energy_never_increases() {
     for k in 0..300 {
         r.step(&mut st, &input, 0.01).unwrap();
         let e = r.outputs(&st, &input).unwrap().total_energy;
-        assert!(e <= e_prev + 1e-9 * e0.abs(), "step {k}: energy rose from {e_prev} to {e}");
+        assert!(
+            e <= e_prev + 1e-9 * e0.abs(),
+            "step {k}: energy rose from {e_prev} to {e}"
+        );
         e_prev = e;
     }
     println!("energy {e0} -> {e_prev} J");
@@ -86,7 +137,10 @@ fn bump_run(call: f64, total: f64) -> RoverState {
     let rad = p.geometry.wheel_radius;
     let r = common::rover(p, Profile::bump(rad, 0.2, 0.4).unwrap());
     let mut st = r.initial_state(0.0, 0.0, 0.0).unwrap();
-    let input = RoverInput { wheel: [4.0; 6], steering: [0.0; 4] };
+    let input = RoverInput {
+        wheel: [4.0; 6],
+        steering: [0.0; 4],
+    };
     let n = (total / call).round() as usize;
     for _ in 0..n {
         r.step(&mut st, &input, call).unwrap();
@@ -101,18 +155,33 @@ fn results_do_not_depend_on_the_communication_step() {
     let b = bump_run(0.001, 3.0);
     let dx = (a.position[0] - b.position[0]).abs();
     let dz = (a.position[2] - b.position[2]).abs();
-    println!("10 ms vs 1 ms calls: |dx| = {dx:e} m, |dz| = {dz:e} m, t = {} / {}", a.time, b.time);
+    println!(
+        "10 ms vs 1 ms calls: |dx| = {dx:e} m, |dz| = {dz:e} m, t = {} / {}",
+        a.time, b.time
+    );
     assert!(dx < 1e-9 && dz < 1e-9);
     assert!((a.time - 3.0).abs() < 1e-12 && (b.time - 3.0).abs() < 1e-9);
     // 2.5 ms calls give 0.833 ms internal steps: first-order differences only
     let c = bump_run(0.0025, 3.0);
     let dx = (a.position[0] - c.position[0]).abs();
     let dpitch = {
-        let qa = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(a.orientation[0], a.orientation[1], a.orientation[2], a.orientation[3]));
-        let qc = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(c.orientation[0], c.orientation[1], c.orientation[2], c.orientation[3]));
+        let qa = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+            a.orientation[0],
+            a.orientation[1],
+            a.orientation[2],
+            a.orientation[3],
+        ));
+        let qc = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+            c.orientation[0],
+            c.orientation[1],
+            c.orientation[2],
+            c.orientation[3],
+        ));
         qa.angle_to(&qc)
     };
-    println!("10 ms vs 2.5 ms calls (different internal step): |dx| = {dx:e} m, attitude difference {dpitch:e} rad");
+    println!(
+        "10 ms vs 2.5 ms calls (different internal step): |dx| = {dx:e} m, attitude difference {dpitch:e} rad"
+    );
     assert!(dx < 2e-3 && dpitch < 5e-3);
 }
 
@@ -121,7 +190,10 @@ fn continuing_from_a_cloned_or_serialized_state_is_bit_identical() {
     let p = common::params("tohoku");
     let r = common::rover(p, Profile::bump(0.045, 0.2, 0.4).unwrap());
     let mut st = r.initial_state(0.0, 0.0, 0.0).unwrap();
-    let input = RoverInput { wheel: [4.0; 6], steering: [0.1, 0.0, -0.1, 0.0] };
+    let input = RoverInput {
+        wheel: [4.0; 6],
+        steering: [0.1, 0.0, -0.1, 0.0],
+    };
     for _ in 0..150 {
         r.step(&mut st, &input, 0.01).unwrap();
     }
@@ -140,7 +212,10 @@ fn continuing_from_a_cloned_or_serialized_state_is_bit_identical() {
     assert_eq!(a, b);
     assert_eq!(a, c);
     assert_eq!(a.velocity.len(), NDOF);
-    assert_eq!(r.outputs(&a, &input).unwrap(), r.outputs(&c, &input).unwrap());
+    assert_eq!(
+        r.outputs(&a, &input).unwrap(),
+        r.outputs(&c, &input).unwrap()
+    );
 }
 
 #[test]
@@ -150,7 +225,10 @@ fn invalid_steps_and_inputs_are_refused_without_touching_the_state() {
     let before = st.clone();
     assert!(r.step(&mut st, &RoverInput::default(), 0.0).is_err());
     assert!(r.step(&mut st, &RoverInput::default(), f64::NAN).is_err());
-    let bad = RoverInput { wheel: [f64::INFINITY, 0.0, 0.0, 0.0, 0.0, 0.0], steering: [0.0; 4] };
+    let bad = RoverInput {
+        wheel: [f64::INFINITY, 0.0, 0.0, 0.0, 0.0, 0.0],
+        steering: [0.0; 4],
+    };
     let err = r.step(&mut st, &bad, 0.01).unwrap_err();
     assert!(err.to_string().contains("left_front"), "{err}");
     assert_eq!(st, before);

@@ -83,6 +83,9 @@ pub struct RigState {
     pub wheel_angle: f64,
     /// Mechanical energy supplied by the wheel drive, J.
     pub drive_energy: f64,
+    /// The last evaluation and its input, so that reading the outputs after
+    /// a step does not evaluate the contact model a second time.
+    pub last: Option<(RigInput, RigOutput)>,
 }
 
 /// What the rig measures.
@@ -243,11 +246,21 @@ impl WheelRig {
         input: &RigInput,
         h: f64,
     ) -> Result<RigOutput, RigError> {
-        let out = self.evaluate(input)?;
+        let out = self.measure(state, input)?;
         state.travel += out.carriage_speed * h;
         state.wheel_angle += out.omega * h;
         state.drive_energy += out.drive_power * h;
+        state.last = Some((*input, out));
         Ok(out)
+    }
+
+    /// The measurement for `input`, reusing the state's last evaluation
+    /// when the input has not changed since.
+    pub fn measure(&self, state: &RigState, input: &RigInput) -> Result<RigOutput, RigError> {
+        match &state.last {
+            Some((last_input, out)) if last_input == input => Ok(*out),
+            _ => self.evaluate(input),
+        }
     }
 }
 

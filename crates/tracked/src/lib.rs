@@ -55,7 +55,8 @@ mod vehicle;
 pub use error::TrackedError;
 pub use params::{DriveMode, TrackedParams};
 pub use shear::{
-    DIRECTION_BLEND, PatchQuadrature, TrackMotion, TrackPatch, TrackShearForces, gauss_legendre, track_shear_forces,
+    DIRECTION_BLEND, PatchQuadrature, TrackMotion, TrackPatch, TrackShearForces, gauss_legendre,
+    track_shear_forces,
 };
 pub use steady::{SteadyTurn, StraightLineSteadyState, steady_turn, straight_line_steady_state};
 pub use terra::{

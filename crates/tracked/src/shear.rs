@@ -217,7 +217,8 @@ pub fn track_shear_forces(
             let mean = if tc > 0.0 { j / tc } else { 0.0 };
             let reg2 = speed2 + DIRECTION_BLEND * DIRECTION_BLEND * mean * mean;
             if reg2 > 0.0 {
-                let scale = tau * (1.0 + DIRECTION_BLEND * DIRECTION_BLEND).sqrt() / reg2.sqrt() * area;
+                let scale =
+                    tau * (1.0 + DIRECTION_BLEND * DIRECTION_BLEND).sqrt() / reg2.sqrt() * area;
                 let fx = -scale * vs_x;
                 let fy = -scale * vs_y;
                 out.longitudinal += fx;

@@ -240,7 +240,10 @@ impl Model for WheelRigFmu {
 
     fn outputs(&self, state: &RigState, values: &mut Values) -> Result<(), ModelError> {
         use vr::*;
-        let o = self.rig.evaluate(&self.input(values)).map_err(rig_error)?;
+        let o = self
+            .rig
+            .measure(state, &self.input(values))
+            .map_err(rig_error)?;
         for (vr, x) in [
             (DRAWBAR_PULL, o.contact.longitudinal_force),
             (DRIVE_TORQUE, o.contact.resistance_torque),

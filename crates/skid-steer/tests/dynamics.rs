@@ -1,0 +1,266 @@
+//! Dynamics of eq. 20 against independently evaluated seed laws, energy
+//! balance, the contact-model path, and bit-identical continuation.
+
+mod common;
+
+use approx::assert_relative_eq;
+use common::*;
+use skid_steer::*;
+
+/// Seed 003 §4 resistances evaluated independently: eqs. 14–16 with
+/// F_s = −f_r·N·sat(v_x/ε), F_l = −(μc·N·sat(v_y/ε) + μv·v_y).
+#[allow(clippy::needless_range_loop)]
+fn seed_resistance(p: &SkidSteerParams, state: &SkidSteerState) -> [f64; 3] {
+    let (s, c) = state.heading.sin_cos();
+    let vx = c * state.x_dot + s * state.y_dot;
+    let vy = -s * state.x_dot + c * state.y_dot;
+    let w = state.yaw_rate;
+    let a = p.cg_to_front_axle;
+    let b = p.wheelbase - a;
+    let ht = p.half_tread;
+    let pos = [(a, ht), (a, -ht), (-b, ht), (-b, -ht)];
+    let wt = p.mass * p.gravity;
+    let loads = [
+        (b / (2.0 * p.wheelbase)) * wt,
+        (b / (2.0 * p.wheelbase)) * wt,
+        a / (2.0 * p.wheelbase) * wt,
+        a / (2.0 * p.wheelbase) * wt,
+    ];
+    let eps = p.sign_velocity;
+    let (mut sum_s, mut sum_l, mut m) = (0.0, 0.0, 0.0);
+    for i in 0..4 {
+        let (x, y) = pos[i];
+        let vix = vx - w * y;
+        let viy = vy + w * x;
+        let fs = -p.rolling_resistance * loads[i] * (vix / eps).clamp(-1.0, 1.0);
+        let fl = -(p.lateral_coulomb * loads[i] * (viy / eps).clamp(-1.0, 1.0)
+            + p.lateral_viscous * viy);
+        sum_s += fs;
+        sum_l += fl;
+        m += x * fl - y * fs;
+    }
+    // R is the resistance on the left-hand side of eq. 20: minus the forces
+    [-(c * sum_s - s * sum_l), -(s * sum_s + c * sum_l), -m]
+}
+
+#[test]
+#[allow(clippy::needless_range_loop)] // i indexes four parallel arrays
+fn eq_20_holds_with_the_seed_resistance_laws_along_a_skid_turn() {
+    let p = params();
+    let vehicle = SkidSteerVehicle::new(p.clone()).unwrap();
+    let mut state = vehicle.initial_state();
+    let input = SkidSteerInput {
+        left: -45.0,
+        right: 65.0,
+    };
+    for k in 0..200 {
+        vehicle.step(&mut state, &input, 0.01).unwrap();
+        if k % 50 == 49 {
+            let t = vehicle.eq20_terms(&state, &input).unwrap();
+            let r = seed_resistance(&p, &state);
+            for i in 0..3 {
+                let scale = p.mass * p.gravity;
+                assert!(
+                    (t.resistance[i] - r[i]).abs() < 1e-9 * scale,
+                    "R[{i}] {} vs {}",
+                    t.resistance[i],
+                    r[i]
+                );
+                // M q̈ + R = B τ
+                let bt = t.input_matrix[0][i] * t.torque[0] + t.input_matrix[1][i] * t.torque[1];
+                let lhs = t.mass_matrix[i][i] * t.acceleration[i] + t.resistance[i];
+                assert!((lhs - bt).abs() < 1e-9 * scale);
+            }
+        }
+    }
+    assert!(
+        state.yaw_rate > 0.1,
+        "the vehicle turns left, ω = {}",
+        state.yaw_rate
+    );
+}
+
+#[test]
+fn straight_line_acceleration_is_traction_minus_rolling_resistance_over_mass() {
+    let p = params();
+    let vehicle = SkidSteerVehicle::new(p.clone()).unwrap();
+    let mut state = vehicle.initial_state();
+    let side_torque = 10.0;
+    let input = SkidSteerInput {
+        left: side_torque,
+        right: side_torque,
+    };
+    for _ in 0..30 {
+        vehicle.step(&mut state, &input, 0.01).unwrap();
+    }
+    let v0 = state.x_dot;
+    for _ in 0..30 {
+        vehicle.step(&mut state, &input, 0.01).unwrap();
+    }
+    assert!(state.x_dot < 0.9 * p.max_wheel_speed * p.wheel_radius);
+    let accel = (state.x_dot - v0) / 0.3;
+    let expected =
+        (2.0 * side_torque / p.wheel_radius - p.rolling_resistance * p.mass * p.gravity) / p.mass;
+    assert_relative_eq!(accel, expected, max_relative = 1e-9);
+    assert!(state.y.abs() < 1e-12 && state.heading.abs() < 1e-12);
+}
+
+#[test]
+fn torque_difference_below_the_lateral_friction_moment_does_not_turn_the_vehicle() {
+    let p = params();
+    let vehicle = SkidSteerVehicle::new(p.clone()).unwrap();
+    // resisting moment of the lateral Coulomb friction (all wheels sliding
+    // sideways): μc·(N1+N2)·a + μc·(N3+N4)·(L−a); active moment (c/r)·Δτ
+    let n = vehicle.wheel_loads();
+    let a = p.cg_to_front_axle;
+    let m_resist = p.lateral_coulomb * ((n[0] + n[1]) * a + (n[2] + n[3]) * (p.wheelbase - a));
+    let dtau_threshold = m_resist * p.wheel_radius / p.half_tread;
+    for (fraction, turns) in [(0.8, false), (1.3, true)] {
+        let mut state = vehicle.initial_state();
+        let dtau = fraction * dtau_threshold;
+        let input = SkidSteerInput {
+            left: 12.0 - 0.5 * dtau,
+            right: 12.0 + 0.5 * dtau,
+        };
+        for _ in 0..200 {
+            vehicle.step(&mut state, &input, 0.01).unwrap();
+        }
+        let heading = state.heading;
+        if turns {
+            assert!(
+                heading > 0.05,
+                "Δτ = {fraction}×threshold: heading {heading}"
+            );
+        } else {
+            // only the creep allowed by the regularised sign(): |ω| < ε/min(a, L − a)
+            let creep = 2.0 * p.sign_velocity / a.min(p.wheelbase - a);
+            assert!(
+                heading.abs() < creep,
+                "Δτ = {fraction}×threshold: heading {heading}"
+            );
+        }
+    }
+}
+
+fn energy_balance(vehicle: &SkidSteerVehicle, commands: &[(f64, f64)]) {
+    let mut state = vehicle.initial_state();
+    let mut input = SkidSteerInput::default();
+    let t0 = vehicle.outputs(&state, &input).unwrap().kinetic_energy;
+    for &(l, r) in commands {
+        input = SkidSteerInput { left: l, right: r };
+        for _ in 0..100 {
+            vehicle.step(&mut state, &input, 0.01).unwrap();
+            let o = vehicle.outputs(&state, &input).unwrap();
+            let scale = o.drive_power.abs() + o.dissipation.abs() + 1.0;
+            assert!((o.drive_power - o.kinetic_energy_rate - o.dissipation).abs() < 1e-9 * scale);
+        }
+    }
+    let o = vehicle.outputs(&state, &input).unwrap();
+    let balance = o.kinetic_energy - t0 + o.dissipated_energy;
+    assert!(o.drive_energy > 10.0, "{}", o.drive_energy);
+    assert!(
+        (o.drive_energy - balance).abs() < 5e-3 * o.drive_energy,
+        "drive {} J vs ΔT + dissipation {} J",
+        o.drive_energy,
+        balance
+    );
+}
+
+#[test]
+fn drive_energy_equals_kinetic_energy_gain_plus_dissipation_seed_forces() {
+    let vehicle = SkidSteerVehicle::new(params()).unwrap();
+    energy_balance(&vehicle, &[(15.0, 15.0), (-40.0, 70.0), (5.0, 5.0)]);
+}
+
+#[test]
+fn drive_energy_equals_kinetic_energy_gain_plus_dissipation_contact_models() {
+    let vehicle =
+        SkidSteerVehicle::with_contact_models(params(), coulomb_models(0.6, 0.05, 0.01)).unwrap();
+    energy_balance(&vehicle, &[(15.0, 15.0), (-40.0, 70.0), (5.0, 5.0)]);
+}
+
+#[test]
+fn straight_line_acceleration_with_contact_models_includes_the_wheel_spin_inertia() {
+    // Below the traction limit the contact wheels creep at a small constant
+    // slip; the hull then accelerates at (Στ/r − f_r·W)/(m + 4·J/r²).
+    let p = params();
+    let vehicle = SkidSteerVehicle::with_contact_models(
+        p.clone(),
+        coulomb_models(0.6, p.rolling_resistance, 1e-3),
+    )
+    .unwrap();
+    let mut state = vehicle.initial_state();
+    let side_torque = 10.0;
+    let input = SkidSteerInput {
+        left: side_torque,
+        right: side_torque,
+    };
+    for _ in 0..30 {
+        vehicle.step(&mut state, &input, 0.01).unwrap();
+    }
+    let v0 = state.x_dot;
+    for _ in 0..30 {
+        vehicle.step(&mut state, &input, 0.01).unwrap();
+    }
+    let accel = (state.x_dot - v0) / 0.3;
+    let r = p.wheel_radius;
+    let expected = (2.0 * side_torque / r - p.rolling_resistance * p.mass * p.gravity)
+        / (p.mass + 4.0 * p.wheel_inertia / (r * r));
+    assert_relative_eq!(accel, expected, max_relative = 1e-6);
+}
+
+#[test]
+fn continuing_from_a_cloned_or_serialized_state_is_bit_identical() {
+    let seed = SkidSteerVehicle::new(params()).unwrap();
+    let contact =
+        SkidSteerVehicle::with_contact_models(params(), coulomb_models(0.6, 0.05, 0.01)).unwrap();
+    for vehicle in [&seed, &contact] {
+        let mut state = vehicle.initial_state();
+        let input = SkidSteerInput {
+            left: 30.0,
+            right: 90.0,
+        };
+        for _ in 0..33 {
+            vehicle.step(&mut state, &input, 0.0173).unwrap();
+        }
+        let mut copy = state.clone();
+        let mut restored: SkidSteerState =
+            postcard::from_bytes(&postcard::to_allocvec(&state).unwrap()).unwrap();
+        for _ in 0..40 {
+            vehicle.step(&mut state, &input, 0.02).unwrap();
+            vehicle.step(&mut copy, &input, 0.02).unwrap();
+            vehicle.step(&mut restored, &input, 0.02).unwrap();
+        }
+        assert_eq!(state, copy);
+        assert_eq!(state, restored);
+    }
+}
+
+#[test]
+fn speed_drive_with_contact_models_tracks_the_commanded_wheel_speed() {
+    let mut p = params();
+    p.drive = DriveMode::Speed;
+    assert!(matches!(
+        SkidSteerVehicle::new(p.clone()),
+        Err(SkidSteerError::Configuration(_))
+    ));
+    let vehicle =
+        SkidSteerVehicle::with_contact_models(p.clone(), coulomb_models(0.6, 0.0, 0.01)).unwrap();
+    let mut state = vehicle.initial_state();
+    let input = SkidSteerInput {
+        left: 4.0,
+        right: 4.0,
+    };
+    for _ in 0..300 {
+        vehicle.step(&mut state, &input, 0.01).unwrap();
+    }
+    // no resistance: the vehicle ends up rolling at r·ω
+    assert_relative_eq!(state.x_dot, 4.0 * p.wheel_radius, max_relative = 1e-6);
+    let o = vehicle.outputs(&state, &input).unwrap();
+    assert!(
+        o.wheels
+            .iter()
+            .all(|w| w.speed == 4.0 && w.slip.abs() < 1e-6)
+    );
+    assert_eq!(o.turning_radius, RADIUS_LIMIT);
+}
