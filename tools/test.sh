@@ -6,11 +6,11 @@ ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$ROOT"
 bash tools/env.sh
 
+echo "== bundling every FMU (the Rust integration tests drive them too) =="
+cargo run --release --quiet -p fmu-bundler -- --all
+
 echo "== cargo test (workspace, release) =="
 cargo test --workspace --release --quiet
-
-echo "== bundling every FMU =="
-cargo run --release --quiet -p fmu-bundler -- --all
 
 echo "== pytest: FMUs through real importers and masters =="
 .venv/bin/python -m pytest tests -q -rA --durations=10

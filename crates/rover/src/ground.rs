@@ -185,3 +185,56 @@ pub(crate) fn find_contacts(
     }
     (found, n_found)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use terrain::Profile;
+
+    #[test]
+    fn wheel_on_flat_ground_touches_straight_below_with_a_vertical_normal() {
+        let t = Profile::flat(0.0).unwrap();
+        let (c, n) = find_contacts(&t, &V3::new(0.3, 0.1, 0.099), &V3::x(), 0.1);
+        assert_eq!(n, 1);
+        let g = c[0].unwrap();
+        assert!((g.depth - 0.001).abs() < 1e-9, "{g:?}");
+        assert!((g.normal - V3::z()).norm() < 1e-9);
+        assert!((g.point - V3::new(0.3, 0.1, 0.0)).norm() < 1e-6);
+    }
+
+    #[test]
+    fn wheel_against_a_wall_finds_the_face_with_a_horizontal_normal() {
+        let t = Profile::wall(3.0, 2.0).unwrap();
+        // wheel centre 0.249 m from the face top edge: 1 mm into the wall, on the floor
+        let (c, n) = find_contacts(&t, &V3::new(1.751, 0.0, 0.2495), &V3::x(), 0.25);
+        println!("{c:?}");
+        assert_eq!(n, 2);
+        let wall = c
+            .iter()
+            .flatten()
+            .find(|g| g.normal.x < -0.99)
+            .expect("a wall contact");
+        assert!(wall.depth > 0.0 && wall.depth < 2e-3, "{wall:?}");
+        let floor = c
+            .iter()
+            .flatten()
+            .find(|g| g.normal.z > 0.99)
+            .expect("a floor contact");
+        assert!((floor.depth - 5e-4).abs() < 1e-6, "{floor:?}");
+    }
+
+    #[test]
+    fn wheel_at_a_step_edge_touches_the_edge_with_a_tilted_normal() {
+        let t = Profile::step(0.07, 1.0).unwrap();
+        // centre 0.2 m before the step edge, on the floor
+        let (c, n) = find_contacts(&t, &V3::new(0.8, 0.0, 0.25), &V3::x(), 0.25);
+        assert!(n >= 1);
+        let edge = c
+            .iter()
+            .flatten()
+            .find(|g| g.point.z > 0.0)
+            .expect("edge contact");
+        // contact angle atan2(-n_x, n_z) > 0: climbing
+        assert!((-edge.normal.x).atan2(edge.normal.z) > 0.5);
+    }
+}

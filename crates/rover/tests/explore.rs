@@ -1,19 +1,41 @@
-use rover::wall_climb::*;
+mod common;
+use rover::*;
+use terrain::Profile;
 #[test]
 fn explore() {
-    let p = WallClimbParams::seed_002();
-    println!("{p:?}");
-    let th0 = p.start_angle().unwrap();
-    println!("theta0 {th0} = {} deg", th0.to_degrees());
-    let r = simulate(&p, th0, 1e-3, 10.0);
-    for k in (0..r.time.len()).step_by(200) {
-        println!(
-            "t {:.2} th {:.4} w {:.4} y {:.4} lam {:.1?}",
-            r.time[k], r.theta[k], r.theta_dot[k], r.wheel1_height[k], r.normal_forces[k]
-        );
+    for (mu, h, tq) in [
+        (3.0, 1e-3, 140.0),
+        (3.0, 2.5e-4, 140.0),
+        (0.3, 1e-3, 140.0),
+        (3.0, 1e-3, 20.0),
+    ] {
+        let mut p = common::params("ed4060");
+        p.contact.friction = mu;
+        p.numerics.max_step = h;
+        let r = common::rover(p, Profile::flat(0.0).unwrap());
+        let mut st = r.initial_state(0.0, 0.0, 0.0).unwrap();
+        let input = RoverInput {
+            wheel: [tq, 25.0, 25.0, tq, 25.0, 25.0],
+            steering: [0.0; 4],
+        };
+        let mut line = String::new();
+        for k in 0..100 {
+            r.step(&mut st, &input, 0.01).unwrap();
+            if k % 20 == 0 {
+                let o = r.outputs(&st, &input).unwrap();
+                line += &format!(
+                    " [x {:.3} vx {:.3} z {:.3} N {:.0?}]",
+                    o.position[0],
+                    o.velocity[0],
+                    o.position[2],
+                    o.wheels
+                        .iter()
+                        .take(3)
+                        .map(|w| w.normal_force)
+                        .collect::<Vec<_>>()
+                );
+            }
+        }
+        println!("mu {mu} h {h} tq {tq}:{line}");
     }
-    println!("leave {:?} (n={})", r.leave_time, r.time.len());
-    let mut p1 = p.clone();
-    p1.i_box = 1.0;
-    println!("I=1: leave {:?}", simulate(&p1, th0, 1e-3, 10.0).leave_time);
 }

@@ -86,14 +86,21 @@ fn compliant_3d_model_on_a_vertical_wall_compared_with_the_planar_analysis() {
             leave = Some(o.time);
         }
         if k % 40 == 0 {
+            let c0 = r.wheel_centres(&st, &input)[0];
             println!(
-                "t {:.2} wheel-1 height {:.3} wall force {:.0} N, floor forces {:.0} {:.0}, spin {:.2}",
+                "t {:.2} wheel-1 x {:.4} (wall {wall_x}) z {:.3}, wall force {:.0} N; contacts {:.0} N at {:.2} rad, {:.0} N at {:.2} rad; floor {:.0} {:.0}; spin {:.2}, chassis x {:.4}",
                 o.time,
-                r.wheel_centres(&st, &input)[0][2],
+                c0[0],
+                c0[2],
                 f_wall,
+                w.normal_force,
+                w.contact_angle,
+                w.normal_force_secondary,
+                w.contact_angle_secondary,
                 o.wheels[1].normal_force,
                 o.wheels[2].normal_force,
-                st.velocity[I_SPIN]
+                st.velocity[I_SPIN],
+                o.position[0]
             );
         }
         if leave.is_some() {
