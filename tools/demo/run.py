@@ -2,155 +2,25 @@
 """The demo: drives the bundled FMUs through fmpy and writes CSV results and
 PNG plots to an output directory (default out/).
 
-Every scenario is a function registered with @scenario; run one with
---only NAME. Nothing here computes physics: all numbers come out of the FMUs.
+Scenarios live in tools/demo/scenario_*.py, each a function registered with
+@scenario; run one with --only NAME. Nothing here computes physics: every
+number comes out of the FMUs.
 """
 from __future__ import annotations
 
 import argparse
-import csv
+import importlib
 import sys
 import time
 from pathlib import Path
 
-import matplotlib
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from fmpy import simulate_fmu  # noqa: E402
+from common import ROOT, SCENARIOS  # noqa: E402
 
-ROOT = Path(__file__).resolve().parents[2]
-FMU_DIR = ROOT / "target" / "fmu"
-SCENARIOS = {}
-
-
-def scenario(fn):
-    SCENARIOS[fn.__name__] = fn
-    return fn
-
-
-def fmu(name: str) -> str:
-    p = FMU_DIR / f"{name}.fmu"
-    if not p.exists():
-        sys.exit(f"{p} is missing: run `cargo run --release -p fmu-bundler -- --all` first")
-    return str(p)
-
-
-def write_csv(path: Path, header: list[str], rows) -> None:
-    with open(path, "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(header)
-        w.writerows(rows)
-    print(f"  wrote {path.relative_to(ROOT) if path.is_relative_to(ROOT) else path}")
-
-
-def save(fig, path: Path) -> None:
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    print(f"  wrote {path.relative_to(ROOT) if path.is_relative_to(ROOT) else path}")
-
-
-def input_table(path: str, times, **signals):
-    """An fmpy input table holding every Real input of the FMU: the given
-    signals (name with '.' written as '__'), the others at their start value."""
-    from fmpy import read_model_description
-
-    md = read_model_description(path)
-    ins = [v for v in md.modelVariables if v.causality == "input" and v.type == "Real"]
-    table = np.zeros(len(times), dtype=[("time", np.float64)] + [(v.name, np.float64) for v in ins])
-    table["time"] = times
-    given = {k.replace("__", "."): v for k, v in signals.items()}
-    for v in ins:
-        table[v.name] = given.pop(v.name, float(v.start))
-    if given:
-        raise KeyError(f"not inputs of {path}: {sorted(given)}")
-    return table
-
-
-def slip_ramp(lo: float, hi: float, duration: float = 10.0, n: int = 201):
-    """An input table ramping cmd.slip from lo to hi: the rig is quasi-static,
-    so the response traces the steady traction curve."""
-    t = np.linspace(0.0, duration, n)
-    return input_table(fmu("wheel_rig"), t, cmd__slip=np.linspace(lo, hi, n))
-
-
-RIG_OUTPUTS = ["slip_ratio_drive_positive", "slip_ratio_drive_negative", "drawbar_pull_coefficient", "torque_coefficient", "sinkage", "drawbar_pull", "drive_torque"]
-
-CONTACT_MODELS = {1: "coulomb", 2: "pacejka", 3: "yoshida", 4: "bekker_wong", 5: "plugin (example)"}
-
-
-@scenario
-def wheel_rig_contact_models(out: Path) -> None:
-    """The wheel rig sweeping slip from -1 to 1 under each contact model."""
-    fig, ax = plt.subplots(figsize=(7, 4.5))
-    rows = []
-    for value, label in CONTACT_MODELS.items():
-        start = {"contact.model": value}
-        if value == 5:
-            # the example plugin bundled in the FMU's resources:
-            # params Kw, Dw, slip stiffness, cornering stiffness, mu
-            start.update({
-                "contact.plugin.path": "libcontact_plugin_example.so",
-                "contact.plugin.parameter_count": 5,
-                "contact.plugin.p1": 1e6, "contact.plugin.p2": 1e4,
-                "contact.plugin.p3": 5.0, "contact.plugin.p4": 5.0, "contact.plugin.p5": 0.8,
-            })
-        t0 = time.perf_counter()
-        r = simulate_fmu(fmu("wheel_rig"), start_values=start, input=slip_ramp(-1.0, 1.0),
-                         stop_time=10.0, output_interval=0.05, output=RIG_OUTPUTS)
-        print(f"  {label:18s}: {len(r)} points in {time.perf_counter() - t0:.2f} s")
-        ax.plot(r["slip_ratio_drive_positive"], r["drawbar_pull_coefficient"], label=label)
-        rows += [[label] + [float(x[k]) for k in RIG_OUTPUTS] for x in r]
-    write_csv(out / "wheel_rig_contact_models.csv", ["contact_model"] + RIG_OUTPUTS, rows)
-    ax.set_xlabel("slip ratio (seed 000 convention: positive when driving)")
-    ax.set_ylabel("traction coefficient DP/W")
-    ax.set_title("Single-wheel rig, 100 N load, r = b = 0.1 m: contact models")
-    ax.axhline(0, color="k", lw=0.5)
-    ax.axvline(0, color="k", lw=0.5)
-    ax.grid(alpha=0.3)
-    ax.legend()
-    save(fig, out / "wheel_rig_contact_models.png")
-
-
-TERRA_SOILS = ["dry_sand", "lete_sand", "sandy_loam_lll_15", "lunar_nominal", "toyoura_sand", "mars_pathfinder"]
-
-
-@scenario
-def wheel_rig_terramechanics(out: Path) -> None:
-    """Bekker-Wong wheel on several library soils: DP/W, torque coefficient
-    and sinkage against slip (MER-class wheel, Mars load)."""
-    from fmpy import read_model_description
-
-    md = read_model_description(fmu("wheel_rig"))
-    soil_enum = next(t for t in md.typeDefinitions if t.name == "Soil")
-    soil_value = {i.name: int(i.value) for i in soil_enum.items}
-    # MER-class wheel: r = 0.13 m, b = 0.16 m; W = 174 kg * 3.71 m/s^2 / 6 wheels
-    geometry = {"rig.radius": 0.13, "rig.width": 0.16, "rig.load": 174 * 3.71 / 6}
-    fig, axes = plt.subplots(1, 3, figsize=(13, 4.2))
-    rows = []
-    for key in TERRA_SOILS:
-        start = {"contact.model": 4, "soil.name": soil_value[key], **geometry}
-        r = simulate_fmu(fmu("wheel_rig"), start_values=start, input=slip_ramp(-0.5, 0.9),
-                         stop_time=10.0, output_interval=0.05, output=RIG_OUTPUTS)
-        s = r["slip_ratio_drive_positive"]
-        axes[0].plot(s, r["drawbar_pull_coefficient"], label=key)
-        axes[1].plot(s, r["torque_coefficient"], label=key)
-        axes[2].plot(s, 1000 * r["sinkage"], label=key)
-        rows += [[key] + [float(x[k]) for k in RIG_OUTPUTS] for x in r]
-        zero = np.interp(0.0, r["drawbar_pull_coefficient"], s) if r["drawbar_pull_coefficient"][-1] > 0 else float("nan")
-        print(f"  {key:22s}: DP/W at s=0.2: {np.interp(0.2, s, r['drawbar_pull_coefficient']):+.3f}, "
-              f"self-propelled slip (DP = 0): {zero:.3f}, sinkage {1000 * np.interp(0.2, s, r['sinkage']):.1f} mm")
-    write_csv(out / "wheel_rig_terramechanics.csv", ["soil"] + RIG_OUTPUTS, rows)
-    for ax, ylabel in zip(axes, ["drawbar pull coefficient DP/W", "torque coefficient T/(W r)", "sinkage (mm)"]):
-        ax.set_xlabel("slip ratio (seed 000: positive driving)")
-        ax.set_ylabel(ylabel)
-        ax.grid(alpha=0.3)
-        ax.axhline(0, color="k", lw=0.5)
-    axes[0].legend(fontsize=8)
-    fig.suptitle("Bekker/Wong-Reece rigid wheel, r = 0.13 m, b = 0.16 m, W = 107.6 N")
-    save(fig, out / "wheel_rig_terramechanics.png")
+for module in sorted(HERE.glob("scenario_*.py")):
+    importlib.import_module(module.stem)
 
 
 def main() -> None:

@@ -1,1 +1,54 @@
-fn main() {}
+//! Real-time factor of the rover: simulated seconds per wall-clock second,
+//! Tohoku test bed (tohoku.toml) with the Pacejka contact model, speed
+//! control at 4 rad/s, 10 ms communication steps, 1 ms internal steps.
+//! Criterion reports the wall time of one simulated second; the real-time
+//! factor is its inverse.
+
+use contact::NormalCompliance;
+use contact_pacejka::{Pacejka, PacejkaParams};
+use criterion::{Criterion, criterion_group, criterion_main};
+use rover::{Rover, RoverInput, RoverParams};
+use terrain::Profile;
+
+fn rover(terrain: Profile, name: &str) -> Rover {
+    let text = match name {
+        "tohoku" => include_str!("../../../models/rover/tohoku.toml"),
+        _ => include_str!("../../../models/rover/mer.toml"),
+    };
+    let p = RoverParams::from_toml_str(text).unwrap();
+    let contact = Pacejka::new(PacejkaParams {
+        compliance: NormalCompliance { stiffness: p.contact.stiffness, damping: p.contact.damping },
+        ..PacejkaParams::default()
+    })
+    .unwrap();
+    Rover::new(p, Box::new(contact), Box::new(terrain)).unwrap()
+}
+
+fn one_simulated_second(c: &mut Criterion) {
+    let cases = [
+        ("tohoku_flat", "tohoku", Profile::flat(0.0).unwrap()),
+        ("tohoku_bumpy", "tohoku", Profile::sinusoid(0.02, 0.3).unwrap()),
+        ("mer_bumpy", "mer", Profile::sinusoid(0.05, 1.0).unwrap()),
+    ];
+    for (label, name, terrain) in cases {
+        let r = rover(terrain, name);
+        let start = r.initial_state(0.0, 0.0, 0.0).unwrap();
+        let input = RoverInput { wheel: [4.0; 6], steering: [0.0; 4] };
+        c.bench_function(&format!("rover_1_simulated_second_{label}"), |b| {
+            b.iter(|| {
+                let mut st = start.clone();
+                for _ in 0..100 {
+                    r.step(&mut st, &input, 0.01).unwrap();
+                }
+                st.position[0]
+            })
+        });
+    }
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default().sample_size(10);
+    targets = one_simulated_second
+}
+criterion_main!(benches);

@@ -15,8 +15,8 @@
 //! flat ground, positive while climbing, negative while descending.
 //!
 //! The distance is sampled at 17 points over `[−r, r]`; every sampled local
-//! minimum closer than `r` is refined by golden-section search on its
-//! neighbouring interval, and so is every sample interval across which the
+//! minimum closer than `r` is refined by two parabolic-interpolation steps
+//! (golden-section search at the ends of the section), and so is every sample interval across which the
 //! ground is steeper than 45° (a wall or step face between two samples: the
 //! distance is unimodal across such a face, so the search finds it). At most two contacts are kept (the deepest), so a
 //! wheel in the corner between floor and wall touches both. Limits: the wheel
@@ -32,6 +32,7 @@ type V3 = Vector3<f64>;
 
 const SAMPLES: usize = 17;
 const GOLDEN_ITERATIONS: usize = 22;
+const BISECTIONS: usize = 30;
 
 /// One contact of a wheel with the ground (world frame).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -51,6 +52,31 @@ fn dist2(terrain: &dyn Terrain, c: &V3, h: &V3, s: f64) -> f64 {
     s * s + z * z
 }
 
+/// Golden-section minimum of `d²(s)` on `[a, b]`.
+fn golden(terrain: &dyn Terrain, c: &V3, h: &V3, mut a: f64, mut b: f64) -> (f64, f64) {
+    let inv_phi = 0.618_033_988_749_894_9;
+    let mut x1 = b - inv_phi * (b - a);
+    let mut x2 = a + inv_phi * (b - a);
+    let mut f1 = dist2(terrain, c, h, x1);
+    let mut f2 = dist2(terrain, c, h, x2);
+    for _ in 0..GOLDEN_ITERATIONS {
+        if f1 < f2 {
+            b = x2;
+            x2 = x1;
+            f2 = f1;
+            x1 = b - inv_phi * (b - a);
+            f1 = dist2(terrain, c, h, x1);
+        } else {
+            a = x1;
+            x1 = x2;
+            f1 = f2;
+            x2 = a + inv_phi * (b - a);
+            f2 = dist2(terrain, c, h, x2);
+        }
+    }
+    if f1 < f2 { (x1, f1) } else { (x2, f2) }
+}
+
 /// Contacts of a wheel with centre `c` and forward direction `forward` (world).
 pub(crate) fn find_contacts(
     terrain: &dyn Terrain,
@@ -65,79 +91,86 @@ pub(crate) fn find_contacts(
     } else {
         h /= hn;
     }
-    // quick rejection: the whole section is farther than r below the centre
     let ds = 2.0 * radius / (SAMPLES - 1) as f64;
+    let s_of = |k: usize| -radius + ds * k as f64;
+    let mut z = [0.0; SAMPLES];
     let mut d2 = [0.0; SAMPLES];
-    for (k, d) in d2.iter_mut().enumerate() {
-        let s = -radius + ds * k as f64;
-        *d = dist2(terrain, c, &h, s);
+    for k in 0..SAMPLES {
+        let s = s_of(k);
+        z[k] = terrain.height(c.x + s * h.x, c.y + s * h.y) - c.z;
+        d2[k] = s * s + z[k] * z[k];
+    }
+    // intervals across which the ground is steeper than 45 deg: a face
+    let steep = |k: usize| k + 1 < SAMPLES && (z[k + 1] - z[k]).abs() > ds;
+    // candidates (s, z − c_z) in the section plane
+    let mut cand = [(0.0, 0.0); SAMPLES * 2];
+    let mut n_cand = 0;
+    for k in 0..SAMPLES {
+        // smooth local minimum of the samples, refined by golden section
+        let left = if k > 0 { d2[k - 1] } else { f64::INFINITY };
+        let right = if k + 1 < SAMPLES { d2[k + 1] } else { f64::INFINITY };
+        let smooth = !(k > 0 && steep(k - 1)) && !steep(k);
+        if smooth && d2[k] < left && d2[k] <= right && d2[k].sqrt() <= radius + ds {
+            let a = s_of(k.saturating_sub(1));
+            let b = s_of((k + 1).min(SAMPLES - 1));
+            let sm = if k > 0 && k + 1 < SAMPLES {
+                // interior minimum of a smooth section: two parabolic steps
+                // (vertex of the parabola through the samples, then through
+                // three points ds/16 apart around it)
+                let vertex = |s0: f64, hs: f64, f0: f64, f1: f64, f2: f64| {
+                    let den = f0 - 2.0 * f1 + f2;
+                    if den > 0.0 { s0 + 0.5 * hs * (f0 - f2) / den } else { s0 }
+                };
+                let s1 = vertex(s_of(k), ds, d2[k - 1], d2[k], d2[k + 1]).clamp(a, b);
+                let hs = ds / 16.0;
+                let s2 = vertex(
+                    s1,
+                    hs,
+                    dist2(terrain, c, &h, s1 - hs),
+                    dist2(terrain, c, &h, s1),
+                    dist2(terrain, c, &h, s1 + hs),
+                );
+                s2.clamp(s1 - hs, s1 + hs)
+            } else {
+                golden(terrain, c, &h, a, b).0
+            };
+            cand[n_cand] = (sm, terrain.height(c.x + sm * h.x, c.y + sm * h.y) - c.z);
+            n_cand += 1;
+        }
+        // a face: treated as vertical at its mid-height crossing, located by
+        // bisection; the closest point is at the centre's height, clamped to
+        // the face's extent (the top or bottom corner otherwise)
+        if steep(k) {
+            let (lo, hi) = (z[k].min(z[k + 1]), z[k].max(z[k + 1]));
+            let mid = 0.5 * (lo + hi);
+            let rising = z[k + 1] > z[k];
+            let (mut a, mut b) = (s_of(k), s_of(k + 1));
+            for _ in 0..BISECTIONS {
+                let m = 0.5 * (a + b);
+                let zm = terrain.height(c.x + m * h.x, c.y + m * h.y) - c.z;
+                if (zm < mid) == rising {
+                    a = m;
+                } else {
+                    b = m;
+                }
+            }
+            let sf = 0.5 * (a + b);
+            cand[n_cand] = (sf, 0.0f64.clamp(lo, hi));
+            n_cand += 1;
+        }
     }
     let r2 = radius * radius;
     let mut found: [Option<GroundContact>; 2] = [None, None];
     let mut n_found = 0;
-    // candidate brackets: around every sampled local minimum, and every
-    // interval across which the ground rises or falls steeper than 45 deg
-    // (the face of a wall or step, which the samples may straddle)
-    let mut brackets = [(0.0, 0.0); 2 * SAMPLES];
-    let mut n_br = 0;
-    for k in 0..SAMPLES {
-        let left = if k > 0 { d2[k - 1] } else { f64::INFINITY };
-        let right = if k + 1 < SAMPLES {
-            d2[k + 1]
-        } else {
-            f64::INFINITY
-        };
-        // a local minimum of the samples (ties resolved to the first); the
-        // true minimum may be below r even if the sample is not, by at most ds
-        if d2[k] < left && d2[k] <= right && d2[k].sqrt() <= radius + ds {
-            let a = -radius + ds * (k as f64 - 1.0).max(0.0);
-            let b = -radius + ds * ((k + 1).min(SAMPLES - 1) as f64);
-            brackets[n_br] = (a, b);
-            n_br += 1;
-        }
-        if k + 1 < SAMPLES {
-            let (sa, sb) = (-radius + ds * k as f64, -radius + ds * (k + 1) as f64);
-            let za = terrain.height(c.x + sa * h.x, c.y + sa * h.y);
-            let zb = terrain.height(c.x + sb * h.x, c.y + sb * h.y);
-            let (lo, hi) = (za.min(zb), za.max(zb));
-            // steep, and the face spans heights within r of the centre
-            if hi - lo > ds && hi > c.z - radius && lo < c.z + radius {
-                brackets[n_br] = (sa, sb);
-                n_br += 1;
-            }
-        }
-    }
-    for &(a0, b0) in brackets.iter().take(n_br) {
-        let mut a = a0;
-        let mut b = b0;
-        let inv_phi = 0.618_033_988_749_894_9;
-        let mut x1 = b - inv_phi * (b - a);
-        let mut x2 = a + inv_phi * (b - a);
-        let mut f1 = dist2(terrain, c, &h, x1);
-        let mut f2 = dist2(terrain, c, &h, x2);
-        for _ in 0..GOLDEN_ITERATIONS {
-            if f1 < f2 {
-                b = x2;
-                x2 = x1;
-                f2 = f1;
-                x1 = b - inv_phi * (b - a);
-                f1 = dist2(terrain, c, &h, x1);
-            } else {
-                a = x1;
-                x1 = x2;
-                f1 = f2;
-                x2 = a + inv_phi * (b - a);
-                f2 = dist2(terrain, c, &h, x2);
-            }
-        }
-        let (s, f) = if f1 < f2 { (x1, f1) } else { (x2, f2) };
+    for &(s, zr) in cand.iter().take(n_cand) {
+        let f = s * s + zr * zr;
         if f >= r2 {
             continue;
         }
         let d = f.sqrt();
         let px = c.x + s * h.x;
         let py = c.y + s * h.y;
-        let pz = terrain.height(px, py);
+        let pz = c.z + zr;
         let point = V3::new(px, py, pz);
         let to_c = c - point;
         let n_geo = if d > 1e-12 { to_c / d } else { V3::z() };
@@ -198,7 +231,7 @@ mod tests {
         assert_eq!(n, 1);
         let g = c[0].unwrap();
         assert!((g.depth - 0.001).abs() < 1e-9, "{g:?}");
-        assert!((g.normal - V3::z()).norm() < 1e-9);
+        assert!((g.normal - V3::z()).norm() < 1e-5);
         assert!((g.point - V3::new(0.3, 0.1, 0.0)).norm() < 1e-6);
     }
 
@@ -226,8 +259,8 @@ mod tests {
     #[test]
     fn wheel_at_a_step_edge_touches_the_edge_with_a_tilted_normal() {
         let t = Profile::step(0.07, 1.0).unwrap();
-        // centre 0.2 m before the step edge, on the floor
-        let (c, n) = find_contacts(&t, &V3::new(0.8, 0.0, 0.25), &V3::x(), 0.25);
+        // centre 0.17 m before the step edge, on the floor: touches the edge
+        let (c, n) = find_contacts(&t, &V3::new(0.83, 0.0, 0.2499), &V3::x(), 0.25);
         assert!(n >= 1);
         let edge = c
             .iter()

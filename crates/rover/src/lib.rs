@@ -39,7 +39,8 @@
 //! For every wheel the closest point of the ground in the wheel's vertical
 //! heading plane is found (module `ground`; handles steps, bumps and walls,
 //! up to two contacts per wheel). The contact frame has `z` = ground normal,
-//! `x` = wheel heading projected on the tangent plane, `y = z × x`; the wheel
+//! `x = axle × z` normalized (the rolling direction in the wheel's plane:
+//! forward on the floor, upward against a wall ahead), `y = z × x`; the wheel
 //! centre's velocity in it, the spin rate and the penetration and its rate go
 //! into [`contact::ContactInput`] with [`contact::Support::Penetration`]. The
 //! returned forces act at the contact point; the moment about the axle is

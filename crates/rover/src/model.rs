@@ -79,7 +79,7 @@ pub struct WheelOutput {
     pub longitudinal_force: f64,
     /// Lateral force on the wheel, N.
     pub lateral_force: f64,
-    /// Resistance torque about the axle, N·m.
+    /// Resistance torque about the axle, N·m (sum over the wheel's contacts).
     pub resistance_torque: f64,
     /// Slip ratio, seed 000 convention (positive driving).
     pub slip_drive_positive: f64,
@@ -351,10 +351,12 @@ impl Rover {
             for (slot, gc) in found.iter().take(n).enumerate() {
                 let Some(gc) = gc else { continue };
                 let n_c = rot_t * gc.normal;
-                let mut t_x = wf.forward - n_c * wf.forward.dot(&n_c);
+                // rolling direction at this contact: axle × normal (forward
+                // on the floor, upward against a wall in front)
+                let mut t_x = wf.axle.cross(&n_c);
                 let tn = t_x.norm();
                 if tn < 1e-9 {
-                    // wheel heading along the normal (should not happen): skip
+                    // normal along the axle (wheel on its side): no rolling contact
                     continue;
                 }
                 t_x /= tn;
@@ -651,6 +653,7 @@ impl Rover {
             }
             if let Some(c) = ev.contacts[i][1] {
                 wo.normal_force_secondary = c.out.normal_force;
+                wo.resistance_torque += c.out.resistance_torque;
                 let n = c.ground.normal;
                 wo.contact_angle_secondary = (-n.dot(&c.ground.heading)).atan2(n.z);
                 wo.in_contact |= c.out.normal_force > 0.0;

@@ -323,8 +323,8 @@ impl RoverParams {
         check(
             "contact.friction",
             c.friction,
-            c.friction >= 0.0 && c.friction <= 3.0,
-            "0 <= mu <= 3",
+            c.friction >= 0.0 && c.friction <= 20.0,
+            "0 <= mu <= 20",
         )?;
         let m = &self.motor;
         check(

@@ -28,6 +28,8 @@
 //! [`SkidSteerState`]; no I/O, nothing knows about FMI.
 //!
 //! # Deviations from the printed seed
+//! * eq. 5: the CG term `v_y/(−d_Cx)` has the wrong sign (contradicts
+//!   `ω = −v_y/x_ICR`); implemented `x_ICR = −v_y/ω`, `y_ICR = v_x/ω`.
 //! * eq. 8: the a and L − a of the axle rows are swapped relative to eq. 6;
 //!   implemented per eq. 6 ([`kinematics::side_velocities`]).
 //! * eq. 15: lever arms printed as `−a·Σ_{1,4}F_l + b·Σ_{2,3}F_l +
@@ -49,6 +51,6 @@ pub use error::SkidSteerError;
 pub use kinematics::{Geometry, Icr, SideVelocities};
 pub use params::{DriveMode, SkidSteerParams};
 pub use vehicle::{
-    Eq20Terms, MAX_SUBSTEPS_PER_STEP, RADIUS_LIMIT, SPEED_LIMIT_BAND, SkidSteerInput,
-    SkidSteerOutputs, SkidSteerState, SkidSteerVehicle, WheelOutputs,
+    Eq20Terms, JACOBIAN_REFRESH, MAX_SUBSTEPS_PER_STEP, RADIUS_LIMIT, SPEED_LIMIT_BAND,
+    SkidSteerInput, SkidSteerOutputs, SkidSteerState, SkidSteerVehicle, WheelOutputs,
 };

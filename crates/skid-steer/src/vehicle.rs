@@ -20,6 +20,11 @@ pub const SPEED_LIMIT_BAND: f64 = 0.05;
 /// Most internal sub-steps per `step` call.
 pub const MAX_SUBSTEPS_PER_STEP: usize = 10_000_000;
 
+/// Sub-steps between Jacobian refreshes within one `step` call (the
+/// Jacobian is always rebuilt at the start of a call, so continuation from a
+/// restored state is bit-identical).
+pub const JACOBIAN_REFRESH: usize = 10;
+
 const NV: usize = 7;
 type Vec7 = SVector<f64, NV>;
 type Mat7 = SMatrix<f64, NV, NV>;
@@ -374,10 +379,41 @@ impl SkidSteerVehicle {
         check_input("right", input.right, true, "must be finite")
     }
 
+    /// `(I − h_s·J)⁻¹` with J = ∂a/∂w by forward differences over the first
+    /// `columns` velocity components.
+    #[allow(clippy::too_many_arguments)]
+    fn iteration_matrix(
+        &self,
+        heading: f64,
+        w: &Vec7,
+        ev: &Evaluation,
+        input: &SkidSteerInput,
+        columns: usize,
+        hs: f64,
+        time: f64,
+    ) -> Result<Mat7, SkidSteerError> {
+        let mut jac = Mat7::zeros();
+        for k in 0..columns {
+            let delta = 1.0e-7 * w[k].abs().max(1.0);
+            let mut wp = *w;
+            wp[k] += delta;
+            let evp = self.evaluate(heading, &wp, input)?;
+            jac.set_column(k, &((evp.accel - ev.accel) / delta));
+        }
+        (Mat7::identity() - jac * hs)
+            .try_inverse()
+            .ok_or(SkidSteerError::NonFinite {
+                quantity: "integrator matrix (singular)",
+                value: f64::NAN,
+                time,
+            })
+    }
+
     /// Advances `state` by `h` s with the inputs held constant.
     ///
     /// Linearly implicit Euler on (Ẋ, Ẏ, θ̇[, ω_i]) with a finite-difference
-    /// Jacobian, `(I − h_s·J)·Δw = h_s·a(w)`, heading held at its sub-step
+    /// Jacobian (rebuilt at the start of every call and every
+    /// [`JACOBIAN_REFRESH`] sub-steps), `(I − h_s·J)·Δw = h_s·a(w)`, heading held at its sub-step
     /// start value during the velocity update, then the pose advanced with
     /// the new velocities; `h_s = h/⌈h/max_substep⌉`. The regularised
     /// Coulomb friction (slope μc·N/ε) is stiff; the linearly implicit step
@@ -404,24 +440,13 @@ impl SkidSteerVehicle {
         let mut w = state.velocities();
         let mut heading = state.heading;
         let mut ev = self.evaluate(heading, &w, input)?;
-        for _ in 0..n {
-            let mut jac = Mat7::zeros();
-            for k in 0..columns {
-                let delta = 1.0e-7 * w[k].abs().max(1.0);
-                let mut wp = w;
-                wp[k] += delta;
-                let evp = self.evaluate(heading, &wp, input)?;
-                jac.set_column(k, &((evp.accel - ev.accel) / delta));
+        let mut inverse = Mat7::identity();
+        for sub in 0..n {
+            if sub % JACOBIAN_REFRESH == 0 {
+                inverse =
+                    self.iteration_matrix(heading, &w, &ev, input, columns, hs, state.time)?;
             }
-            let lhs = Mat7::identity() - jac * hs;
-            let dw = lhs
-                .lu()
-                .solve(&(ev.accel * hs))
-                .ok_or(SkidSteerError::NonFinite {
-                    quantity: "integrator matrix (singular)",
-                    value: f64::NAN,
-                    time: state.time,
-                })?;
+            let dw = inverse * (ev.accel * hs);
             let w_new = w + dw;
             state.x += hs * w_new[0];
             state.y += hs * w_new[1];

@@ -3,7 +3,10 @@
 //! Soil values: TERRAMECHANICS-DATA.md (Wong), converted to SI.
 
 use contact::Soil;
-use tracked::{TrackedParams, steady_turn, straight_line_steady_state};
+use tracked::{
+    TrackedInput, TrackedParams, TrackedVehicle, longitudinal_resistance_coefficient, steady_turn,
+    straight_line_steady_state, turning_centre_shift, turning_thrusts,
+};
 
 fn soil(n: f64, kc: f64, kphi: f64, c: f64, phi: f64, k: f64) -> Soil {
     Soil {
@@ -17,6 +20,28 @@ fn soil(n: f64, kc: f64, kphi: f64, c: f64, phi: f64, k: f64) -> Soil {
         a1: 0.15,
         rear_angle_ratio: 0.0,
     }
+}
+
+fn energy_residual(p: &TrackedParams, s: &Soil) -> (f64, f64) {
+    let vehicle = TrackedVehicle::new(p.clone(), *s).unwrap();
+    let mut state = vehicle.initial_state();
+    let mut input = TrackedInput {
+        left: 0.0,
+        right: 0.0,
+        drawbar_force: 40.0,
+    };
+    for (l, r) in [(4.0, 4.0), (3.0, 6.0), (6.0, 6.0)] {
+        input.left = l;
+        input.right = r;
+        for _ in 0..100 {
+            vehicle.step(&mut state, &input, 0.01).unwrap();
+        }
+    }
+    let o = vehicle.outputs(&state, &input).unwrap();
+    (
+        o.drive_energy,
+        o.drive_energy - (o.kinetic_energy + o.dissipated_energy + o.drawbar_work),
+    )
 }
 
 fn main() {
@@ -34,6 +59,11 @@ fn main() {
         ),
     ];
     for (name, s) in &soils {
+        let (e, res) = energy_residual(&p, s);
+        println!(
+            "{name}: energy balance over 3 s: drive {e:.2} J, residual {res:.4} J ({:.2e})",
+            res / e
+        );
         let z = straight_line_steady_state(&p, s, 0.1).unwrap();
         println!(
             "{name}: sinkage {:.4} mm, Rc (both tracks) {:.3} N",
@@ -61,6 +91,31 @@ fn main() {
                 t.mu_t,
                 t.turning_centre_shift * 1e3,
                 t.drive_power
+            );
+            // eq. 22 closed form with μr = 2Rc/W and μt from eq. 35 of the field
+            let w = p.weight();
+            let mu_r =
+                longitudinal_resistance_coefficient(s, p.track_width, p.contact_length, w).unwrap();
+            let (fo, fi) = turning_thrusts(
+                mu_r,
+                t.mu_t,
+                w,
+                p.contact_length,
+                p.tread,
+                p.cg_height,
+                radius,
+                speed,
+                p.gravity,
+            )
+            .unwrap();
+            let s0 =
+                turning_centre_shift(p.contact_length, t.lateral_acceleration, t.mu_t, p.gravity)
+                    .unwrap();
+            println!(
+                "      eq. 22: F_o {fo:.1} N, F_i {fi:.1} N, s0 {:.1} mm  | field: F_o {:.1} N, F_i {:.1} N",
+                s0 * 1e3,
+                t.thrust[1],
+                t.thrust[0]
             );
         }
     }

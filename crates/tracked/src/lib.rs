@@ -40,9 +40,15 @@
 //! of the ground on the vehicle. No I/O, nothing knows about FMI.
 //!
 //! # Deviations from the printed seed
-//! Typos in eqs. 21, 22, 23, 32, 33 are corrected; each function documents
-//! what was implemented and why. Not modelled: longitudinal load transfer,
-//! lateral CG offset C_x, track internal resistance, bulldozing, slope.
+//! Typos in eqs. 21, 22, 23, 26, 32, 33 are corrected; each function
+//! documents what was implemented and why. Two modelling choices go beyond
+//! the seed: the shear-displacement field is written for any planar twist
+//! (it reduces to eqs. 24–26 in a steady turn), with the contact time
+//! `x′/max(|V_t|, |u_p|)` so that a braking track uses Wong's ground-point
+//! form; and the stress direction is regularised where the sliding velocity
+//! vanishes ([`DIRECTION_BLEND`]). Not modelled: longitudinal load
+//! transfer, lateral CG offset C_x, track internal resistance, bulldozing,
+//! slope.
 #![forbid(unsafe_code)]
 
 mod error;
@@ -66,6 +72,6 @@ pub use terra::{
     turning_thrusts,
 };
 pub use vehicle::{
-    MAX_SUBSTEPS_PER_STEP, RADIUS_LIMIT, SPEED_LIMIT_BAND, TrackOutputs, TrackedInput,
-    TrackedOutputs, TrackedState, TrackedVehicle,
+    JACOBIAN_REFRESH, MAX_SUBSTEPS_PER_STEP, RADIUS_LIMIT, SPEED_LIMIT_BAND, TrackOutputs,
+    TrackedInput, TrackedOutputs, TrackedState, TrackedVehicle,
 };

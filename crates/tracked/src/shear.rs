@@ -164,6 +164,15 @@ pub const DIRECTION_BLEND: f64 = 0.05;
 ///   belt element's time in contact (`j = i·x′`, Janosi–Hanamoto);
 ///   braking the ground point's (Wong's skid form `j = i_s·x′`).
 /// * stress (eq. 29): `τ = (c + σ·tan φ)·(1 − e^(−|j|/K))`.
+///
+/// Printed typos corrected here: eq. 26 (inner track) repeats the outer
+/// track's lateral distance R″ + c and belt speed r·ω_o — the inner track
+/// is at R″ − c and moves at r·ω_i; eq. 33's square root must contain the
+/// *square* of the longitudinal sliding velocity; eq. 32 (moment of the
+/// lateral forces) prints the lateral lever arm (c + x1) of eq. 31 — a
+/// lateral force's yaw moment has the longitudinal coordinate as lever arm,
+/// which is what `moment_lateral` uses. Integrals over the patch
+/// (eqs. 30–32) use Gauss–Legendre quadrature of the given order.
 pub fn track_shear_forces(
     soil: &Soil,
     patch: &TrackPatch,

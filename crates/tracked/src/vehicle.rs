@@ -24,6 +24,11 @@ pub const MAX_SUBSTEPS_PER_STEP: usize = 10_000_000;
 pub const SPEED_LIMIT_BAND: f64 = 0.05;
 
 /// Number of velocity-level unknowns: u, v, r, ω_L, ω_R.
+/// Sub-steps between Jacobian refreshes within one `step` call (the
+/// Jacobian is always rebuilt at the start of a call, so continuation from a
+/// restored state is bit-identical).
+pub const JACOBIAN_REFRESH: usize = 10;
+
 const NV: usize = 5;
 type Vec5 = SVector<f64, NV>;
 type Mat5 = SMatrix<f64, NV, NV>;
@@ -292,8 +297,7 @@ impl TrackedVehicle {
         t * (headroom / band).clamp(0.0, 1.0)
     }
 
-    #[doc(hidden)]
-    pub fn evaluate_accel(
+    pub(crate) fn evaluate_accel(
         &self,
         w: [f64; 5],
         input: &TrackedInput,
@@ -380,11 +384,43 @@ impl TrackedVehicle {
         check_input("drawbar_force", input.drawbar_force, true, "must be finite")
     }
 
+    /// `(I − h_s·J)⁻¹` with J = ∂a/∂w by forward differences over the first
+    /// `columns` velocity components.
+    #[allow(clippy::too_many_arguments)]
+    fn iteration_matrix(
+        &self,
+        w: &Vec5,
+        ev: &Evaluation,
+        input: &TrackedInput,
+        columns: usize,
+        hs: f64,
+        time: f64,
+    ) -> Result<Mat5, TrackedError> {
+        let mut jac = Mat5::zeros();
+        for k in 0..columns {
+            let delta = 1.0e-7 * w[k].abs().max(1.0);
+            let mut wp = *w;
+            wp[k] += delta;
+            let evp = self.evaluate(&wp, input)?;
+            jac.set_column(k, &((evp.accel - ev.accel) / delta));
+        }
+        (Mat5::identity() - jac * hs)
+            .try_inverse()
+            .ok_or(TrackedError::NonFinite {
+                quantity: "integrator matrix (singular)",
+                value: f64::NAN,
+                time,
+            })
+    }
+
     /// Advances `state` by `h` seconds with the inputs held constant.
     ///
     /// Integrator: linearly implicit (Rosenbrock–) Euler on the velocities,
     /// `(I − h_s·J)·Δw = h_s·a(w)`, with the Jacobian J = ∂a/∂w by forward
-    /// differences, followed by a semi-implicit update of the pose with the
+    /// differences (rebuilt at the start of every call and every
+    /// [`JACOBIAN_REFRESH`] sub-steps; between refreshes the step is a
+    /// W-method with a slightly stale J, still first-order consistent),
+    /// followed by a semi-implicit update of the pose with the
     /// new velocities; `h_s = h/⌈h/max_substep⌉`. The shear forces are very
     /// stiff near zero slip (∂F/∂u ≈ −(A·c + W·tan φ)·l/(2K·V_t)), which an
     /// explicit scheme could only follow with sub-millisecond steps at low
@@ -421,22 +457,12 @@ impl TrackedVehicle {
         let columns = if p.drive == DriveMode::Speed { 3 } else { NV };
         let mut w = state.velocities();
         let mut ev = self.evaluate(&w, input)?;
-        for _ in 0..n {
-            let mut jac = Mat5::zeros();
-            for k in 0..columns {
-                let delta = 1.0e-7 * w[k].abs().max(1.0);
-                let mut wp = w;
-                wp[k] += delta;
-                let evp = self.evaluate(&wp, input)?;
-                jac.set_column(k, &((evp.accel - ev.accel) / delta));
+        let mut inverse = Mat5::identity();
+        for sub in 0..n {
+            if sub % JACOBIAN_REFRESH == 0 {
+                inverse = self.iteration_matrix(&w, &ev, input, columns, hs, state.time)?;
             }
-            let lhs = Mat5::identity() - jac * hs;
-            let rhs = ev.accel * hs;
-            let dw = lhs.lu().solve(&rhs).ok_or(TrackedError::NonFinite {
-                quantity: "integrator matrix (singular)",
-                value: f64::NAN,
-                time: state.time,
-            })?;
+            let dw = inverse * (ev.accel * hs);
             let w_new = w + dw;
             let ev_new = self.evaluate(&w_new, input)?;
             // Pose: semi-implicit, heading at mid-step.
