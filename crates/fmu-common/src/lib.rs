@@ -7,6 +7,10 @@
 //! rover and the tracked vehicle expose the same names, units and
 //! descriptions and read them the same way.
 //!
+//! [`ContactBlock`] (`contact.*`) chooses and configures the contact law;
+//! [`SoilBlock`] (`soil.*`) the soil it runs on. The tracked vehicle, whose
+//! track–terrain model is fixed (seed 003 §5), takes only the soil block.
+//!
 //! ## Soil: choose by name, override any single parameter
 //! `soil.name` picks an entry of the soil library (`models/soils.toml`). Each
 //! `soil.*` parameter overrides the library value only when the host sets it;
@@ -238,20 +242,32 @@ const SOIL_REALS: &[RealParam] = &[
     ),
 ];
 
-// Fixed-position variables at the start of the block.
+// Contact block: fixed-position variables first, then the Reals.
 const MODEL: u32 = 0;
-const SOIL_NAME: u32 = 1;
-const QUADRATURE: u32 = 2;
-const PLUGIN_PATH: u32 = 3;
-const PLUGIN_COUNT: u32 = 4;
-const PLUGIN_P: u32 = 5;
+const QUADRATURE: u32 = 1;
+const PLUGIN_PATH: u32 = 2;
+const PLUGIN_COUNT: u32 = 3;
+const PLUGIN_P: u32 = 4;
 const CONTACT_REAL: u32 = PLUGIN_P + PLUGIN_PARAMETERS as u32;
-const SOIL_REAL: u32 = CONTACT_REAL + CONTACT_REALS.len() as u32;
-const SOIL_USED: u32 = SOIL_REAL + SOIL_REALS.len() as u32;
-const COUNT: u32 = SOIL_USED + SOIL_REALS.len() as u32;
+const CONTACT_COUNT: u32 = CONTACT_REAL + CONTACT_REALS.len() as u32;
 
-/// The contact and soil parameters of a vehicle FMU, appended to its table
-/// at `base`.
+// Soil block.
+const SOIL_NAME: u32 = 0;
+const SOIL_REAL: u32 = 1;
+const SOIL_USED: u32 = SOIL_REAL + SOIL_REALS.len() as u32;
+const SOIL_COUNT: u32 = SOIL_USED + SOIL_REALS.len() as u32;
+
+/// The soil parameters of a vehicle FMU, appended to its table at `base`:
+/// `soil.name`, the `soil.*` overrides and the `soil.used.*` values.
+#[derive(Debug, Clone, Copy)]
+pub struct SoilBlock {
+    /// Value reference of the first variable of the block.
+    pub base: ValueRef,
+}
+
+/// The contact-law parameters of a vehicle FMU (`contact.*`), appended to
+/// its table at `base`. The soil of the terramechanics law comes from a
+/// [`SoilBlock`].
 #[derive(Debug, Clone, Copy)]
 pub struct ContactBlock {
     /// Value reference of the first variable of the block.
@@ -273,70 +289,172 @@ fn library_soil(index: i32) -> Option<&'static soil::NamedSoil> {
         .and_then(|i| soil::library().get(i))
 }
 
+fn push_reals(
+    vars: &mut Vec<Variable>,
+    base: u32,
+    list: &[RealParam],
+    cfg: &ContactConfig,
+    causality: Causality,
+    names: Option<&[&'static str]>,
+    description: Option<&'static str>,
+) {
+    for (i, p) in list.iter().enumerate() {
+        let name = names.map_or(p.name, |n| n[i]);
+        let mut v = Variable::real(base + i as u32, name, causality, p.unit, (p.get)(cfg))
+            .describe(description.unwrap_or(p.description));
+        if let (Some(m), Causality::Parameter) = (p.min, causality) {
+            v = v.min(m);
+        }
+        if p.unit == "rad" {
+            v = v.display("deg");
+        }
+        vars.push(v);
+    }
+}
+
+impl SoilBlock {
+    /// Number of variables in the block.
+    pub const LEN: u32 = SOIL_COUNT;
+
+    /// The Enumeration type of the soil library.
+    pub fn enums() -> Vec<EnumType> {
+        vec![EnumType {
+            name: SOIL_ENUM,
+            description: "Soil of the soil library (models/soils.toml)",
+            items: soil::library()
+                .iter()
+                .enumerate()
+                .map(|(i, s)| EnumItem {
+                    // The description is built once per process (OnceLock'd
+                    // by every FMU); EnumItem holds 'static text.
+                    name: Box::leak(s.key.clone().into_boxed_str()),
+                    value: i as i32 + 1,
+                    description: Box::leak(format!("{} ({})", s.name, s.source).into_boxed_str()),
+                })
+                .collect(),
+        }]
+    }
+
+    /// The variables, with the library soil `default_soil` (a key) as default.
+    pub fn variables(&self, default_soil: &str) -> Vec<Variable> {
+        use Causality::{CalculatedParameter, Parameter};
+        let index = soil::index_of(default_soil)
+            .unwrap_or_else(|| panic!("'{default_soil}' is not in the soil library"));
+        let defaults = ContactConfig {
+            soil: soil::library()[index].soil,
+            ..ContactConfig::default()
+        };
+        let mut vars = vec![Variable::enumeration(self.base + SOIL_NAME, "soil.name", Parameter, SOIL_ENUM, index as i32 + 1)
+            .describe("Soil of the terramechanics models, from the soil library; single soil.* parameters override it when set")];
+        push_reals(
+            &mut vars,
+            self.base + SOIL_REAL,
+            SOIL_REALS,
+            &defaults,
+            Parameter,
+            None,
+            None,
+        );
+        const USED: [&str; 9] = [
+            "soil.used.n",
+            "soil.used.kc",
+            "soil.used.kphi",
+            "soil.used.cohesion",
+            "soil.used.friction_angle",
+            "soil.used.shear_modulus",
+            "soil.used.a0",
+            "soil.used.a1",
+            "soil.used.rear_angle_ratio",
+        ];
+        push_reals(
+            &mut vars,
+            self.base + SOIL_USED,
+            SOIL_REALS,
+            &defaults,
+            CalculatedParameter,
+            Some(&USED),
+            Some(
+                "Soil parameter actually used: the library value of soil.name, or the override when one was set",
+            ),
+        );
+        debug_assert_eq!(vars.len() as u32, SOIL_COUNT);
+        vars
+    }
+
+    /// The soil: the library entry of `soil.name` with every `soil.*`
+    /// parameter the host set applied on top.
+    pub fn read(&self, values: &Values) -> Result<Soil, ModelError> {
+        let index = values.integer(self.base + SOIL_NAME);
+        let named = library_soil(index)
+            .ok_or_else(|| ModelError::out_of_range("soil.name", index, "not a Soil item"))?;
+        let mut config = ContactConfig {
+            soil: named.soil,
+            ..ContactConfig::default()
+        };
+        for (i, p) in SOIL_REALS.iter().enumerate() {
+            let vr = self.base + SOIL_REAL + i as u32;
+            if values.is_set_by_host(vr) {
+                (p.set)(&mut config, values.real(vr));
+            }
+        }
+        config
+            .soil
+            .validate()
+            .map_err(|e| ModelError::Invalid(format!("soil.{e}")))?;
+        Ok(config.soil)
+    }
+
+    /// Writes the calculated parameters `soil.used.*`.
+    pub fn write_calculated(&self, values: &mut Values, soil: &Soil) {
+        let config = ContactConfig {
+            soil: *soil,
+            ..ContactConfig::default()
+        };
+        for (i, p) in SOIL_REALS.iter().enumerate() {
+            values.set_real(self.base + SOIL_USED + i as u32, (p.get)(&config));
+        }
+    }
+}
+
 impl ContactBlock {
     /// Number of variables in the block.
-    pub const LEN: u32 = COUNT;
+    pub const LEN: u32 = CONTACT_COUNT;
 
     /// The value reference of the contact-model selector.
     pub fn model_vr(&self) -> ValueRef {
         self.base + MODEL
     }
 
-    /// The Enumeration types the block uses.
+    /// The Enumeration type of the contact laws.
     pub fn enums() -> Vec<EnumType> {
-        vec![
-            EnumType {
-                name: CONTACT_ENUM,
-                description: "Tire-soil contact law, swappable per experiment without rebuilding",
-                items: ContactChoice::ALL
-                    .iter()
-                    .map(|(c, name, description)| EnumItem {
-                        name,
-                        value: *c as i32,
-                        description,
-                    })
-                    .collect(),
-            },
-            EnumType {
-                name: SOIL_ENUM,
-                description: "Soil of the soil library (models/soils.toml)",
-                items: soil::library()
-                    .iter()
-                    .enumerate()
-                    .map(|(i, s)| EnumItem {
-                        name: Box::leak(s.key.clone().into_boxed_str()),
-                        value: i as i32 + 1,
-                        description: Box::leak(
-                            format!("{} ({})", s.name, s.source).into_boxed_str(),
-                        ),
-                    })
-                    .collect(),
-            },
-        ]
+        vec![EnumType {
+            name: CONTACT_ENUM,
+            description: "Tire-soil contact law, swappable per experiment without rebuilding",
+            items: ContactChoice::ALL
+                .iter()
+                .map(|(c, name, description)| EnumItem {
+                    name,
+                    value: *c as i32,
+                    description,
+                })
+                .collect(),
+        }]
     }
 
     /// The variables, with `defaults` as start values (`defaults.soil` is
-    /// ignored: the soil defaults are those of `default_soil`, a library key).
-    pub fn variables(&self, defaults: &ContactConfig, default_soil: &str) -> Vec<Variable> {
-        use Causality::{CalculatedParameter, Parameter};
+    /// not used: the soil is a [`SoilBlock`]).
+    pub fn variables(&self, defaults: &ContactConfig) -> Vec<Variable> {
+        use Causality::Parameter;
         let b = self.base;
-        let soil_index = soil::index_of(default_soil)
-            .unwrap_or_else(|| panic!("'{default_soil}' is not in the soil library"));
-        let soil_defaults = ContactConfig {
-            soil: soil::library()[soil_index].soil,
-            ..defaults.clone()
-        };
         let mut vars = vec![
             Variable::enumeration(b + MODEL, "contact.model", Parameter, CONTACT_ENUM, defaults.choice as i32)
-                .describe("Contact law of every wheel: coulomb, pacejka, yoshida, bekker_wong or plugin (contact.* and soil.* configure them)"),
-            Variable::enumeration(b + SOIL_NAME, "soil.name", Parameter, SOIL_ENUM, soil_index as i32 + 1)
-                .describe("Soil of the terramechanics models, from the soil library; single soil.* parameters override it when set"),
+                .describe("Contact law of every wheel: coulomb, pacejka, yoshida, bekker_wong (on soil.*) or plugin; contact.* configures them"),
             Variable::integer(b + QUADRATURE, "contact.bekker.quadrature_order", Parameter, defaults.bekker.quadrature_order as i32)
                 .int_range(2, 64)
                 .describe("Gauss-Legendre points per stress region of the Wong-Reece contact arc (12 converges to 1e-4 for n >= 0.7)"),
-            Variable::string(b + PLUGIN_PATH, "contact.plugin.path", Parameter, "")
+            Variable::string(b + PLUGIN_PATH, "contact.plugin.path", Parameter, &defaults.plugin.path.to_string_lossy())
                 .describe("Contact plugin shared library: an absolute path, or a path relative to the FMU's resources/ directory"),
-            Variable::integer(b + PLUGIN_COUNT, "contact.plugin.parameter_count", Parameter, 0)
+            Variable::integer(b + PLUGIN_COUNT, "contact.plugin.parameter_count", Parameter, defaults.plugin.parameters.len() as i32)
                 .int_range(0, PLUGIN_PARAMETERS as i32)
                 .describe("How many of contact.plugin.p1..p8 are passed to the plugin's create function"),
         ];
@@ -358,79 +476,47 @@ impl ContactBlock {
                 ),
             );
         }
-        let push_reals =
-            |vars: &mut Vec<Variable>, base: u32, list: &[RealParam], cfg: &ContactConfig| {
-                for (i, p) in list.iter().enumerate() {
-                    let mut v =
-                        Variable::real(base + i as u32, p.name, Parameter, p.unit, (p.get)(cfg))
-                            .describe(p.description);
-                    if let Some(m) = p.min {
-                        v = v.min(m);
-                    }
-                    if p.unit == "rad" {
-                        v = v.display("deg");
-                    }
-                    vars.push(v);
-                }
-            };
-        push_reals(&mut vars, b + CONTACT_REAL, CONTACT_REALS, defaults);
-        push_reals(&mut vars, b + SOIL_REAL, SOIL_REALS, &soil_defaults);
-        const USED: [&str; 9] = [
-            "soil.used.n",
-            "soil.used.kc",
-            "soil.used.kphi",
-            "soil.used.cohesion",
-            "soil.used.friction_angle",
-            "soil.used.shear_modulus",
-            "soil.used.a0",
-            "soil.used.a1",
-            "soil.used.rear_angle_ratio",
-        ];
-        for (i, (p, name)) in SOIL_REALS.iter().zip(USED).enumerate() {
-            let mut v = Variable::real(b + SOIL_USED + i as u32, name, CalculatedParameter, p.unit, (p.get)(&soil_defaults))
-                .describe("Soil parameter actually used: the library value of soil.name, or the override when one was set");
-            if p.unit == "rad" {
-                v = v.display("deg");
-            }
-            vars.push(v);
-        }
-        debug_assert_eq!(vars.len() as u32, COUNT);
+        push_reals(
+            &mut vars,
+            b + CONTACT_REAL,
+            CONTACT_REALS,
+            defaults,
+            Parameter,
+            None,
+            None,
+        );
+        debug_assert_eq!(vars.len() as u32, CONTACT_COUNT);
         vars
     }
 
-    /// Reads the block into a configuration; plugin paths are resolved
-    /// against the FMU's resources directory.
-    pub fn read(&self, values: &Values, env: &Environment) -> Result<ContactConfig, ModelError> {
+    /// Reads the block into a configuration on `soil`; plugin paths are
+    /// resolved against the FMU's resources directory.
+    pub fn read(
+        &self,
+        values: &Values,
+        env: &Environment,
+        soil: Soil,
+    ) -> Result<ContactConfig, ModelError> {
         let b = self.base;
         let choice_value = values.integer(b + MODEL);
         let choice = ContactChoice::from_value(choice_value).ok_or_else(|| {
             ModelError::out_of_range("contact.model", choice_value, "not a ContactModel item")
         })?;
-        let soil_value = values.integer(b + SOIL_NAME);
-        let named = library_soil(soil_value)
-            .ok_or_else(|| ModelError::out_of_range("soil.name", soil_value, "not a Soil item"))?;
         let mut config = ContactConfig {
             choice,
-            soil: named.soil,
+            soil,
             ..ContactConfig::default()
         };
         for (i, p) in CONTACT_REALS.iter().enumerate() {
             (p.set)(&mut config, values.real(b + CONTACT_REAL + i as u32));
-        }
-        for (i, p) in SOIL_REALS.iter().enumerate() {
-            let vr = b + SOIL_REAL + i as u32;
-            if values.is_set_by_host(vr) {
-                (p.set)(&mut config, values.real(vr));
-            }
         }
         config.bekker.quadrature_order =
             usize::try_from(values.integer(b + QUADRATURE)).unwrap_or(0);
         let count = usize::try_from(values.integer(b + PLUGIN_COUNT))
             .unwrap_or(0)
             .min(PLUGIN_PARAMETERS);
-        let path = values.string(b + PLUGIN_PATH);
         config.plugin = PluginConfig {
-            path: resolve(path, env.resource_dir.as_deref()),
+            path: resolve(values.string(b + PLUGIN_PATH), env.resource_dir.as_deref()),
             parameters: (0..count)
                 .map(|i| values.real(b + PLUGIN_P + i as u32))
                 .collect(),
@@ -438,18 +524,17 @@ impl ContactBlock {
         Ok(config)
     }
 
-    /// Reads the block and builds the contact model; errors name the parameter.
-    pub fn build(&self, values: &Values, env: &Environment) -> Result<BuiltContact, ModelError> {
-        let config = self.read(values, env)?;
+    /// Reads the block and builds the contact model on `soil`; errors name
+    /// the parameter.
+    pub fn build(
+        &self,
+        values: &Values,
+        env: &Environment,
+        soil: Soil,
+    ) -> Result<BuiltContact, ModelError> {
+        let config = self.read(values, env, soil)?;
         let model = contact_registry::build(&config).map_err(|e| ModelError::Invalid(e.0))?;
         Ok(BuiltContact { model, config })
-    }
-
-    /// Writes the calculated parameters (`soil.used.*`).
-    pub fn write_calculated(&self, values: &mut Values, config: &ContactConfig) {
-        for (i, p) in SOIL_REALS.iter().enumerate() {
-            values.set_real(self.base + SOIL_USED + i as u32, (p.get)(config));
-        }
     }
 }
 
@@ -463,11 +548,6 @@ fn resolve(path: &str, resources: Option<&Path>) -> PathBuf {
             None => p.to_path_buf(),
         }
     }
-}
-
-/// The soil of a library key (for vehicles that take a soil directly).
-pub fn library_soil_by_key(key: &str) -> Option<Soil> {
-    soil::by_key(key).map(|s| s.soil)
 }
 
 #[cfg(test)]
@@ -489,7 +569,7 @@ mod tests {
 
     #[test]
     fn every_library_soil_is_an_enumeration_item() {
-        let e = &ContactBlock::enums()[1];
+        let e = &SoilBlock::enums()[0];
         assert_eq!(e.items.len(), soil::library().len());
         assert_eq!(e.items[0].name, "dry_sand");
     }

@@ -456,35 +456,26 @@ impl Rover {
                     o2.resistance_torque,
                 ];
                 let dw_dd: [f64; 4] = std::array::from_fn(|m| (w2[m] - w[m]) / hd);
-                // damping += G (dw/ds) B ; stiffness += G (dw/dd) b_rate
-                let mut gd = [[0.0; NDOF]; 4]; // column k of G·D
-                let mut gk = [0.0; NDOF];
-                for m in 0..4 {
-                    for a in 0..NDOF {
-                        let gm = g_cols[m][a];
-                        if gm == 0.0 {
-                            continue;
-                        }
+                // damping += G (dw/ds) B ; stiffness += G (dw/dd) b_rate,
+                // over the wheel Jacobian's non-zero columns only
+                let idx = &jac.idx[..jac.n];
+                for &ia in idx {
+                    let mut gd = [0.0; 4]; // row ia of G·D
+                    let mut gk = 0.0;
+                    for m in 0..4 {
+                        let gm = g_cols[m][ia];
                         for k in 0..4 {
-                            gd[k][a] += gm * dw_ds[m][k];
+                            gd[k] += gm * dw_ds[m][k];
                         }
-                        gk[a] += gm * dw_dd[m];
+                        gk += gm * dw_dd[m];
                     }
-                }
-                for a in 0..NDOF {
-                    for k in 0..4 {
-                        let v = gd[k][a];
-                        if v == 0.0 {
-                            continue;
+                    for &ic in idx {
+                        let mut v = 0.0;
+                        for k in 0..4 {
+                            v += gd[k] * b_rows[k][ic];
                         }
-                        for c in 0..NDOF {
-                            damping[(a, c)] += v * b_rows[k][c];
-                        }
-                    }
-                    if gk[a] != 0.0 {
-                        for c in 0..NDOF {
-                            stiffness[(a, c)] += gk[a] * b_rows[3][c];
-                        }
+                        damping[(ia, ic)] += v;
+                        stiffness[(ia, ic)] += gk * b_rows[3][ic];
                     }
                 }
             }

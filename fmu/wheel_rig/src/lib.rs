@@ -15,7 +15,7 @@ use fmi2::{
     Causality::*, EnumItem, EnumType, Environment, Model, ModelDescription, ModelError, ModelInfo,
     Values, Variable,
 };
-use fmu_common::ContactBlock;
+use fmu_common::{ContactBlock, SoilBlock};
 use single_wheel_rig::{DriveMode, RigError, RigInput, RigParams, RigState, WheelRig};
 
 /// Value references (positions in the table below).
@@ -50,9 +50,12 @@ pub mod vr {
     pub const DRIVE_ENERGY: u32 = 26;
     /// First variable of the shared contact block.
     pub const CONTACT: u32 = 27;
+    /// First variable of the shared soil block.
+    pub const SOIL: u32 = CONTACT + fmu_common::ContactBlock::LEN;
 }
 
 const CONTACT_BLOCK: ContactBlock = ContactBlock { base: vr::CONTACT };
+const SOIL_BLOCK: SoilBlock = SoilBlock { base: vr::SOIL };
 const LOAD_FROM_PARAMETER: i32 = 1;
 const LOAD_FROM_INPUT: i32 = 2;
 
@@ -105,6 +108,7 @@ fn description() -> ModelDescription {
         },
     ];
     enums.extend(ContactBlock::enums());
+    enums.extend(SoilBlock::enums());
     let mut vars = vec![
         Variable::real(RADIUS, "rig.radius", Parameter, "m", 0.1).range(1e-3, 10.0)
             .describe("Wheel radius r (generic laboratory wheel by default)"),
@@ -144,7 +148,8 @@ fn description() -> ModelDescription {
         out(DRAWBAR_POWER, "drawbar_power", "W", "Towing power DP*v delivered to the carriage"),
         Variable::real(DRIVE_ENERGY, "drive_energy", Output, "J", 0.0).describe("Mechanical energy supplied by the wheel drive since the start"),
     ];
-    vars.extend(CONTACT_BLOCK.variables(&ContactConfig::default(), "dry_sand"));
+    vars.extend(CONTACT_BLOCK.variables(&ContactConfig::default()));
+    vars.extend(SOIL_BLOCK.variables("dry_sand"));
     ModelDescription::new(
         ModelInfo {
             model_name: "WheelRig",
@@ -210,7 +215,7 @@ impl Model for WheelRigFmu {
             width: values.real(vr::WIDTH),
             mode,
         };
-        let contact = CONTACT_BLOCK.build(values, env)?;
+        let contact = CONTACT_BLOCK.build(values, env, SOIL_BLOCK.read(values)?)?;
         let rig = WheelRig::new(params, contact.model)
             .map_err(|e| ModelError::Invalid(format!("rig.{e}")))?;
         Ok(WheelRigFmu {
@@ -265,7 +270,7 @@ impl Model for WheelRigFmu {
         ] {
             values.set_real(vr, x);
         }
-        CONTACT_BLOCK.write_calculated(values, &self.contact);
+        SOIL_BLOCK.write_calculated(values, &self.contact.soil);
         Ok(())
     }
 }
@@ -279,7 +284,7 @@ mod tests {
     #[test]
     fn variable_table_is_valid_and_complete() {
         let d = WheelRigFmu::description();
-        assert_eq!(d.variables.len() as u32, vr::CONTACT + ContactBlock::LEN);
+        assert_eq!(d.variables.len() as u32, vr::SOIL + SoilBlock::LEN);
         assert!(d.xml().contains("modelIdentifier=\"wheel_rig\""));
         assert!(d.by_name("contact.model").is_some());
     }
