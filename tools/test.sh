@@ -10,7 +10,7 @@ echo "== bundling every FMU (the Rust integration tests drive them too) =="
 cargo run --release --quiet -p fmu-bundler -- --all
 
 echo "== cargo test (workspace, release) =="
-cargo test --workspace --release --quiet
+cargo test --workspace --release --quiet --no-fail-fast
 
 echo "== pytest: FMUs through real importers and masters =="
 .venv/bin/python -m pytest tests -q -rA --durations=10

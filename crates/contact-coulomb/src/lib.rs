@@ -35,6 +35,7 @@
 //! seeds (seed 004 drives at a few cm/s; lower it for slower rovers).
 #![forbid(unsafe_code)]
 
+pub use contact::ParamError;
 use contact::{ContactError, ContactInput, ContactModel, ContactOutput, NormalCompliance};
 use serde::{Deserialize, Serialize};
 
@@ -63,24 +64,8 @@ impl Default for CoulombParams {
     }
 }
 
-/// A parameter outside its physical range.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("Coulomb contact parameter {name} = {value} is out of range: {rule}")]
-pub struct ParamError {
-    /// Parameter name.
-    pub name: &'static str,
-    /// Its value.
-    pub value: f64,
-    /// The allowed range.
-    pub rule: &'static str,
-}
-
-fn check(name: &'static str, value: f64, ok: bool, rule: &'static str) -> Result<(), ParamError> {
-    if value.is_finite() && ok {
-        Ok(())
-    } else {
-        Err(ParamError { name, value, rule })
-    }
+fn check(name: &str, value: f64, ok: bool, rule: &'static str) -> Result<(), ParamError> {
+    ParamError::check("Coulomb", name, value, ok, rule)
 }
 
 impl CoulombParams {
@@ -98,18 +83,7 @@ impl CoulombParams {
             self.regularisation_velocity > 0.0,
             "finite and > 0 m/s",
         )?;
-        check(
-            "compliance.stiffness",
-            self.compliance.stiffness,
-            self.compliance.stiffness > 0.0,
-            "finite and > 0 N/m",
-        )?;
-        check(
-            "compliance.damping",
-            self.compliance.damping,
-            self.compliance.damping >= 0.0,
-            "finite and >= 0 N*s/m",
-        )
+        self.compliance.validate("Coulomb")
     }
 }
 

@@ -38,6 +38,7 @@
 //! is an assumption of this crate.
 #![forbid(unsafe_code)]
 
+pub use contact::ParamError;
 use contact::{
     ContactError, ContactInput, ContactModel, ContactOutput, NormalCompliance, slip_angle,
     slip_ratio_drive_positive,
@@ -63,28 +64,8 @@ pub struct MagicFormula {
     pub e: f64,
 }
 
-/// A parameter outside its allowed range.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("Pacejka contact parameter {name} = {value} is out of range: {rule}")]
-pub struct ParamError {
-    /// Parameter name (e.g. `longitudinal.C`).
-    pub name: String,
-    /// Its value.
-    pub value: f64,
-    /// The allowed range.
-    pub rule: &'static str,
-}
-
 fn check(name: &str, value: f64, ok: bool, rule: &'static str) -> Result<(), ParamError> {
-    if value.is_finite() && ok {
-        Ok(())
-    } else {
-        Err(ParamError {
-            name: name.to_owned(),
-            value,
-            rule,
-        })
-    }
+    ParamError::check("Pacejka", name, value, ok, rule)
 }
 
 impl MagicFormula {
@@ -236,18 +217,7 @@ impl PacejkaParams {
     pub fn validate(&self) -> Result<(), ParamError> {
         self.longitudinal.validate("longitudinal")?;
         self.lateral.validate("lateral")?;
-        check(
-            "compliance.stiffness",
-            self.compliance.stiffness,
-            self.compliance.stiffness > 0.0,
-            "finite and > 0 N/m",
-        )?;
-        check(
-            "compliance.damping",
-            self.compliance.damping,
-            self.compliance.damping >= 0.0,
-            "finite and >= 0 N*s/m",
-        )
+        self.compliance.validate("Pacejka")
     }
 }
 

@@ -35,6 +35,7 @@
 //! fit to your own drawbar-pull data for quantitative work.
 #![forbid(unsafe_code)]
 
+pub use contact::ParamError;
 use contact::{
     ContactError, ContactInput, ContactModel, ContactOutput, NormalCompliance,
     slip_ratio_drive_negative,
@@ -77,24 +78,8 @@ impl Default for YoshidaParams {
     }
 }
 
-/// A parameter outside its physical range.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("Yoshida contact parameter {name} = {value} is out of range: {rule}")]
-pub struct ParamError {
-    /// Parameter name.
-    pub name: &'static str,
-    /// Its value.
-    pub value: f64,
-    /// The allowed range.
-    pub rule: &'static str,
-}
-
-fn check(name: &'static str, value: f64, ok: bool, rule: &'static str) -> Result<(), ParamError> {
-    if value.is_finite() && ok {
-        Ok(())
-    } else {
-        Err(ParamError { name, value, rule })
-    }
+fn check(name: &str, value: f64, ok: bool, rule: &'static str) -> Result<(), ParamError> {
+    ParamError::check("Yoshida", name, value, ok, rule)
 }
 
 impl YoshidaParams {
@@ -118,18 +103,7 @@ impl YoshidaParams {
             self.a1 + self.a2 >= 0.0,
             "a1 + a2 >= 0 (traction must not reverse sign for |s| <= 1)",
         )?;
-        check(
-            "compliance.stiffness",
-            self.compliance.stiffness,
-            self.compliance.stiffness > 0.0,
-            "finite and > 0 N/m",
-        )?;
-        check(
-            "compliance.damping",
-            self.compliance.damping,
-            self.compliance.damping >= 0.0,
-            "finite and >= 0 N*s/m",
-        )?;
+        self.compliance.validate("Yoshida")?;
         check(
             "lateral_friction",
             self.lateral_friction,

@@ -239,6 +239,43 @@ impl ContactInput {
     }
 }
 
+/// A contact-model parameter outside its allowed range. Shared by every
+/// contact law so that their messages read the same.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{model} contact parameter {name} = {value} is out of range: {rule}")]
+pub struct ParamError {
+    /// The model the parameter belongs to ("Coulomb", "Pacejka", …).
+    pub model: &'static str,
+    /// Parameter name.
+    pub name: String,
+    /// Its value.
+    pub value: f64,
+    /// The allowed range.
+    pub rule: &'static str,
+}
+
+impl ParamError {
+    /// `Ok` when `value` is finite and `ok` holds, otherwise the error.
+    pub fn check(
+        model: &'static str,
+        name: &str,
+        value: f64,
+        ok: bool,
+        rule: &'static str,
+    ) -> Result<(), ParamError> {
+        if value.is_finite() && ok {
+            Ok(())
+        } else {
+            Err(ParamError {
+                model,
+                name: name.to_owned(),
+                value,
+                rule,
+            })
+        }
+    }
+}
+
 /// Linear spring–damper normal compliance of a rigid-ground contact,
 /// seed 004 eq. (3): `fn = −Kw·h − Dw·ḣ` with `h` the (negative) deformation.
 /// Here the penetration `depth = −h` is positive, so `fn = Kw·depth + Dw·rate`,
@@ -265,6 +302,26 @@ impl NormalCompliance {
                 }
             }
         }
+    }
+}
+
+impl NormalCompliance {
+    /// Checks stiffness > 0 and damping ≥ 0, naming `model` in the error.
+    pub fn validate(&self, model: &'static str) -> Result<(), ParamError> {
+        ParamError::check(
+            model,
+            "compliance.stiffness",
+            self.stiffness,
+            self.stiffness > 0.0,
+            "finite and > 0 N/m",
+        )?;
+        ParamError::check(
+            model,
+            "compliance.damping",
+            self.damping,
+            self.damping >= 0.0,
+            "finite and >= 0 N*s/m",
+        )
     }
 }
 

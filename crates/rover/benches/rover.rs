@@ -1,6 +1,7 @@
 //! Real-time factor of the rover: simulated seconds per wall-clock second,
 //! Tohoku test bed (tohoku.toml) with the Pacejka contact model, speed
-//! control at 4 rad/s, 10 ms communication steps, 1 ms internal steps.
+//! control at 4 rad/s, 10 ms communication steps, 1 ms and 2 ms internal
+//! steps (MER on a 5 cm / 1 m sinusoid as well).
 //! Criterion reports the wall time of one simulated second; the real-time
 //! factor is its inverse.
 
@@ -10,12 +11,13 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use rover::{Rover, RoverInput, RoverParams};
 use terrain::Profile;
 
-fn rover(terrain: Profile, name: &str) -> Rover {
+fn rover(terrain: Profile, name: &str, max_step: f64) -> Rover {
     let text = match name {
         "tohoku" => include_str!("../../../models/rover/tohoku.toml"),
         _ => include_str!("../../../models/rover/mer.toml"),
     };
-    let p = RoverParams::from_toml_str(text).unwrap();
+    let mut p = RoverParams::from_toml_str(text).unwrap();
+    p.numerics.max_step = max_step;
     let contact = Pacejka::new(PacejkaParams {
         compliance: NormalCompliance { stiffness: p.contact.stiffness, damping: p.contact.damping },
         ..PacejkaParams::default()
@@ -26,12 +28,15 @@ fn rover(terrain: Profile, name: &str) -> Rover {
 
 fn one_simulated_second(c: &mut Criterion) {
     let cases = [
-        ("tohoku_flat", "tohoku", Profile::flat(0.0).unwrap()),
-        ("tohoku_bumpy", "tohoku", Profile::sinusoid(0.02, 0.3).unwrap()),
-        ("mer_bumpy", "mer", Profile::sinusoid(0.05, 1.0).unwrap()),
+        ("tohoku_flat_1ms", "tohoku", Profile::flat(0.0).unwrap(), 1e-3),
+        ("tohoku_bumpy_1ms", "tohoku", Profile::sinusoid(0.02, 0.3).unwrap(), 1e-3),
+        ("mer_bumpy_1ms", "mer", Profile::sinusoid(0.05, 1.0).unwrap(), 1e-3),
+        ("tohoku_flat_2ms", "tohoku", Profile::flat(0.0).unwrap(), 2e-3),
+        ("tohoku_bumpy_2ms", "tohoku", Profile::sinusoid(0.02, 0.3).unwrap(), 2e-3),
+        ("mer_bumpy_2ms", "mer", Profile::sinusoid(0.05, 1.0).unwrap(), 2e-3),
     ];
-    for (label, name, terrain) in cases {
-        let r = rover(terrain, name);
+    for (label, name, terrain, max_step) in cases {
+        let r = rover(terrain, name, max_step);
         let start = r.initial_state(0.0, 0.0, 0.0).unwrap();
         let input = RoverInput { wheel: [4.0; 6], steering: [0.0; 4] };
         c.bench_function(&format!("rover_1_simulated_second_{label}"), |b| {

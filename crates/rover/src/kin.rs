@@ -33,14 +33,14 @@ pub const I_SPIN: usize = 9;
 
 pub(crate) type V3 = Vector3<f64>;
 
-/// Rotation about `+y` by `a` applied to `v`.
-pub(crate) fn rot_y(a: f64, v: V3) -> V3 {
-    let (s, c) = a.sin_cos();
+/// Rotation about `+y` by the angle whose `(sin, cos)` is `sc`, applied to `v`.
+pub(crate) fn rot_y(sc: (f64, f64), v: V3) -> V3 {
+    let (s, c) = sc;
     V3::new(c * v.x + s * v.z, v.y, -s * v.x + c * v.z)
 }
 
-fn rot_y_mat(a: f64) -> Matrix3<f64> {
-    let (s, c) = a.sin_cos();
+fn rot_y_mat(sc: (f64, f64)) -> Matrix3<f64> {
+    let (s, c) = sc;
     Matrix3::new(c, 0.0, s, 0.0, 1.0, 0.0, -s, 0.0, c)
 }
 
@@ -256,11 +256,13 @@ pub(crate) fn bodies(
         let s = side_sign(side);
         let sg = &geo.sides[side];
         let phi = s * cfg.delta;
+        let sc_r = phi.sin_cos();
         let phib = phi + cfg.bogie[side];
+        let sc_b = phib.sin_cos();
         let om_r = ey * (s * u[I_DELTA]);
         let om_b = om_r + ey * u[I_BOGIE + side];
         let p_piv = sg.pivot;
-        let b_piv = p_piv + rot_y(phi, sg.bogie_pivot);
+        let b_piv = p_piv + rot_y(sc_r, sg.bogie_pivot);
         let b_dot = om_r.cross(&(b_piv - p_piv));
         let b_dd0 = om_r.cross(&b_dot);
         // Jacobian builders
@@ -283,29 +285,29 @@ pub(crate) fn bodies(
             (rd, b_dd0 + om_b.cross(&(rd - b_dot)))
         };
         // rocker
-        let rc = p_piv + rot_y(phi, sg.rocker_com);
+        let rc = p_piv + rot_y(sc_r, sg.rocker_com);
         let (rd, rdd) = on_rocker(rc);
-        let ri = rot_y_mat(phi) * diag(p.rocker.inertia) * rot_y_mat(phi).transpose();
+        let ri = rot_y_mat(sc_r) * diag(p.rocker.inertia) * rot_y_mat(sc_r).transpose();
         list[1 + side] = finish(rc, rd, rdd, p.rocker.mass, ri, rocker_jac(rc), om_r, zero);
         // bogie
-        let bc = b_piv + rot_y(phib, sg.bogie_com);
+        let bc = b_piv + rot_y(sc_b, sg.bogie_com);
         let (rd, rdd) = on_bogie(bc);
-        let bi = rot_y_mat(phib) * diag(p.bogie.inertia) * rot_y_mat(phib).transpose();
+        let bi = rot_y_mat(sc_b) * diag(p.bogie.inertia) * rot_y_mat(sc_b).transpose();
         list[3 + side] = finish(bc, rd, rdd, p.bogie.mass, bi, bogie_jac(bc), om_b, zero);
         // wheels: k = 0 front, 1 middle, 2 rear
         for k in 0..3 {
             let i = 3 * side + k;
             let on_rocker_wheel =
                 (k == 0 && geo.rocker_wheel_front) || (k == 2 && !geo.rocker_wheel_front);
-            let (centre, carrier_angle, om_c, mut jac, (rd, rdd)) = if on_rocker_wheel {
-                let c = p_piv + rot_y(phi, sg.rocker_wheel);
-                (c, phi, om_r, rocker_jac(c), on_rocker(c))
+            let (centre, carrier_sc, om_c, mut jac, (rd, rdd)) = if on_rocker_wheel {
+                let c = p_piv + rot_y(sc_r, sg.rocker_wheel);
+                (c, sc_r, om_r, rocker_jac(c), on_rocker(c))
             } else {
                 let arm = if geo.rocker_wheel_front { k - 1 } else { k };
-                let c = b_piv + rot_y(phib, sg.bogie_wheels[arm]);
-                (c, phib, om_b, bogie_jac(c), on_bogie(c))
+                let c = b_piv + rot_y(sc_b, sg.bogie_wheels[arm]);
+                (c, sc_b, om_b, bogie_jac(c), on_bogie(c))
             };
-            let rw = rot_y_mat(carrier_angle) * rot_z_mat(cfg.steer[i]);
+            let rw = rot_y_mat(carrier_sc) * rot_z_mat(cfg.steer[i]);
             let axle = rw * ey;
             let forward = rw * V3::x();
             let spin = u[I_SPIN + i];

@@ -10,7 +10,7 @@ use terrain::Terrain;
 
 use crate::RoverError;
 use crate::ground::{GroundContact, find_contacts};
-use crate::kin::{self, BodyState, Config, Geom, I_BOGIE, I_DELTA, I_SPIN, NDOF, V3, WheelFrame};
+use crate::kin::{self, Config, Geom, I_BOGIE, I_DELTA, I_SPIN, NDOF, V3};
 use crate::params::{DriveMode, RoverParams};
 
 type MatN = SMatrix<f64, NDOF, NDOF>;
@@ -171,8 +171,8 @@ struct EvalContact {
 
 /// Everything the integrator and the outputs need at one state.
 struct Evaluation {
-    bodies: [BodyState; 11],
-    wheels: [WheelFrame; 6],
+    /// Mass and centre (chassis frame) of every body, for the potential energy.
+    body_mass_centre: [(f64, V3); 11],
     mass: MatN,
     /// Generalized applied forces minus velocity-product inertial forces.
     force: VecN,
@@ -258,7 +258,7 @@ impl Rover {
         input: &RoverInput,
         jacobians: bool,
         settle: Option<&Settle>,
-    ) -> Result<Evaluation, RoverError> {
+    ) -> Result<Box<Evaluation>, RoverError> {
         let p = &self.params;
         let u = &st.velocity;
         let steer = Self::steer6(input);
@@ -367,7 +367,9 @@ impl Rover {
                     omega,
                     -n_c.dot(&v_centre),
                 ];
-                let eval = |s: &[f64; 4], depth: f64| -> Result<ContactOutput, RoverError> {
+                // `checked`: verify finiteness (the main evaluation; a NaN in
+                // a finite-difference probe surfaces as a non-finite state)
+                let eval = |s: &[f64; 4], depth: f64, checked: bool| -> Result<ContactOutput, RoverError> {
                     let ci = ContactInput {
                         radius,
                         width,
@@ -377,6 +379,9 @@ impl Rover {
                         support: Support::Penetration { depth, rate: s[3] },
                     };
                     let out = self.contact.evaluate(&ci).map_err(RoverError::Contact)?;
+                    if !checked {
+                        return Ok(out);
+                    }
                     Ok(out
                         .check_finite(self.contact.name())
                         .map_err(RoverError::Contact)?)
@@ -389,7 +394,7 @@ impl Rover {
                     }
                     o
                 };
-                let out = settle_filter(eval(&s_in, gc.depth)?);
+                let out = settle_filter(eval(&s_in, gc.depth, true)?);
                 contacts[i][slot] = Some(EvalContact {
                     ground: *gc,
                     out,
@@ -436,7 +441,7 @@ impl Rover {
                     let hstep = 1e-7 * (1.0 + s_in[k].abs());
                     let mut s2 = s_in;
                     s2[k] += hstep;
-                    let o2 = settle_filter(eval(&s2, gc.depth)?);
+                    let o2 = settle_filter(eval(&s2, gc.depth, false)?);
                     let w2 = [
                         o2.longitudinal_force,
                         o2.lateral_force,
@@ -448,7 +453,7 @@ impl Rover {
                     }
                 }
                 let hd = 1e-9 + 1e-6 * gc.depth;
-                let o2 = settle_filter(eval(&s_in, gc.depth + hd)?);
+                let o2 = settle_filter(eval(&s_in, gc.depth + hd, false)?);
                 let w2 = [
                     o2.longitudinal_force,
                     o2.lateral_force,
@@ -501,9 +506,8 @@ impl Rover {
                 f[3 + k] += tc[k];
             }
         }
-        Ok(Evaluation {
-            bodies,
-            wheels,
+        Ok(Box::new(Evaluation {
+            body_mass_centre: std::array::from_fn(|k| (bodies[k].mass, bodies[k].r)),
             mass,
             force: VecN::from_column_slice(&f),
             damping,
@@ -512,7 +516,7 @@ impl Rover {
             motor,
             motor_saturated,
             rotation: rot,
-        })
+        }))
     }
 
     /// One internal step of the linearly implicit Euler method (see crate docs).
@@ -654,11 +658,10 @@ impl Rover {
         let kinetic = 0.5 * uv.dot(&(ev.mass * uv));
         let pos = V3::new(state.position[0], state.position[1], state.position[2]);
         let potential: f64 = ev
-            .bodies
+            .body_mass_centre
             .iter()
-            .map(|b| b.mass * p.gravity * (pos + ev.rotation * b.r).z)
+            .map(|(m, r)| m * p.gravity * (pos + ev.rotation * r).z)
             .sum();
-        let _ = &ev.wheels;
         Ok(RoverOutputs {
             time: state.time,
             position: state.position,

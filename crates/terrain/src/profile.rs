@@ -384,9 +384,43 @@ fn piecewise(xs: &[f64], zs: &[f64], x: f64) -> (f64, f64) {
     (z0 + slope * (x - x0), slope)
 }
 
+impl Profile {
+    /// Height only, without the slope (cheaper for the transcendental
+    /// profiles, which the vehicles call most).
+    fn eval_height(&self, x: f64, y: f64) -> f64 {
+        match self {
+            Profile::Flat { height } => *height,
+            Profile::Sinusoid {
+                amplitude,
+                wavelength,
+            } => amplitude * (2.0 * PI / wavelength * x).sin(),
+            Profile::Bump {
+                height,
+                length,
+                center_x,
+            } => {
+                let u = x - center_x;
+                if u.abs() >= 0.5 * length {
+                    0.0
+                } else {
+                    0.5 * height * (1.0 + (2.0 * PI / length * u).cos())
+                }
+            }
+            Profile::Split { left, right } => {
+                if y >= 0.0 {
+                    left.eval_height(x, y)
+                } else {
+                    right.eval_height(x, y)
+                }
+            }
+            _ => self.eval(x, y).0,
+        }
+    }
+}
+
 impl Terrain for Profile {
     fn height(&self, x: f64, y: f64) -> f64 {
-        self.eval(x, y).0
+        self.eval_height(x, y)
     }
 
     fn gradient(&self, x: f64, y: f64) -> (f64, f64) {

@@ -163,3 +163,24 @@ fn profiles_deserialize_from_toml() {
     p.validate().unwrap();
     assert_eq!(p, Profile::step(0.07, 1.5).unwrap());
 }
+
+#[test]
+fn height_fast_path_agrees_with_the_slope_evaluation() {
+    // the height-only path and the height+slope path give the same height
+    let profiles = [
+        Profile::sinusoid(0.02, 0.3).unwrap(),
+        Profile::bump(0.05, 0.2, 1.0).unwrap(),
+        Profile::split(Profile::sinusoid(0.01, 0.5).unwrap(), Profile::bump(0.05, 0.2, 1.0).unwrap()).unwrap(),
+    ];
+    for p in &profiles {
+        for i in 0..200 {
+            let x = 0.8 + 0.002 * i as f64;
+            for y in [-0.2, 0.2] {
+                let h = p.height(x, y);
+                // integrate the slope from x - 1e-6 to x: consistent to O(h^2)
+                let h_prev = p.height(x - 1e-6, y);
+                assert!((h - h_prev - 1e-6 * p.gradient(x, y).0).abs() < 1e-9, "{p:?} at {x}");
+            }
+        }
+    }
+}
