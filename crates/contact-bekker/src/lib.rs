@@ -153,12 +153,11 @@ use contact::{ContactError, ContactInput, ContactModel, ContactOutput, Soil, Soi
 use serde::{Deserialize, Serialize};
 
 mod closed_form;
-mod quadrature;
 
 pub use closed_form::{
     bekker_compaction_resistance, bekker_plate_sinkage, bekker_pressure, bekker_static_sinkage,
 };
-use quadrature::GaussLegendre;
+use contact::quadrature::GaussLegendre;
 
 /// Smallest accepted `quadrature_order` (points per sub-interval).
 pub const MIN_QUADRATURE_ORDER: usize = 2;

@@ -31,6 +31,7 @@
 
 use serde::{Deserialize, Serialize};
 
+pub mod quadrature;
 mod slip;
 mod soil;
 

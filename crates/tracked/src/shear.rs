@@ -4,57 +4,11 @@
 use contact::{SLIP_VELOCITY_FLOOR, Soil};
 use serde::{Deserialize, Serialize};
 
-/// Gauss–Legendre nodes and weights on [−1, 1] (Newton iteration on the
-/// Legendre polynomial, deterministic). `n ≥ 1`.
+/// Gauss–Legendre nodes and weights on [−1, 1] (the rule shared with the
+/// wheel model, [`contact::quadrature::GaussLegendre`]). `n ≥ 1`.
 pub fn gauss_legendre(n: usize) -> (Vec<f64>, Vec<f64>) {
-    let n = n.max(1);
-    let mut nodes = vec![0.0; n];
-    let mut weights = vec![0.0; n];
-    let nf = n as f64;
-    for i in 0..n.div_ceil(2) {
-        // Tricomi initial guess, then Newton.
-        let mut x = (std::f64::consts::PI * (i as f64 + 0.75) / (nf + 0.5)).cos();
-        let mut dp = 1.0;
-        for _ in 0..100 {
-            let (p, d) = legendre(n, x);
-            dp = d;
-            let dx = p / d;
-            x -= dx;
-            if dx.abs() < 1e-16 {
-                break;
-            }
-        }
-        let (_, d) = legendre(n, x);
-        if d != 0.0 {
-            dp = d;
-        }
-        let w = 2.0 / ((1.0 - x * x) * dp * dp);
-        nodes[i] = -x;
-        nodes[n - 1 - i] = x;
-        weights[i] = w;
-        weights[n - 1 - i] = w;
-    }
-    if n % 2 == 1 {
-        nodes[n / 2] = 0.0;
-    }
-    (nodes, weights)
-}
-
-/// P_n(x) and P_n'(x) by the three-term recurrence.
-fn legendre(n: usize, x: f64) -> (f64, f64) {
-    let (mut p0, mut p1) = (1.0, x);
-    for k in 2..=n {
-        let kf = k as f64;
-        let p2 = ((2.0 * kf - 1.0) * x * p1 - (kf - 1.0) * p0) / kf;
-        p0 = p1;
-        p1 = p2;
-    }
-    if n == 0 {
-        return (1.0, 0.0);
-    }
-    let nf = n as f64;
-    let d = nf * (x * p1 - p0) / (x * x - 1.0);
-    (p1, d)
+    let rule = contact::quadrature::GaussLegendre::new(n);
+    (rule.nodes, rule.weights)
 }
 
 /// A Gauss–Legendre rule over a track's rectangular contact patch.

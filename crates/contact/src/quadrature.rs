@@ -1,4 +1,6 @@
-//! Gauss–Legendre quadrature rules, computed once at model construction.
+//! Gauss–Legendre quadrature rules, computed once at model construction and
+//! shared by the terramechanics models (the wheel's contact arc, the track's
+//! contact patch).
 //!
 //! Nodes are the roots of the Legendre polynomial `P_N` on [−1, 1], found by
 //! Newton's method from the Tricomi initial guess
@@ -8,7 +10,7 @@
 
 /// An N-point Gauss–Legendre rule on [−1, 1].
 #[derive(Debug, Clone, PartialEq)]
-pub(crate) struct GaussLegendre {
+pub struct GaussLegendre {
     /// Nodes, ascending.
     pub nodes: Vec<f64>,
     /// Weights (sum to 2).
@@ -16,8 +18,9 @@ pub(crate) struct GaussLegendre {
 }
 
 impl GaussLegendre {
-    /// The rule of order `n ≥ 1`.
+    /// The rule of order `n` (an order of 0 is taken as 1).
     pub fn new(n: usize) -> Self {
+        let n = n.max(1);
         let mut nodes = vec![0.0; n];
         let mut weights = vec![0.0; n];
         let nf = n as f64;
