@@ -124,7 +124,7 @@ impl ContactModel for Coulomb {
     fn evaluate(&self, input: &ContactInput) -> Result<ContactOutput, ContactError> {
         input.validate()?;
         let p = &self.params;
-        let (normal_force, sinkage) = p.compliance.normal_force(input.support);
+        let normal_force = p.compliance.normal_force(input.support);
         // Sliding velocity of the contact point (ground force points along it).
         let slip_x = input.radius * input.omega - input.v_x;
         let slip_y = -input.v_y;
@@ -133,15 +133,12 @@ impl ContactModel for Coulomb {
         let v_reg = p.regularisation_velocity;
         let gain = p.friction * normal_force / v_reg * tanh_over_x(speed / v_reg);
         let longitudinal_force = gain * slip_x;
-        ContactOutput {
+        ContactOutput::on_rigid_ground(
             normal_force,
             longitudinal_force,
-            lateral_force: gain * slip_y,
-            resistance_torque: longitudinal_force * input.radius,
-            sinkage,
-            entry_angle: 0.0,
-            exit_angle: 0.0,
-        }
+            gain * slip_y,
+            input.radius,
+        )
         .check_finite(self.name())
     }
 }

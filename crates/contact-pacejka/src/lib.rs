@@ -255,7 +255,7 @@ impl ContactModel for Pacejka {
     fn evaluate(&self, input: &ContactInput) -> Result<ContactOutput, ContactError> {
         input.validate()?;
         let p = &self.params;
-        let (normal_force, sinkage) = p.compliance.normal_force(input.support);
+        let normal_force = p.compliance.normal_force(input.support);
         let sigma = slip_ratio_drive_positive(input.radius * input.omega, input.v_x);
         let alpha = slip_angle(input.v_x, input.v_y);
         let mut fx = p.longitudinal.eval(sigma) * normal_force;
@@ -278,16 +278,7 @@ impl ContactModel for Pacejka {
             fx *= scale;
             fy *= scale;
         }
-        ContactOutput {
-            normal_force,
-            longitudinal_force: fx,
-            lateral_force: fy,
-            resistance_torque: fx * input.radius,
-            sinkage,
-            entry_angle: 0.0,
-            exit_angle: 0.0,
-        }
-        .check_finite(self.name())
+        ContactOutput::on_rigid_ground(normal_force, fx, fy, input.radius).check_finite(self.name())
     }
 }
 

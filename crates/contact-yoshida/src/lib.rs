@@ -152,21 +152,18 @@ impl ContactModel for Yoshida {
     fn evaluate(&self, input: &ContactInput) -> Result<ContactOutput, ContactError> {
         input.validate()?;
         let p = &self.params;
-        let (normal_force, sinkage) = p.compliance.normal_force(input.support);
+        let normal_force = p.compliance.normal_force(input.support);
         let s = slip_ratio_drive_negative(input.radius * input.omega, input.v_x);
         let longitudinal_force = normal_force * p.traction_factor(s);
         let lateral_force = -p.lateral_friction
             * normal_force
             * (input.v_y / p.lateral_regularisation_velocity).tanh();
-        ContactOutput {
+        ContactOutput::on_rigid_ground(
             normal_force,
             longitudinal_force,
             lateral_force,
-            resistance_torque: longitudinal_force * input.radius,
-            sinkage,
-            entry_angle: 0.0,
-            exit_angle: 0.0,
-        }
+            input.radius,
+        )
         .check_finite(self.name())
     }
 }

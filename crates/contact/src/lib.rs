@@ -107,6 +107,24 @@ impl ContactOutput {
         exit_angle: 0.0,
     };
 
+    /// The answer of a rigid-ground law: forces at the contact point, the
+    /// tangential force's moment about the axle (lever arm = radius) as the
+    /// resistance torque, no sinkage and no contact arc.
+    pub fn on_rigid_ground(
+        normal_force: f64,
+        longitudinal_force: f64,
+        lateral_force: f64,
+        radius: f64,
+    ) -> Self {
+        ContactOutput {
+            normal_force,
+            longitudinal_force,
+            lateral_force,
+            resistance_torque: longitudinal_force * radius,
+            ..ContactOutput::NONE
+        }
+    }
+
     /// `Ok(self)` when every field is finite, otherwise an error naming the
     /// first non-finite field. Vehicles call it on every answer of a model
     /// they do not control (plugins), models call it before returning.
@@ -290,23 +308,22 @@ pub struct NormalCompliance {
 }
 
 impl NormalCompliance {
-    /// Normal force and sinkage for the given support. Under an imposed load
-    /// the ground is rigid: normal force = load, sinkage 0.
-    pub fn normal_force(&self, support: Support) -> (f64, f64) {
+    /// Normal force for the given support. Under an imposed load the ground
+    /// is rigid and carries it; under a penetration the spring–damper acts
+    /// while the wheel touches and never pulls.
+    pub fn normal_force(&self, support: Support) -> f64 {
         match support {
-            Support::Load(load) => (load, 0.0),
+            Support::Load(load) => load,
             Support::Penetration { depth, rate } => {
                 if depth <= 0.0 {
-                    (0.0, 0.0)
+                    0.0
                 } else {
-                    ((self.stiffness * depth + self.damping * rate).max(0.0), 0.0)
+                    (self.stiffness * depth + self.damping * rate).max(0.0)
                 }
             }
         }
     }
-}
 
-impl NormalCompliance {
     /// Checks stiffness > 0 and damping ≥ 0, naming `model` in the error.
     pub fn validate(&self, model: &'static str) -> Result<(), ParamError> {
         ParamError::check(
@@ -344,22 +361,21 @@ mod tests {
     #[test]
     fn compliance_never_pulls() {
         let c = NormalCompliance::default();
-        let (f, _) = c.normal_force(Support::Penetration {
+        let f = c.normal_force(Support::Penetration {
             depth: 1e-4,
             rate: -1.0,
         });
         assert_eq!(f, 0.0);
-        let (f, _) = c.normal_force(Support::Penetration {
+        let f = c.normal_force(Support::Penetration {
             depth: -1e-3,
             rate: 1.0,
         });
         assert_eq!(f, 0.0);
-        let (f, s) = c.normal_force(Support::Penetration {
+        let f = c.normal_force(Support::Penetration {
             depth: 1e-3,
             rate: 0.0,
         });
         approx::assert_relative_eq!(f, 1000.0);
-        assert_eq!(s, 0.0);
     }
 
     #[test]

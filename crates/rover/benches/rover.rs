@@ -19,7 +19,10 @@ fn rover(terrain: Profile, name: &str, max_step: f64) -> Rover {
     let mut p = RoverParams::from_toml_str(text).unwrap();
     p.numerics.max_step = max_step;
     let contact = Pacejka::new(PacejkaParams {
-        compliance: NormalCompliance { stiffness: p.contact.stiffness, damping: p.contact.damping },
+        compliance: NormalCompliance {
+            stiffness: p.contact.stiffness,
+            damping: p.contact.damping,
+        },
         ..PacejkaParams::default()
     })
     .unwrap();
@@ -28,17 +31,50 @@ fn rover(terrain: Profile, name: &str, max_step: f64) -> Rover {
 
 fn one_simulated_second(c: &mut Criterion) {
     let cases = [
-        ("tohoku_flat_1ms", "tohoku", Profile::flat(0.0).unwrap(), 1e-3),
-        ("tohoku_bumpy_1ms", "tohoku", Profile::sinusoid(0.02, 0.3).unwrap(), 1e-3),
-        ("mer_bumpy_1ms", "mer", Profile::sinusoid(0.05, 1.0).unwrap(), 1e-3),
-        ("tohoku_flat_2ms", "tohoku", Profile::flat(0.0).unwrap(), 2e-3),
-        ("tohoku_bumpy_2ms", "tohoku", Profile::sinusoid(0.02, 0.3).unwrap(), 2e-3),
-        ("mer_bumpy_2ms", "mer", Profile::sinusoid(0.05, 1.0).unwrap(), 2e-3),
+        (
+            "tohoku_flat_1ms",
+            "tohoku",
+            Profile::flat(0.0).unwrap(),
+            1e-3,
+        ),
+        (
+            "tohoku_bumpy_1ms",
+            "tohoku",
+            Profile::sinusoid(0.02, 0.3).unwrap(),
+            1e-3,
+        ),
+        (
+            "mer_bumpy_1ms",
+            "mer",
+            Profile::sinusoid(0.05, 1.0).unwrap(),
+            1e-3,
+        ),
+        (
+            "tohoku_flat_2ms",
+            "tohoku",
+            Profile::flat(0.0).unwrap(),
+            2e-3,
+        ),
+        (
+            "tohoku_bumpy_2ms",
+            "tohoku",
+            Profile::sinusoid(0.02, 0.3).unwrap(),
+            2e-3,
+        ),
+        (
+            "mer_bumpy_2ms",
+            "mer",
+            Profile::sinusoid(0.05, 1.0).unwrap(),
+            2e-3,
+        ),
     ];
     for (label, name, terrain, max_step) in cases {
         let r = rover(terrain, name, max_step);
         let start = r.initial_state(0.0, 0.0, 0.0).unwrap();
-        let input = RoverInput { wheel: [4.0; 6], steering: [0.0; 4] };
+        let input = RoverInput {
+            wheel: [4.0; 6],
+            steering: [0.0; 4],
+        };
         c.bench_function(&format!("rover_1_simulated_second_{label}"), |b| {
             b.iter(|| {
                 let mut st = start.clone();

@@ -14,11 +14,16 @@
 //! Fig. 11), giving the seed-000 contact angle `α = atan2(−n·ĥ, n_z)`: zero on
 //! flat ground, positive while climbing, negative while descending.
 //!
-//! The distance is sampled at 17 points over `[−r, r]`; every sampled local
-//! minimum closer than `r` is refined by two parabolic-interpolation steps
-//! (golden-section search at the ends of the section), and so is every sample interval across which the
-//! ground is steeper than 45° (a wall or step face between two samples: the
-//! distance is unimodal across such a face, so the search finds it). At most two contacts are kept (the deepest), so a
+//! The distance is sampled at 17 points over `[−r, r]`. Every sampled local
+//! minimum on a smooth stretch is refined by two parabolic-interpolation
+//! steps (golden-section search at the ends of the section). Every sample
+//! interval across which the ground is steeper than 45° is a *face* (wall,
+//! step): it is treated as vertical at its mid-height crossing, found by
+//! bisection, and its closest point is at the centre's height clamped to the
+//! face's extent (the top edge when the centre is above it). The face's true
+//! slope within the interval (the 1 mm ramp of `terrain::Profile::Wall`) is
+//! thus ignored; faces narrower than the interval are still found.
+//! At most two contacts are kept (the deepest), so a
 //! wheel in the corner between floor and wall touches both. Limits: the wheel
 //! is treated as upright for the search (camber from chassis roll is ignored
 //! in the geometry; the forces still act in 3D), and features narrower than
@@ -108,7 +113,11 @@ pub(crate) fn find_contacts(
     for k in 0..SAMPLES {
         // smooth local minimum of the samples, refined by golden section
         let left = if k > 0 { d2[k - 1] } else { f64::INFINITY };
-        let right = if k + 1 < SAMPLES { d2[k + 1] } else { f64::INFINITY };
+        let right = if k + 1 < SAMPLES {
+            d2[k + 1]
+        } else {
+            f64::INFINITY
+        };
         let smooth = !(k > 0 && steep(k - 1)) && !steep(k);
         if smooth && d2[k] < left && d2[k] <= right && d2[k].sqrt() <= radius + ds {
             let a = s_of(k.saturating_sub(1));
@@ -119,7 +128,11 @@ pub(crate) fn find_contacts(
                 // three points ds/16 apart around it)
                 let vertex = |s0: f64, hs: f64, f0: f64, f1: f64, f2: f64| {
                     let den = f0 - 2.0 * f1 + f2;
-                    if den > 0.0 { s0 + 0.5 * hs * (f0 - f2) / den } else { s0 }
+                    if den > 0.0 {
+                        s0 + 0.5 * hs * (f0 - f2) / den
+                    } else {
+                        s0
+                    }
                 };
                 let s1 = vertex(s_of(k), ds, d2[k - 1], d2[k], d2[k + 1]).clamp(a, b);
                 let hs = ds / 16.0;

@@ -65,7 +65,7 @@
 //! continues bit-identically.
 //!
 //! # Use
-//! ```ignore
+//! ```text
 //! let params = RoverParams::from_toml_str(include_str!("../../../models/rover/tohoku.toml"))?;
 //! let rover = Rover::new(params, Box::new(my_contact_model), Box::new(Profile::flat(0.0)?))?;
 //! let mut state = rover.initial_state(0.0, 0.0, 0.0)?;

@@ -369,7 +369,10 @@ impl Rover {
                 ];
                 // `checked`: verify finiteness (the main evaluation; a NaN in
                 // a finite-difference probe surfaces as a non-finite state)
-                let eval = |s: &[f64; 4], depth: f64, checked: bool| -> Result<ContactOutput, RoverError> {
+                let eval = |s: &[f64; 4],
+                            depth: f64,
+                            checked: bool|
+                 -> Result<ContactOutput, RoverError> {
                     let ci = ContactInput {
                         radius,
                         width,

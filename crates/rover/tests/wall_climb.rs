@@ -3,8 +3,8 @@
 
 mod common;
 
-use rover::wall_climb::{WallClimbParams, simulate};
 use rover::RoverInput;
+use rover::wall_climb::{WallClimbParams, simulate};
 use terrain::Profile;
 
 #[test]
@@ -58,8 +58,13 @@ fn climb_3d(torque: f64, mu: f64) -> (Option<f64>, rover::WheelOutput, f64) {
     let front = p.geometry.pivot_x + p.geometry.l1 * (0.5 * p.geometry.gamma).sin();
     let wall_x = 2.0;
     let r = common::rover(p, Profile::wall(3.0, wall_x).unwrap());
-    let mut st = r.initial_state(wall_x - front - rad - 1e-3, 0.0, 0.0).unwrap();
-    let input = RoverInput { wheel: [torque, 25.0, 25.0, torque, 25.0, 25.0], steering: [0.0; 4] };
+    let mut st = r
+        .initial_state(wall_x - front - rad - 1e-3, 0.0, 0.0)
+        .unwrap();
+    let input = RoverInput {
+        wheel: [torque, 25.0, 25.0, torque, 25.0, 25.0],
+        steering: [0.0; 4],
+    };
     let mut touched = false;
     let mut last = None;
     for _ in 0..1000 {
@@ -88,7 +93,12 @@ fn climb_3d(torque: f64, mu: f64) -> (Option<f64>, rover::WheelOutput, f64) {
 
 #[test]
 fn compliant_3d_model_on_a_vertical_wall_compared_with_the_planar_analysis() {
-    let planar = simulate(&WallClimbParams::seed_002(), std::f64::consts::FRAC_PI_4, 1e-3, 10.0);
+    let planar = simulate(
+        &WallClimbParams::seed_002(),
+        std::f64::consts::FRAC_PI_4,
+        1e-3,
+        10.0,
+    );
     let t_planar = planar.leave_time.unwrap();
     // the seed's torque, T_u/2 = 140 N m per rocker wheel: in the 3D model
     // wheel 1 also stands on the floor (the planar analysis has no floor
@@ -96,12 +106,20 @@ fn compliant_3d_model_on_a_vertical_wall_compared_with_the_planar_analysis() {
     // torque; with friction 3 (above the 2.7 the rigid solution needs) it
     // jams in the corner: the torque is all spent on the two friction forces
     let (leave, w, height) = climb_3d(140.0, 3.0);
-    println!("140 N m: leave {leave:?}, wheel-1 height {height:.3} m, wall {:.0} N, floor {:.0} N, resistance torque {:.1} N m", w.normal_force, w.normal_force_secondary, w.resistance_torque);
+    println!(
+        "140 N m: leave {leave:?}, wheel-1 height {height:.3} m, wall {:.0} N, floor {:.0} N, resistance torque {:.1} N m",
+        w.normal_force, w.normal_force_secondary, w.resistance_torque
+    );
     assert!(leave.is_none() && height < 0.26);
-    assert!((w.resistance_torque - 140.0).abs() < 0.02 * 140.0, "stalled: motor torque = moment of the contact forces");
+    assert!(
+        (w.resistance_torque - 140.0).abs() < 0.02 * 140.0,
+        "stalled: motor torque = moment of the contact forces"
+    );
     // 7 % more torque (the 150 N m limit of ed4060.toml) and it climbs
     let (leave, _, _) = climb_3d(150.0, 3.0);
-    println!("150 N m: 3D compliant model: wheel 1 leaves the wall at {leave:?} s; planar rigid analysis at 140 N m {t_planar:.3} s (seed 002: 2.73 s)");
+    println!(
+        "150 N m: 3D compliant model: wheel 1 leaves the wall at {leave:?} s; planar rigid analysis at 140 N m {t_planar:.3} s (seed 002: 2.73 s)"
+    );
     let t = leave.expect("climbs with 150 N m");
     assert!(t > 0.5 && t < t_planar);
 }

@@ -170,7 +170,11 @@ fn height_fast_path_agrees_with_the_slope_evaluation() {
     let profiles = [
         Profile::sinusoid(0.02, 0.3).unwrap(),
         Profile::bump(0.05, 0.2, 1.0).unwrap(),
-        Profile::split(Profile::sinusoid(0.01, 0.5).unwrap(), Profile::bump(0.05, 0.2, 1.0).unwrap()).unwrap(),
+        Profile::split(
+            Profile::sinusoid(0.01, 0.5).unwrap(),
+            Profile::bump(0.05, 0.2, 1.0).unwrap(),
+        )
+        .unwrap(),
     ];
     for p in &profiles {
         for i in 0..200 {
@@ -179,7 +183,10 @@ fn height_fast_path_agrees_with_the_slope_evaluation() {
                 let h = p.height(x, y);
                 // integrate the slope from x - 1e-6 to x: consistent to O(h^2)
                 let h_prev = p.height(x - 1e-6, y);
-                assert!((h - h_prev - 1e-6 * p.gradient(x, y).0).abs() < 1e-9, "{p:?} at {x}");
+                assert!(
+                    (h - h_prev - 1e-6 * p.gradient(x, y).0).abs() < 1e-9,
+                    "{p:?} at {x}"
+                );
             }
         }
     }

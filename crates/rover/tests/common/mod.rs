@@ -36,22 +36,13 @@ impl ContactModel for TestCoulomb {
     }
     fn evaluate(&self, input: &ContactInput) -> Result<ContactOutput, ContactError> {
         input.validate()?;
-        let (fn_, sinkage) = self.compliance.normal_force(input.support);
+        let fn_ = self.compliance.normal_force(input.support);
         let sx = input.v_x - input.radius * input.omega;
         let sy = input.v_y;
         let k = self.mu * fn_ / (sx * sx + sy * sy + self.v_reg * self.v_reg).sqrt();
         let fx = -k * sx;
         let fy = -k * sy;
-        ContactOutput {
-            normal_force: fn_,
-            longitudinal_force: fx,
-            lateral_force: fy,
-            resistance_torque: input.radius * fx,
-            sinkage,
-            entry_angle: 0.0,
-            exit_angle: 0.0,
-        }
-        .check_finite("test-coulomb")
+        ContactOutput::on_rigid_ground(fn_, fx, fy, input.radius).check_finite("test-coulomb")
     }
 }
 
