@@ -90,6 +90,16 @@ pub const UNITS: &[Unit] = &[
         display: &[],
     },
     Unit {
+        name: "N.m/rad",
+        base: Some([1, 2, -2, -1]),
+        display: &[],
+    },
+    Unit {
+        name: "rad/m",
+        base: Some([0, -1, 0, 1]),
+        display: &[("deg/m", 57.295_779_513_082_32)],
+    },
+    Unit {
         name: "Pa",
         base: Some([1, -1, -2, 0]),
         display: &[("kPa", 1.0e-3)],

@@ -118,7 +118,7 @@ pub(crate) fn find_contacts(
         } else {
             f64::INFINITY
         };
-        let smooth = !(k > 0 && steep(k - 1)) && !steep(k);
+        let smooth = !(steep(k) || (k > 0 && steep(k - 1)));
         if smooth && d2[k] < left && d2[k] <= right && d2[k].sqrt() <= radius + ds {
             let a = s_of(k.saturating_sub(1));
             let b = s_of((k + 1).min(SAMPLES - 1));

@@ -385,9 +385,8 @@ impl Rover {
                     if !checked {
                         return Ok(out);
                     }
-                    Ok(out
-                        .check_finite(self.contact.name())
-                        .map_err(RoverError::Contact)?)
+                    out.check_finite(self.contact.name())
+                        .map_err(RoverError::Contact)
                 };
                 let settle_filter = |mut o: ContactOutput| {
                     if settle.is_some() {

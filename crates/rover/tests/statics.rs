@@ -55,10 +55,10 @@ fn with_massless_links_and_the_weight_over_the_pivot_the_rover_obeys_seed_000_ex
     let st = r.initial_state(0.0, 0.0, 0.0).unwrap();
     let out = r.outputs(&st, &RoverInput::default()).unwrap();
     // mer: rocker wheel in front, so [front, middle, rear] = [N1, N2, N3]
-    for k in 0..3 {
-        let n = out.wheels[k].normal_force;
-        println!("wheel {k}: {n:.3} N, seed 000 {:.3} N", seed[k]);
-        assert!((n - seed[k]).abs() < 0.01 * seed[k]);
+    for (k, (w, expected)) in out.wheels.iter().zip(seed).enumerate() {
+        let n = w.normal_force;
+        println!("wheel {k}: {n:.3} N, seed 000 {expected:.3} N");
+        assert!((n - expected).abs() < 0.01 * expected);
     }
     // and the lever rule itself: N1 + N2 + N3 = mg/2
     let half = 0.5 * p.total_mass() * p.gravity;

@@ -1,0 +1,1130 @@
+//! # The rover FMU adapter
+//!
+//! Maps the rocker-bogie rover of the [`rover`] crate to FMI variables. One
+//! adapter serves every parameter set: a [`Preset`] names the FMU and
+//! supplies its defaults (a `models/rover/*.toml` file), and each
+//! `fmu/rover_<set>` crate is one line, `fmi2::export_fmu!(RoverFmu<Set>)`.
+//!
+//! The variable table is declared once below, as lists of (name, unit,
+//! description, accessor) entries, and drives modelDescription.xml, the
+//! documentation, get/set and the mapping to [`rover::RoverParams`],
+//! [`rover::RoverInput`] and [`rover::RoverOutputs`]. Every rover parameter
+//! is an FMU parameter with the preset's value as default; the contact law and
+//! the soil come from the shared [`fmu_common`] blocks, whose compliance and
+//! friction defaults are the preset's `[contact]` values.
+#![forbid(unsafe_code)]
+
+use std::marker::PhantomData;
+use std::path::Path;
+use std::sync::OnceLock;
+
+use contact_registry::{ContactChoice, ContactConfig};
+use fmi2::{
+    Causality::*, EnumItem, EnumType, Environment, Model, ModelDescription, ModelError, ModelInfo,
+    ValueRef, Values, Variable,
+};
+use fmu_common::{ContactBlock, SoilBlock};
+use rover::{
+    DriveMode, RockerWheel, Rover, RoverError, RoverInput, RoverOutputs, RoverParams, RoverState,
+    WHEEL_NAMES, WheelOutput,
+};
+use terrain::Profile;
+
+/// A parameter set exported as its own FMU.
+pub trait Preset: Send + Sync + 'static {
+    /// `modelIdentifier` (the fmu crate's name).
+    const IDENTIFIER: &'static str;
+    /// `modelName`.
+    const NAME: &'static str;
+    /// One-paragraph description of this rover.
+    const DESCRIPTION: &'static str;
+    /// The parameter file (`include_str!` of `models/rover/<set>.toml`).
+    const PARAMETERS: &'static str;
+    /// Default contact law.
+    const CONTACT: ContactChoice;
+    /// Default soil (a key of the soil library).
+    const SOIL: &'static str;
+    /// Where this preset's description is kept (one `static` per preset).
+    fn description_cell() -> &'static OnceLock<ModelDescription>;
+}
+
+// ---------------------------------------------------------------------------
+// The table.
+
+/// A Real accessor pair on some struct.
+struct Field<T> {
+    name: &'static str,
+    unit: &'static str,
+    description: &'static str,
+    min: Option<f64>,
+    get: fn(&T) -> f64,
+    set: fn(&mut T, f64),
+}
+
+macro_rules! field {
+    ($name:literal, $unit:literal, $min:expr, $desc:literal, |$p:ident| $place:expr) => {
+        Field {
+            name: $name,
+            unit: $unit,
+            description: $desc,
+            min: $min,
+            get: |$p| $place,
+            set: |$p, x| $place = x,
+        }
+    };
+}
+
+const POS: Option<f64> = Some(1e-9);
+const NONNEG: Option<f64> = Some(0.0);
+
+/// Every Real rover parameter (seed 000 names for the suspension geometry).
+const PARAMS: &[Field<RoverParams>] = &[
+    field!(
+        "gravity",
+        "m/s2",
+        POS,
+        "Gravitational acceleration (9.81 Earth, 3.71 Mars, 1.62 Moon)",
+        |p| p.gravity
+    ),
+    field!(
+        "geometry.pivot_x",
+        "m",
+        None,
+        "Rocker pivot (differential axis) x in the chassis frame, from the chassis centre of mass",
+        |p| p.geometry.pivot_x
+    ),
+    field!(
+        "geometry.pivot_z",
+        "m",
+        None,
+        "Rocker pivot z in the chassis frame",
+        |p| p.geometry.pivot_z
+    ),
+    field!(
+        "geometry.track_width",
+        "m",
+        POS,
+        "Lateral distance between left and right wheel centres",
+        |p| p.geometry.track_width
+    ),
+    field!(
+        "geometry.l1",
+        "m",
+        POS,
+        "Rocker arm from the pivot to the rocker wheel centre (seed 000 l1)",
+        |p| p.geometry.l1
+    ),
+    field!(
+        "geometry.lb",
+        "m",
+        POS,
+        "Rocker arm from the pivot to the bogie pivot (seed 000 lb)",
+        |p| p.geometry.lb
+    ),
+    field!(
+        "geometry.gamma",
+        "rad",
+        POS,
+        "Included angle between the two rocker arms (seed 000 gamma)",
+        |p| p.geometry.gamma
+    ),
+    field!(
+        "geometry.l2",
+        "m",
+        POS,
+        "Bogie arm from the bogie pivot to each bogie wheel centre (seed 000 l2)",
+        |p| p.geometry.l2
+    ),
+    field!(
+        "geometry.beta",
+        "rad",
+        POS,
+        "Included angle between the two bogie arms (seed 000 beta)",
+        |p| p.geometry.beta
+    ),
+    field!("geometry.wheel_radius", "m", POS, "Wheel radius r", |p| p
+        .geometry
+        .wheel_radius),
+    field!("geometry.wheel_width", "m", POS, "Wheel width b", |p| p
+        .geometry
+        .wheel_width),
+    field!(
+        "chassis.mass",
+        "kg",
+        POS,
+        "Chassis mass (body with the differential)",
+        |p| p.chassis.mass
+    ),
+    field!(
+        "chassis.inertia_xx",
+        "kg.m2",
+        POS,
+        "Chassis moment of inertia about x (roll) at its centre of mass",
+        |p| p.chassis.inertia[0]
+    ),
+    field!(
+        "chassis.inertia_yy",
+        "kg.m2",
+        POS,
+        "Chassis moment of inertia about y (pitch)",
+        |p| p.chassis.inertia[1]
+    ),
+    field!(
+        "chassis.inertia_zz",
+        "kg.m2",
+        POS,
+        "Chassis moment of inertia about z (yaw)",
+        |p| p.chassis.inertia[2]
+    ),
+    field!("rocker.mass", "kg", POS, "Mass of one rocker", |p| p
+        .rocker
+        .mass),
+    field!(
+        "rocker.inertia_xx",
+        "kg.m2",
+        POS,
+        "Rocker moment of inertia about x at its centre of mass",
+        |p| p.rocker.inertia[0]
+    ),
+    field!(
+        "rocker.inertia_yy",
+        "kg.m2",
+        POS,
+        "Rocker moment of inertia about y",
+        |p| p.rocker.inertia[1]
+    ),
+    field!(
+        "rocker.inertia_zz",
+        "kg.m2",
+        POS,
+        "Rocker moment of inertia about z",
+        |p| p.rocker.inertia[2]
+    ),
+    field!(
+        "rocker.com_x",
+        "m",
+        None,
+        "Rocker centre of mass x relative to its pivot (level pose)",
+        |p| p.rocker.com[0]
+    ),
+    field!(
+        "rocker.com_z",
+        "m",
+        None,
+        "Rocker centre of mass z relative to its pivot",
+        |p| p.rocker.com[1]
+    ),
+    field!("bogie.mass", "kg", POS, "Mass of one bogie", |p| p
+        .bogie
+        .mass),
+    field!(
+        "bogie.inertia_xx",
+        "kg.m2",
+        POS,
+        "Bogie moment of inertia about x at its centre of mass",
+        |p| p.bogie.inertia[0]
+    ),
+    field!(
+        "bogie.inertia_yy",
+        "kg.m2",
+        POS,
+        "Bogie moment of inertia about y",
+        |p| p.bogie.inertia[1]
+    ),
+    field!(
+        "bogie.inertia_zz",
+        "kg.m2",
+        POS,
+        "Bogie moment of inertia about z",
+        |p| p.bogie.inertia[2]
+    ),
+    field!(
+        "bogie.com_x",
+        "m",
+        None,
+        "Bogie centre of mass x relative to its pivot",
+        |p| p.bogie.com[0]
+    ),
+    field!(
+        "bogie.com_z",
+        "m",
+        None,
+        "Bogie centre of mass z relative to its pivot",
+        |p| p.bogie.com[1]
+    ),
+    field!(
+        "wheel.mass",
+        "kg",
+        POS,
+        "Mass of one wheel (hub and motor rotor included)",
+        |p| p.wheel.mass
+    ),
+    field!(
+        "wheel.spin_inertia",
+        "kg.m2",
+        POS,
+        "Wheel moment of inertia about its axle",
+        |p| p.wheel.spin_inertia
+    ),
+    field!(
+        "wheel.transverse_inertia",
+        "kg.m2",
+        POS,
+        "Wheel moment of inertia about a diameter",
+        |p| p.wheel.transverse_inertia
+    ),
+    field!(
+        "damping.differential",
+        "N.m.s/rad",
+        NONNEG,
+        "Viscous damping of the differential (rocker) joint",
+        |p| p.damping.differential
+    ),
+    field!(
+        "damping.bogie",
+        "N.m.s/rad",
+        NONNEG,
+        "Viscous damping of the rocker-bogie joints",
+        |p| p.damping.bogie
+    ),
+    field!(
+        "damping.wheel",
+        "N.m.s/rad",
+        NONNEG,
+        "Viscous damping of the wheel bearings",
+        |p| p.damping.wheel
+    ),
+    field!(
+        "motor.torque_limit",
+        "N.m",
+        POS,
+        "Motor torque limit |tau| <= tau_sat (seed 000)",
+        |p| p.motor.torque_limit
+    ),
+    field!(
+        "motor.kp",
+        "N.m.s/rad",
+        NONNEG,
+        "Proportional gain of the wheel speed controller (speed mode)",
+        |p| p.motor.kp
+    ),
+    field!(
+        "motor.ki",
+        "N.m/rad",
+        NONNEG,
+        "Integral gain of the wheel speed controller (speed mode)",
+        |p| p.motor.ki
+    ),
+    field!(
+        "limits.max_tilt",
+        "rad",
+        POS,
+        "The run ends (fmi2Discard) when |roll| or |pitch| exceeds this",
+        |p| p.limits.max_tilt
+    ),
+    field!(
+        "numerics.max_step",
+        "s",
+        POS,
+        "Largest internal integration step; a communication step is split into equal steps no larger",
+        |p| p.numerics.max_step
+    ),
+];
+
+/// Terrain parameters (read into a [`TerrainSpec`]).
+#[derive(Debug, Clone, Default)]
+struct TerrainSpec {
+    x: f64,
+    height: f64,
+    length: f64,
+    angle: f64,
+    rate: f64,
+    max_angle: f64,
+    amplitude: f64,
+    wavelength: f64,
+    edge_width: f64,
+}
+
+const TERRAIN: &[Field<TerrainSpec>] = &[
+    field!(
+        "terrain.x",
+        "m",
+        None,
+        "Where the feature is: slope and increasing-slope start, step and wall face, bump centre",
+        |t| t.x
+    ),
+    field!(
+        "terrain.height",
+        "m",
+        None,
+        "Step or wall height (negative: step down), bump height, flat ground height",
+        |t| t.height
+    ),
+    field!("terrain.length", "m", POS, "Bump base length", |t| t.length),
+    field!("terrain.angle", "rad", None, "Slope inclination", |t| t
+        .angle),
+    field!(
+        "terrain.rate",
+        "rad/m",
+        POS,
+        "Increasing slope: growth of the inclination per metre",
+        |t| t.rate
+    ),
+    field!(
+        "terrain.max_angle",
+        "rad",
+        POS,
+        "Increasing slope: largest inclination",
+        |t| t.max_angle
+    ),
+    field!(
+        "terrain.amplitude",
+        "m",
+        NONNEG,
+        "Sinusoid amplitude",
+        |t| t.amplitude
+    ),
+    field!("terrain.wavelength", "m", POS, "Sinusoid wavelength", |t| t
+        .wavelength),
+    field!(
+        "terrain.edge_width",
+        "m",
+        POS,
+        "Horizontal width of the ramp that models a step or wall face",
+        |t| t.edge_width
+    ),
+];
+
+const TERRAIN_DEFAULT: TerrainSpec = TerrainSpec {
+    x: 0.5,
+    height: 0.07,
+    length: 0.3,
+    angle: 0.1745329251994330,
+    rate: 0.05,
+    max_angle: 0.7853981633974483,
+    amplitude: 0.02,
+    wavelength: 1.0,
+    edge_width: 0.001,
+};
+
+const PROFILES: &[(&str, &str)] = &[
+    ("flat", "Horizontal ground at terrain.height"),
+    (
+        "slope",
+        "Flat, then a constant inclination terrain.angle from terrain.x",
+    ),
+    ("step", "A step of terrain.height at terrain.x"),
+    (
+        "bump",
+        "A smooth round bump (rock) of terrain.height and base terrain.length centred at terrain.x",
+    ),
+    (
+        "wall",
+        "A vertical wall of terrain.height with its face at terrain.x",
+    ),
+    (
+        "sinusoid",
+        "z = terrain.amplitude * sin(2 pi x / terrain.wavelength)",
+    ),
+    (
+        "increasing_slope",
+        "An inclination growing by terrain.rate per metre from terrain.x up to terrain.max_angle (seed 004 EXP-1)",
+    ),
+    (
+        "csv",
+        "Piecewise-linear z = g(x) from the CSV file terrain.csv (columns x,z)",
+    ),
+];
+
+const SIDES: &[(&str, &str)] = &[
+    ("both", "The profile under both sides"),
+    (
+        "left",
+        "The profile under the left wheels only (y >= 0), flat ground at z = 0 on the right: a one-sided obstacle",
+    ),
+    (
+        "right",
+        "The profile under the right wheels only (y < 0), flat ground on the left",
+    ),
+];
+
+/// Per-wheel Real outputs.
+const WHEEL_OUT: &[(&str, &str, &str, fn(&WheelOutput) -> f64)] = &[
+    (
+        "normal_force",
+        "N",
+        "Normal force of the ground on the wheel (deepest contact)",
+        |w| w.normal_force,
+    ),
+    (
+        "longitudinal_force",
+        "N",
+        "Tangential force along the wheel heading, positive = traction",
+        |w| w.longitudinal_force,
+    ),
+    (
+        "lateral_force",
+        "N",
+        "Tangential force across the wheel heading, positive to the wheel's left",
+        |w| w.lateral_force,
+    ),
+    (
+        "slip_ratio_drive_positive",
+        "1",
+        "Slip ratio, seed 000 (Sapienza) convention: positive when driving",
+        |w| w.slip_drive_positive,
+    ),
+    (
+        "slip_ratio_drive_negative",
+        "1",
+        "Slip ratio, seed 004 (Yoshida et al. eq. 1) convention: negative when driving, -1 spinning in place",
+        |w| w.slip_drive_negative,
+    ),
+    (
+        "contact_angle",
+        "rad",
+        "Contact angle (seed 000): 0 on flat ground, positive climbing, negative descending",
+        |w| w.contact_angle,
+    ),
+    (
+        "sinkage",
+        "m",
+        "Sinkage reported by the contact model (0 on rigid ground)",
+        |w| w.sinkage,
+    ),
+    (
+        "penetration",
+        "m",
+        "Geometric penetration of the rigid wheel into the undeformed ground",
+        |w| w.penetration,
+    ),
+    (
+        "spin_rate",
+        "rad/s",
+        "Wheel spin rate relative to its carrier, positive rolling forward",
+        |w| w.spin_rate,
+    ),
+    (
+        "motor_torque",
+        "N.m",
+        "Motor torque applied to the wheel",
+        |w| w.motor_torque,
+    ),
+    (
+        "normal_force_secondary",
+        "N",
+        "Normal force of a second simultaneous contact (wheel in the corner of a step or wall)",
+        |w| w.normal_force_secondary,
+    ),
+];
+
+/// Vehicle-level Real outputs.
+const ROVER_OUT: &[(&str, &str, &str, fn(&RoverOutputs) -> f64)] = &[
+    (
+        "chassis.x",
+        "m",
+        "Chassis centre of mass x (world: x forward, y left, z up)",
+        |o| o.position[0],
+    ),
+    ("chassis.y", "m", "Chassis centre of mass y", |o| {
+        o.position[1]
+    }),
+    ("chassis.z", "m", "Chassis centre of mass z", |o| {
+        o.position[2]
+    }),
+    (
+        "chassis.roll",
+        "rad",
+        "Chassis roll (Tait-Bryan z-y-x)",
+        |o| o.roll,
+    ),
+    (
+        "chassis.pitch",
+        "rad",
+        "Chassis pitch (about +y left: positive nose down)",
+        |o| o.pitch,
+    ),
+    (
+        "chassis.yaw",
+        "rad",
+        "Chassis yaw (positive turning left)",
+        |o| o.yaw,
+    ),
+    (
+        "chassis.vx",
+        "m/s",
+        "Chassis centre of mass velocity x, world frame",
+        |o| o.velocity[0],
+    ),
+    (
+        "chassis.vy",
+        "m/s",
+        "Chassis centre of mass velocity y, world frame",
+        |o| o.velocity[1],
+    ),
+    (
+        "chassis.vz",
+        "m/s",
+        "Chassis centre of mass velocity z, world frame",
+        |o| o.velocity[2],
+    ),
+    (
+        "chassis.wx",
+        "rad/s",
+        "Chassis angular velocity x, chassis frame",
+        |o| o.angular_velocity[0],
+    ),
+    (
+        "chassis.wy",
+        "rad/s",
+        "Chassis angular velocity y, chassis frame",
+        |o| o.angular_velocity[1],
+    ),
+    (
+        "chassis.wz",
+        "rad/s",
+        "Chassis angular velocity z, chassis frame",
+        |o| o.angular_velocity[2],
+    ),
+    (
+        "rocker.left",
+        "rad",
+        "Left rocker angle relative to the chassis (= +differential)",
+        |o| o.rocker[0],
+    ),
+    (
+        "rocker.right",
+        "rad",
+        "Right rocker angle relative to the chassis (= -differential)",
+        |o| o.rocker[1],
+    ),
+    (
+        "bogie.left",
+        "rad",
+        "Left bogie angle relative to its rocker",
+        |o| o.bogie[0],
+    ),
+    (
+        "bogie.right",
+        "rad",
+        "Right bogie angle relative to its rocker",
+        |o| o.bogie[1],
+    ),
+    (
+        "differential",
+        "rad",
+        "Differential angle delta: the rockers turn by +delta and -delta (seed 002 section 5)",
+        |o| o.differential,
+    ),
+    (
+        "rocker.left_pitch_world",
+        "rad",
+        "Pitch of the left rocker in the world; the chassis pitch is the mean of the two",
+        |o| o.rocker_pitch_world[0],
+    ),
+    (
+        "rocker.right_pitch_world",
+        "rad",
+        "Pitch of the right rocker in the world",
+        |o| o.rocker_pitch_world[1],
+    ),
+    (
+        "drive_power",
+        "W",
+        "Total drive power, sum of motor torque times wheel spin rate",
+        |o| o.drive_power,
+    ),
+    ("energy.kinetic", "J", "Kinetic energy of all bodies", |o| {
+        o.kinetic_energy
+    }),
+    (
+        "energy.potential",
+        "J",
+        "Gravitational potential energy",
+        |o| o.potential_energy,
+    ),
+    (
+        "energy.elastic",
+        "J",
+        "Elastic energy stored in the contact springs (exact for linear compliance)",
+        |o| o.elastic_energy,
+    ),
+    (
+        "energy.total",
+        "J",
+        "Kinetic + potential + elastic energy",
+        |o| o.total_energy,
+    ),
+];
+
+const STEER_NAMES: [&str; 4] = ["left_front", "left_rear", "right_front", "right_rear"];
+
+/// Positions of every group of variables in the table.
+#[derive(Debug, Clone, Copy)]
+struct Layout {
+    params: u32,
+    rocker_wheel: u32,
+    motor_mode: u32,
+    init: u32,
+    terrain_profile: u32,
+    terrain_side: u32,
+    terrain: u32,
+    terrain_csv: u32,
+    torque: u32,
+    speed: u32,
+    steer: u32,
+    rover_out: u32,
+    wheel_out: u32,
+    in_contact: u32,
+    contact: ContactBlock,
+    soil: SoilBlock,
+    len: u32,
+}
+
+const fn layout() -> Layout {
+    let params = 0;
+    let rocker_wheel = params + PARAMS.len() as u32;
+    let motor_mode = rocker_wheel + 1;
+    let init = motor_mode + 1;
+    let terrain_profile = init + 3;
+    let terrain_side = terrain_profile + 1;
+    let terrain = terrain_side + 1;
+    let terrain_csv = terrain + TERRAIN.len() as u32;
+    let torque = terrain_csv + 1;
+    let speed = torque + 7;
+    let steer = speed + 7;
+    let rover_out = steer + 4;
+    let wheel_out = rover_out + ROVER_OUT.len() as u32;
+    let in_contact = wheel_out + 6 * WHEEL_OUT.len() as u32;
+    let contact = in_contact + 6;
+    let soil = contact + ContactBlock::LEN;
+    Layout {
+        params,
+        rocker_wheel,
+        motor_mode,
+        init,
+        terrain_profile,
+        terrain_side,
+        terrain,
+        terrain_csv,
+        torque,
+        speed,
+        steer,
+        rover_out,
+        wheel_out,
+        in_contact,
+        contact: ContactBlock { base: contact },
+        soil: SoilBlock { base: soil },
+        len: soil + SoilBlock::LEN,
+    }
+}
+
+const L: Layout = layout();
+
+fn leak(s: String) -> &'static str {
+    // Variable names are built once per process, when the description is.
+    Box::leak(s.into_boxed_str())
+}
+
+fn enum_type(
+    name: &'static str,
+    description: &'static str,
+    items: &[(&'static str, &'static str)],
+) -> EnumType {
+    EnumType {
+        name,
+        description,
+        items: items
+            .iter()
+            .enumerate()
+            .map(|(i, (name, description))| EnumItem {
+                name,
+                value: i as i32 + 1,
+                description,
+            })
+            .collect(),
+    }
+}
+
+fn push_fields<T>(vars: &mut Vec<Variable>, list: &[Field<T>], defaults: &T) {
+    for f in list {
+        let mut v = Variable::real(
+            vars.len() as ValueRef,
+            f.name,
+            Parameter,
+            f.unit,
+            (f.get)(defaults),
+        )
+        .describe(f.description);
+        if let Some(m) = f.min {
+            v = v.min(m);
+        }
+        if f.unit == "rad" {
+            v = v.display("deg");
+        }
+        vars.push(v);
+    }
+}
+
+/// The preset's parameters, parsed and validated.
+fn preset_params<P: Preset>() -> RoverParams {
+    RoverParams::from_toml_str(P::PARAMETERS).unwrap_or_else(|e| {
+        panic!(
+            "{}: models/rover parameter file is invalid: {e}",
+            P::IDENTIFIER
+        )
+    })
+}
+
+fn build_description<P: Preset>() -> ModelDescription {
+    let p = preset_params::<P>();
+    let mut vars: Vec<Variable> = Vec::new();
+    push_fields(&mut vars, PARAMS, &p);
+    let n = |vars: &Vec<Variable>| vars.len() as ValueRef;
+    vars.push(
+        Variable::enumeration(
+            n(&vars),
+            "geometry.rocker_wheel",
+            Parameter,
+            "RockerWheel",
+            if p.geometry.rocker_wheel == RockerWheel::Front {
+                1
+            } else {
+                2
+            },
+        )
+        .describe("Which end of the rocker carries a wheel; the bogie is on the other end"),
+    );
+    vars.push(Variable::enumeration(n(&vars), "motor.mode", Parameter, "DriveMode", if p.motor.mode == DriveMode::Torque { 1 } else { 2 })
+        .describe("torque: cmd.torque.* are motor torques; speed: cmd.speed.* are commanded wheel speeds tracked by a PI controller within the torque limit"));
+    for (name, unit, desc) in [
+        (
+            "init.x",
+            "m",
+            "Initial x of the chassis centre of mass; the rover is settled on the terrain at initialization",
+        ),
+        ("init.y", "m", "Initial y of the chassis centre of mass"),
+        ("init.yaw", "rad", "Initial heading"),
+    ] {
+        let v = Variable::real(n(&vars), name, Parameter, unit, 0.0).describe(desc);
+        vars.push(if unit == "rad" { v.display("deg") } else { v });
+    }
+    vars.push(
+        Variable::enumeration(n(&vars), "terrain.profile", Parameter, "TerrainProfile", 1)
+            .describe("Ground profile under the rover (terrain.* parameters shape it)"),
+    );
+    vars.push(
+        Variable::enumeration(n(&vars), "terrain.side", Parameter, "TerrainSide", 1)
+            .describe("Under which side the profile lies (one-sided obstacle)"),
+    );
+    push_fields(&mut vars, TERRAIN, &TERRAIN_DEFAULT);
+    vars.push(Variable::string(n(&vars), "terrain.csv", Parameter, "").describe("CSV profile for terrain.profile = csv: an absolute path or a path relative to the FMU's resources/"));
+    let inputs_start = n(&vars);
+    for (group, unit, what) in [
+        (
+            "torque",
+            "N.m",
+            "Motor torque (motor.mode = torque), positive driving forward",
+        ),
+        (
+            "speed",
+            "rad/s",
+            "Commanded wheel spin rate (motor.mode = speed), positive forward",
+        ),
+    ] {
+        for w in WHEEL_NAMES {
+            vars.push(
+                Variable::real(n(&vars), leak(format!("cmd.{group}.{w}")), Input, unit, 0.0)
+                    .describe(leak(format!("{what}, {w} wheel; added to cmd.{group}.all"))),
+            );
+        }
+        vars.push(
+            Variable::real(n(&vars), leak(format!("cmd.{group}.all")), Input, unit, 0.0)
+                .describe(leak(format!("{what}, added to every wheel's command"))),
+        );
+    }
+    for w in STEER_NAMES {
+        vars.push(Variable::real(n(&vars), leak(format!("cmd.steer.{w}")), Input, "rad", 0.0).range(-1.5707963, 1.5707963).display("deg")
+            .describe(leak(format!("Steering angle of the {w} corner wheel, positive turning its heading left (MER-style corner steering)"))));
+    }
+    let inputs: Vec<ValueRef> = (inputs_start..n(&vars)).collect();
+    for (name, unit, desc, _) in ROVER_OUT {
+        let v = Variable::real(n(&vars), name, Output, unit, 0.0)
+            .describe(desc)
+            .depends_on(&inputs);
+        vars.push(if *unit == "rad" { v.display("deg") } else { v });
+    }
+    for w in WHEEL_NAMES {
+        for (name, unit, desc, _) in WHEEL_OUT {
+            let v = Variable::real(
+                n(&vars),
+                leak(format!("wheel.{w}.{name}")),
+                Output,
+                unit,
+                0.0,
+            )
+            .describe(leak(format!("{desc} ({w} wheel)")))
+            .depends_on(&inputs);
+            vars.push(if *unit == "rad" { v.display("deg") } else { v });
+        }
+    }
+    for w in WHEEL_NAMES {
+        vars.push(
+            Variable::boolean(
+                n(&vars),
+                leak(format!("wheel.{w}.in_contact")),
+                Output,
+                true,
+            )
+            .describe(leak(format!(
+                "Whether the ground carries the {w} wheel (genuine loss of contact when false)"
+            )))
+            .depends_on(&inputs),
+        );
+    }
+    let mut defaults = ContactConfig {
+        choice: P::CONTACT,
+        ..ContactConfig::default()
+    };
+    defaults.compliance.stiffness = p.contact.stiffness;
+    defaults.compliance.damping = p.contact.damping;
+    defaults.coulomb.friction = p.contact.friction;
+    defaults.yoshida.lateral_friction = p.contact.friction;
+    vars.extend(L.contact.variables(&defaults));
+    vars.extend(L.soil.variables(P::SOIL));
+    assert_eq!(vars.len() as u32, L.len, "layout and table disagree");
+
+    let mut enums = vec![
+        enum_type(
+            "RockerWheel",
+            "Which end of the rocker carries a wheel",
+            &[
+                ("front", "Rocker wheel in front, bogie at the rear (MER)"),
+                ("rear", "Rocker wheel at the rear, bogie in front"),
+            ],
+        ),
+        enum_type(
+            "DriveMode",
+            "How the wheel commands are read",
+            &[
+                ("torque", "cmd.torque.* are motor torques"),
+                ("speed", "cmd.speed.* are commanded wheel speeds"),
+            ],
+        ),
+        enum_type("TerrainProfile", "Ground profile", PROFILES),
+        enum_type("TerrainSide", "Which side the profile lies under", SIDES),
+    ];
+    enums.extend(ContactBlock::enums());
+    enums.extend(SoilBlock::enums());
+    ModelDescription::new(
+        ModelInfo {
+            model_name: P::NAME,
+            model_identifier: P::IDENTIFIER,
+            description: P::DESCRIPTION,
+            version: env!("CARGO_PKG_VERSION"),
+            author: "rover-fmu",
+            start_time: 0.0,
+            stop_time: 10.0,
+            step_size: 0.01,
+        },
+        enums,
+        vars,
+    )
+    .unwrap_or_else(|e| panic!("{} variable table is invalid: {e}", P::IDENTIFIER))
+}
+
+// ---------------------------------------------------------------------------
+// Reading the values.
+
+fn read_params(values: &Values, base: RoverParams) -> RoverParams {
+    let mut p = base;
+    for (i, f) in PARAMS.iter().enumerate() {
+        (f.set)(&mut p, values.real(L.params + i as u32));
+    }
+    p.geometry.rocker_wheel = if values.integer(L.rocker_wheel) == 2 {
+        RockerWheel::Rear
+    } else {
+        RockerWheel::Front
+    };
+    p.motor.mode = if values.integer(L.motor_mode) == 1 {
+        DriveMode::Torque
+    } else {
+        DriveMode::Speed
+    };
+    p
+}
+
+fn terrain_error(e: terrain::TerrainError) -> ModelError {
+    ModelError::Invalid(format!("terrain: {e}"))
+}
+
+fn read_terrain(values: &Values, env: &Environment) -> Result<Profile, ModelError> {
+    let mut t = TerrainSpec::default();
+    for (i, f) in TERRAIN.iter().enumerate() {
+        (f.set)(&mut t, values.real(L.terrain + i as u32));
+    }
+    let profile = match values.integer(L.terrain_profile) {
+        1 => Profile::flat(t.height),
+        2 => Profile::slope(t.angle, t.x),
+        3 => Profile::step(t.height, t.x).and_then(|p| with_edge(p, t.edge_width)),
+        4 => Profile::bump(t.height, t.length, t.x),
+        5 => Profile::wall(t.height, t.x).and_then(|p| with_edge(p, t.edge_width)),
+        6 => Profile::sinusoid(t.amplitude, t.wavelength),
+        7 => Profile::increasing_slope(t.x, t.rate, t.max_angle),
+        _ => {
+            let path = values.string(L.terrain_csv);
+            if path.is_empty() {
+                return Err(ModelError::Invalid(
+                    "terrain.csv is empty: terrain.profile = csv needs a CSV file (columns x,z)"
+                        .into(),
+                ));
+            }
+            let p = Path::new(path);
+            let full = match (&env.resource_dir, p.is_absolute()) {
+                (Some(dir), false) => dir.join(p),
+                _ => p.to_path_buf(),
+            };
+            terrain::read_profile_csv(&full)
+        }
+    }
+    .map_err(terrain_error)?;
+    let flat = || Profile::flat(0.0).map_err(terrain_error);
+    match values.integer(L.terrain_side) {
+        2 => Profile::split(profile, flat()?).map_err(terrain_error),
+        3 => Profile::split(flat()?, profile).map_err(terrain_error),
+        _ => Ok(profile),
+    }
+}
+
+fn with_edge(p: Profile, width: f64) -> Result<Profile, terrain::TerrainError> {
+    let p = match p {
+        Profile::Step { height, x, .. } => Profile::Step {
+            height,
+            x,
+            edge_width: width,
+        },
+        Profile::Wall { height, x, .. } => Profile::Wall {
+            height,
+            x,
+            edge_width: width,
+        },
+        other => other,
+    };
+    p.validate()?;
+    Ok(p)
+}
+
+fn read_input(values: &Values, mode: DriveMode) -> RoverInput {
+    let group = if mode == DriveMode::Torque {
+        L.torque
+    } else {
+        L.speed
+    };
+    let all = values.real(group + 6);
+    let mut input = RoverInput::default();
+    for (i, w) in input.wheel.iter_mut().enumerate() {
+        *w = values.real(group + i as u32) + all;
+    }
+    for (i, s) in input.steering.iter_mut().enumerate() {
+        *s = values.real(L.steer + i as u32);
+    }
+    input
+}
+
+fn rover_error(e: RoverError) -> ModelError {
+    match e {
+        RoverError::TippedOver { .. } | RoverError::NonFinite { .. } | RoverError::Contact(_) => {
+            ModelError::Discard(e.to_string())
+        }
+        e => ModelError::Invalid(e.to_string()),
+    }
+}
+
+// ---------------------------------------------------------------------------
+// The model.
+
+/// The rover as an FMU model, for the parameter set `P`.
+pub struct RoverFmu<P: Preset> {
+    rover: Rover,
+    mode: DriveMode,
+    soil: contact::Soil,
+    _preset: PhantomData<P>,
+}
+
+impl<P: Preset> Model for RoverFmu<P> {
+    type State = RoverState;
+
+    fn description() -> &'static ModelDescription {
+        P::description_cell().get_or_init(build_description::<P>)
+    }
+
+    fn build(values: &Values, env: &Environment) -> Result<Self, ModelError> {
+        let mut params = read_params(values, preset_params::<P>());
+        let soil = L.soil.read(values)?;
+        let contact = L.contact.build(values, env, soil)?;
+        // The rover's own contact data (its elastic-energy output) follows
+        // the contact block, the one place where the compliance is set.
+        params.contact.stiffness = contact.config.compliance.stiffness;
+        params.contact.damping = contact.config.compliance.damping;
+        params.contact.friction = contact.config.coulomb.friction;
+        let mode = params.motor.mode;
+        let terrain = read_terrain(values, env)?;
+        let rover = Rover::new(params, contact.model, Box::new(terrain)).map_err(rover_error)?;
+        Ok(RoverFmu {
+            rover,
+            mode,
+            soil,
+            _preset: PhantomData,
+        })
+    }
+
+    fn initial_state(&self, values: &Values, _start_time: f64) -> Result<RoverState, ModelError> {
+        let (x, y, yaw) = (
+            values.real(L.init),
+            values.real(L.init + 1),
+            values.real(L.init + 2),
+        );
+        self.rover.initial_state(x, y, yaw).map_err(|e| match e {
+            RoverError::TippedOver { .. } | RoverError::NonFinite { .. } => {
+                ModelError::Invalid(format!("the rover cannot be placed on the terrain at init.x = {x} m, init.y = {y} m: {e}"))
+            }
+            e => rover_error(e),
+        })
+    }
+
+    fn do_step(
+        &self,
+        state: &mut RoverState,
+        values: &Values,
+        _time: f64,
+        h: f64,
+    ) -> Result<(), ModelError> {
+        self.rover
+            .step(state, &read_input(values, self.mode), h)
+            .map_err(rover_error)
+    }
+
+    fn outputs(&self, state: &RoverState, values: &mut Values) -> Result<(), ModelError> {
+        let o = self
+            .rover
+            .outputs(state, &read_input(values, self.mode))
+            .map_err(rover_error)?;
+        for (i, (_, _, _, get)) in ROVER_OUT.iter().enumerate() {
+            values.set_real(L.rover_out + i as u32, get(&o));
+        }
+        let per = WHEEL_OUT.len() as u32;
+        for (k, w) in o.wheels.iter().enumerate() {
+            for (i, (_, _, _, get)) in WHEEL_OUT.iter().enumerate() {
+                values.set_real(L.wheel_out + k as u32 * per + i as u32, get(w));
+            }
+            values.set_boolean(L.in_contact + k as u32, w.in_contact);
+        }
+        L.soil.write_calculated(values, &self.soil);
+        Ok(())
+    }
+}
+
+/// Value reference of a variable by name (for tests and tools).
+pub fn value_reference<P: Preset>(name: &str) -> Option<ValueRef> {
+    RoverFmu::<P>::description().by_name(name).map(|v| v.vr)
+}
