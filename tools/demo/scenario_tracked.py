@@ -215,7 +215,10 @@ def tracked_vs_wheeled(out: Path) -> None:
              "| soil | vehicle | DP/W at slip 0.2 | DP_max/W | max slope (deg) | turning power (W) |",
              "|---|---|---|---|---|---|"]
     for r in table:
-        lines.append(f"| {r['soil']} | {r['vehicle']} | {r['dp20']:+.3f} | {r['dp_max']:+.3f} | {r['slope']:.1f} | {r['power']:.1f} |")
+        dp20 = f"{r['dp20']:+.3f}" if math.isfinite(r["dp20"]) else "n/a (runs above slip 0.2 only)"
+        power = (f"{r['power']:.1f}" if math.isfinite(r["power"])
+                 else f"not reached (closest: R = {r['radius']:.2f} m at {r['speed']:.3f} m/s)")
+        lines.append(f"| {r['soil']} | {r['vehicle']} | {dp20} | {r['dp_max']:+.3f} | {r['slope']:.1f} | {power} |")
     text = "\n".join(lines) + "\n"
     (out / "comparison.md").write_text(text)
     print(text)

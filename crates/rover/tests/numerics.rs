@@ -133,7 +133,8 @@ fn with_damping_the_energy_never_increases() {
 }
 
 fn bump_run(call: f64, total: f64) -> RoverState {
-    let p = common::params("tohoku");
+    let mut p = common::params("tohoku");
+    p.numerics.max_step = 1e-3;
     let rad = p.geometry.wheel_radius;
     let r = common::rover(p, Profile::bump(rad, 0.2, 0.4).unwrap());
     let mut st = r.initial_state(0.0, 0.0, 0.0).unwrap();

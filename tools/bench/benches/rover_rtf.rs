@@ -1,0 +1,47 @@
+//! Real-time factor of the rover FMUs through the Rust runner: the cost of
+//! one 10 ms communication step (set the wheel-speed command, fmi2DoStep,
+//! read every Real output) on flat and on bumpy (sinusoidal) terrain, for
+//! each contact model. Real-time factor = 10 ms / (time per iteration).
+
+use std::hint::black_box;
+
+use contact_registry::ContactChoice;
+use criterion::{Criterion, criterion_group, criterion_main};
+use fmu_bench::{initialized, load, real_outputs, vr};
+
+const H: f64 = 0.01;
+/// terrain.profile values: 1 flat, 6 sinusoid.
+const TERRAINS: [(&str, i32); 2] = [("flat", 1), ("bumpy", 6)];
+
+fn rover(c: &mut Criterion) {
+    for id in ["rover_mer", "rover_tohoku"] {
+        let fmu = load(id);
+        let outs = real_outputs(&fmu);
+        let speed = vr(&fmu, "cmd.speed.all");
+        let mut group = c.benchmark_group(id);
+        group.sample_size(20);
+        for (terrain, profile) in TERRAINS {
+            for (choice, name, _) in ContactChoice::ALL.iter().filter(|(c, _, _)| *c != ContactChoice::Plugin) {
+                let mut inst = initialized(
+                    &fmu,
+                    &[("contact.model", *choice as i32), ("terrain.profile", profile), ("motor.mode", 2)],
+                );
+                let mut t = 0.0;
+                let mut i = 0u64;
+                group.bench_function(format!("{terrain}/{name}/10ms_step"), |b| {
+                    b.iter(|| {
+                        i += 1;
+                        inst.set_real(&[speed], &[if i % 2 == 0 { 1.0 } else { 1.01 }]).expect("speed");
+                        inst.do_step(t, H, true).expect("step");
+                        t += H;
+                        black_box(inst.get_real(&outs).expect("outputs"))
+                    })
+                });
+            }
+        }
+        group.finish();
+    }
+}
+
+criterion_group!(benches, rover);
+criterion_main!(benches);
