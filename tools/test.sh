@@ -6,6 +6,10 @@ ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$ROOT"
 bash tools/env.sh
 
+echo "== formatting and lints =="
+cargo fmt --all -- --check
+cargo clippy --workspace --all-targets --quiet -- -D warnings
+
 echo "== bundling every FMU (the Rust integration tests drive them too) =="
 cargo run --release --quiet -p fmu-bundler -- --all
 

@@ -792,11 +792,11 @@ pub unsafe fn de_serialize_fmu_state<M: Model>(
             )?;
             let snapshot: Snapshot<M::State> = crate::state::decode(M::description().guid(), data)
                 .map_err(|e| Failure::refused(format!("fmi2DeSerializeFMUstate: {e}")))?;
-            if !(*state).is_null() {
-                if let Ok(b) = state_ref::<M>("fmi2DeSerializeFMUstate", *state) {
-                    b.snapshot = snapshot;
-                    return Ok(Status::Ok);
-                }
+            if !(*state).is_null()
+                && let Ok(b) = state_ref::<M>("fmi2DeSerializeFMUstate", *state)
+            {
+                b.snapshot = snapshot;
+                return Ok(Status::Ok);
             }
             *state = Box::into_raw(Box::new(StateBox {
                 tag: tag_of::<M>(),

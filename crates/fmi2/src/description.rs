@@ -100,12 +100,12 @@ impl ModelDescription {
                 ) => {
                     let u = units::find(unit)
                         .ok_or_else(|| at(format!("unit '{unit}' is not declared")))?;
-                    if let Some(d) = display_unit {
-                        if !u.display.iter().any(|(n, _)| n == d) {
-                            return Err(at(format!(
-                                "display unit '{d}' is not declared for '{unit}'"
-                            )));
-                        }
+                    if let Some(d) = display_unit
+                        && !u.display.iter().any(|(n, _)| n == d)
+                    {
+                        return Err(at(format!(
+                            "display unit '{d}' is not declared for '{unit}'"
+                        )));
                     }
                     if !x.is_finite() {
                         return Err(at("start value is not finite".into()));

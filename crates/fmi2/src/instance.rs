@@ -289,12 +289,12 @@ impl<M: Model> Instance<M> {
                 "fmi2SetupExperiment: startTime = {start} must be finite"
             )));
         }
-        if let Some(stop) = stop {
-            if !(stop.is_finite() && stop >= start) {
-                return Err(Failure::refused(format!(
-                    "fmi2SetupExperiment: stopTime = {stop} must be finite and >= startTime = {start}"
-                )));
-            }
+        if let Some(stop) = stop
+            && !(stop.is_finite() && stop >= start)
+        {
+            return Err(Failure::refused(format!(
+                "fmi2SetupExperiment: stopTime = {stop} must be finite and >= startTime = {start}"
+            )));
         }
         self.start_time = start;
         self.time = start;
@@ -375,13 +375,13 @@ impl<M: Model> Instance<M> {
         match self.phase {
             Phase::InitializationMode | Phase::StepComplete => self.refresh(),
             _ => {
-                if self.outputs_stale {
-                    if let (Some(model), Some(state)) = (&self.model, &self.state) {
-                        model
-                            .outputs(state, &mut self.values)
-                            .map_err(|e| Self::model_failure("computing outputs", e))?;
-                        self.outputs_stale = false;
-                    }
+                if self.outputs_stale
+                    && let (Some(model), Some(state)) = (&self.model, &self.state)
+                {
+                    model
+                        .outputs(state, &mut self.values)
+                        .map_err(|e| Self::model_failure("computing outputs", e))?;
+                    self.outputs_stale = false;
                 }
                 Ok(())
             }
@@ -466,14 +466,14 @@ impl<M: Model> Instance<M> {
                     )));
                 }
             }
-            (Kind::Integer { min, max }, Value::Integer(x)) => {
-                if min.is_some_and(|m| *x < m) || max.is_some_and(|m| *x > m) {
-                    return Err(Failure::refused(format!(
-                        "{func}: {name} = {x} is out of range: allowed [{}, {}]",
-                        min.map_or("-inf".into(), |m| m.to_string()),
-                        max.map_or("+inf".into(), |m| m.to_string()),
-                    )));
-                }
+            (Kind::Integer { min, max }, Value::Integer(x))
+                if (min.is_some_and(|m| *x < m) || max.is_some_and(|m| *x > m)) =>
+            {
+                return Err(Failure::refused(format!(
+                    "{func}: {name} = {x} is out of range: allowed [{}, {}]",
+                    min.map_or("-inf".into(), |m| m.to_string()),
+                    max.map_or("+inf".into(), |m| m.to_string()),
+                )));
             }
             (Kind::Enumeration { type_name }, Value::Integer(x)) => {
                 let e = M::description()
@@ -559,13 +559,13 @@ impl<M: Model> Instance<M> {
                 self.time
             )));
         }
-        if let Some(stop) = self.stop_time {
-            if t + h > stop + time_tolerance(stop) {
-                return Err(Failure::refused(format!(
-                    "fmi2DoStep: step to {} s would pass stopTime = {stop} s set by fmi2SetupExperiment",
-                    t + h
-                )));
-            }
+        if let Some(stop) = self.stop_time
+            && t + h > stop + time_tolerance(stop)
+        {
+            return Err(Failure::refused(format!(
+                "fmi2DoStep: step to {} s would pass stopTime = {stop} s set by fmi2SetupExperiment",
+                t + h
+            )));
         }
         self.ensure_model_and_state()?;
         let model = self.model.as_ref().expect("refreshed");

@@ -95,6 +95,11 @@ pub const UNITS: &[Unit] = &[
         display: &[],
     },
     Unit {
+        name: "1/m",
+        base: Some([0, -1, 0, 0]),
+        display: &[],
+    },
+    Unit {
         name: "rad/m",
         base: Some([0, -1, 0, 1]),
         display: &[("deg/m", 57.295_779_513_082_32)],

@@ -284,10 +284,10 @@ pub(crate) fn render(desc: &ModelDescription, guid: &str) -> Result<String, Stri
     // Only the units the variables use are declared.
     let mut used: Vec<&'static str> = Vec::new();
     for v in &desc.variables {
-        if let Kind::Real { unit, .. } = v.kind {
-            if !used.contains(&unit) {
-                used.push(unit);
-            }
+        if let Kind::Real { unit, .. } = v.kind
+            && !used.contains(&unit)
+        {
+            used.push(unit);
         }
     }
     let unit_definitions = (!used.is_empty()).then(|| UnitDefinitions {

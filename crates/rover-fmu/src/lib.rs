@@ -399,9 +399,9 @@ const TERRAIN_DEFAULT: TerrainSpec = TerrainSpec {
     x: 0.5,
     height: 0.07,
     length: 0.3,
-    angle: 0.1745329251994330,
+    angle: 0.174_532_925_199_433,
     rate: 0.05,
-    max_angle: 0.7853981633974483,
+    max_angle: std::f64::consts::FRAC_PI_4,
     amplitude: 0.02,
     wavelength: 1.0,
     edge_width: 0.001,
@@ -449,7 +449,10 @@ const SIDES: &[(&str, &str)] = &[
 ];
 
 /// Per-wheel Real outputs.
-const WHEEL_OUT: &[(&str, &str, &str, fn(&WheelOutput) -> f64)] = &[
+/// An output column: name, unit, description, accessor.
+type Column<T> = (&'static str, &'static str, &'static str, fn(&T) -> f64);
+
+const WHEEL_OUT: &[Column<WheelOutput>] = &[
     (
         "normal_force",
         "N",
@@ -519,7 +522,7 @@ const WHEEL_OUT: &[(&str, &str, &str, fn(&WheelOutput) -> f64)] = &[
 ];
 
 /// Vehicle-level Real outputs.
-const ROVER_OUT: &[(&str, &str, &str, fn(&RoverOutputs) -> f64)] = &[
+const ROVER_OUT: &[Column<RoverOutputs>] = &[
     (
         "chassis.x",
         "m",
@@ -844,7 +847,7 @@ fn build_description<P: Preset>() -> ModelDescription {
         );
     }
     for w in STEER_NAMES {
-        vars.push(Variable::real(n(&vars), leak(format!("cmd.steer.{w}")), Input, "rad", 0.0).range(-1.5707963, 1.5707963).display("deg")
+        vars.push(Variable::real(n(&vars), leak(format!("cmd.steer.{w}")), Input, "rad", 0.0).range(-std::f64::consts::FRAC_PI_2, std::f64::consts::FRAC_PI_2).display("deg")
             .describe(leak(format!("Steering angle of the {w} corner wheel, positive turning its heading left (MER-style corner steering)"))));
     }
     let inputs: Vec<ValueRef> = (inputs_start..n(&vars)).collect();

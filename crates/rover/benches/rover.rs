@@ -1,7 +1,8 @@
 //! Real-time factor of the rover: simulated seconds per wall-clock second,
 //! Tohoku test bed (tohoku.toml) with the Pacejka contact model, speed
-//! control at 4 rad/s, 10 ms communication steps, 1 ms and 2 ms internal
-//! steps (MER on a 5 cm / 1 m sinusoid as well).
+//! control at 4 rad/s, 10 ms communication steps, 1 ms and 1.5 ms internal steps (MER
+//! on a 5 cm / 1 m sinusoid as well). `examples/rtf.rs` prints the same
+//! figure for any internal step.
 //! Criterion reports the wall time of one simulated second; the real-time
 //! factor is its inverse.
 
@@ -50,22 +51,22 @@ fn one_simulated_second(c: &mut Criterion) {
             1e-3,
         ),
         (
-            "tohoku_flat_2ms",
+            "tohoku_flat_1_5ms",
             "tohoku",
             Profile::flat(0.0).unwrap(),
-            2e-3,
+            1.5e-3,
         ),
         (
-            "tohoku_bumpy_2ms",
+            "tohoku_bumpy_1_5ms",
             "tohoku",
             Profile::sinusoid(0.02, 0.3).unwrap(),
-            2e-3,
+            1.5e-3,
         ),
         (
-            "mer_bumpy_2ms",
+            "mer_bumpy_1_5ms",
             "mer",
             Profile::sinusoid(0.05, 1.0).unwrap(),
-            2e-3,
+            1.5e-3,
         ),
     ];
     for (label, name, terrain, max_step) in cases {

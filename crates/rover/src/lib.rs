@@ -64,6 +64,34 @@
 //! integrals and time) lives in [`RoverState`], so restoring a cloned state
 //! continues bit-identically.
 //!
+//! # Validation against the seeds (tests/)
+//! * Flat ground at rest: normal forces equal the lever rule of seed 000
+//!   ("Normal Forces") to < 0.1 % once link and wheel weights are included
+//!   ([`static_normal_forces`]), and the seed's own formula
+//!   ([`quasi_static_normal_forces`]) to < 0.1 % with massless links.
+//! * Seed 002 §6.5.2 wall climb ([`wall_climb`]): wheel 1 leaves the wall at
+//!   2.734 s (seed: 2.73 s). The 3D compliant model with the same geometry,
+//!   masses and torques jams in the wall–floor corner at 140 N·m per rocker
+//!   wheel (wheel 1 also stands on the floor, whose friction takes part of
+//!   the torque; the planar analysis has no floor constraint on wheel 1) and
+//!   climbs at 150 N·m, leaving the wall at 1.28 s.
+//! * Seed 002 §7.5.2 7 cm step (arrival speed 1.5 m/s assumed): impact
+//!   peaks front > middle > rear; §7.5.1 one-sided obstacle: rockers turn
+//!   opposite, chassis roll about a third of a rigid body's.
+//! * Seed 004 §5 Fig. 11 bump: front wheel pushed back while climbing,
+//!   middle wheel pushed forward while the rear climbs; wheels leave the
+//!   ground at higher speed or lunar gravity; §3 EXP-1 increasing slope: the
+//!   rover stalls where the load-weighted contact slope reaches atan μ and the
+//!   slip (seed 004 convention) tends to −1.
+//!
+//! # Performance and the internal step
+//! One simulated second of the Tohoku rover with the Pacejka model costs
+//! about 9–12 ms at the default 1 ms internal step on the (shared) build
+//! machine, i.e. ~80–100× real time; 1.5 ms gives ~130×. The 2 ms step is
+//! ~2× faster than 1 ms but not robust with the stiff low-speed Pacejka slip
+//! law (a 20 s run on a sinusoid tipped over), so the parameter files keep
+//! 1 ms. The 200× target is not reached at 1 ms.
+//!
 //! # Use
 //! ```text
 //! let params = RoverParams::from_toml_str(include_str!("../../../models/rover/tohoku.toml"))?;

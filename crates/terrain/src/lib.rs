@@ -40,7 +40,7 @@ mod csv_profile;
 mod profile;
 
 pub use csv_profile::{parse_profile_csv, read_profile_csv};
-pub use profile::Profile;
+pub use profile::{DEFAULT_EDGE_WIDTH, Profile};
 
 use std::fmt::Debug;
 

@@ -162,7 +162,7 @@ const VEHICLE_OUTPUTS: [Output; 24] = [
         .speed),
     out!(
         "curvature",
-        "1",
+        "1/m",
         true,
         "Path curvature omega/max(speed, 1 mm/s) in 1/m (declared unit 1 until 1/m is added to the unit table), positive turning left",
         |o| o.curvature

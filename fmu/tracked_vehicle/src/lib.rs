@@ -189,7 +189,7 @@ const POSE_OUTPUTS: [Output; 12] = [
         .speed),
     out!(
         "curvature",
-        "1",
+        "1/m",
         true,
         "Path curvature r/max(speed, 1 mm/s) in 1/m (declared unit 1 until 1/m is added to the unit table), positive turning left (0 when straight)",
         |o| o.curvature

@@ -21,17 +21,25 @@ fn rover(c: &mut Criterion) {
         let mut group = c.benchmark_group(id);
         group.sample_size(20);
         for (terrain, profile) in TERRAINS {
-            for (choice, name, _) in ContactChoice::ALL.iter().filter(|(c, _, _)| *c != ContactChoice::Plugin) {
+            for (choice, name, _) in ContactChoice::ALL
+                .iter()
+                .filter(|(c, _, _)| *c != ContactChoice::Plugin)
+            {
                 let mut inst = initialized(
                     &fmu,
-                    &[("contact.model", *choice as i32), ("terrain.profile", profile), ("motor.mode", 2)],
+                    &[
+                        ("contact.model", *choice as i32),
+                        ("terrain.profile", profile),
+                        ("motor.mode", 2),
+                    ],
                 );
                 let mut t = 0.0;
                 let mut i = 0u64;
                 group.bench_function(format!("{terrain}/{name}/10ms_step"), |b| {
                     b.iter(|| {
                         i += 1;
-                        inst.set_real(&[speed], &[if i % 2 == 0 { 1.0 } else { 1.01 }]).expect("speed");
+                        inst.set_real(&[speed], &[if i.is_multiple_of(2) { 1.0 } else { 1.01 }])
+                            .expect("speed");
                         inst.do_step(t, H, true).expect("step");
                         t += H;
                         black_box(inst.get_real(&outs).expect("outputs"))

@@ -31,7 +31,7 @@ fn wheel_rig_step(c: &mut Criterion) {
         group.bench_function(format!("runner_set_step_get/{name}"), |b| {
             b.iter(|| {
                 i += 1;
-                inst.set_real(&[slip], &[if i % 2 == 0 { 0.2 } else { 0.21 }])
+                inst.set_real(&[slip], &[if i.is_multiple_of(2) { 0.2 } else { 0.21 }])
                     .expect("slip");
                 inst.do_step(t, H, true).expect("step");
                 t += H;

@@ -56,7 +56,7 @@ fn serialized_state_round_trip_is_bit_identical() {
     let slip = vr(&fmu, "cmd.slip");
     let mut a = initialized(&fmu, &[("contact.model", 4)]);
     let mut t = 0.0;
-    let mut run = |inst: &mut fmu_runner::Instance, t0: f64| {
+    let run = |inst: &mut fmu_runner::Instance, t0: f64| {
         let mut rows = Vec::new();
         let mut t = t0;
         for i in 0..20 {
