@@ -275,21 +275,19 @@ impl Rover {
         let pos = V3::new(st.position[0], st.position[1], st.position[2]);
         let g_c = rot_t * V3::new(0.0, 0.0, -p.gravity);
 
-        let mut mass = MatN::zeros();
+        // upper triangle (a body's Jacobian columns are in increasing index
+        // order), mirrored below
+        let mut upper = [[0.0; NDOF]; NDOF];
         let mut f = [0.0; NDOF];
         for b in &bodies {
             let j = &b.jac;
             let im = b.inertia;
             for a in 0..j.n {
-                let ia = j.idx[a];
+                let row = &mut upper[j.idx[a]];
+                let lin_a = j.lin[a] * b.mass;
                 let ang_a = im * j.ang[a];
                 for c in a..j.n {
-                    let ic = j.idx[c];
-                    let v = b.mass * j.lin[a].dot(&j.lin[c]) + ang_a.dot(&j.ang[c]);
-                    mass[(ia, ic)] += v;
-                    if ia != ic {
-                        mass[(ic, ia)] += v;
-                    }
+                    row[j.idx[c]] += lin_a.dot(&j.lin[c]) + ang_a.dot(&j.ang[c]);
                 }
             }
             // gravity minus velocity-product inertial forces
@@ -297,6 +295,7 @@ impl Rover {
             let moment = -(im * b.alpha0 + b.omega.cross(&(im * b.omega)));
             j.add_transpose(&force, &moment, &mut f);
         }
+        let mass = MatN::from_fn(|r, c| if r <= c { upper[r][c] } else { upper[c][r] });
         let mut damping = MatN::zeros();
         let mut stiffness = MatN::zeros();
         // joint damping
