@@ -322,7 +322,7 @@ impl<M: Model> Instance<M> {
     fn model_failure(func: &str, e: ModelError) -> Failure {
         match e {
             ModelError::Invalid(m) => Failure::error(format!("{func}: {m}")),
-            ModelError::Discard(m) => Failure {
+            ModelError::Discard(m) | ModelError::EndedEarly { message: m, .. } => Failure {
                 status: Status::Discard,
                 message: format!("{func}: {m}"),
                 enter_error: false,
@@ -586,6 +586,22 @@ impl<M: Model> Instance<M> {
                     status: Status::Discard,
                     message: format!(
                         "fmi2DoStep: {m} (during the step from t = {t} s; the last successful time is {t} s)"
+                    ),
+                    enter_error: false,
+                })
+            }
+            Err(ModelError::EndedEarly { message, time }) => {
+                let reached = time.clamp(self.time, self.time + h);
+                self.state = Some(next);
+                self.time = reached;
+                self.terminated = true;
+                self.last_successful_time = reached;
+                self.outputs_stale = true;
+                self.phase = Phase::StepFailed;
+                Err(Failure {
+                    status: Status::Discard,
+                    message: format!(
+                        "fmi2DoStep: {message} (the step from t = {t} s ended at {reached} s)"
                     ),
                     enter_error: false,
                 })

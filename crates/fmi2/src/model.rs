@@ -16,10 +16,21 @@ pub enum ModelError {
     #[error("{0}")]
     Invalid(String),
     /// The model cannot go on (tipped over, non-finite state). Becomes
-    /// fmi2Discard: the instance keeps the last good state and reports
-    /// fmi2Terminated and fmi2LastSuccessfulTime.
+    /// fmi2Discard: the instance keeps the state it had before the step and
+    /// reports fmi2Terminated and fmi2LastSuccessfulTime.
     #[error("{0}")]
     Discard(String),
+    /// The model advanced part of the step, to `time`, and cannot go on
+    /// (e.g. a contact was lost that the model's constraints need). Becomes
+    /// fmi2Discard; the partly advanced state is kept and
+    /// fmi2LastSuccessfulTime reports `time`.
+    #[error("{message}")]
+    EndedEarly {
+        /// What happened.
+        message: String,
+        /// The time the state was advanced to, s.
+        time: f64,
+    },
 }
 
 impl ModelError {
@@ -60,7 +71,9 @@ pub trait Model: Sized + Send + 'static {
     fn initial_state(&self, values: &Values, start_time: f64) -> Result<Self::State, ModelError>;
 
     /// Advances `state` from `time` to `time + h`, reading inputs from
-    /// `values`. On error the FMI layer discards the partly advanced state.
+    /// `values`. On [`ModelError::Invalid`] and [`ModelError::Discard`] the
+    /// FMI layer discards the partly advanced state; on
+    /// [`ModelError::EndedEarly`] it keeps it.
     fn do_step(
         &self,
         state: &mut Self::State,

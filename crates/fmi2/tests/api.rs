@@ -326,6 +326,34 @@ fn discard_reports_terminated_and_last_successful_time() {
     }
 }
 
+#[test]
+fn ended_early_keeps_the_partial_step_and_reports_its_time() {
+    let h = Host::new("a");
+    let vr = PARTIAL;
+    let on = fmi2True;
+    unsafe { assert_eq!(api::set_boolean::<M>(h.c, &vr, 1, &on), fmi2OK) };
+    assert_eq!(h.set_real(LIMIT, 1.5), fmi2OK);
+    h.init();
+    assert_eq!(h.set_real(FORCE, 1000.0), fmi2OK);
+    let mut t = 0.0;
+    while h.step(t, 0.1) == fmi2OK {
+        t += 0.1;
+        assert!(t < 10.0, "never exceeded the limit");
+    }
+    let mut last = -1.0;
+    unsafe {
+        assert_eq!(
+            api::get_real_status::<M>(h.c, fmi2LastSuccessfulTime, &mut last),
+            fmi2OK
+        )
+    };
+    assert!(
+        last > t && last < t + 0.1,
+        "partial time {last} inside the step from {t}"
+    );
+    assert!(h.real(X).abs() > 1.5, "the partly advanced state is kept");
+}
+
 fn run(h: &Host, t0: f64, n: usize) -> Vec<f64> {
     let mut t = t0;
     let mut xs = Vec::new();

@@ -689,7 +689,7 @@ const fn layout() -> Layout {
     let rocker_wheel = params + PARAMS.len() as u32;
     let motor_mode = rocker_wheel + 1;
     let init = motor_mode + 1;
-    let terrain_profile = init + 3;
+    let terrain_profile = init + 4;
     let terrain_side = terrain_profile + 1;
     let terrain = terrain_side + 1;
     let terrain_csv = terrain + TERRAIN.len() as u32;
@@ -808,6 +808,11 @@ fn build_description<P: Preset>() -> ModelDescription {
         ),
         ("init.y", "m", "Initial y of the chassis centre of mass"),
         ("init.yaw", "rad", "Initial heading"),
+        (
+            "init.speed",
+            "m/s",
+            "Initial forward speed: after settling at rest, the chassis is given this speed along its heading and every wheel the matching rolling spin rate",
+        ),
     ] {
         let v = Variable::real(n(&vars), name, Parameter, unit, 0.0).describe(desc);
         vars.push(if unit == "rad" { v.display("deg") } else { v });
@@ -1087,12 +1092,22 @@ impl<P: Preset> Model for RoverFmu<P> {
             values.real(L.init + 1),
             values.real(L.init + 2),
         );
-        self.rover.initial_state(x, y, yaw).map_err(|e| match e {
+        let mut state = self.rover.initial_state(x, y, yaw).map_err(|e| match e {
             RoverError::TippedOver { .. } | RoverError::NonFinite { .. } => {
                 ModelError::Invalid(format!("the rover cannot be placed on the terrain at init.x = {x} m, init.y = {y} m: {e}"))
             }
             e => rover_error(e),
-        })
+        })?;
+        let speed = values.real(L.init + 3);
+        if speed != 0.0 {
+            // velocity = [v_c (chassis frame), ω_b, δ̇, β̇L, β̇R, six spin rates]
+            state.velocity[0] = speed;
+            let r = self.rover.params().geometry.wheel_radius;
+            for spin in &mut state.velocity[rover::I_SPIN..rover::I_SPIN + 6] {
+                *spin = speed / r;
+            }
+        }
+        Ok(state)
     }
 
     fn do_step(
@@ -1102,9 +1117,17 @@ impl<P: Preset> Model for RoverFmu<P> {
         _time: f64,
         h: f64,
     ) -> Result<(), ModelError> {
+        // On failure the rover leaves the state at its last good internal
+        // step: keep it, so that the host reads where and when it happened.
         self.rover
             .step(state, &read_input(values, self.mode), h)
-            .map_err(rover_error)
+            .map_err(|e| match rover_error(e) {
+                ModelError::Discard(message) => ModelError::EndedEarly {
+                    message,
+                    time: state.time,
+                },
+                other => other,
+            })
     }
 
     fn outputs(&self, state: &RoverState, values: &mut Values) -> Result<(), ModelError> {

@@ -1,47 +1,110 @@
-//! Real-time factor over 20 simulated seconds (Tohoku test bed, Pacejka
-//! contact, bumpy ground), printing simulated seconds per CPU-busy second.
-//! `cargo run --release -p rover --example rtf -- <max_step>`
+//! Real-time factor (simulated seconds per wall-clock second, one core) of
+//! the rover over 20 simulated seconds at 10 ms communication steps, speed
+//! control at 4 rad/s (Tohoku) or 2 rad/s (MER), for every combination of
+//! parameter set (Tohoku, MER), contact model (Pacejka dry tarmac, Coulomb,
+//! Bekker–Wong on dry sand) and ground (flat; sinusoid 2 cm / 0.3 m for
+//! Tohoku, 5 cm / 1 m for MER). Each row also prints the distance driven, as
+//! a check that the run did something.
+//!
+//! `cargo run --release -p rover --example rtf -- [max_step] [jacobian_reuse]`
+//! (defaults: the parameter files' values).
 
-use contact::NormalCompliance;
+use contact::{ContactModel, NormalCompliance};
+use contact_bekker::{BekkerWong, BekkerWongParams};
+use contact_coulomb::{Coulomb, CoulombParams};
 use contact_pacejka::{Pacejka, PacejkaParams};
 use rover::{Rover, RoverInput, RoverParams};
 use terrain::Profile;
 
-fn main() {
-    let max_step: f64 = std::env::args()
-        .nth(1)
-        .and_then(|a| a.parse().ok())
-        .unwrap_or(1e-3);
-    let mut p =
-        RoverParams::from_toml_str(include_str!("../../../models/rover/tohoku.toml")).unwrap();
-    p.numerics.max_step = max_step;
-    let contact = Pacejka::new(PacejkaParams {
-        compliance: NormalCompliance {
-            stiffness: p.contact.stiffness,
-            damping: p.contact.damping,
-        },
-        ..PacejkaParams::default()
-    })
-    .unwrap();
-    let r = Rover::new(
-        p,
-        Box::new(contact),
-        Box::new(Profile::sinusoid(0.02, 0.3).unwrap()),
-    )
-    .unwrap();
-    let mut st = r.initial_state(0.0, 0.0, 0.0).unwrap();
-    let input = RoverInput {
-        wheel: [4.0; 6],
-        steering: [0.0; 4],
+fn contact(name: &str, p: &RoverParams) -> Box<dyn ContactModel> {
+    let compliance = NormalCompliance {
+        stiffness: p.contact.stiffness,
+        damping: p.contact.damping,
     };
-    let t0 = std::time::Instant::now();
-    for _ in 0..2000 {
-        r.step(&mut st, &input, 0.01).unwrap();
+    match name {
+        "pacejka" => Box::new(
+            Pacejka::new(PacejkaParams {
+                compliance,
+                ..PacejkaParams::default()
+            })
+            .unwrap(),
+        ),
+        "coulomb" => Box::new(
+            Coulomb::new(CoulombParams {
+                friction: p.contact.friction,
+                compliance,
+                ..CoulombParams::default()
+            })
+            .unwrap(),
+        ),
+        _ => Box::new(
+            BekkerWong::new(BekkerWongParams::with_soil(
+                soil::by_key("dry_sand").unwrap().soil,
+            ))
+            .unwrap(),
+        ),
     }
-    let wall = t0.elapsed().as_secs_f64();
-    println!(
-        "max_step {max_step} s: 20 simulated s in {wall:.3} s wall: real-time factor {:.0} (x = {:.2} m)",
-        20.0 / wall,
-        st.position[0]
-    );
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let max_step: Option<f64> = args.get(1).and_then(|a| a.parse().ok());
+    let reuse: Option<u32> = args.get(2).and_then(|a| a.parse().ok());
+    for name in ["tohoku", "mer"] {
+        let text = match name {
+            "tohoku" => include_str!("../../../models/rover/tohoku.toml"),
+            _ => include_str!("../../../models/rover/mer.toml"),
+        };
+        for model in ["pacejka", "coulomb", "bekker_wong"] {
+            for ground in ["flat", "sinusoid"] {
+                let mut p = RoverParams::from_toml_str(text).unwrap();
+                if let Some(h) = max_step {
+                    p.numerics.max_step = h;
+                }
+                if let Some(n) = reuse {
+                    p.numerics.jacobian_reuse = n;
+                }
+                let terrain = match (ground, name) {
+                    ("flat", _) => Profile::flat(0.0).unwrap(),
+                    (_, "tohoku") => Profile::sinusoid(0.02, 0.3).unwrap(),
+                    _ => Profile::sinusoid(0.05, 1.0).unwrap(),
+                };
+                let (h, n) = (p.numerics.max_step, p.numerics.jacobian_reuse);
+                let c = contact(model, &p);
+                let r = Rover::new(p, c, Box::new(terrain)).unwrap();
+                let mut st = match r.initial_state(0.0, 0.0, 0.0) {
+                    Ok(s) => s,
+                    Err(e) => {
+                        println!("{name:7} {model:12} {ground:9}: initial state: {e}");
+                        continue;
+                    }
+                };
+                let w = if name == "tohoku" { 4.0 } else { 2.0 };
+                let input = RoverInput {
+                    wheel: [w; 6],
+                    steering: [0.0; 4],
+                };
+                let t0 = std::time::Instant::now();
+                let mut err = None;
+                for _ in 0..2000 {
+                    if let Err(e) = r.step(&mut st, &input, 0.01) {
+                        err = Some(e);
+                        break;
+                    }
+                }
+                let wall = t0.elapsed().as_secs_f64();
+                let sim = st.time;
+                match err {
+                    None => println!(
+                        "{name:7} {model:12} {ground:9} max_step {h} s reuse {n:2}: real-time factor {:5.0} (x = {:.2} m)",
+                        sim / wall,
+                        st.position[0]
+                    ),
+                    Some(e) => println!(
+                        "{name:7} {model:12} {ground:9} max_step {h} s reuse {n:2}: FAILED after {sim:.2} s: {e}"
+                    ),
+                }
+            }
+        }
+    }
 }

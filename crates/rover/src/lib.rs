@@ -111,7 +111,8 @@ pub mod wall_climb;
 
 pub use kin::{I_BOGIE, I_DELTA, I_SPIN, NDOF};
 pub use model::{
-    Rover, RoverInput, RoverOutputs, RoverState, STEERED_WHEELS, WHEEL_NAMES, WheelOutput,
+    JacobianCache, Rover, RoverInput, RoverOutputs, RoverState, STEERED_WHEELS, WHEEL_NAMES,
+    WheelOutput,
 };
 pub use params::{DriveMode, RockerWheel, RoverParams};
 pub use statics::{quasi_static_normal_forces, static_normal_forces};

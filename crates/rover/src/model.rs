@@ -64,6 +64,29 @@ pub struct RoverState {
     pub velocity: [f64; NDOF],
     /// Integral of the speed error of each wheel's PI controller, rad.
     pub motor_integral: [f64; 6],
+    /// The contact Jacobian reused by the integrator (empty after
+    /// [`Rover::initial_state`]; see the crate docs, "Numerics"). Part of the
+    /// state so that a restored state continues bit-identically.
+    #[serde(default)]
+    pub jacobian: JacobianCache,
+}
+
+/// The contact part of the integrator's Jacobian, `∂f/∂u` and `∂f/∂q`
+/// (mapped onto `u`), kept between internal steps (simplified Newton).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct JacobianCache {
+    /// Contact damping `∂f/∂u`, column-major `NDOF × NDOF`; empty: none yet.
+    pub damping: Vec<f64>,
+    /// Contact stiffness `∂f/∂q`, column-major `NDOF × NDOF`.
+    pub stiffness: Vec<f64>,
+    /// Internal steps taken with it so far.
+    pub age: u32,
+    /// Which contacts (bit `2·wheel + slot`) were active when it was formed.
+    pub pattern: u32,
+    /// Normal force of each contact (index `2·wheel + slot`) then, N.
+    pub normal_force: Vec<f64>,
+    /// Slip speed scale `max(|rω|, |v_x|)` of each contact then, m/s.
+    pub speed: Vec<f64>,
 }
 
 /// Per-wheel outputs.
@@ -176,14 +199,182 @@ struct Evaluation {
     mass: MatN,
     /// Generalized applied forces minus velocity-product inertial forces.
     force: VecN,
-    /// ∂force/∂u.
+    /// ∂force/∂u of the joints and motors (diagonal, always fresh).
     damping: MatN,
-    /// ∂force/∂q mapped onto u (contact penetration stiffness).
+    /// ∂force/∂u of the contacts (fresh when `refreshed`, else zero).
+    contact_damping: MatN,
+    /// Whether the contact Jacobian was formed at this evaluation.
+    refreshed: bool,
+    /// Contact pattern, normal forces and speed scales (see [`JacobianCache`]).
+    pattern: u32,
+    normal_force: [f64; 12],
+    speed: [f64; 12],
+    /// ∂force/∂q mapped onto u (contact penetration stiffness; fresh when
+    /// `refreshed`, else zero).
     stiffness: MatN,
     contacts: [[Option<EvalContact>; 2]; 6],
     motor: [f64; 6],
     motor_saturated: [bool; 6],
     rotation: Matrix3<f64>,
+}
+
+/// Which contact Jacobian an evaluation forms.
+#[derive(Clone, Copy)]
+enum Jac<'a> {
+    /// None (outputs only).
+    No,
+    /// Always a fresh one.
+    Fresh,
+    /// A fresh one only if this cache may no longer be used.
+    Reuse(&'a JacobianCache),
+}
+
+/// What the finite differences of one contact need.
+#[derive(Clone, Copy)]
+struct PendingJac {
+    wheel: usize,
+    body: usize,
+    /// Contact-law inputs `(v_x, v_y, ω, −ḋ)` (see `evaluate`).
+    s_in: [f64; 4],
+    depth: f64,
+    /// Contact wrench `(Fx, Fy, Fn, Mres)` at `s_in`, `depth`.
+    w: [f64; 4],
+    /// Generalized force columns of the wrench components.
+    g_cols: [[f64; NDOF]; 4],
+    /// Contact axes `t_x`, `t_y`, `n` in the chassis frame.
+    dirs: [V3; 3],
+}
+
+/// `(Fx, Fy, Fn, Mres)` of a contact output.
+fn wrench(o: &ContactOutput) -> [f64; 4] {
+    [
+        o.longitudinal_force,
+        o.lateral_force,
+        o.normal_force,
+        o.resistance_torque,
+    ]
+}
+
+impl Rover {
+    /// The contact law at `(v_x, v_y, ω, −ḋ) = s` and `depth`; `checked`
+    /// verifies finiteness (the main evaluation; a NaN in a finite-difference
+    /// probe surfaces as a non-finite state); `settling` drops the
+    /// tangential forces.
+    fn eval_contact(
+        &self,
+        s: &[f64; 4],
+        depth: f64,
+        checked: bool,
+        settling: bool,
+    ) -> Result<ContactOutput, RoverError> {
+        let ci = ContactInput {
+            radius: self.params.geometry.wheel_radius,
+            width: self.params.geometry.wheel_width,
+            omega: s[2],
+            v_x: s[0],
+            v_y: s[1],
+            support: Support::Penetration { depth, rate: s[3] },
+        };
+        let mut out = self.contact.evaluate(&ci).map_err(RoverError::Contact)?;
+        if checked {
+            out = out
+                .check_finite(self.contact.name())
+                .map_err(RoverError::Contact)?;
+        }
+        if settling {
+            out.longitudinal_force = 0.0;
+            out.lateral_force = 0.0;
+            out.resistance_torque = 0.0;
+        }
+        Ok(out)
+    }
+
+    /// Whether `cache` may serve one more internal step: it exists, is
+    /// younger than `numerics.jacobian_reuse` steps, the same contacts are
+    /// active, and no normal force or slip speed scale moved by more than
+    /// `numerics.jacobian_tolerance` (relative) since it was formed.
+    fn cache_still_valid(
+        &self,
+        cache: &JacobianCache,
+        pattern: u32,
+        normal_force: &[f64; 12],
+        speed: &[f64; 12],
+    ) -> bool {
+        let nm = &self.params.numerics;
+        if cache.damping.len() != NDOF * NDOF
+            || cache.stiffness.len() != NDOF * NDOF
+            || cache.normal_force.len() != 12
+            || cache.speed.len() != 12
+            || cache.age >= nm.jacobian_reuse
+            || cache.pattern != pattern
+        {
+            return false;
+        }
+        let tol = nm.jacobian_tolerance;
+        // speeds below 1 mm/s: the slip laws' regularisation scale
+        (0..12).filter(|c| pattern & (1 << c) != 0).all(|c| {
+            (normal_force[c] - cache.normal_force[c]).abs() <= tol * cache.normal_force[c].abs()
+                && (speed[c] - cache.speed[c]).abs() <= tol * cache.speed[c].max(1e-3)
+        })
+    }
+
+    /// Adds one contact's `G (∂w/∂s) B` to `damping` and `G (∂w/∂d) b_d` to
+    /// `stiffness`, `∂w/∂·` by forward differences of the contact law.
+    fn contact_jacobian(
+        &self,
+        pj: &PendingJac,
+        jac: &kin::BodyJac,
+        settling: bool,
+        damping: &mut MatN,
+        stiffness: &mut MatN,
+    ) -> Result<(), RoverError> {
+        let [t_x, t_y, n_c] = pj.dirs;
+        // B rows (4×15): s = B u
+        let mut b_rows = [[0.0; NDOF]; 4];
+        for k in 0..jac.n {
+            let idx = jac.idx[k];
+            b_rows[0][idx] += t_x.dot(&jac.lin[k]);
+            b_rows[1][idx] += t_y.dot(&jac.lin[k]);
+            b_rows[3][idx] -= n_c.dot(&jac.lin[k]);
+        }
+        b_rows[2][I_SPIN + pj.wheel] = 1.0;
+        let w = pj.w;
+        let mut dw_ds = [[0.0; 4]; 4]; // [w][s]
+        for k in 0..4 {
+            let hstep = 1e-7 * (1.0 + pj.s_in[k].abs());
+            let mut s2 = pj.s_in;
+            s2[k] += hstep;
+            let w2 = wrench(&self.eval_contact(&s2, pj.depth, false, settling)?);
+            for m in 0..4 {
+                dw_ds[m][k] = (w2[m] - w[m]) / hstep;
+            }
+        }
+        let hd = 1e-9 + 1e-6 * pj.depth;
+        let w2 = wrench(&self.eval_contact(&pj.s_in, pj.depth + hd, false, settling)?);
+        let dw_dd: [f64; 4] = std::array::from_fn(|m| (w2[m] - w[m]) / hd);
+        // over the wheel Jacobian's non-zero columns only
+        let idx = &jac.idx[..jac.n];
+        for &ia in idx {
+            let mut gd = [0.0; 4]; // row ia of G·D
+            let mut gk = 0.0;
+            for m in 0..4 {
+                let gm = pj.g_cols[m][ia];
+                for k in 0..4 {
+                    gd[k] += gm * dw_ds[m][k];
+                }
+                gk += gm * dw_dd[m];
+            }
+            for &ic in idx {
+                let mut v = 0.0;
+                for k in 0..4 {
+                    v += gd[k] * b_rows[k][ic];
+                }
+                damping[(ia, ic)] += v;
+                stiffness[(ia, ic)] += gk * b_rows[3][ic];
+            }
+        }
+        Ok(())
+    }
 }
 
 fn quat(o: &[f64; 4]) -> UnitQuaternion<f64> {
@@ -256,7 +447,7 @@ impl Rover {
         &self,
         st: &RoverState,
         input: &RoverInput,
-        jacobians: bool,
+        jac_req: Jac<'_>,
         settle: Option<&Settle>,
     ) -> Result<Box<Evaluation>, RoverError> {
         let p = &self.params;
@@ -336,10 +527,14 @@ impl Rover {
             }
             f[I_SPIN + i] += motor[i];
         }
-        // contacts
+        // contacts: forces first (every contact), then, if the Jacobian is to
+        // be formed at this state, its finite differences
         let radius = p.geometry.wheel_radius;
-        let width = p.geometry.wheel_width;
         let mut contacts: [[Option<EvalContact>; 2]; 6] = [[None; 2]; 6];
+        let mut pending: [Option<PendingJac>; 12] = [None; 12];
+        let mut pattern = 0u32;
+        let mut normal_force = [0.0; 12];
+        let mut speed = [0.0; 12];
         for (i, wf) in wheels.iter().enumerate() {
             let centre_w = pos + rot * wf.centre;
             let forward_w = rot * wf.forward;
@@ -366,44 +561,21 @@ impl Rover {
                     omega,
                     -n_c.dot(&v_centre),
                 ];
-                // `checked`: verify finiteness (the main evaluation; a NaN in
-                // a finite-difference probe surfaces as a non-finite state)
-                let eval = |s: &[f64; 4],
-                            depth: f64,
-                            checked: bool|
-                 -> Result<ContactOutput, RoverError> {
-                    let ci = ContactInput {
-                        radius,
-                        width,
-                        omega: s[2],
-                        v_x: s[0],
-                        v_y: s[1],
-                        support: Support::Penetration { depth, rate: s[3] },
-                    };
-                    let out = self.contact.evaluate(&ci).map_err(RoverError::Contact)?;
-                    if !checked {
-                        return Ok(out);
-                    }
-                    out.check_finite(self.contact.name())
-                        .map_err(RoverError::Contact)
-                };
-                let settle_filter = |mut o: ContactOutput| {
-                    if settle.is_some() {
-                        o.longitudinal_force = 0.0;
-                        o.lateral_force = 0.0;
-                        o.resistance_torque = 0.0;
-                    }
-                    o
-                };
-                let out = settle_filter(eval(&s_in, gc.depth, true)?);
+                let out = self.eval_contact(&s_in, gc.depth, true, settle.is_some())?;
                 contacts[i][slot] = Some(EvalContact {
                     ground: *gc,
                     out,
                     v_x: s_in[0],
                 });
-                if out.normal_force <= 0.0 && !jacobians {
+                if out.normal_force <= 0.0 && matches!(jac_req, Jac::No) {
                     continue;
                 }
+                let c = 2 * i + slot;
+                if out.normal_force > 0.0 {
+                    pattern |= 1 << c;
+                }
+                normal_force[c] = out.normal_force;
+                speed[c] = (radius * omega).abs().max(s_in[0].abs());
                 // generalized force columns G (15×4) for w = (Fx, Fy, Fn, Mres)
                 let arm = rot_t * (gc.point - centre_w);
                 let axle = wf.axle;
@@ -413,77 +585,40 @@ impl Rover {
                     jac.add_transpose(e, &perp(arm.cross(e)), &mut g_cols[k]);
                 }
                 jac.add_transpose(&V3::zeros(), &(-axle), &mut g_cols[3]);
-                let w = [
-                    out.longitudinal_force,
-                    out.lateral_force,
-                    out.normal_force,
-                    out.resistance_torque,
-                ];
+                let w = wrench(&out);
                 for k in 0..4 {
                     for (fi, gi) in f.iter_mut().zip(&g_cols[k]) {
                         *fi += gi * w[k];
                     }
                 }
-                if !jacobians {
-                    continue;
+                if !matches!(jac_req, Jac::No) {
+                    pending[c] = Some(PendingJac {
+                        wheel: i,
+                        body: wf.body,
+                        s_in,
+                        depth: gc.depth,
+                        w,
+                        g_cols,
+                        dirs: [t_x, t_y, n_c],
+                    });
                 }
-                // B rows (4×15): s = B u
-                let mut b_rows = [[0.0; NDOF]; 4];
-                for k in 0..jac.n {
-                    let idx = jac.idx[k];
-                    b_rows[0][idx] += t_x.dot(&jac.lin[k]);
-                    b_rows[1][idx] += t_y.dot(&jac.lin[k]);
-                    b_rows[3][idx] -= n_c.dot(&jac.lin[k]);
-                }
-                b_rows[2][I_SPIN + i] = 1.0;
-                // finite-difference Jacobian of the contact law
-                let mut dw_ds = [[0.0; 4]; 4]; // [w][s]
-                for k in 0..4 {
-                    let hstep = 1e-7 * (1.0 + s_in[k].abs());
-                    let mut s2 = s_in;
-                    s2[k] += hstep;
-                    let o2 = settle_filter(eval(&s2, gc.depth, false)?);
-                    let w2 = [
-                        o2.longitudinal_force,
-                        o2.lateral_force,
-                        o2.normal_force,
-                        o2.resistance_torque,
-                    ];
-                    for m in 0..4 {
-                        dw_ds[m][k] = (w2[m] - w[m]) / hstep;
-                    }
-                }
-                let hd = 1e-9 + 1e-6 * gc.depth;
-                let o2 = settle_filter(eval(&s_in, gc.depth + hd, false)?);
-                let w2 = [
-                    o2.longitudinal_force,
-                    o2.lateral_force,
-                    o2.normal_force,
-                    o2.resistance_torque,
-                ];
-                let dw_dd: [f64; 4] = std::array::from_fn(|m| (w2[m] - w[m]) / hd);
-                // damping += G (dw/ds) B ; stiffness += G (dw/dd) b_rate,
-                // over the wheel Jacobian's non-zero columns only
-                let idx = &jac.idx[..jac.n];
-                for &ia in idx {
-                    let mut gd = [0.0; 4]; // row ia of G·D
-                    let mut gk = 0.0;
-                    for m in 0..4 {
-                        let gm = g_cols[m][ia];
-                        for k in 0..4 {
-                            gd[k] += gm * dw_ds[m][k];
-                        }
-                        gk += gm * dw_dd[m];
-                    }
-                    for &ic in idx {
-                        let mut v = 0.0;
-                        for k in 0..4 {
-                            v += gd[k] * b_rows[k][ic];
-                        }
-                        damping[(ia, ic)] += v;
-                        stiffness[(ia, ic)] += gk * b_rows[3][ic];
-                    }
-                }
+            }
+        }
+        let refreshed = match jac_req {
+            Jac::No => false,
+            Jac::Fresh => true,
+            Jac::Reuse(cache) => !self.cache_still_valid(cache, pattern, &normal_force, &speed),
+        };
+        let mut contact_damping = MatN::zeros();
+        if refreshed {
+            for pj in pending.iter().flatten() {
+                self.contact_jacobian(
+                    pj,
+                    &bodies[pj.body].jac,
+                    settle.is_some(),
+                    &mut contact_damping,
+                    &mut stiffness,
+                )?;
             }
         }
         // settling pin: explicit soft springs on world x, y and yaw; the
@@ -512,6 +647,11 @@ impl Rover {
             mass,
             force: VecN::from_column_slice(&f),
             damping,
+            contact_damping,
+            refreshed,
+            pattern,
+            normal_force,
+            speed,
             stiffness,
             contacts,
             motor,
@@ -523,16 +663,29 @@ impl Rover {
     /// One internal step of the linearly implicit Euler method (see crate docs).
     fn internal_step(
         &self,
-        st: &RoverState,
+        st: &mut RoverState,
         input: &RoverInput,
         h: f64,
         t_new: f64,
         settle: Option<&Settle>,
-    ) -> Result<RoverState, RoverError> {
-        let ev = self.evaluate(st, input, true, settle)?;
+    ) -> Result<(), RoverError> {
+        let req = if settle.is_some() {
+            Jac::Fresh
+        } else {
+            Jac::Reuse(&st.jacobian)
+        };
+        let ev = self.evaluate(st, input, req, settle)?;
         let u = VecN::from_column_slice(&st.velocity);
-        let mut a = ev.mass - ev.damping * h - ev.stiffness * (h * h);
-        let mut b = (ev.force + ev.stiffness * u * h) * h;
+        let (c_damp, c_stiff) = if ev.refreshed {
+            (ev.contact_damping, ev.stiffness)
+        } else {
+            (
+                MatN::from_column_slice(&st.jacobian.damping),
+                MatN::from_column_slice(&st.jacobian.stiffness),
+            )
+        };
+        let mut a = ev.mass - (ev.damping + c_damp) * h - c_stiff * (h * h);
+        let mut b = (ev.force + c_stiff * u * h) * h;
         if let Some(s) = settle {
             a += ev.mass * (h * s.alpha);
             b -= ev.mass * u * (h * s.alpha);
@@ -542,7 +695,17 @@ impl Rover {
             what: "singular iteration matrix".into(),
         })?;
         let u_new = u + du;
-        let mut next = st.clone();
+        let mut next = RoverState {
+            time: t_new,
+            position: st.position,
+            orientation: st.orientation,
+            differential: st.differential,
+            bogie: st.bogie,
+            spin_angle: st.spin_angle,
+            velocity: st.velocity,
+            motor_integral: st.motor_integral,
+            jacobian: JacobianCache::default(),
+        };
         for k in 0..NDOF {
             next.velocity[k] = u_new[k];
         }
@@ -566,9 +729,39 @@ impl Rover {
                 next.motor_integral[i] += h * (input.wheel[i] - u_new[I_SPIN + i]);
             }
         }
-        next.time = t_new;
         check_state_finite(&next)?;
-        Ok(next)
+        if settle.is_none() {
+            let (roll, pitch, _) = quat(&next.orientation).euler_angles();
+            if roll.abs() > self.params.limits.max_tilt || pitch.abs() > self.params.limits.max_tilt
+            {
+                return Err(RoverError::TippedOver {
+                    time: next.time,
+                    roll,
+                    pitch,
+                });
+            }
+        }
+        // commit, carrying the contact Jacobian along
+        next.jacobian = std::mem::take(&mut st.jacobian);
+        let cache = &mut next.jacobian;
+        if settle.is_some() {
+            *cache = JacobianCache::default();
+        } else if ev.refreshed {
+            cache.damping.clear();
+            cache.damping.extend_from_slice(ev.contact_damping.as_slice());
+            cache.stiffness.clear();
+            cache.stiffness.extend_from_slice(ev.stiffness.as_slice());
+            cache.normal_force.clear();
+            cache.normal_force.extend_from_slice(&ev.normal_force);
+            cache.speed.clear();
+            cache.speed.extend_from_slice(&ev.speed);
+            cache.pattern = ev.pattern;
+            cache.age = 1;
+        } else {
+            cache.age += 1;
+        }
+        *st = next;
+        Ok(())
     }
 
     /// Advances `state` by the communication step `h` (s) with `input` held
@@ -593,17 +786,7 @@ impl Rover {
             } else {
                 t0 + dt * (k + 1) as f64
             };
-            let next = self.internal_step(state, input, dt, t_new, None)?;
-            let (roll, pitch, _) = quat(&next.orientation).euler_angles();
-            if roll.abs() > self.params.limits.max_tilt || pitch.abs() > self.params.limits.max_tilt
-            {
-                return Err(RoverError::TippedOver {
-                    time: next.time,
-                    roll,
-                    pitch,
-                });
-            }
-            *state = next;
+            self.internal_step(state, input, dt, t_new, None)?;
         }
         Ok(())
     }
@@ -615,7 +798,7 @@ impl Rover {
         input: &RoverInput,
     ) -> Result<RoverOutputs, RoverError> {
         self.check_input(input)?;
-        let ev = self.evaluate(state, input, false, None)?;
+        let ev = self.evaluate(state, input, Jac::No, None)?;
         let p = &self.params;
         let u = &state.velocity;
         let q = quat(&state.orientation);
@@ -736,6 +919,7 @@ impl Rover {
             spin_angle: [0.0; 6],
             velocity: [0.0; NDOF],
             motor_integral: [0.0; 6],
+            jacobian: JacobianCache::default(),
         };
         let input = RoverInput::default();
         let r = self.params.geometry.wheel_radius;
@@ -754,7 +938,7 @@ impl Rover {
         let max_steps = (30.0 / h) as usize;
         let min_steps = (0.5 / h) as usize;
         for k in 0..max_steps {
-            st = self.internal_step(&st, &input, h, 0.0, Some(&settle))?;
+            self.internal_step(&mut st, &input, h, 0.0, Some(&settle))?;
             let vmax = st.velocity.iter().fold(0.0f64, |m, v| m.max(v.abs()));
             if k > min_steps && vmax < 1e-7 {
                 st.velocity = [0.0; NDOF];

@@ -158,6 +158,26 @@ pub struct Numerics {
     /// Largest internal step, s. A communication step `H` is split into
     /// `ceil(H / max_step)` equal steps.
     pub max_step: f64,
+    /// Largest number of internal steps one contact Jacobian (the contact
+    /// part of `∂f/∂u`, `∂f/∂q`, from finite differences) is reused for
+    /// (simplified-Newton / W-method, see the crate docs); 1 refreshes it at
+    /// every step. Default 1 (`1 ≤ n ≤ 1000`).
+    #[serde(default = "default_jacobian_reuse")]
+    pub jacobian_reuse: u32,
+    /// Relative change of a contact's normal force or of its slip speed
+    /// scale `max(|rω|, |v_x|)` since the last refresh that forces a fresh
+    /// contact Jacobian before `jacobian_reuse` steps are up. Default 0.2
+    /// (`0 < tol ≤ 1`).
+    #[serde(default = "default_jacobian_tolerance")]
+    pub jacobian_tolerance: f64,
+}
+
+fn default_jacobian_reuse() -> u32 {
+    1
+}
+
+fn default_jacobian_tolerance() -> f64 {
+    0.2
 }
 
 /// Every parameter of a rocker-bogie rover.
@@ -346,6 +366,19 @@ impl RoverParams {
             self.numerics.max_step,
             self.numerics.max_step > 0.0 && self.numerics.max_step <= 0.01,
             "0 < max_step <= 0.01 s",
+        )?;
+        let reuse = self.numerics.jacobian_reuse;
+        check(
+            "numerics.jacobian_reuse",
+            f64::from(reuse),
+            (1..=1000).contains(&reuse),
+            "1 <= jacobian_reuse <= 1000 internal steps",
+        )?;
+        check(
+            "numerics.jacobian_tolerance",
+            self.numerics.jacobian_tolerance,
+            self.numerics.jacobian_tolerance > 0.0 && self.numerics.jacobian_tolerance <= 1.0,
+            "0 < jacobian_tolerance <= 1",
         )?;
         Ok(())
     }

@@ -280,6 +280,11 @@ impl WallClimbParams {
         self.q_drive().dot(&(self.q_of(th_b) - self.q_of(th_a)))
     }
 
+    /// Height of wheel 1's centre at `θ`, m (on the constraint manifold).
+    pub fn wheel1_height(&self, th: f64) -> f64 {
+        self.q_of(th)[1]
+    }
+
     /// θ̈ of the reduced equation.
     pub fn theta_ddot(&self, th: f64, th_dot: f64) -> f64 {
         let (m, half_dm, f) = self.reduced(th);

@@ -22,11 +22,13 @@ pub const X: u32 = 6;
 pub const V: u32 = 7;
 pub const MOVING: u32 = 8;
 pub const LABEL_OUT: u32 = 9;
+pub const PARTIAL: u32 = 10;
 
 /// Force value that makes the test model panic inside do_step.
 pub const PANIC_FORCE: f64 = 12345.0;
 
 pub struct Oscillator {
+    partial: bool,
     mass: f64,
     stiffness: f64,
     limit: f64,
@@ -90,6 +92,9 @@ fn description() -> ModelDescription {
             Variable::string(LABEL_OUT, "label_out", Output, "")
                 .describe("label echo")
                 .variability(fmi2::Variability::Discrete),
+            Variable::boolean(PARTIAL, "partial_discard", Parameter, false).describe(
+                "end a failing step where it fails (EndedEarly) instead of discarding it",
+            ),
         ],
     )
     .expect("valid test description")
@@ -114,6 +119,7 @@ impl Model for Oscillator {
             ));
         }
         Ok(Oscillator {
+            partial: values.boolean(PARTIAL),
             mass,
             stiffness,
             limit: values.real(LIMIT),
@@ -125,20 +131,20 @@ impl Model for Oscillator {
         Ok(OscState { x: 1.0, v: 0.0 })
     }
 
-    fn do_step(
-        &self,
-        s: &mut OscState,
-        values: &Values,
-        _t: f64,
-        h: f64,
-    ) -> Result<(), ModelError> {
+    fn do_step(&self, s: &mut OscState, values: &Values, t: f64, h: f64) -> Result<(), ModelError> {
         let f = values.real(FORCE);
         if f == PANIC_FORCE {
             panic!("test panic");
         }
         let n = 10;
         let dt = h / n as f64;
-        for _ in 0..n {
+        for k in 0..n {
+            if self.partial && s.x.abs() > self.limit {
+                return Err(ModelError::EndedEarly {
+                    message: format!("|x| = {} m exceeds limit", s.x.abs()),
+                    time: t + dt * k as f64,
+                });
+            }
             let a = (f - self.stiffness * s.x) / self.mass;
             if self.semi_implicit {
                 s.v += dt * a;

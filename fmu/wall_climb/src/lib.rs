@@ -1,0 +1,303 @@
+//! # wall_climb FMU
+//!
+//! The planar wall-climb analysis of the ED4060 multi-terrain vehicle
+//! (seed 002 §6.5.1–6.5.2, [`rover::wall_climb`]): wheel 1 against a vertical
+//! wall, wheels 2 and 3 on the floor, all rolling without slip — six
+//! constraints leave one degree of freedom θ (the angle of link 1). The
+//! reduced Lagrange equation is integrated with classical RK4 at a fixed
+//! internal step; the Lagrange multipliers λ1 (wall force on wheel 1),
+//! λ2, λ3 (floor forces on wheels 2 and 3) and the rolling forces μ1..3 are
+//! outputs. When λ1 turns negative wheel 1 leaves the wall, the constraints
+//! no longer hold and the analysis ends: the step returns fmi2Discard and
+//! `leave_time` holds the interpolated time (seed: 2.73 s).
+//!
+//! The wheel torques are inputs (defaults: the seed's T_u = 280 N·m,
+//! T_v = T_w = 50 N·m per wheel pair); every other number of the seed's
+//! parameter script is a parameter.
+
+use std::sync::OnceLock;
+
+use fmi2::{
+    Causality::*, Environment, Model, ModelDescription, ModelError, ModelInfo, Values, Variable,
+};
+use rover::wall_climb::WallClimbParams;
+use serde::{Deserialize, Serialize};
+
+/// Value references (positions in the table).
+pub mod vr {
+    #![allow(missing_docs)]
+    pub const G: u32 = 0;
+    pub const M_BOX: u32 = 1;
+    pub const I_BOX: u32 = 2;
+    pub const L1: u32 = 3;
+    pub const L2: u32 = 4;
+    pub const L3: u32 = 5;
+    pub const R: u32 = 6;
+    pub const GAMMA: u32 = 7;
+    pub const DELTA: u32 = 8;
+    pub const M1: u32 = 9;
+    pub const M2: u32 = 10;
+    pub const M3: u32 = 11;
+    pub const MW: u32 = 12;
+    pub const THETA0: u32 = 13;
+    pub const DT: u32 = 14;
+    pub const T_U: u32 = 15;
+    pub const T_V: u32 = 16;
+    pub const T_W: u32 = 17;
+    pub const THETA: u32 = 18;
+    pub const THETA_DOT: u32 = 19;
+    pub const WHEEL1_HEIGHT: u32 = 20;
+    pub const LAMBDA1: u32 = 21;
+    pub const LAMBDA2: u32 = 22;
+    pub const LAMBDA3: u32 = 23;
+    pub const MU1: u32 = 24;
+    pub const MU2: u32 = 25;
+    pub const MU3: u32 = 26;
+    pub const ENERGY: u32 = 27;
+    pub const DRIVE_WORK: u32 = 28;
+    pub const LEAVE_TIME: u32 = 29;
+    pub const ON_WALL: u32 = 30;
+}
+
+fn description() -> ModelDescription {
+    use vr::*;
+    let s = WallClimbParams::seed_002();
+    let p = |vr, name, unit, start, desc| {
+        Variable::real(vr, name, Parameter, unit, start)
+            .min(1e-9)
+            .describe(desc)
+    };
+    let ins = [T_U, T_V, T_W];
+    let out = |vr, name, unit, desc| {
+        Variable::real(vr, name, Output, unit, 0.0)
+            .describe(desc)
+            .depends_on(&ins)
+    };
+    let theta0 = s.start_angle().map_or(std::f64::consts::FRAC_PI_4, |a| {
+        a.max(std::f64::consts::FRAC_PI_4)
+    });
+    let vars = vec![
+        p(G, "g", "m/s2", s.g, "Gravitational acceleration (seed 002 section 6.5.2: g = 10)"),
+        p(M_BOX, "m_box", "kg", s.m_box, "Box (chassis) mass M (seed: 40 kg)"),
+        p(I_BOX, "i_box", "kg.m2", s.i_box, "Box moment of inertia I = M (l_1^2 + l_2^2)/12"),
+        p(L1, "l_1", "m", s.l1, "HALF length of link 1, the rocker arm to wheel 1 (seed: 0.75 m)"),
+        p(L2, "l_2", "m", s.l2, "HALF length of link 2, the rocker arm to the bogie (seed: 0.375 m)"),
+        p(L3, "l_3", "m", s.l3, "HALF length of the bogie links 3 and 4 (seed: 0.375 m)"),
+        p(R, "r", "m", s.r, "Wheel radius (seed: (0.2575 + 0.2425)/2 m)"),
+        p(GAMMA, "gamma", "rad", s.gamma, "Angle between links 1 and 2 (seed: pi/2)").display("deg"),
+        p(DELTA, "delta", "rad", s.delta, "Angle between the bogie links 3 and 4 (seed: pi/2)").display("deg"),
+        p(M1, "m_1", "kg", s.m1, "Mass of one link 1: aluminium tube, 2700 kg/m3 * 2 l_1 * pi (0.06^2 - 0.04^2)"),
+        p(M2, "m_2", "kg", s.m2, "Mass of one link 2 (same tube)"),
+        p(M3, "m_3", "kg", s.m3, "Mass of one bogie link (same tube)"),
+        p(MW, "m_w", "kg", s.mw, "Mass of one wheel: aluminium ring 2700 * pi (r1^2 - r2^2) * 0.5 m"),
+        p(THETA0, "theta_0", "rad", theta0, "Initial angle of link 1 (from rest); seed: pi/4").display("deg"),
+        p(DT, "integration_step", "s", 2.5e-4, "Fixed RK4 step of the reduced equation"),
+        Variable::real(T_U, "torque_u", Input, "N.m", s.t_u).describe("Drive torque of the wheel-1 pair T_u (seed: 280 N.m)"),
+        Variable::real(T_V, "torque_v", Input, "N.m", s.t_v).describe("Drive torque of the wheel-2 pair T_v (seed: 50 N.m)"),
+        Variable::real(T_W, "torque_w", Input, "N.m", s.t_w).describe("Drive torque of the wheel-3 pair T_w (seed: 50 N.m)"),
+        out(THETA, "theta", "rad", "Angle of link 1").display("deg"),
+        out(THETA_DOT, "theta_dot", "rad/s", "Rate of the angle of link 1"),
+        out(WHEEL1_HEIGHT, "wheel1_height", "m", "Height of wheel 1's centre climbing the wall"),
+        out(LAMBDA1, "lambda_1", "N", "Lagrange multiplier lambda1: normal force of the wall on wheel 1 (positive pushing it off the wall)"),
+        out(LAMBDA2, "lambda_2", "N", "Lagrange multiplier lambda2: normal force of the floor on wheel 2"),
+        out(LAMBDA3, "lambda_3", "N", "Lagrange multiplier lambda3: normal force of the floor on wheel 3"),
+        out(MU1, "mu_1", "N", "Rolling-constraint (friction) force on wheel 1"),
+        out(MU2, "mu_2", "N", "Rolling-constraint (friction) force on wheel 2"),
+        out(MU3, "mu_3", "N", "Rolling-constraint (friction) force on wheel 3"),
+        out(ENERGY, "energy", "J", "Kinetic plus potential energy"),
+        out(DRIVE_WORK, "drive_work", "J", "Work done by the motors since the start (equals the energy gain)"),
+        Variable::real(LEAVE_TIME, "leave_time", Output, "s", 0.0).describe("Time at which wheel 1 left the wall (lambda1 crossed zero, interpolated); 0 while on the wall"),
+        Variable::boolean(ON_WALL, "on_wall", Output, true).describe("Whether wheel 1 is still against the wall"),
+    ];
+    ModelDescription::new(
+        ModelInfo {
+            model_name: "ED4060WallClimb",
+            model_identifier: "wall_climb",
+            description: "Planar wall climb of the ED4060 rocker-bogie vehicle with Lagrange multipliers (seed 002 section 6.5): normal forces on the three wheels until wheel 1 leaves the wall",
+            version: env!("CARGO_PKG_VERSION"),
+            author: "rover-fmu",
+            start_time: 0.0,
+            stop_time: 3.0,
+            step_size: 0.01,
+        },
+        vec![],
+        vars,
+    )
+    .unwrap_or_else(|e| panic!("wall_climb variable table is invalid: {e}"))
+}
+
+/// The wall-climb model: the seed's parameters, torques read per step.
+pub struct WallClimb {
+    params: WallClimbParams,
+    dt: f64,
+}
+
+/// θ, θ̇, the time, the drive work and the leave time.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ClimbState {
+    time: f64,
+    theta: f64,
+    theta_dot: f64,
+    drive_work: f64,
+    leave_time: Option<f64>,
+}
+
+impl WallClimb {
+    fn with_torques(&self, values: &Values) -> WallClimbParams {
+        WallClimbParams {
+            t_u: values.real(vr::T_U),
+            t_v: values.real(vr::T_V),
+            t_w: values.real(vr::T_W),
+            ..self.params.clone()
+        }
+    }
+}
+
+impl Model for WallClimb {
+    type State = ClimbState;
+
+    fn description() -> &'static ModelDescription {
+        static D: OnceLock<ModelDescription> = OnceLock::new();
+        D.get_or_init(description)
+    }
+
+    fn build(values: &Values, _env: &Environment) -> Result<Self, ModelError> {
+        use vr::*;
+        let r = |v| values.real(v);
+        let params = WallClimbParams {
+            g: r(G),
+            t_u: r(T_U),
+            t_v: r(T_V),
+            t_w: r(T_W),
+            m_box: r(M_BOX),
+            i_box: r(I_BOX),
+            l1: r(L1),
+            l2: r(L2),
+            l3: r(L3),
+            r: r(R),
+            gamma: r(GAMMA),
+            delta: r(DELTA),
+            m1: r(M1),
+            m2: r(M2),
+            m3: r(M3),
+            mw: r(MW),
+        };
+        let dt = r(DT);
+        if dt > 0.01 {
+            return Err(ModelError::out_of_range(
+                "integration_step",
+                dt,
+                "must be <= 0.01 s for the RK4 step to resolve the climb",
+            ));
+        }
+        Ok(WallClimb { params, dt })
+    }
+
+    fn initial_state(&self, values: &Values, start_time: f64) -> Result<ClimbState, ModelError> {
+        let theta = values.real(vr::THETA0);
+        let p = self.with_torques(values);
+        let lambda = p.multipliers(theta, 0.0);
+        if !(lambda[1] > 0.0 && lambda[2] > 0.0) {
+            return Err(ModelError::Invalid(format!(
+                "theta_0 = {theta} rad is not a valid start: the floor does not carry wheels 2 and 3 (lambda2 = {} N, lambda3 = {} N)",
+                lambda[1], lambda[2]
+            )));
+        }
+        Ok(ClimbState {
+            time: start_time,
+            theta,
+            theta_dot: 0.0,
+            drive_work: 0.0,
+            leave_time: None,
+        })
+    }
+
+    fn do_step(
+        &self,
+        s: &mut ClimbState,
+        values: &Values,
+        time: f64,
+        h: f64,
+    ) -> Result<(), ModelError> {
+        if s.leave_time.is_some() {
+            return Err(ModelError::Discard(
+                "wheel 1 has left the wall; the wall-climb constraints no longer hold".into(),
+            ));
+        }
+        let p = self.with_torques(values);
+        let n = (h / self.dt - 1e-9).ceil().max(1.0) as usize;
+        let dt = h / n as f64;
+        let f = |th: f64, w: f64| (w, p.theta_ddot(th, w));
+        let mut lam_prev = p.multipliers(s.theta, s.theta_dot)[0];
+        for k in 0..n {
+            let (th, w) = (s.theta, s.theta_dot);
+            let k1 = f(th, w);
+            let k2 = f(th + 0.5 * dt * k1.0, w + 0.5 * dt * k1.1);
+            let k3 = f(th + 0.5 * dt * k2.0, w + 0.5 * dt * k2.1);
+            let k4 = f(th + dt * k3.0, w + dt * k3.1);
+            s.theta += dt / 6.0 * (k1.0 + 2.0 * k2.0 + 2.0 * k3.0 + k4.0);
+            s.theta_dot += dt / 6.0 * (k1.1 + 2.0 * k2.1 + 2.0 * k3.1 + k4.1);
+            s.drive_work += p.drive_work(th, s.theta);
+            s.time = time + dt * (k + 1) as f64;
+            if !(s.theta.is_finite() && s.theta_dot.is_finite()) {
+                return Err(ModelError::Discard(format!(
+                    "the wall-climb state became non-finite at t = {} s",
+                    s.time
+                )));
+            }
+            let lam = p.multipliers(s.theta, s.theta_dot)[0];
+            if lam_prev > 0.0 && lam <= 0.0 {
+                let t_leave = s.time - dt * lam / (lam - lam_prev);
+                s.leave_time = Some(t_leave);
+                return Err(ModelError::EndedEarly {
+                    message: format!(
+                        "wheel 1 leaves the wall at t = {t_leave:.4} s (lambda1 crossed zero); seed 002 reports 2.73 s"
+                    ),
+                    time: s.time,
+                });
+            }
+            lam_prev = lam;
+        }
+        Ok(())
+    }
+
+    fn outputs(&self, s: &ClimbState, values: &mut Values) -> Result<(), ModelError> {
+        use vr::*;
+        let p = self.with_torques(values);
+        let l = p.multipliers(s.theta, s.theta_dot);
+        for (vr, x) in [
+            (THETA, s.theta),
+            (THETA_DOT, s.theta_dot),
+            (WHEEL1_HEIGHT, p.wheel1_height(s.theta)),
+            (LAMBDA1, l[0]),
+            (LAMBDA2, l[1]),
+            (LAMBDA3, l[2]),
+            (MU1, l[3]),
+            (MU2, l[4]),
+            (MU3, l[5]),
+            (ENERGY, p.energy(s.theta, s.theta_dot)),
+            (DRIVE_WORK, s.drive_work),
+            (LEAVE_TIME, s.leave_time.unwrap_or(0.0)),
+        ] {
+            values.set_real(vr, x);
+        }
+        values.set_boolean(ON_WALL, s.leave_time.is_none());
+        Ok(())
+    }
+}
+
+fmi2::export_fmu!(crate::WallClimb);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn variable_table_is_valid() {
+        assert!(
+            WallClimb::description()
+                .xml()
+                .contains("modelIdentifier=\"wall_climb\"")
+        );
+    }
+}
