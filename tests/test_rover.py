@@ -235,7 +235,7 @@ def test_tipping_over_ends_the_run_with_discard_and_the_time(log):
     last = s.getRealStatus(2)
     assert t <= last <= t + h
     roll, pitch = s.getReal([o.vr["chassis.roll"], o.vr["chassis.pitch"]])
-    assert max(abs(roll), abs(pitch)) > 0.05, "outputs hold the state where it tipped"
+    assert max(abs(roll), abs(pitch)) > 0.045, "outputs hold the last good state, just before the tilt limit"
     s.freeInstance()
     o.cleanup()
 
