@@ -340,7 +340,9 @@ impl Rover {
         b_rows[2][I_SPIN + pj.wheel] = 1.0;
         let w = pj.w;
         let mut dw_ds = [[0.0; 4]; 4]; // [w][s]
-        for k in 0..4 {
+        // settling: only the normal rate enters the contact law
+        let first = if settling { 3 } else { 0 };
+        for k in first..4 {
             let hstep = 1e-7 * (1.0 + pj.s_in[k].abs());
             let mut s2 = pj.s_in;
             s2[k] += hstep;
@@ -555,12 +557,21 @@ impl Rover {
                 }
                 t_x /= tn;
                 let t_y = n_c.cross(&t_x);
-                let s_in = [
-                    t_x.dot(&v_centre),
-                    t_y.dot(&v_centre),
-                    omega,
-                    -n_c.dot(&v_centre),
-                ];
+                // while settling the tangential forces are off, and the
+                // contact sees the wheel at rest tangentially: a slip-
+                // dependent normal-stress distribution (Wong–Reece θm)
+                // would otherwise switch with the sign of the residual
+                // creep speed and the settling would never come to rest
+                let s_in = if settle.is_some() {
+                    [0.0, 0.0, 0.0, -n_c.dot(&v_centre)]
+                } else {
+                    [
+                        t_x.dot(&v_centre),
+                        t_y.dot(&v_centre),
+                        omega,
+                        -n_c.dot(&v_centre),
+                    ]
+                };
                 let out = self.eval_contact(&s_in, gc.depth, true, settle.is_some())?;
                 contacts[i][slot] = Some(EvalContact {
                     ground: *gc,
