@@ -18,7 +18,8 @@ use std::marker::PhantomData;
 use std::path::Path;
 use std::sync::OnceLock;
 
-use contact_registry::{ContactChoice, ContactConfig};
+pub use contact_registry::ContactChoice;
+use contact_registry::ContactConfig;
 use fmi2::{
     Causality::*, EnumItem, EnumType, Environment, Model, ModelDescription, ModelError, ModelInfo,
     ValueRef, Values, Variable,
@@ -1153,4 +1154,59 @@ impl<P: Preset> Model for RoverFmu<P> {
 /// Value reference of a variable by name (for tests and tools).
 pub fn value_reference<P: Preset>(name: &str) -> Option<ValueRef> {
     RoverFmu::<P>::description().by_name(name).map(|v| v.vr)
+}
+
+/// Declares a rover FMU for one parameter set: the [`Preset`] and the
+/// exported FMI functions. Used once per `fmu/rover_*` crate:
+///
+/// ```ignore
+/// rover_fmu::rover_fmu! {
+///     identifier: "rover_mer",
+///     name: "MER-class rover",
+///     description: "…",
+///     parameters: include_str!("../../../models/rover/mer.toml"),
+///     contact: Pacejka,
+///     soil: "mars_pathfinder",
+/// }
+/// ```
+#[macro_export]
+macro_rules! rover_fmu {
+    (
+        identifier: $id:literal,
+        name: $name:literal,
+        description: $desc:literal,
+        parameters: $toml:expr,
+        contact: $contact:ident,
+        soil: $soil:literal $(,)?
+    ) => {
+        /// This FMU's parameter set.
+        pub struct Preset;
+
+        impl $crate::Preset for Preset {
+            const IDENTIFIER: &'static str = $id;
+            const NAME: &'static str = $name;
+            const DESCRIPTION: &'static str = $desc;
+            const PARAMETERS: &'static str = $toml;
+            const CONTACT: $crate::ContactChoice = $crate::ContactChoice::$contact;
+            const SOIL: &'static str = $soil;
+            fn description_cell() -> &'static ::std::sync::OnceLock<::fmi2::ModelDescription> {
+                static CELL: ::std::sync::OnceLock<::fmi2::ModelDescription> =
+                    ::std::sync::OnceLock::new();
+                &CELL
+            }
+        }
+
+        ::fmi2::export_fmu!($crate::RoverFmu<crate::Preset>);
+
+        #[cfg(test)]
+        mod preset_tests {
+            use ::fmi2::Model;
+
+            #[test]
+            fn parameter_set_and_variable_table_are_valid() {
+                let d = $crate::RoverFmu::<super::Preset>::description();
+                assert!(d.xml().contains(concat!("modelIdentifier=\"", $id, "\"")));
+            }
+        }
+    };
 }
