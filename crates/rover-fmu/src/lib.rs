@@ -1196,7 +1196,7 @@ macro_rules! rover_fmu {
             }
         }
 
-        ::fmi2::export_fmu!($crate::RoverFmu<crate::Preset>);
+        ::fmi2::export_fmu!($crate::RoverFmu<Preset>);
 
         #[cfg(test)]
         mod preset_tests {
