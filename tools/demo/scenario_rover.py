@@ -159,3 +159,49 @@ def wall_climb(out: Path) -> None:
         x.grid(alpha=0.3)
     save(fig, out / "wall_climb.png")
     print(f"  wheel 1 leaves the wall at {leave:.4f} s (seed 002: 2.73 s)")
+
+
+SLOPE_CASES = [
+    ("Yoshida (seed 004 law)", {"contact.model": YOSHIDA}),
+    ("Bekker-Wong, dry sand", {"contact.model": BEKKER, "soil.name": 1}),
+    ("Bekker-Wong, LETE sand", {"contact.model": BEKKER, "soil.name": 12}),
+    ("Bekker-Wong, lunar nominal", {"contact.model": BEKKER, "soil.name": 14}),
+]
+
+
+@scenario
+def rover_slope_climb(out: Path) -> None:
+    """Seed 004 EXP-1: the Tohoku test bed on an increasing slope: body speed, wheel speed and slip until it stalls, per soil."""
+    start, rate = 0.3, 0.35
+    fig, ax = plt.subplots(3, 1, figsize=(9, 9), sharex=True)
+    rows, table = [], []
+    for label, contact in SLOPE_CASES:
+        try:
+            r = simulate_fmu(fmu("rover_tohoku"), stop_time=40.0, output_interval=0.05, start_values={
+                "terrain.profile": PROFILE["increasing_slope"], "terrain.x": start, "terrain.rate": rate,
+                "terrain.max_angle": 0.9, "cmd.speed.all": 2.0, **contact},
+                output=["chassis.x", "chassis.vx", "wheel.left_middle.spin_rate", "wheel.left_middle.slip_ratio_drive_negative"])
+        except FMICallException as e:
+            print(f"  {label}: the FMU refused the run ({e})")
+            continue
+        t = np.asarray(r["time"])
+        ax[0].plot(t, 1000 * np.asarray(r["chassis.vx"]), label=label)
+        ax[1].plot(t, 1000 * 0.045 * np.asarray(r["wheel.left_middle.spin_rate"]), label=label)
+        ax[2].plot(t, r["wheel.left_middle.slip_ratio_drive_negative"], label=label)
+        v = np.asarray(r["chassis.vx"])
+        stalled = v < 0.05 * v.max()
+        stop_index = int(np.nonzero(~stalled)[0][-1]) + 1 if (~stalled).any() else len(t) - 1
+        angle = math.degrees(rate * (float(r["chassis.x"][-1]) - start))
+        table.append([label, angle, float(t[min(stop_index, len(t) - 1)])])
+        rows += [[label, float(x["time"]), float(x["chassis.x"]), float(x["chassis.vx"]), float(x["wheel.left_middle.spin_rate"]),
+                  float(x["wheel.left_middle.slip_ratio_drive_negative"])] for x in r]
+        print(f"  {label:28s}: stalls at {angle:5.1f} deg inclination after {table[-1][2]:.1f} s")
+    ax[0].set(ylabel="body velocity (mm/s)", title="Increasing slope (seed 004 EXP-1, Fig. 8): wheels commanded at 2 rad/s")
+    ax[1].set(ylabel="wheel circumference velocity (mm/s)")
+    ax[2].set(ylabel="slip ratio (seed 004 convention)", xlabel="time (s)")
+    for a in ax:
+        a.grid(alpha=0.3)
+        a.legend(fontsize=8)
+    save(fig, out / "rover_slope_climb.png")
+    write_csv(out / "rover_slope_climb.csv", ["contact", "time", "x", "vx", "spin_rate", "slip_drive_negative"], rows)
+    write_csv(out / "rover_slope_climb_stall.csv", ["contact", "stall_inclination_deg", "stall_time_s"], table)
