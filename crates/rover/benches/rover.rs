@@ -1,33 +1,51 @@
 //! Real-time factor of the rover: simulated seconds per wall-clock second,
 //! Tohoku test bed (tohoku.toml) with the Pacejka contact model, speed
 //! control at 4 rad/s, 10 ms communication steps, 1 ms and 1.5 ms internal steps (MER
-//! on a 5 cm / 1 m sinusoid as well). `examples/rtf.rs` prints the same
-//! figure for any internal step.
+//! on a 5 cm / 1 m sinusoid as well), with the parameter files' contact
+//! Jacobian reuse and, for comparison, with a fresh Jacobian at every step
+//! (`_fresh_jacobian`, the integrator before the reuse); MER on flat dry
+//! sand with Bekker–Wong; MER at its parameter file's 2 ms step. `examples/rtf.rs` prints the same figure for
+//! every parameter set, contact model and ground, at any internal step.
 //! Criterion reports the wall time of one simulated second; the real-time
 //! factor is its inverse.
 
-use contact::NormalCompliance;
+use contact::{ContactModel, NormalCompliance};
+use contact_bekker::{BekkerWong, BekkerWongParams};
 use contact_pacejka::{Pacejka, PacejkaParams};
 use criterion::{Criterion, criterion_group, criterion_main};
 use rover::{Rover, RoverInput, RoverParams};
 use terrain::Profile;
 
-fn rover(terrain: Profile, name: &str, max_step: f64) -> Rover {
+fn rover(terrain: Profile, name: &str, max_step: f64, reuse: Option<u32>, soft: bool) -> Rover {
     let text = match name {
         "tohoku" => include_str!("../../../models/rover/tohoku.toml"),
         _ => include_str!("../../../models/rover/mer.toml"),
     };
     let mut p = RoverParams::from_toml_str(text).unwrap();
     p.numerics.max_step = max_step;
-    let contact = Pacejka::new(PacejkaParams {
-        compliance: NormalCompliance {
-            stiffness: p.contact.stiffness,
-            damping: p.contact.damping,
-        },
-        ..PacejkaParams::default()
-    })
-    .unwrap();
-    Rover::new(p, Box::new(contact), Box::new(terrain)).unwrap()
+    if let Some(n) = reuse {
+        p.numerics.jacobian_reuse = n;
+    }
+    let contact: Box<dyn ContactModel> = if soft {
+        Box::new(
+            BekkerWong::new(BekkerWongParams::with_soil(
+                soil::by_key("dry_sand").unwrap().soil,
+            ))
+            .unwrap(),
+        )
+    } else {
+        Box::new(
+            Pacejka::new(PacejkaParams {
+                compliance: NormalCompliance {
+                    stiffness: p.contact.stiffness,
+                    damping: p.contact.damping,
+                },
+                ..PacejkaParams::default()
+            })
+            .unwrap(),
+        )
+    };
+    Rover::new(p, contact, Box::new(terrain)).unwrap()
 }
 
 fn one_simulated_second(c: &mut Criterion) {
@@ -37,40 +55,92 @@ fn one_simulated_second(c: &mut Criterion) {
             "tohoku",
             Profile::flat(0.0).unwrap(),
             1e-3,
+            None,
+            false,
         ),
         (
             "tohoku_bumpy_1ms",
             "tohoku",
             Profile::sinusoid(0.02, 0.3).unwrap(),
             1e-3,
+            None,
+            false,
         ),
         (
             "mer_bumpy_1ms",
             "mer",
             Profile::sinusoid(0.05, 1.0).unwrap(),
             1e-3,
+            None,
+            false,
         ),
         (
             "tohoku_flat_1_5ms",
             "tohoku",
             Profile::flat(0.0).unwrap(),
             1.5e-3,
+            None,
+            false,
         ),
         (
             "tohoku_bumpy_1_5ms",
             "tohoku",
             Profile::sinusoid(0.02, 0.3).unwrap(),
             1.5e-3,
+            None,
+            false,
         ),
         (
             "mer_bumpy_1_5ms",
             "mer",
             Profile::sinusoid(0.05, 1.0).unwrap(),
             1.5e-3,
+            None,
+            false,
+        ),
+        (
+            "tohoku_bumpy_1ms_fresh_jacobian",
+            "tohoku",
+            Profile::sinusoid(0.02, 0.3).unwrap(),
+            1e-3,
+            Some(1),
+            false,
+        ),
+        (
+            "mer_bumpy_1ms_fresh_jacobian",
+            "mer",
+            Profile::sinusoid(0.05, 1.0).unwrap(),
+            1e-3,
+            Some(1),
+            false,
+        ),
+        (
+            "mer_bumpy_2ms",
+            "mer",
+            Profile::sinusoid(0.05, 1.0).unwrap(),
+            2e-3,
+            None,
+            false,
+        ),
+        (
+            "mer_flat_2ms_bekker_dry_sand",
+            "mer",
+            Profile::flat(0.0).unwrap(),
+            2e-3,
+            None,
+            true,
+        ),
+        (
+            "mer_flat_1ms_bekker_dry_sand",
+            "mer",
+            Profile::flat(0.0).unwrap(),
+            1e-3,
+            None,
+            true,
         ),
     ];
-    for (label, name, terrain, max_step) in cases {
-        let r = rover(terrain, name, max_step);
+    for (label, name, terrain, max_step, reuse, soft) in cases {
+        let r = rover(terrain, name, max_step, reuse, soft);
         let start = r.initial_state(0.0, 0.0, 0.0).unwrap();
         let input = RoverInput {
             wheel: [4.0; 6],

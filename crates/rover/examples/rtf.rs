@@ -6,8 +6,9 @@
 //! Tohoku, 5 cm / 1 m for MER). Each row also prints the distance driven, as
 //! a check that the run did something.
 //!
-//! `cargo run --release -p rover --example rtf -- [max_step] [jacobian_reuse]`
-//! (defaults: the parameter files' values).
+//! `cargo run --release -p rover --example rtf -- [max_step] [jacobian_reuse] [case]`
+//! (defaults: the parameter files' values; `-` keeps a default; `case`, e.g.
+//! `tohoku/pacejka/sinusoid`, runs only the cases containing it).
 
 use contact::{ContactModel, NormalCompliance};
 use contact_bekker::{BekkerWong, BekkerWongParams};
@@ -50,6 +51,7 @@ fn main() {
     let args: Vec<String> = std::env::args().collect();
     let max_step: Option<f64> = args.get(1).and_then(|a| a.parse().ok());
     let reuse: Option<u32> = args.get(2).and_then(|a| a.parse().ok());
+    let only = args.get(3).cloned().unwrap_or_default();
     for name in ["tohoku", "mer"] {
         let text = match name {
             "tohoku" => include_str!("../../../models/rover/tohoku.toml"),
@@ -57,6 +59,9 @@ fn main() {
         };
         for model in ["pacejka", "coulomb", "bekker_wong"] {
             for ground in ["flat", "sinusoid"] {
+                if !format!("{name}/{model}/{ground}").contains(&only) {
+                    continue;
+                }
                 let mut p = RoverParams::from_toml_str(text).unwrap();
                 if let Some(h) = max_step {
                     p.numerics.max_step = h;

@@ -64,6 +64,39 @@
 //! integrals and time) lives in [`RoverState`], so restoring a cloned state
 //! continues bit-identically.
 //!
+//! **Jacobian reuse (simplified Newton, a W-method).** The contact part of
+//! `C` and `K` (five extra contact-law evaluations per contact for the finite
+//! differences, plus their assembly) is formed at most every
+//! `numerics.jacobian_reuse` internal steps and reused in between; `M`, the
+//! forces `f`, and the joint and motor terms of `C` are always fresh. A
+//! linearly implicit Euler step with an approximate Jacobian is still
+//! first-order consistent (the Jacobian only enters the `O(h²)` terms,
+//! Hairer & Wanner, *Solving ODEs II*, §IV.7 on W-methods); what the
+//! Jacobian buys is stability of the stiff modes, which holds while it stays
+//! close to the true one. It is therefore refreshed early whenever the set of
+//! active contacts changes (touch-down, lift-off, a second contact in a
+//! corner) or any contact's normal force or slip speed scale
+//! `max(|rω|, |v_x|)` (the scale of the slip laws' slopes, e.g. Pacejka's
+//! `∂Fx/∂v ∝ Fn/max(rω, v)`) moved by more than `numerics.jacobian_tolerance`
+//! (relative, default 20 %) since it was formed. The cache and its age are
+//! part of [`RoverState`] ([`JacobianCache`]), so the schedule counts internal
+//! steps, not communication steps: ten 1 ms calls and one 10 ms call still
+//! give identical results, and a restored state continues bit-identically.
+//! `jacobian_reuse = 1` is the former integrator (fresh Jacobian every step).
+//! The parameter files use 5 (Tohoku, ED4060) and 10 (MER). Accuracy is
+//! unchanged within what the tests resolve: the conservative-glide energy
+//! drift is 0.59 % with reuse 5 against 0.56 % with a fresh Jacobian, the
+//! 1 ms / 0.83 ms step difference of the bump run 2.6e-5 m against 2.4e-5 m.
+//!
+//! **Settling** ([`Rover::initial_state`]) forms a fresh Jacobian at every
+//! step and, since the tangential forces are switched off there, passes the
+//! contact model zero tangential velocity and spin (only the normal rate):
+//! a model whose normal stress depends on the slip (Bekker–Wong: the angle of
+//! maximum stress `θm = (a0 + a1 s)θf`) would otherwise see the seed-000 slip
+//! jump between 0 and ±1 with the sign of a 1e-8 m/s creep speed, its normal
+//! force chatter, and the rover never come to rest (the former
+//! `NoEquilibrium` of the MER set on `mars_pathfinder`).
+//!
 //! # Validation against the seeds (tests/)
 //! * Flat ground at rest: normal forces equal the lever rule of seed 000
 //!   ("Normal Forces") to < 0.1 % once link and wheel weights are included
@@ -83,14 +116,60 @@
 //!   ground at higher speed or lunar gravity; §3 EXP-1 increasing slope: the
 //!   rover stalls where the load-weighted contact slope reaches atan μ and the
 //!   slip (seed 004 convention) tends to −1.
+//! * Bekker–Wong soft soil (tests/soft_soil.rs, MER, dry sand, LETE sand,
+//!   lunar nominal): at rest the normal forces are the static distribution
+//!   and each wheel's sinkage is the one that carries its load alone; on
+//!   flat dry sand the rover drives with a positive slip (0.36 at 2 rad/s);
+//!   on the increasing slope it stalls where the load-weighted contact slope
+//!   is 7.3° / 15.7° / 11.8°, against atan(DP/W) = 7.6° / 15.7° / 12.4° of
+//!   one wheel under the per-wheel static load at slip 1, the seed-004 slip
+//!   tending to −1. Limitation (of the contact model, not handled here): the
+//!   Tohoku test bed's 4 cm wide wheels sink 18–20 mm (0.4 r) in dry sand
+//!   and lunar soil, where the Wong–Reece drawbar pull is negative at every
+//!   slip; as the model's compaction resistance acts towards −x whatever the
+//!   direction of travel, that rover is pushed backwards there.
 //!
 //! # Performance and the internal step
-//! One simulated second of the Tohoku rover with the Pacejka model costs
-//! about 9–12 ms at the default 1 ms internal step on the (shared) build
-//! machine, i.e. ~80–100× real time; 1.5 ms gives ~130×. The 2 ms step is
-//! ~2× faster than 1 ms but not robust with the stiff low-speed Pacejka slip
-//! law (a 20 s run on a sinusoid tipped over), so the parameter files keep
-//! 1 ms. The 200× target is not reached at 1 ms.
+//! Real-time factors (simulated s per wall-clock s, one core of the shared
+//! build machine, so ±20 %; 10 ms communication steps, 20 s runs of
+//! `examples/rtf.rs`, Tohoku at 4 rad/s, MER at 2 rad/s; Bekker–Wong on dry
+//! sand):
+//!
+//! | case | before (1 ms, fresh Jacobian) | now (parameter files) |
+//! |---|---|---|
+//! | Tohoku, Pacejka, flat / sinusoid | 97 / 89 | 151 / 119 (1 ms, reuse 5) |
+//! | Tohoku, Coulomb, flat / sinusoid | 119 / 96 | 157 / 121 (1 ms, reuse 5) |
+//! | Tohoku, Bekker–Wong, flat / sinusoid | 18 / 19 | 25 / 46 (1 ms, reuse 5) |
+//! | MER, Pacejka, flat / sinusoid | 100 / 86 | 319 / 254 (2 ms, reuse 10) |
+//! | MER, Coulomb, flat / sinusoid | 110 / 97 | 333 / 265 (2 ms, reuse 10) |
+//! | MER, Bekker–Wong, flat / sinusoid | 20 / 19 | 122 / 110 (2 ms, reuse 10) |
+//!
+//! The criterion bench (`benches/rover.rs`, wall time per simulated second)
+//! agrees: Tohoku on the sinusoid 10.6 → 8.0 ms, MER on the sinusoid
+//! 11.6 ms (1 ms, fresh) → 4.3 ms (2 ms, reuse 10), MER on flat dry sand
+//! 10.8 ms at 2 ms. The remaining cost per step is mostly the contact
+//! search (the terrain's height at ~20 points per wheel), the kinematics and
+//! mass matrix, and one contact-law evaluation per wheel.
+//!
+//! MER runs at 2 ms: `examples/robustness.rs` (48 runs of 40 s on split
+//! sinusoids, 1–8 rad/s, with and without steering) has no tip-over with
+//! Pacejka or Coulomb at 2 ms and reuse 10, and the distances agree with
+//! the 1 ms runs to 0.14 m in up to 25 m. Tohoku stays at 1 ms: on the same
+//! sweep (scaled to its size) its Pacejka runs tip over in 6 of 48 runs
+//! already at 1 ms with a fresh Jacobian (8 with reuse 5, 14 at 2 ms;
+//! Coulomb: 1 at 2 ms). The traced failure (5 mm / 0.5 m split sinusoid,
+//! 4 rad/s, 1 ms, fresh Jacobian): the rover drifted until its left wheels
+//! ran along the `y = 0` seam of the split terrain (a step of a few mm),
+//! the closest-point search found a 30° second contact on the step edge, a
+//! middle wheel was thrown off and touched down again 2.4 mm deep (270 N);
+//! with dry-tarmac friction saturated past the peak of the magic formula the
+//! finite-difference Jacobian gives the 0.25 kg wheel's spin no implicit
+//! damping, and `h r μ N / I ≈ 47 rad/s` per 1 ms step makes the spin
+//! diverge. On seam-free sinusoids (27 runs) 1 ms and 2 ms fail alike, only
+//! on 3 cm / 0.2 m waves (43° slopes), as does the former integrator. So the
+//! 200× target is met for MER but not for the Tohoku test bed (~120–150×);
+//! making the light-wheel spin mode implicit for saturated friction (e.g. a
+//! dissipative bound on the friction Jacobian) is the open item.
 //!
 //! # Use
 //! ```text

@@ -759,7 +759,9 @@ impl Rover {
             *cache = JacobianCache::default();
         } else if ev.refreshed {
             cache.damping.clear();
-            cache.damping.extend_from_slice(ev.contact_damping.as_slice());
+            cache
+                .damping
+                .extend_from_slice(ev.contact_damping.as_slice());
             cache.stiffness.clear();
             cache.stiffness.extend_from_slice(ev.stiffness.as_slice());
             cache.normal_force.clear();
@@ -906,8 +908,10 @@ impl Rover {
     /// Procedure: zero suspension angles and roll/pitch, chassis height such
     /// that the highest ground point under a wheel centre is touched; then the
     /// dynamics run with the tangential contact forces switched off (so no
-    /// friction pre-stress is locked in), the chassis held in `x`, `y`, yaw by a
-    /// soft pin (10 rad/s, undamped) and mass-proportional damping (8 1/s), until every
+    /// friction pre-stress is locked in, and the contact model sees zero
+    /// tangential velocity and spin, see the crate docs), the chassis held in
+    /// `x`, `y`, yaw by a soft pin (2 rad/s, undamped) and mass-proportional
+    /// damping (8 1/s), until every
     /// velocity is below 1e-7 (at most 30 s of simulated time). The result has
     /// zero velocities, zero controller integrals and time 0.
     pub fn initial_state(&self, x: f64, y: f64, yaw: f64) -> Result<RoverState, RoverError> {

@@ -133,8 +133,15 @@ fn with_damping_the_energy_never_increases() {
 }
 
 fn bump_run(call: f64, total: f64) -> RoverState {
+    bump_run_with(call, total, None)
+}
+
+fn bump_run_with(call: f64, total: f64, reuse: Option<u32>) -> RoverState {
     let mut p = common::params("tohoku");
     p.numerics.max_step = 1e-3;
+    if let Some(n) = reuse {
+        p.numerics.jacobian_reuse = n;
+    }
     let rad = p.geometry.wheel_radius;
     let r = common::rover(p, Profile::bump(rad, 0.2, 0.4).unwrap());
     let mut st = r.initial_state(0.0, 0.0, 0.0).unwrap();
@@ -184,6 +191,29 @@ fn results_do_not_depend_on_the_communication_step() {
         "10 ms vs 2.5 ms calls (different internal step): |dx| = {dx:e} m, attitude difference {dpitch:e} rad"
     );
     assert!(dx < 2e-3 && dpitch < 5e-3);
+}
+
+#[test]
+fn reusing_the_contact_jacobian_changes_the_result_less_than_the_step_size_does() {
+    // the bump climb (impacts, lift-off, touch-down) with a fresh contact
+    // Jacobian at every step and with one reused for up to 5 and 20 steps,
+    // against the change from 1 ms to 0.83 ms internal steps (the first-order
+    // discretization error scale)
+    let fresh = bump_run_with(0.01, 3.0, Some(1));
+    assert_eq!(fresh.jacobian.age, 1, "refreshed at every step");
+    assert!(fresh.position[0] > 0.3, "it drove over the bump");
+    let finer = bump_run_with(0.0025, 3.0, Some(1));
+    let dx_step = (fresh.position[0] - finer.position[0]).abs();
+    for n in [5, 20] {
+        let reused = bump_run_with(0.01, 3.0, Some(n));
+        assert!(reused.jacobian.age >= 1 && reused.jacobian.age <= n);
+        let dx = (fresh.position[0] - reused.position[0]).abs();
+        let dz = (fresh.position[2] - reused.position[2]).abs();
+        println!(
+            "fresh vs reuse {n}: |dx| = {dx:e} m, |dz| = {dz:e} m; 1 ms vs 0.83 ms: |dx| = {dx_step:e} m"
+        );
+        assert!(dx < dx_step && dz < 1e-5);
+    }
 }
 
 #[test]

@@ -134,7 +134,10 @@ fn dp_over_w_max(soil: &str, radius: f64, width: f64, load: f64) -> (f64, f64) {
                 .unwrap();
             (o.longitudinal_force / load, s)
         })
-        .fold((f64::NEG_INFINITY, 0.0), |a, b| if b.0 > a.0 { b } else { a })
+        .fold(
+            (f64::NEG_INFINITY, 0.0),
+            |a, b| if b.0 > a.0 { b } else { a },
+        )
 }
 
 #[test]

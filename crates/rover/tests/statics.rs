@@ -104,3 +104,28 @@ fn parameter_files_load_and_bad_values_are_refused_with_name_value_and_range() {
     let err = rover::RoverParams::from_toml_str("name = 3").unwrap_err();
     assert!(matches!(err, rover::RoverError::Toml(_)));
 }
+
+#[test]
+fn jacobian_reuse_settings_default_to_a_fresh_jacobian_and_are_range_checked() {
+    // a parameter file without them (the format before the reuse) loads with
+    // a fresh contact Jacobian at every step
+    let text = include_str!("../../../models/rover/tohoku.toml")
+        .lines()
+        .filter(|l| !l.starts_with("jacobian_reuse"))
+        .collect::<Vec<_>>()
+        .join("\n");
+    let p = rover::RoverParams::from_toml_str(&text).unwrap();
+    assert_eq!(p.numerics.jacobian_reuse, 1);
+    assert_eq!(p.numerics.jacobian_tolerance, 0.2);
+    let mut p = common::params("tohoku");
+    p.numerics.jacobian_reuse = 0;
+    let err = p.validate().unwrap_err().to_string();
+    assert!(
+        err.contains("numerics.jacobian_reuse") && err.contains("1 <="),
+        "{err}"
+    );
+    let mut p = common::params("tohoku");
+    p.numerics.jacobian_tolerance = 0.0;
+    let err = p.validate().unwrap_err().to_string();
+    assert!(err.contains("numerics.jacobian_tolerance"), "{err}");
+}

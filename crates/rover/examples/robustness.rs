@@ -1,0 +1,88 @@
+//! Robustness sweep of the integrator: 48 runs of 40 simulated seconds
+//! (10 ms calls) on split sinusoids (left and right differ: amplitude ×0.7,
+//! wavelength ×1.3), amplitudes 5-25 mm and wavelengths 0.2-0.5 m (×2.5 for
+//! MER), wheel speeds 1, 4, 8 rad/s (÷√2.5 for MER), with and without 0.3 rad
+//! of front steering; prints each run's distance and largest tilt, tip-overs,
+//! and placements that did not settle.
+//! `cargo run --release -p rover --example robustness -- <max_step> <jacobian_reuse> <tohoku|mer> <pacejka|coulomb>`
+use contact::{ContactModel, NormalCompliance};
+use contact_coulomb::{Coulomb, CoulombParams};
+use contact_pacejka::{Pacejka, PacejkaParams};
+use rover::{Rover, RoverInput, RoverParams};
+use terrain::Profile;
+fn main() {
+    let a: Vec<String> = std::env::args().collect();
+    let h: f64 = a[1].parse().unwrap();
+    let reuse: u32 = a[2].parse().unwrap();
+    let name = a[3].as_str();
+    let model = a[4].as_str();
+    let text = match name {
+        "tohoku" => include_str!("../../../models/rover/tohoku.toml"),
+        _ => include_str!("../../../models/rover/mer.toml"),
+    };
+    let scale = if name == "tohoku" { 1.0 } else { 2.5 };
+    let mut fails = 0;
+    for amp in [0.005, 0.01, 0.02, 0.025] {
+        for wl in [0.2, 0.3, 0.5] {
+            for w in [1.0, 4.0, 8.0] {
+                for steer in [0.0, 0.3] {
+                    let mut p = RoverParams::from_toml_str(text).unwrap();
+                    p.numerics.max_step = h;
+                    p.numerics.jacobian_reuse = reuse;
+                    let comp = NormalCompliance {
+                        stiffness: p.contact.stiffness,
+                        damping: p.contact.damping,
+                    };
+                    let c: Box<dyn ContactModel> = if model == "pacejka" {
+                        Box::new(
+                            Pacejka::new(PacejkaParams {
+                                compliance: comp,
+                                ..PacejkaParams::default()
+                            })
+                            .unwrap(),
+                        )
+                    } else {
+                        Box::new(
+                            Coulomb::new(CoulombParams {
+                                compliance: comp,
+                                friction: p.contact.friction,
+                                ..CoulombParams::default()
+                            })
+                            .unwrap(),
+                        )
+                    };
+                    let terrain = Profile::split(
+                        Profile::sinusoid(amp * scale, wl * scale).unwrap(),
+                        Profile::sinusoid(amp * scale * 0.7, wl * scale * 1.3).unwrap(),
+                    )
+                    .unwrap();
+                    let r = Rover::new(p, c, Box::new(terrain)).unwrap();
+                    let Ok(mut st) = r.initial_state(0.0, 0.0, 0.0) else {
+                        println!("amp {amp} wl {wl}: no equilibrium");
+                        continue;
+                    };
+                    let inp = RoverInput {
+                        wheel: [w / scale.sqrt(); 6],
+                        steering: [steer, steer, 0.0, 0.0],
+                    };
+                    let mut maxp: f64 = 0.0;
+                    let mut res = String::new();
+                    for _ in 0..4000 {
+                        if let Err(e) = r.step(&mut st, &inp, 0.01) {
+                            res = format!("FAIL {e}");
+                            fails += 1;
+                            break;
+                        }
+                        let o = r.outputs(&st, &inp).unwrap();
+                        maxp = maxp.max(o.pitch.abs()).max(o.roll.abs());
+                    }
+                    println!(
+                        "amp {amp} wl {wl} w {w} steer {steer}: x {:.3} y {:.3} maxtilt {:.4} {res}",
+                        st.position[0], st.position[1], maxp
+                    );
+                }
+            }
+        }
+    }
+    println!("{name} {model} h {h} reuse {reuse}: {fails} failures");
+}
