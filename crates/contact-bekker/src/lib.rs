@@ -84,11 +84,24 @@
 //!   `z = r` does not carry it, [`ContactError::NoEquilibrium`]. About 8–9
 //!   stress integrals per call (≈ 11 µs at the default order).
 //!
-//! # Reverse travel
-//! When `rω + v_x < 0` the wheel rolls backwards: the model is evaluated for
-//! the mirrored motion (`−ω`, `−v_x`) and `longitudinal_force` and
-//! `resistance_torque` change sign. `entry_angle` is then the angle at the
-//! leading (physically rear) edge.
+//! # Direction of travel
+//! The steady-state Wong–Reece distribution presumes a wheel advancing into
+//! undisturbed soil: the soil is compacted at the leading edge. Which edge
+//! leads is decided by the heading speed `u = v_x + κ·r·ω`
+//! ([`LEADING_EDGE_SPIN_WEIGHT`] κ = 0.05): a wheel that spins forward while
+//! it barely moves keeps the front edge of its rut leading (so a rover
+//! stalled on a slope keeps its compaction resistance, and stalls where
+//! seed 004 EXP-1 says), but once it slides backwards faster than 5 % of its
+//! circumferential speed, or rolls backwards, the rear edge leads. For
+//! `u < 0` the model is evaluated for the mirrored motion (`−ω`, `−v_x`) and
+//! `longitudinal_force` and `resistance_torque` change sign; `entry_angle` is
+//! then the angle at the leading (physically rear) edge. Across
+//! `|u| <` [`TRAVEL_BLEND_VELOCITY`] the two evaluations are blended
+//! linearly, so the resistance turns round smoothly and cancels for a wheel
+//! at rest. (A real rut keeps a memory of the travel direction that this
+//! memory-less law approximates; before this rule a wheel spinning forward
+//! while sliding back was pushed further back by its own compaction
+//! resistance, a runaway.)
 //!
 //! # Quadrature and its convergence study
 //! The integrand has a kink at `θm` (the stress peak) and, for `n < 1`, an
@@ -158,6 +171,16 @@ pub use closed_form::{
     bekker_compaction_resistance, bekker_plate_sinkage, bekker_pressure, bekker_static_sinkage,
 };
 use contact::quadrature::GaussLegendre;
+
+/// Speed band (m/s) over which the forward and the mirrored evaluation are
+/// blended when the wheel's heading speed changes sign (see the crate docs).
+/// 5 mm/s is far below rover driving speeds and wide enough to keep the
+/// vehicle dynamics smooth through standstill.
+pub const TRAVEL_BLEND_VELOCITY: f64 = 0.005;
+
+/// Weight κ of the circumferential speed in the heading speed `v_x + κ·r·ω`
+/// that decides the leading edge (see the crate docs). Dimensionless.
+pub const LEADING_EDGE_SPIN_WEIGHT: f64 = 0.05;
 
 /// Smallest accepted `quadrature_order` (points per sub-interval).
 pub const MIN_QUADRATURE_ORDER: usize = 2;
@@ -561,6 +584,39 @@ impl ContactModel for BekkerWong {
 
     fn evaluate(&self, input: &ContactInput) -> Result<ContactOutput, ContactError> {
         input.validate()?;
+        // The leading edge, where the soil is compacted, is on the side the
+        // wheel heads for (crate docs, "Direction of travel").
+        let heading = input.v_x + LEADING_EDGE_SPIN_WEIGHT * input.radius * input.omega;
+        let w = (heading / TRAVEL_BLEND_VELOCITY).clamp(-1.0, 1.0);
+        let out = if w >= 1.0 {
+            self.evaluate_directed(input, false)?
+        } else if w <= -1.0 {
+            self.evaluate_directed(input, true)?
+        } else {
+            let f = self.evaluate_directed(input, false)?;
+            let b = self.evaluate_directed(input, true)?;
+            let (a, c) = (0.5 * (1.0 + w), 0.5 * (1.0 - w));
+            let mix = |x: f64, y: f64| a * x + c * y;
+            ContactOutput {
+                normal_force: mix(f.normal_force, b.normal_force),
+                longitudinal_force: mix(f.longitudinal_force, b.longitudinal_force),
+                lateral_force: mix(f.lateral_force, b.lateral_force),
+                resistance_torque: mix(f.resistance_torque, b.resistance_torque),
+                sinkage: mix(f.sinkage, b.sinkage),
+                entry_angle: mix(f.entry_angle, b.entry_angle),
+                exit_angle: mix(f.exit_angle, b.exit_angle),
+            }
+        };
+        out.check_finite(self.name())
+    }
+}
+
+impl BekkerWong {
+    fn evaluate_directed(
+        &self,
+        input: &ContactInput,
+        reverse: bool,
+    ) -> Result<ContactOutput, ContactError> {
         let r = input.radius;
         let b = input.width;
         let k = self.params.soil.bekker_modulus(b);
@@ -572,7 +628,6 @@ impl ContactModel for BekkerWong {
             });
         }
         let r_omega = r * input.omega;
-        let reverse = r_omega + input.v_x < 0.0;
         let (r_omega, v_x) = if reverse {
             (-r_omega, -input.v_x)
         } else {
@@ -632,7 +687,7 @@ impl ContactModel for BekkerWong {
                 exit_angle: res.theta_r,
             }
         };
-        out.check_finite(self.name())
+        Ok(out)
     }
 }
 

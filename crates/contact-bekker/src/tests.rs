@@ -656,3 +656,86 @@ fn invalid_inputs_are_errors_not_panics() {
         .unwrap_err();
     assert!(err.to_string().contains("width"), "{err}");
 }
+
+mod direction_of_travel {
+    use super::super::*;
+    use contact::{ContactInput, ContactModel, Support};
+
+    fn wheel(omega: f64, v_x: f64) -> ContactOutput {
+        let m = BekkerWong::new(BekkerWongParams::default()).unwrap();
+        let input = ContactInput {
+            radius: 0.13,
+            width: 0.16,
+            omega,
+            v_x,
+            v_y: 0.0,
+            support: Support::Penetration {
+                depth: 0.02,
+                rate: 0.0,
+            },
+        };
+        m.evaluate(&input).unwrap()
+    }
+
+    #[test]
+    fn a_wheel_at_rest_feels_no_horizontal_force() {
+        let out = wheel(0.0, 0.0);
+        assert!(out.normal_force > 0.0);
+        assert!(
+            out.longitudinal_force.abs() < 1e-9 * out.normal_force,
+            "{out:?}"
+        );
+    }
+
+    #[test]
+    fn rolling_backwards_mirrors_rolling_forwards() {
+        let f = wheel(2.0, 0.2);
+        let b = wheel(-2.0, -0.2);
+        approx::assert_relative_eq!(
+            b.longitudinal_force,
+            -f.longitudinal_force,
+            max_relative = 1e-12
+        );
+        approx::assert_relative_eq!(
+            b.resistance_torque,
+            -f.resistance_torque,
+            max_relative = 1e-12
+        );
+        approx::assert_relative_eq!(b.normal_force, f.normal_force, max_relative = 1e-12);
+    }
+
+    #[test]
+    fn compaction_resistance_opposes_the_travel_of_a_wheel_spinning_while_sliding_back() {
+        // A towed wheel rolling backwards: resistance points forward (+x).
+        let towed_back = wheel(-0.2 / 0.13, -0.2);
+        assert!(towed_back.longitudinal_force > 0.0, "{towed_back:?}");
+        // Spinning forward while the vehicle slides back (stalled on a slope):
+        // shear and compaction both push forward.
+        let spinning = wheel(2.0, -0.05);
+        assert!(
+            spinning.longitudinal_force > towed_back.longitudinal_force,
+            "{spinning:?}"
+        );
+    }
+
+    #[test]
+    fn the_force_is_continuous_through_standstill() {
+        // Across the blend band the force swings from its backward-travel to
+        // its forward-travel value; sampled at a tenth of the band, no step
+        // may exceed a tenth of that swing (a jump would be the whole swing).
+        let back = wheel(1.0, -2.0 * TRAVEL_BLEND_VELOCITY).longitudinal_force;
+        let fwd = wheel(1.0, 2.0 * TRAVEL_BLEND_VELOCITY).longitudinal_force;
+        let swing = (back - fwd).abs();
+        assert!(swing > 0.0);
+        let mut last = back;
+        for i in -19..=20 {
+            let v = TRAVEL_BLEND_VELOCITY * i as f64 / 10.0;
+            let f = wheel(1.0, v).longitudinal_force;
+            assert!(
+                (f - last).abs() <= 0.1 * swing,
+                "jump at v = {v}: {last} -> {f} (swing {swing})"
+            );
+            last = f;
+        }
+    }
+}
