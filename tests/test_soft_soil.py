@@ -100,3 +100,41 @@ def test_slope_climb_body_stops_while_the_wheels_turn_and_slip_goes_to_minus_one
         assert s[-1] < -0.95, "slip goes to -1 (seed 004 convention)"
         assert w[-1] > 1.5, "the wheels keep turning"
     assert inclination == pytest.approx(math.atan(limit), abs=math.radians(1.5))
+
+
+def wheel_dp_max_over_w(soil: str, radius: float, width: float, load: float) -> float:
+    """The wheel rig's drawbar-pull coefficient at slip 1 (wheel spinning on a
+    stalled carriage) for the rover's wheel and per-wheel load."""
+    r = simulate_fmu(RIG, stop_time=0.01, output_interval=0.01, output=["drawbar_pull_coefficient"],
+                     start_values={"contact.model": BEKKER, "soil.name": SOIL[soil], "rig.radius": radius,
+                                   "rig.width": width, "rig.load": load, "cmd.slip": 1.0, "cmd.reference_speed": 2.0 * radius})
+    return float(r["drawbar_pull_coefficient"][-1])
+
+
+@pytest.mark.parametrize("soil", SOILS)
+def test_mer_slope_climb_on_bekker_wong_soil_stalls_where_the_wheel_runs_out_of_drawbar_pull(soil):
+    """Seed 004 EXP-1 on soft soil: the MER-class rover on an increasing slope
+    stalls (body at rest, wheels turning, slip -> -1) at the inclination whose
+    tangent is the wheel's drawbar-pull coefficient at slip 1, from the
+    wheel rig FMU under the rover's mean wheel load."""
+    md = read_model_description(str(fmu_path("rover_mer")))
+    p = {v.name: float(v.start) for v in md.modelVariables if v.causality == "parameter" and v.type == "Real"}
+    mass = p["chassis.mass"] + 2 * (p["rocker.mass"] + p["bogie.mass"]) + 6 * p["wheel.mass"]
+    dpw = wheel_dp_max_over_w(soil, p["geometry.wheel_radius"], p["geometry.wheel_width"], mass * p["gravity"] / 6)
+    wheels = ["left_front", "left_middle", "left_rear", "right_front", "right_middle", "right_rear"]
+    out = ["chassis.vx", "chassis.x"] + [f"wheel.{w}.{q}" for w in wheels for q in ("normal_force", "contact_angle", "slip_ratio_drive_negative", "spin_rate")]
+    r = simulate_fmu(str(fmu_path("rover_mer")), stop_time=25.0, output_interval=0.05, output=out, start_values={
+        "terrain.profile": 7, "terrain.x": 0.5, "terrain.rate": 0.25, "terrain.max_angle": 1.0,
+        "cmd.speed.all": 2.0, "contact.model": BEKKER, "soil.name": SOIL[soil]})
+    last = r[-1]
+    sn = sum(last[f"wheel.{w}.normal_force"] * math.sin(last[f"wheel.{w}.contact_angle"]) for w in wheels)
+    cn = sum(last[f"wheel.{w}.normal_force"] * math.cos(last[f"wheel.{w}.contact_angle"]) for w in wheels)
+    stall = math.atan2(sn, cn)
+    print(f"MER on {soil}: stalls on a {math.degrees(stall):.2f} deg slope (load-weighted contact angle); "
+          f"wheel rig atan(DP/W at slip 1) = {math.degrees(math.atan(dpw)):.2f} deg (DP/W = {dpw:.3f})")
+    assert last["chassis.x"] > 0.5, "it climbed onto the slope"
+    assert abs(last["chassis.vx"]) < 2e-3, "the body stopped"
+    for w in wheels:
+        assert last[f"wheel.{w}.spin_rate"] > 1.9, "the wheels keep turning"
+        assert last[f"wheel.{w}.slip_ratio_drive_negative"] < -0.95, "slip -> -1 (seed 004 convention)"
+    assert stall == pytest.approx(math.atan(dpw), abs=math.radians(3.0))

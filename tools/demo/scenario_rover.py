@@ -161,23 +161,27 @@ def wall_climb(out: Path) -> None:
     print(f"  wheel 1 leaves the wall at {leave:.4f} s (seed 002: 2.73 s)")
 
 
+# (rover, label, contact): the Tohoku test bed with the seed's own law; the
+# MER-class rover on Bekker-Wong soils (the test bed's 4 cm wide wheels sink
+# 17 mm in dry sand and lunar soil and cannot pull at any slip).
 SLOPE_CASES = [
-    ("Yoshida (seed 004 law)", {"contact.model": YOSHIDA}),
-    ("Bekker-Wong, dry sand", {"contact.model": BEKKER, "soil.name": 1}),
-    ("Bekker-Wong, LETE sand", {"contact.model": BEKKER, "soil.name": 12}),
-    ("Bekker-Wong, lunar nominal", {"contact.model": BEKKER, "soil.name": 14}),
+    ("rover_tohoku", "Tohoku test bed, Yoshida (seed 004 law)", {"contact.model": YOSHIDA}),
+    ("rover_mer", "MER-class, Bekker-Wong, dry sand", {"contact.model": BEKKER, "soil.name": 1}),
+    ("rover_mer", "MER-class, Bekker-Wong, LETE sand", {"contact.model": BEKKER, "soil.name": 12}),
+    ("rover_mer", "MER-class, Bekker-Wong, lunar nominal", {"contact.model": BEKKER, "soil.name": 14}),
 ]
 
 
 @scenario
 def rover_slope_climb(out: Path) -> None:
-    """Seed 004 EXP-1: the Tohoku test bed on an increasing slope: body speed, wheel speed and slip until it stalls, per soil."""
-    start, rate = 0.3, 0.35
+    """Seed 004 EXP-1: rovers on an increasing slope: body speed, wheel speed and slip until they stall, per soil."""
+    start, rate = 0.5, 0.25
     fig, ax = plt.subplots(3, 1, figsize=(9, 9), sharex=True)
     rows, table = [], []
-    for label, contact in SLOPE_CASES:
+    for rover, label, contact in SLOPE_CASES:
+        radius = starts(rover)["geometry.wheel_radius"]
         try:
-            r = simulate_fmu(fmu("rover_tohoku"), stop_time=40.0, output_interval=0.05, start_values={
+            r = simulate_fmu(fmu(rover), stop_time=40.0, output_interval=0.05, start_values={
                 "terrain.profile": PROFILE["increasing_slope"], "terrain.x": start, "terrain.rate": rate,
                 "terrain.max_angle": 0.9, "cmd.speed.all": 2.0, **contact},
                 output=["chassis.x", "chassis.vx", "wheel.left_middle.spin_rate", "wheel.left_middle.slip_ratio_drive_negative"])
@@ -186,7 +190,7 @@ def rover_slope_climb(out: Path) -> None:
             continue
         t = np.asarray(r["time"])
         ax[0].plot(t, 1000 * np.asarray(r["chassis.vx"]), label=label)
-        ax[1].plot(t, 1000 * 0.045 * np.asarray(r["wheel.left_middle.spin_rate"]), label=label)
+        ax[1].plot(t, 1000 * radius * np.asarray(r["wheel.left_middle.spin_rate"]), label=label)
         ax[2].plot(t, r["wheel.left_middle.slip_ratio_drive_negative"], label=label)
         v = np.asarray(r["chassis.vx"])
         stalled = v < 0.05 * v.max()
@@ -195,7 +199,7 @@ def rover_slope_climb(out: Path) -> None:
         table.append([label, angle, float(t[min(stop_index, len(t) - 1)])])
         rows += [[label, float(x["time"]), float(x["chassis.x"]), float(x["chassis.vx"]), float(x["wheel.left_middle.spin_rate"]),
                   float(x["wheel.left_middle.slip_ratio_drive_negative"])] for x in r]
-        print(f"  {label:28s}: stalls at {angle:5.1f} deg inclination after {table[-1][2]:.1f} s")
+        print(f"  {label:40s}: stalls at {angle:5.1f} deg inclination (under the chassis centre) after {table[-1][2]:.1f} s")
     ax[0].set(ylabel="body velocity (mm/s)", title="Increasing slope (seed 004 EXP-1, Fig. 8): wheels commanded at 2 rad/s")
     ax[1].set(ylabel="wheel circumference velocity (mm/s)")
     ax[2].set(ylabel="slip ratio (seed 004 convention)", xlabel="time (s)")
