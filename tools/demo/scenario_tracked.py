@@ -21,8 +21,10 @@ Method (documented in models/tracked/README.md):
   rocker-bogie proxy - steered wheels do not skid, so 6x the wheel's
   self-propelled rolling power at v (no scrubbing).
 
-Each vehicle is one function so that the proxy can be replaced by the rover
-FMU later.
+The rocker-bogie rover itself (the rover_mer FMU) runs next to the proxy:
+its DP/W from its own acceleration from rest at constant wheel speed, its
+steepest slope measured on an increasing slope (the stall of seed 004
+EXP-1), its turning power with Ackermann corner steering.
 """
 from __future__ import annotations
 
@@ -161,11 +163,95 @@ def proxy_turn_power(soil: str, radius: float, speed: float) -> dict:
     return {"power": 6 * t0 * omega, "radius": radius, "speed": speed, "self_propelled_slip": s0}
 
 
+# --- the rocker-bogie rover itself: the rover_mer FMU -----------------------------
+
+ROVER_WHEELS = ["left_front", "left_middle", "left_rear", "right_front", "right_middle", "right_rear"]
+
+
+def rover_start(soil: str) -> dict:
+    path = fmu("rover_mer")
+    return {"contact.model": 4, "soil.name": soil_values(path)[soil]}
+
+
+def rover_wheel_positions() -> dict[str, tuple[float, float]]:
+    """Wheel centres (x, y) in the chassis frame, level pose, from the FMU's geometry parameters."""
+    md = read_model_description(fmu("rover_mer"))
+    p = {v.name: float(v.start) for v in md.modelVariables if v.causality == "parameter" and v.type == "Real"}
+    g = lambda k: p[f"geometry.{k}"]  # noqa: E731
+    front = g("pivot_x") + g("l1") * math.sin(g("gamma") / 2)
+    bogie = g("pivot_x") - g("lb") * math.sin(g("gamma") / 2)
+    arm = g("l2") * math.sin(g("beta") / 2)
+    xs = {"front": front, "middle": bogie + arm, "rear": bogie - arm}
+    half = g("track_width") / 2
+    return {f"{side}_{pos}": (x, half if side == "left" else -half) for side in ("left", "right") for pos, x in xs.items()}
+
+
+def rover_drawbar_curve(soil: str):
+    """(slip, DP/W) of the MER-class rover accelerating from rest with its wheels at 2 rad/s:
+    DP = m du/dt (the chassis speed's rate times the rover's mass), slip of the middle wheel."""
+    path = fmu("rover_mer")
+    md = read_model_description(path)
+    p = {v.name: float(v.start) for v in md.modelVariables if v.causality == "parameter" and v.type == "Real"}
+    mass = p["chassis.mass"] + 2 * (p["rocker.mass"] + p["bogie.mass"]) + 6 * p["wheel.mass"]
+    weight = mass * p["gravity"]
+    r = simulate_fmu(path, stop_time=6.0, output_interval=0.01, start_values={**rover_start(soil), "cmd.speed.all": 2.0},
+                     output=["chassis.vx", "wheel.left_middle.slip_ratio_drive_positive", "wheel.left_middle.spin_rate"])
+    t, v = np.asarray(r["time"]), np.asarray(r["chassis.vx"])
+    spun_up = np.asarray(r["wheel.left_middle.spin_rate"]) > 1.95
+    dpw = np.gradient(v, t) * mass / weight
+    return np.asarray(r["wheel.left_middle.slip_ratio_drive_positive"])[spun_up], dpw[spun_up]
+
+
+def rover_turn_power(soil: str, radius: float, speed: float) -> dict:
+    """Corner steering for a turn about the point (0, R) of the chassis frame, each wheel at the
+    speed of its own circle (Ackermann, no scrub), until steady; the mean drive power."""
+    path = fmu("rover_mer")
+    md = read_model_description(path)
+    r0 = next(float(v.start) for v in md.modelVariables if v.name == "geometry.wheel_radius")
+    yaw_rate = speed / radius
+    sv = rover_start(soil)
+    for w, (x, y) in rover_wheel_positions().items():
+        sv[f"cmd.speed.{w}"] = yaw_rate * math.hypot(x, radius - y) / r0
+        if not w.endswith("middle"):
+            sv[f"cmd.steer.{w}"] = math.atan2(x, radius - y)
+    def run(scale: float):
+        cmd = {k: (x * scale if k.startswith("cmd.speed") else x) for k, x in sv.items()}
+        r = simulate_fmu(path, stop_time=40.0, output_interval=0.05, start_values=cmd,
+                         output=["drive_power", "chassis.wz", "chassis.vx", "chassis.vy"])
+        steady = np.asarray(r["time"]) > 20.0
+        v = float(np.mean(np.hypot(np.asarray(r["chassis.vx"])[steady], np.asarray(r["chassis.vy"])[steady])))
+        w = float(np.mean(np.asarray(r["chassis.wz"])[steady]))
+        return v, w, float(np.mean(np.asarray(r["drive_power"])[steady]))
+
+    # the wheels slip: scale the commands once so the rover runs at `speed`
+    v, w, _ = run(1.0)
+    v, w, power = run(speed / v)
+    return {"power": power, "radius": v / w if w else math.inf, "speed": v}
+
+
+def rover_stall_slope(soil: str) -> float:
+    """The steepest slope the rover climbs, measured: the load-weighted contact
+    slope at which it stalls on an increasing slope (seed 004 EXP-1), deg."""
+    r = simulate_fmu(fmu("rover_mer"), stop_time=25.0, output_interval=0.5, start_values={
+        **rover_start(soil), "terrain.profile": 7, "terrain.x": 0.5, "terrain.rate": 0.25, "terrain.max_angle": 1.0,
+        "cmd.speed.all": 2.0}, output=[f"wheel.{w}.{q}" for w in ROVER_WHEELS for q in ("normal_force", "contact_angle")])
+    last = r[-1]
+    sn = sum(last[f"wheel.{w}.normal_force"] * math.sin(last[f"wheel.{w}.contact_angle"]) for w in ROVER_WHEELS)
+    cn = sum(last[f"wheel.{w}.normal_force"] * math.cos(last[f"wheel.{w}.contact_angle"]) for w in ROVER_WHEELS)
+    return math.degrees(math.atan2(sn, cn))
+
+
 VEHICLES = {
     "tracked": (tracked_drawbar_curve, tracked_turn_power),
     "skid-steer (bekker_wong)": (skid_drawbar_curve, skid_turn_power),
+    "rocker-bogie rover (rover_mer)": (rover_drawbar_curve, rover_turn_power),
     "rocker-bogie proxy (6 x wheel_rig)": (proxy_drawbar_curve, proxy_turn_power),
 }
+
+
+# Vehicles whose steepest slope is measured on an increasing slope instead of
+# estimated from DP_max/W.
+MEASURED_SLOPE = {"rocker-bogie rover (rover_mer)": rover_stall_slope}
 
 
 def at_slip(slip, dp, target: float) -> float:
@@ -189,6 +275,8 @@ def tracked_vs_wheeled(out: Path) -> None:
             dp_rows += [[name, soil, float(a), float(b)] for a, b in zip(slip, dp)]
             dp_max = float(np.max(dp)) if len(dp) else math.nan
             slope = math.degrees(math.atan(dp_max)) if dp_max > 0 else 0.0
+            if name in MEASURED_SLOPE:
+                slope = MEASURED_SLOPE[name](soil)
             p = turn(soil, TURN_RADIUS, TURN_SPEED)
             table.append({"soil": soil, "vehicle": name, "dp20": at_slip(slip, dp, 0.2), "dp_max": dp_max,
                           "slope": slope, "power": p["power"], "radius": p["radius"], "speed": p["speed"]})
@@ -209,7 +297,8 @@ def tracked_vs_wheeled(out: Path) -> None:
               ["soil", "vehicle", "dp_coefficient_at_slip_0.2", "dp_max_coefficient", "max_slope_deg",
                "turn_power_W", "turn_radius_m", "turn_speed_m_s"],
               [[r["soil"], r["vehicle"], r["dp20"], r["dp_max"], r["slope"], r["power"], r["radius"], r["speed"]] for r in table])
-    lines = [f"Vehicles of 174 kg, g = {GRAVITY} m/s^2 (W = {WEIGHT:.1f} N); slope = atan(DP_max/W) (approximation); "
+    lines = [f"Vehicles of 174 kg, g = {GRAVITY} m/s^2 (W = {WEIGHT:.1f} N); slope = atan(DP_max/W) (approximation), "
+             "for the rover FMU the measured stall on an increasing slope; "
              f"turning power at R = {TURN_RADIUS} m, v = {TURN_SPEED} m/s.",
              "",
              "| soil | vehicle | DP/W at slip 0.2 | DP_max/W | max slope (deg) | turning power (W) |",
