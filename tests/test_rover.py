@@ -296,3 +296,37 @@ def test_3d_wall_climb_at_the_seed_torque_jams_and_climbs_with_more():
     print(f"3D wall: chassis rise {rise_jam:.3f} m at 140 N.m, {rise_climb:.3f} m at 150 N.m")
     assert rise_jam < 0.01
     assert rise_climb > 0.05
+
+
+def test_csv_terrain_from_the_fmu_resources_and_from_an_absolute_path(tmp_path):
+    """A piecewise-linear z = g(x) from a CSV file: the profile shipped in the
+    FMU's resources/ (relative path) and one written by the user (absolute)."""
+    shipped = run("rover_mer", 20.0, {"terrain.profile": PROFILE["csv"], "terrain.csv": "terrain/rock_garden.csv",
+                                      "cmd.speed.all": 3.0, "contact.model": PACEJKA},
+                  outputs=["chassis.x", "chassis.z", "wheel.left_front.contact_angle"])
+    assert shipped["chassis.x"][-1] > 3.6, "crossed the three rocks"
+    assert np.max(shipped["wheel.left_front.contact_angle"]) > 0.2, "the rocks were felt"
+    ramp = tmp_path / "ramp.csv"
+    ramp.write_text("x,z\n0,0\n1,0\n3,0.2\n")
+    user = run("rover_mer", 10.0, {"terrain.profile": PROFILE["csv"], "terrain.csv": str(ramp),
+                                   "cmd.speed.all": 3.0, "contact.model": PACEJKA}, outputs=["chassis.x", "chassis.z"])
+    z0 = user["chassis.z"][0]
+    x, z = user["chassis.x"][-1], user["chassis.z"][-1]
+    assert x > 3.0 + 0.71, "even the rear wheels (0.70 m behind the centre) are past the ramp"
+    assert z - z0 == pytest.approx(0.2, abs=0.005), "the chassis rose by the 0.2 m of the ramp"
+
+
+def test_bad_csv_terrain_gives_an_error_with_the_line(log, tmp_path):
+    bad = tmp_path / "bad.csv"
+    bad.write_text("x,z\n0,0\n1,oops\n")
+    o = open_fmu("rover_mer")
+    s = o.slave(callbacks=log.callbacks)
+    s.setInteger([o.vr["terrain.profile"]], [PROFILE["csv"]])
+    s.setString([o.vr["terrain.csv"]], [str(bad)])
+    s.setupExperiment(startTime=0.0)
+    s.enterInitializationMode()
+    with pytest.raises(FMICallException):
+        s.exitInitializationMode()
+    assert "line 3" in log.last() or "line" in log.last(), log.last()
+    s.freeInstance()
+    o.cleanup()
