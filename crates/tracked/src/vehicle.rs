@@ -23,12 +23,12 @@ pub const MAX_SUBSTEPS_PER_STEP: usize = 10_000_000;
 /// zero at the speed limit (torque mode).
 pub const SPEED_LIMIT_BAND: f64 = 0.05;
 
-/// Number of velocity-level unknowns: u, v, r, ω_L, ω_R.
 /// Sub-steps between Jacobian refreshes within one `step` call (the
 /// Jacobian is always rebuilt at the start of a call, so continuation from a
 /// restored state is bit-identical).
 pub const JACOBIAN_REFRESH: usize = 10;
 
+/// Number of velocity-level unknowns: u, v, r, ω_L, ω_R.
 const NV: usize = 5;
 type Vec5 = SVector<f64, NV>;
 type Mat5 = SMatrix<f64, NV, NV>;
