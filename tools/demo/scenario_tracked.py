@@ -264,7 +264,7 @@ def at_slip(slip, dp, target: float) -> float:
 
 @scenario
 def tracked_vs_wheeled(out: Path) -> None:
-    """Tracked vs skid-steer vs rocker-bogie proxy (174 kg, Mars g): DP/W(slip), slope, turning power."""
+    """Tracked vs skid-steer vs the rocker-bogie rover and its wheel proxy (174 kg, Mars g): DP/W(slip), slope, turning power."""
     fig, axes = plt.subplots(1, len(SOILS), figsize=(5 * len(SOILS), 4.2), sharey=True)
     dp_rows, table = [], []
     for ax, soil in zip(axes, SOILS):
