@@ -209,3 +209,31 @@ def rover_slope_climb(out: Path) -> None:
     save(fig, out / "rover_slope_climb.png")
     write_csv(out / "rover_slope_climb.csv", ["contact", "time", "x", "vx", "spin_rate", "slip_drive_negative"], rows)
     write_csv(out / "rover_slope_climb_stall.csv", ["contact", "stall_inclination_deg", "stall_time_s"], table)
+
+
+@scenario
+def rover_double_pid(out: Path) -> None:
+    """Seed 000's double-PID position/velocity control closed around the MER-class rover FMU (co-simulation in Python)."""
+    import double_pid
+
+    fig, ax = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
+    for label, sv in (("flat, Pacejka", {"contact.model": PACEJKA}),
+                      ("sinusoidal ground, Bekker-Wong on Mars soil", {"contact.model": BEKKER, "terrain.profile": PROFILE["sinusoid"],
+                                                                        "terrain.amplitude": 0.05, "terrain.wavelength": 2.0})):
+        t, xr, vr_, x, v, T = double_pid.run(fmu("rover_mer"), start_values=sv)
+        ax[0].plot(t, x, label=f"x, {label}")
+        ax[1].plot(t, v, label=f"v, {label}")
+        ax[2].plot(t, T, label=label)
+        print(f"  {label}: final position error {1000 * abs(x[-1] - xr[-1]):.1f} mm, "
+              f"max velocity error {np.max(np.abs(v - vr_)):.3f} m/s")
+        write_csv(out / f"rover_double_pid_{'flat' if 'flat' in label else 'sinusoid'}.csv",
+                  ["time", "x_ref", "v_ref", "x", "v", "traction"], np.column_stack([t, xr, vr_, x, v, T]).tolist())
+    ax[0].plot(t, xr, "k--", label="reference")
+    ax[1].plot(t, vr_, "k--", label="reference")
+    ax[0].set(ylabel="position (m)", title="Double-PID position and velocity tracking (seed 000) of the MER-class rover FMU")
+    ax[1].set(ylabel="velocity (m/s)")
+    ax[2].set(ylabel="traction command (N)", xlabel="time (s)")
+    for a in ax:
+        a.grid(alpha=0.3)
+        a.legend(fontsize=8)
+    save(fig, out / "rover_double_pid.png")
