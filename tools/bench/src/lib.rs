@@ -4,6 +4,8 @@
 //! The benches need the FMUs built first
 //! (`cargo run --release -p fmu-bundler -- --all`).
 
+#![forbid(unsafe_code)]
+
 use std::path::PathBuf;
 
 use fmu_runner::{Fmu, Instance, InstanceOptions};
