@@ -1,6 +1,6 @@
 //! Example contact plugin: a linear slip-stiffness traction law with
 //! saturation on a linear normal spring, written in Rust against
-//! `crates/contact-plugin/include/rover_contact.h` (ABI version 1).
+//! `crates/contact-plugin/include/rover_contact.h` (ABI version 2).
 //!
 //! It is built as a `cdylib` (`libcontact_plugin_example.so`) and loaded by
 //! `contact_plugin::PluginContact`. It depends on nothing: the structs below
@@ -16,19 +16,22 @@
 //!   `Fx = Fn·clamp(Cσ·σ, −μ, μ)`, `Fy = −Fn·clamp(Cα·α, −μ, μ)`;
 //!   resistance torque `Fx·r`.
 //!
-//! # Parameters (`params` array, in this order)
-//! | # | name | unit | range |
-//! |---|---|---|---|
-//! | 0 | normal stiffness Kw | N/m | > 0 |
-//! | 1 | normal damping Dw | N·s/m | ≥ 0 |
-//! | 2 | longitudinal slip stiffness Cσ | per unit slip | ≥ 0 |
-//! | 3 | lateral slip stiffness Cα | per rad | ≥ 0 |
-//! | 4 | friction limit μ | – | 0 ≤ μ ≤ 10 |
-//! | 5 | *optional* test hook | – | 0, 1 or 2 |
+//! # Parameters (declared through `rover_contact_parameter_info`)
+//! | # | name | unit | default | range |
+//! |---|---|---|---|---|
+//! | 0 | `normal_stiffness` Kw | N/m | 2e5 | [1, 1e9] |
+//! | 1 | `normal_damping` Dw | N.s/m | 2e3 | [0, 1e7] |
+//! | 2 | `slip_stiffness` Cσ | 1 | 5 | [0, 1e3] |
+//! | 3 | `cornering_stiffness` Cα | 1/rad | 5 | [0, 1e3] |
+//! | 4 | `friction` μ | 1 | 0.6 | [0, 10] |
 //!
-//! The test hook exists so the host's error handling can be tested: 0 (or
-//! absent) is normal operation, 1 makes `evaluate` return a NaN longitudinal
-//! force, 2 makes `evaluate` fail with status 1 and a message.
+//! The host checks every value against these ranges before `create`, so
+//! `create` trusts them (it still refuses a wrong count).
+//!
+//! # The torque rule
+//! The resistance torque is `Fx·r`, the moment about the axle of the
+//! traction acting at the contact point (header section 2): the motor pays
+//! `Fx·r·ω = Fx·v + Fx·(rω − v)`, the traction's power plus the slip loss.
 //!
 //! # Safety
 //! The exported functions are the only places with `unsafe` blocks: they turn
@@ -38,11 +41,11 @@
 //! refused. Every body runs inside `catch_unwind`, so no panic crosses the C
 //! boundary.
 
-use std::ffi::{c_char, c_void};
+use std::ffi::{CStr, c_char, c_void};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
 /// `ROVER_CONTACT_ABI_VERSION`.
-const ABI_VERSION: u32 = 1;
+const ABI_VERSION: u32 = 2;
 const SUPPORT_PENETRATION: i32 = 0;
 const SUPPORT_LOAD: i32 = 1;
 const SPEED_FLOOR: f64 = 1.0e-3;
@@ -93,6 +96,71 @@ pub struct RcOutput {
     pub exit_angle: f64,
 }
 
+/// `rc_parameter_info` of the header.
+#[repr(C)]
+#[derive(Debug, Clone, Copy)]
+pub struct RcParameterInfo {
+    /// Identifier (static NUL-terminated text).
+    pub name: *const c_char,
+    /// Unit (static NUL-terminated text).
+    pub unit: *const c_char,
+    /// Description (static NUL-terminated text).
+    pub description: *const c_char,
+    /// Default value.
+    pub default_value: f64,
+    /// Inclusive lower bound.
+    pub min: f64,
+    /// Inclusive upper bound.
+    pub max: f64,
+}
+
+/// One declared parameter: name, unit, description, default, min, max.
+type Declaration = (&'static CStr, &'static CStr, &'static CStr, f64, f64, f64);
+
+/// The declarations, in `params` order.
+const PARAMETERS: [Declaration; 5] = [
+    (
+        c"normal_stiffness",
+        c"N/m",
+        c"Normal spring stiffness Kw: Fn = Kw*depth + Dw*rate under penetration",
+        2.0e5,
+        1.0,
+        1.0e9,
+    ),
+    (
+        c"normal_damping",
+        c"N.s/m",
+        c"Normal damping Dw",
+        2.0e3,
+        0.0,
+        1.0e7,
+    ),
+    (
+        c"slip_stiffness",
+        c"1",
+        c"Longitudinal slip stiffness C_sigma: Fx/Fn = clamp(C_sigma*sigma, -mu, mu)",
+        5.0,
+        0.0,
+        1.0e3,
+    ),
+    (
+        c"cornering_stiffness",
+        c"1/rad",
+        c"Lateral slip stiffness C_alpha: -Fy/Fn = clamp(C_alpha*alpha, -mu, mu)",
+        5.0,
+        0.0,
+        1.0e3,
+    ),
+    (
+        c"friction",
+        c"1",
+        c"Friction limit mu of both forces",
+        0.6,
+        0.0,
+        10.0,
+    ),
+];
+
 /// The validated parameters of one instance.
 #[derive(Debug, Clone, Copy)]
 struct Model {
@@ -101,61 +169,35 @@ struct Model {
     slip_stiffness: f64,
     cornering_stiffness: f64,
     friction: f64,
-    hook: u8,
 }
 
 impl Model {
     fn from_params(p: &[f64]) -> Result<Model, String> {
-        if !(5..=6).contains(&p.len()) {
+        // The host has checked each value against its declared range.
+        let &[
+            stiffness,
+            damping,
+            slip_stiffness,
+            cornering_stiffness,
+            friction,
+        ] = p
+        else {
             return Err(format!(
-                "linear-slip expects 5 or 6 parameters (Kw, Dw, C_sigma, C_alpha, mu[, test_hook]), got {}",
+                "linear-slip declares {} parameters, got {}",
+                PARAMETERS.len(),
                 p.len()
             ));
-        }
-        let check = |i: usize, name: &str, ok: fn(f64) -> bool, rule: &str| {
-            if p[i].is_finite() && ok(p[i]) {
-                Ok(p[i])
-            } else {
-                Err(format!(
-                    "parameter {i} ({name}) = {} is out of range: {rule}",
-                    p[i]
-                ))
-            }
-        };
-        let hook = if p.len() == 6 {
-            check(
-                5,
-                "test_hook",
-                |v| v == 0.0 || v == 1.0 || v == 2.0,
-                "0, 1 or 2",
-            )? as u8
-        } else {
-            0
         };
         Ok(Model {
-            stiffness: check(0, "normal stiffness Kw", |v| v > 0.0, "> 0 N/m")?,
-            damping: check(1, "normal damping Dw", |v| v >= 0.0, ">= 0 N*s/m")?,
-            slip_stiffness: check(2, "slip stiffness C_sigma", |v| v >= 0.0, ">= 0")?,
-            cornering_stiffness: check(
-                3,
-                "cornering stiffness C_alpha",
-                |v| v >= 0.0,
-                ">= 0 per rad",
-            )?,
-            friction: check(
-                4,
-                "friction limit mu",
-                |v| (0.0..=10.0).contains(&v),
-                "0 <= mu <= 10",
-            )?,
-            hook,
+            stiffness,
+            damping,
+            slip_stiffness,
+            cornering_stiffness,
+            friction,
         })
     }
 
     fn evaluate(&self, i: &RcInput) -> Result<RcOutput, String> {
-        if self.hook == 2 {
-            return Err("test hook 2: evaluation failure requested".to_owned());
-        }
         let normal_force = match i.support_mode {
             SUPPORT_PENETRATION if i.depth > 0.0 => {
                 (self.stiffness * i.depth + self.damping * i.rate).max(0.0)
@@ -172,7 +214,7 @@ impl Model {
         let fy = -normal_force * (self.cornering_stiffness * alpha).clamp(-mu, mu);
         Ok(RcOutput {
             normal_force,
-            longitudinal_force: if self.hook == 1 { f64::NAN } else { fx },
+            longitudinal_force: fx,
             lateral_force: fy,
             resistance_torque: fx * i.radius,
             ..RcOutput::default()
@@ -206,6 +248,42 @@ pub extern "C" fn rover_contact_abi_version() -> u32 {
 #[unsafe(no_mangle)]
 pub extern "C" fn rover_contact_name() -> *const c_char {
     c"linear-slip".as_ptr()
+}
+
+/// `uint32_t rover_contact_parameter_count(void)`.
+#[unsafe(no_mangle)]
+pub extern "C" fn rover_contact_parameter_count() -> u32 {
+    PARAMETERS.len() as u32
+}
+
+/// `int32_t rover_contact_parameter_info(uint32_t, rc_parameter_info*)`:
+/// 0 and `*info` filled, or 1 for an index out of range or a NULL `info`.
+///
+/// # Safety
+/// Header contract: `info` is NULL (refused) or a valid, aligned, writable
+/// `rc_parameter_info`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn rover_contact_parameter_info(
+    index: u32,
+    info: *mut RcParameterInfo,
+) -> i32 {
+    let Some(&(name, unit, description, default_value, min, max)) = PARAMETERS.get(index as usize)
+    else {
+        return 1;
+    };
+    // SAFETY: header contract; `as_mut` maps NULL to None.
+    let Some(info) = (unsafe { info.as_mut() }) else {
+        return 1;
+    };
+    *info = RcParameterInfo {
+        name: name.as_ptr(),
+        unit: unit.as_ptr(),
+        description: description.as_ptr(),
+        default_value,
+        min,
+        max,
+    };
+    0
 }
 
 /// `void* rover_contact_create(const double*, size_t, char*, size_t)`.

@@ -10,7 +10,8 @@
 //!    and called first, and nothing else is called unless it returns
 //!    [`ABI_VERSION`](crate::ABI_VERSION)).
 //! 2. `rover_contact_name` returns a NUL-terminated string that lives as long
-//!    as the library.
+//!    as the library; so do the non-NULL strings of the `rc_parameter_info`
+//!    that `rover_contact_parameter_info` fills (copied at once here).
 //! 3. A non-NULL handle from `rover_contact_create` stays valid until it is
 //!    passed to `rover_contact_destroy`, which this module does exactly once
 //!    (in [`Drop`]), after which the handle is never used.
@@ -58,11 +59,40 @@ pub(crate) struct RcOutput {
     pub exit_angle: f64,
 }
 
+/// `rc_parameter_info` of the header: three string pointers, three doubles.
+#[repr(C)]
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct RcParameterInfo {
+    pub name: *const c_char,
+    pub unit: *const c_char,
+    pub description: *const c_char,
+    pub default_value: f64,
+    pub min: f64,
+    pub max: f64,
+}
+
+impl Default for RcParameterInfo {
+    fn default() -> Self {
+        RcParameterInfo {
+            name: std::ptr::null(),
+            unit: std::ptr::null(),
+            description: std::ptr::null(),
+            default_value: f64::NAN,
+            min: f64::NAN,
+            max: f64::NAN,
+        }
+    }
+}
+
 const _: () = assert!(std::mem::size_of::<RcInput>() == 72);
 const _: () = assert!(std::mem::size_of::<RcOutput>() == 56);
+const _: () =
+    assert!(std::mem::size_of::<RcParameterInfo>() == 3 * std::mem::size_of::<usize>() + 24);
 
 type AbiVersionFn = unsafe extern "C" fn() -> u32;
 type NameFn = unsafe extern "C" fn() -> *const c_char;
+type CountFn = unsafe extern "C" fn() -> u32;
+type InfoFn = unsafe extern "C" fn(u32, *mut RcParameterInfo) -> i32;
 type CreateFn = unsafe extern "C" fn(*const f64, usize, *mut c_char, usize) -> *mut c_void;
 type EvaluateFn =
     unsafe extern "C" fn(*mut c_void, *const RcInput, *mut RcOutput, *mut c_char, usize) -> i32;
@@ -82,12 +112,25 @@ pub(crate) enum LoadFailure {
     Version(u32),
     /// `rover_contact_name` returned NULL or non-UTF-8 text.
     BadName,
+    /// A parameter declaration is unusable: its index and why.
+    BadDeclaration(Option<u32>, String),
 }
 
-/// An opened library whose version has been checked and whose five symbols
-/// are resolved.
+/// One parameter declaration as the plugin gave it, strings copied.
+pub(crate) struct RawDeclaration {
+    pub name: String,
+    pub unit: String,
+    pub description: String,
+    pub default_value: f64,
+    pub min: f64,
+    pub max: f64,
+}
+
+/// An opened library whose version has been checked, whose seven symbols
+/// are resolved and whose parameter declarations have been read.
 pub(crate) struct Opened {
     name: String,
+    declarations: Vec<RawDeclaration>,
     create: CreateFn,
     evaluate: EvaluateFn,
     destroy: DestroyFn,
@@ -126,25 +169,71 @@ pub(crate) fn open(path: &Path, expected_version: u32) -> Result<Opened, LoadFai
     let create: CreateFn = unsafe { symbol(&library, "rover_contact_create")? };
     let evaluate: EvaluateFn = unsafe { symbol(&library, "rover_contact_evaluate")? };
     let destroy: DestroyFn = unsafe { symbol(&library, "rover_contact_destroy")? };
-    // SAFETY: invariant 2 — NULL is checked; otherwise a NUL-terminated
-    // string valid while `library` is loaded; it is copied at once.
-    let name = unsafe {
-        let ptr = name_fn();
-        if ptr.is_null() {
-            return Err(LoadFailure::BadName);
+    let count_fn: CountFn = unsafe { symbol(&library, "rover_contact_parameter_count")? };
+    let info_fn: InfoFn = unsafe { symbol(&library, "rover_contact_parameter_info")? };
+    // SAFETY: invariant 2 — a NUL-terminated string valid while `library`
+    // is loaded (or NULL, refused by `text`); it is copied at once.
+    let name = unsafe { text(name_fn()) }.ok_or(LoadFailure::BadName)?;
+    // SAFETY: header signature, a pure function.
+    let count = unsafe { count_fn() };
+    if count > crate::MAX_PARAMETERS {
+        return Err(LoadFailure::BadDeclaration(
+            None,
+            format!(
+                "rover_contact_parameter_count returned {count}; at most {} parameters are allowed",
+                crate::MAX_PARAMETERS
+            ),
+        ));
+    }
+    let mut declarations = Vec::with_capacity(count as usize);
+    for index in 0..count {
+        let mut info = RcParameterInfo::default();
+        // SAFETY: `info` is a valid, aligned, writable rc_parameter_info for
+        // the call; signature per invariant 1.
+        let status = unsafe { info_fn(index, &mut info) };
+        if status != 0 {
+            return Err(LoadFailure::BadDeclaration(
+                Some(index),
+                format!("rover_contact_parameter_info returned {status}"),
+            ));
         }
-        CStr::from_ptr(ptr)
-            .to_str()
-            .map_err(|_| LoadFailure::BadName)?
-            .to_owned()
-    };
+        let field = |what: &str, ptr| {
+            // SAFETY: invariant 2 — NULL or a string that lives as long as
+            // the library; copied at once.
+            unsafe { text(ptr) }.ok_or_else(|| {
+                LoadFailure::BadDeclaration(Some(index), format!("its {what} is NULL or not UTF-8"))
+            })
+        };
+        declarations.push(RawDeclaration {
+            name: field("name", info.name)?,
+            unit: field("unit", info.unit)?,
+            description: field("description", info.description)?,
+            default_value: info.default_value,
+            min: info.min,
+            max: info.max,
+        });
+    }
     Ok(Opened {
         name,
+        declarations,
         create,
         evaluate,
         destroy,
         library,
     })
+}
+
+/// Copies a C string; `None` for NULL or non-UTF-8 text.
+///
+/// # Safety
+/// `ptr` is NULL or points to a NUL-terminated string valid for the call.
+unsafe fn text(ptr: *const c_char) -> Option<String> {
+    if ptr.is_null() {
+        return None;
+    }
+    // SAFETY: forwarded to the caller.
+    let c = unsafe { CStr::from_ptr(ptr) };
+    c.to_str().ok().map(str::to_owned)
 }
 
 /// The message a plugin wrote into `buf` (up to the first NUL).
@@ -162,6 +251,11 @@ impl Opened {
     /// The plugin's self-reported name.
     pub(crate) fn name(&self) -> &str {
         &self.name
+    }
+
+    /// The parameter declarations, in order.
+    pub(crate) fn declarations(&self) -> &[RawDeclaration] {
+        &self.declarations
     }
 
     /// Creates an instance; on failure, the plugin's message.

@@ -1,16 +1,19 @@
 //! Third-party contact models as shared libraries: a versioned C ABI and its
 //! loader.
 //!
-//! # The ABI
-//! The contract is written down, with the frames, units, signs, threading
-//! and error rules, in the C header `include/rover_contact.h` (also
-//! available as [`HEADER`]). A plugin exports five C functions:
+//! # The ABI (version 2)
+//! The contract is written down, with the frames, units, signs, the torque
+//! rule and the energy argument behind it, the parameter declarations,
+//! threading and error rules, in the C header `include/rover_contact.h`
+//! (also available as [`HEADER`]). A plugin exports seven C functions:
 //!
 //! | symbol | job |
 //! |---|---|
 //! | `rover_contact_abi_version` | returns [`ABI_VERSION`] (checked first) |
 //! | `rover_contact_name` | short model name for messages |
-//! | `rover_contact_create` | builds an instance from `double` parameters |
+//! | `rover_contact_parameter_count` | how many parameters it takes (≤ [`MAX_PARAMETERS`]) |
+//! | `rover_contact_parameter_info` | name, unit, description, default, range of one |
+//! | `rover_contact_create` | builds an instance from exactly the declared parameters |
 //! | `rover_contact_evaluate` | `rc_input` → `rc_output`, 0 = ok |
 //! | `rover_contact_destroy` | frees the instance |
 //!
@@ -20,14 +23,19 @@
 //! [`contact::ContactOutput`] field by field.
 //!
 //! # The loader
-//! [`PluginContact::load`] opens a library, checks its ABI version, resolves
-//! the symbols and creates one instance; [`PluginContact`] implements
+//! [`PluginLibrary::open`] opens a library, checks its ABI version, resolves
+//! the symbols and reads (and checks) the parameter declarations;
+//! [`PluginLibrary::instantiate`] checks the values against them and
+//! creates one instance, a [`PluginContact`], which implements
 //! [`contact::ContactModel`], so a vehicle drives on a plugin like on any
-//! built-in law. Every answer is checked: a non-zero status becomes
-//! [`contact::ContactError::Plugin`] with the plugin's message, non-finite
-//! values [`contact::ContactError::NonFinite`], a negative normal force or
-//! sinkage [`contact::ContactError::Plugin`]. Dropping the model destroys the
-//! instance, then unloads the library.
+//! built-in law. [`PluginContact::load`] does both. Every answer is checked:
+//! a non-zero status, a non-finite value, a negative normal force or
+//! sinkage becomes [`contact::ContactError::Plugin`] naming the plugin and
+//! the field (the FMUs answer it with fmi2Error). Dropping the model
+//! destroys the instance, then unloads the library.
+//!
+//! [`resolve_library`] turns a platform-neutral library name
+//! (`"contact_plugin_example"`) into this platform's file name.
 //!
 //! All `unsafe` code lives in the private `ffi` module, which states the
 //! invariants it relies on.
@@ -40,7 +48,10 @@ use contact::{ContactError, ContactInput, ContactModel, ContactOutput, Support};
 mod ffi;
 
 /// The ABI version this loader implements (`ROVER_CONTACT_ABI_VERSION`).
-pub const ABI_VERSION: u32 = 1;
+pub const ABI_VERSION: u32 = 2;
+
+/// The most parameters a plugin may declare (`RC_MAX_PARAMETERS`).
+pub const MAX_PARAMETERS: u32 = 8;
 
 /// `support_mode` value for [`Support::Penetration`].
 pub const SUPPORT_PENETRATION: i32 = 0;
@@ -48,9 +59,11 @@ pub const SUPPORT_PENETRATION: i32 = 0;
 pub const SUPPORT_LOAD: i32 = 1;
 
 /// The names of the symbols every plugin exports.
-pub const SYMBOLS: [&str; 5] = [
+pub const SYMBOLS: [&str; 7] = [
     "rover_contact_abi_version",
     "rover_contact_name",
+    "rover_contact_parameter_count",
+    "rover_contact_parameter_info",
     "rover_contact_create",
     "rover_contact_evaluate",
     "rover_contact_destroy",
@@ -89,8 +102,9 @@ pub enum PluginError {
     },
     /// The plugin was built for another ABI version.
     #[error(
-        "contact plugin '{}' implements ABI version {found}, this host expects version {expected}",
-        path.display()
+        "contact plugin '{}' implements ABI version {found}, this host expects version {expected}{}",
+        path.display(),
+        if *found == 1 { " (version 1 plugins do not declare their parameters: rebuild against rover_contact.h version 2, which adds rover_contact_parameter_count and rover_contact_parameter_info)" } else { "" }
     )]
     VersionMismatch {
         /// The path given.
@@ -106,6 +120,27 @@ pub enum PluginError {
         /// The path given.
         path: PathBuf,
     },
+    /// A parameter declaration is unusable (see the header, section 4).
+    #[error("contact plugin '{}': {}{reason}", path.display(), index.map(|i| format!("parameter declaration {i}: ")).unwrap_or_default())]
+    BadDeclaration {
+        /// The path given.
+        path: PathBuf,
+        /// The index of the declaration (none: the count itself).
+        index: Option<u32>,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// The values handed to [`PluginLibrary::instantiate`] do not match the
+    /// declarations (count, or a value outside its declared range).
+    #[error("contact plugin '{model}' ('{}'): {message}", path.display())]
+    BadParameters {
+        /// The path given.
+        path: PathBuf,
+        /// The plugin's name.
+        model: String,
+        /// Which values and why, naming each parameter.
+        message: String,
+    },
     /// `rover_contact_create` returned NULL.
     #[error("contact plugin '{model}' ('{}') refused its parameters: {message}", path.display())]
     CreateFailed {
@@ -118,29 +153,108 @@ pub enum PluginError {
     },
 }
 
-/// A contact model implemented by a shared library (see the crate docs).
-pub struct PluginContact {
-    name: String,
-    path: PathBuf,
-    instance: ffi::Instance,
+/// One parameter as a plugin declares it (header section 4).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ParameterInfo {
+    /// Identifier, e.g. `normal_stiffness`.
+    pub name: String,
+    /// Unit (FMI unit text; `1` for dimensionless).
+    pub unit: String,
+    /// One sentence.
+    pub description: String,
+    /// The value the plugin suggests; finite and within `[min, max]`.
+    pub default: f64,
+    /// Inclusive lower bound (`-inf`: none).
+    pub min: f64,
+    /// Inclusive upper bound (`inf`: none).
+    pub max: f64,
 }
 
-impl std::fmt::Debug for PluginContact {
+impl ParameterInfo {
+    /// Whether `value` is finite and within `[min, max]`.
+    pub fn accepts(&self, value: f64) -> bool {
+        value.is_finite() && self.min <= value && value <= self.max
+    }
+
+    /// `[min, max]` as text (`-inf`/`inf` for a missing bound).
+    pub fn range(&self) -> String {
+        format!("[{}, {}]", self.min, self.max)
+    }
+
+    /// `name [unit]`.
+    pub fn label(&self) -> String {
+        format!("{} [{}]", self.name, self.unit)
+    }
+
+    /// Why `value` is refused: `None` when [`ParameterInfo::accepts`] it.
+    /// The text names the parameter, its value, the range and the default.
+    pub fn refusal(&self, value: f64) -> Option<String> {
+        (!self.accepts(value)).then(|| {
+            format!(
+                "{} = {value} is outside the declared range {} (the plugin's default is {})",
+                self.label(),
+                self.range(),
+                self.default
+            )
+        })
+    }
+
+    fn check_declaration(&self) -> Result<(), String> {
+        let identifier = !self.name.is_empty()
+            && self
+                .name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '_');
+        if !identifier {
+            return Err(format!(
+                "name '{}' is not an identifier (ASCII letters, digits, '_')",
+                self.name
+            ));
+        }
+        if self.min.is_nan() || self.max.is_nan() || self.min > self.max {
+            return Err(format!(
+                "'{}' has the range {}: min and max must be numbers with min <= max",
+                self.name,
+                self.range()
+            ));
+        }
+        if !self.accepts(self.default) {
+            return Err(format!(
+                "'{}' has the default {}, which is not finite or outside its range {}",
+                self.name,
+                self.default,
+                self.range()
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// An opened plugin library: version checked, symbols resolved, parameter
+/// declarations read and checked; not yet instantiated.
+pub struct PluginLibrary {
+    name: String,
+    path: PathBuf,
+    parameters: Vec<ParameterInfo>,
+    opened: ffi::Opened,
+}
+
+impl std::fmt::Debug for PluginLibrary {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("PluginContact")
+        f.debug_struct("PluginLibrary")
             .field("name", &self.name)
             .field("path", &self.path)
+            .field("parameters", &self.parameters)
             .finish_non_exhaustive()
     }
 }
 
-impl PluginContact {
-    /// Loads the plugin at `path` and creates one model instance from
-    /// `params` (their meaning is defined by the plugin).
+impl PluginLibrary {
+    /// Opens the plugin at `path` and reads its declarations.
     ///
     /// The library's initialisers run during loading: only load plugins
     /// you trust, as you would any native code.
-    pub fn load(path: &Path, params: &[f64]) -> Result<PluginContact, PluginError> {
+    pub fn open(path: &Path) -> Result<PluginLibrary, PluginError> {
         let owned = || path.to_path_buf();
         if !path.is_file() {
             return Err(PluginError::NotFound { path: owned() });
@@ -161,26 +275,179 @@ impl PluginContact {
                 expected: ABI_VERSION,
             },
             ffi::LoadFailure::BadName => PluginError::InvalidName { path: owned() },
-        })?;
-        let name = opened.name().to_owned();
-        let instance = opened
-            .create(params)
-            .map_err(|message| PluginError::CreateFailed {
+            ffi::LoadFailure::BadDeclaration(index, reason) => PluginError::BadDeclaration {
                 path: owned(),
+                index,
+                reason,
+            },
+        })?;
+        let parameters: Vec<ParameterInfo> = opened
+            .declarations()
+            .iter()
+            .map(|d| ParameterInfo {
+                name: d.name.clone(),
+                unit: d.unit.clone(),
+                description: d.description.clone(),
+                default: d.default_value,
+                min: d.min,
+                max: d.max,
+            })
+            .collect();
+        for (i, p) in parameters.iter().enumerate() {
+            let bad = |reason| PluginError::BadDeclaration {
+                path: owned(),
+                index: Some(i as u32),
+                reason,
+            };
+            p.check_declaration().map_err(bad)?;
+            if parameters[..i].iter().any(|q| q.name == p.name) {
+                return Err(bad(format!("the name '{}' is declared twice", p.name)));
+            }
+        }
+        Ok(PluginLibrary {
+            name: opened.name().to_owned(),
+            path: owned(),
+            parameters,
+            opened,
+        })
+    }
+
+    /// The plugin's self-reported name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The file it was opened from.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// The declared parameters, in order.
+    pub fn parameters(&self) -> &[ParameterInfo] {
+        &self.parameters
+    }
+
+    /// The declared defaults, in order.
+    pub fn defaults(&self) -> Vec<f64> {
+        self.parameters.iter().map(|p| p.default).collect()
+    }
+
+    /// Creates the model instance from exactly the declared parameters,
+    /// each within its declared range (all refusals in one message).
+    pub fn instantiate(self, values: &[f64]) -> Result<PluginContact, PluginError> {
+        let bad = |message| PluginError::BadParameters {
+            path: self.path.clone(),
+            model: self.name.clone(),
+            message,
+        };
+        if values.len() != self.parameters.len() {
+            return Err(bad(format!(
+                "it declares {} parameters ({}), {} were given",
+                self.parameters.len(),
+                self.parameters
+                    .iter()
+                    .map(|p| p.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                values.len()
+            )));
+        }
+        let refusals: Vec<String> = self
+            .parameters
+            .iter()
+            .zip(values)
+            .enumerate()
+            .filter_map(|(i, (p, &v))| p.refusal(v).map(|why| format!("parameter {i}, {why}")))
+            .collect();
+        if !refusals.is_empty() {
+            return Err(bad(refusals.join("; ")));
+        }
+        let PluginLibrary {
+            name, path, opened, ..
+        } = self;
+        let instance = opened
+            .create(values)
+            .map_err(|message| PluginError::CreateFailed {
+                path: path.clone(),
                 model: name.clone(),
                 message,
             })?;
         Ok(PluginContact {
             name,
-            path: owned(),
+            path,
             instance,
         })
+    }
+}
+
+/// A contact model implemented by a shared library (see the crate docs).
+pub struct PluginContact {
+    name: String,
+    path: PathBuf,
+    instance: ffi::Instance,
+}
+
+impl std::fmt::Debug for PluginContact {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("PluginContact")
+            .field("name", &self.name)
+            .field("path", &self.path)
+            .finish_non_exhaustive()
+    }
+}
+
+impl PluginContact {
+    /// Opens the plugin at `path` and creates one model instance from
+    /// `params`: exactly the declared parameters, in order
+    /// ([`PluginLibrary::open`] then [`PluginLibrary::instantiate`]).
+    pub fn load(path: &Path, params: &[f64]) -> Result<PluginContact, PluginError> {
+        PluginLibrary::open(path)?.instantiate(params)
     }
 
     /// The file the plugin was loaded from.
     pub fn path(&self) -> &Path {
         &self.path
     }
+
+    fn fault(&self, message: String) -> ContactError {
+        ContactError::Plugin {
+            model: self.name.clone(),
+            message,
+        }
+    }
+}
+
+/// The file a `contact.plugin.path`-style setting names, resolved against
+/// `dir` (an FMU's `resources/`) when it is relative.
+///
+/// A bare name — no `/`, `\` or `.` — is a platform-neutral library name:
+/// `"my_model"` becomes `libmy_model.so` on Linux, `my_model.dll` on
+/// Windows, `libmy_model.dylib` on macOS. Anything else is a file name or
+/// path used as given. An empty setting stays empty.
+pub fn resolve_library(setting: &str, dir: Option<&Path>) -> PathBuf {
+    if setting.is_empty() {
+        return PathBuf::new();
+    }
+    let bare = !setting.contains(['/', '\\', '.']);
+    let file = if bare {
+        PathBuf::from(library_file_name(setting))
+    } else {
+        PathBuf::from(setting)
+    };
+    match dir {
+        Some(dir) if file.is_relative() => dir.join(file),
+        _ => file,
+    }
+}
+
+/// This platform's file name of the library `name` (`lib<name>.so`,
+/// `<name>.dll`, `lib<name>.dylib`).
+pub fn library_file_name(name: &str) -> String {
+    format!(
+        "{}{name}{}",
+        std::env::consts::DLL_PREFIX,
+        std::env::consts::DLL_SUFFIX
+    )
 }
 
 fn to_ffi(input: &ContactInput) -> ffi::RcInput {
@@ -213,9 +480,10 @@ impl ContactModel for PluginContact {
         let raw = self
             .instance
             .evaluate(&to_ffi(input))
-            .map_err(|(status, message)| ContactError::Plugin {
-                model: self.name.clone(),
-                message: format!("rover_contact_evaluate returned {status}: {message}"),
+            .map_err(|(status, message)| {
+                self.fault(format!(
+                    "rover_contact_evaluate returned {status}: {message}"
+                ))
             })?;
         let out = ContactOutput {
             normal_force: raw.normal_force,
@@ -225,14 +493,22 @@ impl ContactModel for PluginContact {
             sinkage: raw.sinkage,
             entry_angle: raw.entry_angle,
             exit_angle: raw.exit_angle,
-        }
-        .check_finite(&self.name)?;
+        };
+        // A bad answer is the plugin's fault, not the vehicle's: one error
+        // kind (Plugin) for all of them, naming the field.
+        let out = out.check_finite(&self.name).map_err(|e| match e {
+            ContactError::NonFinite {
+                quantity, value, ..
+            } => self.fault(format!(
+                "rover_contact_evaluate returned a non-finite {quantity} ({value})"
+            )),
+            other => other,
+        })?;
         for (quantity, value) in [("normal_force", out.normal_force), ("sinkage", out.sinkage)] {
             if value < 0.0 {
-                return Err(ContactError::Plugin {
-                    model: self.name.clone(),
-                    message: format!("returned a negative {quantity} ({value}); it must be >= 0"),
-                });
+                return Err(self.fault(format!(
+                    "rover_contact_evaluate returned a negative {quantity} ({value}); it must be >= 0"
+                )));
             }
         }
         Ok(out)

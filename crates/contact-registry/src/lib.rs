@@ -60,7 +60,7 @@ impl ContactChoice {
         (
             ContactChoice::Plugin,
             "plugin",
-            "Third-party contact model loaded from a shared library (contact plugin C ABI v1)",
+            "Third-party contact model loaded from a shared library (contact plugin C ABI v2, crates/contact-plugin/include/rover_contact.h)",
         ),
     ];
 
