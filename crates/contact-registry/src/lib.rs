@@ -14,6 +14,10 @@ use contact_coulomb::{Coulomb, CoulombParams};
 pub use contact_pacejka::MagicFormula;
 use contact_pacejka::{Pacejka, PacejkaParams};
 use contact_plugin::PluginContact;
+pub use contact_plugin::{
+    ABI_VERSION as PLUGIN_ABI_VERSION, MAX_PARAMETERS as PLUGIN_MAX_PARAMETERS, ParameterInfo,
+    PluginLibrary, resolve_library,
+};
 use contact_yoshida::{Yoshida, YoshidaParams};
 use serde::{Deserialize, Serialize};
 
@@ -73,7 +77,9 @@ impl ContactChoice {
     }
 }
 
-/// A third-party model: the library and the parameters handed to it.
+/// A third-party model: the library and the parameters handed to it
+/// (exactly the plugin's declared parameters, in order; see
+/// `crates/contact-plugin/include/rover_contact.h`, section 4).
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct PluginConfig {
     /// Path of the shared library (already resolved to an absolute path).
