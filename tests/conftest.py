@@ -127,3 +127,15 @@ def opened(any_fmu):
 
 def open_fmu(identifier: str) -> Opened:
     return Opened(fmu_path(identifier))
+
+
+def pytest_terminal_summary(terminalreporter):
+    """Prints the host matrix table (tests/test_host_matrix.py) when that module ran."""
+    import sys
+
+    for name, module in list(sys.modules.items()):
+        if name.rsplit(".", 1)[-1] == "test_host_matrix" and hasattr(module, "summary"):
+            text = module.summary()
+            if text:
+                terminalreporter.write_sep("=", "host matrix")
+                terminalreporter.write_line(text)

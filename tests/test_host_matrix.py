@@ -1,0 +1,629 @@
+"""The host matrix: every FMU, one non-default experiment, every host.
+
+For each FMU the same experiment (a non-default contact model, soil and
+terrain where the FMU has them, non-default Real and Integer parameters, an
+input held at a non-default value; 1 s at 10 ms) runs through
+
+1. ``fmpy``            fmpy's FMU2Slave, our step loop: the reference;
+2. ``fmpy_all_starts`` the same, after writing every causality="parameter"
+                       variable's declared start value first (what Modelica
+                       and Simulink importers do): must be bit-identical to 1;
+3. ``fmpy_ssp``        the generated .ssp through fmpy.ssp.simulation.simulate_ssp;
+4. ``container``       an FMU container built by fmu-manipulation-toolbox from
+                       the generated description, stepped by fmpy;
+5. ``libcosim_api``    libcosimpy: add the slave, initial values through the API;
+   ``libcosim_ssp``    libcosimpy: CosimExecution.from_ssp_file (the .ssp archive);
+   ``libcosim_osp``    libcosimpy: CosimExecution.from_osp_config_file;
+6. ``ecos_api``        ecospy: add the model and a parameter set through the API;
+   ``ecos_ssp``        ecospy: EcosSimulation(ssp_path=...).
+
+Every host is compared with host 1 on every Real output after each of the
+100 communication steps; the relative difference of an output is taken
+against the largest magnitude that output reaches in the reference run, and
+the test asks for <= 1e-9 (bit-identical for host 2). Where the host can read
+variables back (fmpy, libcosim, ecos), every experiment value is also read
+back after initialization and must be the value written. The system files are
+written by tools/systems/make_systems.py, never by hand. The terminal summary
+prints the table host x FMU.
+"""
+from __future__ import annotations
+
+import math
+import shutil
+import sys
+import tempfile
+import zipfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from conftest import FMU_DIR, ROOT
+
+sys.path.insert(0, str(ROOT / "tools" / "systems"))
+import make_systems as ms  # noqa: E402  (tools/systems is not a package)
+
+try:  # libcosim logs every FMI Library call at debug level: keep warnings only
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+
+    log_output_level(CosimLogLevel.WARNING)
+except ImportError:  # pragma: no cover - libcosimpy is pinned in tests/requirements.txt
+    pass
+
+REL_TOL = 1e-9
+
+# Switches by number (fmi2SetInteger): the same spec works for Enumeration- and Integer-typed switches.
+COULOMB, PACEJKA, YOSHIDA, BEKKER = 1, 2, 3, 4
+SOIL = {"sandy_loam_lll_15": 2, "sandy_loam_lll_22": 3, "sandy_loam_michigan_23": 5, "lete_sand": 12, "lunar_nominal": 14}
+PROFILE = {"slope": 2, "step": 3, "bump": 4, "sinusoid": 6}
+
+EXPERIMENTS: dict[str, dict] = {
+    "wheel_rig": {
+        "parameters": {"contact.model": BEKKER, "soil.name": SOIL["lete_sand"], "contact.bekker.quadrature_order": 16,
+                       "rig.radius": 0.13, "rig.width": 0.16, "rig.load": 107.6},
+        "inputs": {"cmd.slip": 0.3},
+    },
+    "rover_mer": {
+        "parameters": {"contact.model": BEKKER, "soil.name": SOIL["lunar_nominal"], "terrain.profile": PROFILE["sinusoid"],
+                       "terrain.amplitude": 0.015, "terrain.wavelength": 0.8, "motor.torque_limit": 35.0},
+        "inputs": {"cmd.speed.all": 2.0},
+    },
+    "rover_tohoku": {
+        "parameters": {"contact.model": PACEJKA, "soil.name": SOIL["lete_sand"], "terrain.profile": PROFILE["bump"],
+                       "terrain.x": 0.1, "terrain.height": 0.02, "contact.pacejka.D": 0.9},
+        "inputs": {"cmd.speed.all": 3.0},
+    },
+    "rover_ed4060": {
+        "parameters": {"contact.model": YOSHIDA, "soil.name": SOIL["sandy_loam_michigan_23"],
+                       "terrain.profile": PROFILE["step"], "terrain.x": 0.45, "terrain.height": 0.05,
+                       "contact.yoshida.a1": 0.5},
+        "inputs": {"cmd.torque.all": 60.0},
+    },
+    "wall_climb": {
+        "parameters": {"theta_0": 0.7, "m_box": 45.0},
+        "inputs": {"torque_u": 300.0},
+    },
+    "tracked_vehicle": {
+        "parameters": {"soil.name": SOIL["lete_sand"], "vehicle.drive_mode": 2, "vehicle.quadrature_points_length": 16,
+                       "vehicle.mass": 180.0},
+        "inputs": {"cmd.left_torque": 25.0, "cmd.right_torque": 15.0},
+    },
+    "skid_steer": {
+        "parameters": {"vehicle.forces": 2, "contact.model": PACEJKA, "soil.name": SOIL["sandy_loam_lll_22"],
+                       "vehicle.drive_mode": 2, "vehicle.mass": 180.0, "contact.pacejka.D": 0.8},
+        "inputs": {"cmd.left_speed": 3.0, "cmd.right_speed": 5.0},
+    },
+}
+for _spec in EXPERIMENTS.values():
+    _spec.update({"start_time": 0.0, "stop_time": 1.0, "step_size": 0.01, "instance": "vehicle"})
+
+HOSTS = ["fmpy", "fmpy_all_starts", "fmpy_ssp", "container", "libcosim_api", "libcosim_ssp", "libcosim_osp",
+         "ecos_api", "ecos_ssp"]
+
+#: (fmu, host) -> what the table shows; filled by the tests, printed by conftest's terminal summary.
+RESULTS: dict[tuple[str, str], str] = {}
+
+
+class HostFailure(AssertionError):
+    """A host refused or lost part of the experiment (the message says which host, variable and value)."""
+
+
+@dataclass
+class Case:
+    """One FMU's experiment: the FMU copied out of target/fmu, its system files, the reference run."""
+
+    ident: str
+    fmu: Path
+    model: ms.ModelInfo
+    exp: ms.Experiment
+    files: ms.SystemFiles
+    workdir: Path
+
+    @property
+    def outputs(self) -> list[str]:
+        return [v.name for v in self.model.outputs()]
+
+    @property
+    def steps(self) -> int:
+        return round((self.exp.stop_time - self.exp.start_time) / self.exp.step_size)
+
+    def typed_start(self, v: ms.Variable):
+        """A parameter's declared start, in its type."""
+        if v.type == "Real":
+            return float(v.start)
+        if v.type in ("Integer", "Enumeration"):
+            return int(v.start)
+        if v.type == "Boolean":
+            return v.start in ("true", "1")
+        return v.start
+
+
+_CASES: dict[str, Case] = {}
+_REFERENCE: dict[str, np.ndarray] = {}
+
+
+def case(ident: str) -> Case:
+    """The FMU (copied, so a rebuild of target/fmu mid-test cannot pull it away) and its generated files."""
+    if ident not in _CASES:
+        src = FMU_DIR / f"{ident}.fmu"
+        if not src.exists():
+            pytest.skip(f"{src} was not built")
+        work = Path(tempfile.mkdtemp(prefix=f"hostmatrix-{ident}-"))
+        fmu = work / src.name
+        shutil.copyfile(src, fmu)
+        model = ms.read_model(fmu)
+        exp = ms.make_experiment(model, EXPERIMENTS[ident])
+        files = ms.write_all(fmu, EXPERIMENTS[ident], work / "systems")
+        _CASES[ident] = Case(ident, fmu, model, exp, files, work)
+    return _CASES[ident]
+
+
+# ---------------------------------------------------------------- fmpy hosts
+
+
+def _fmpy_slave(c: Case, fmu: Path, name: str = "vehicle"):
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave
+
+    md = read_model_description(str(fmu))
+    unzip = extract(str(fmu), unzipdir=tempfile.mkdtemp(prefix="fmpy-", dir=c.workdir))
+    s = FMU2Slave(guid=md.guid, unzipDirectory=unzip, modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
+    s.instantiate()
+    return s, {v.name: v.valueReference for v in md.modelVariables}
+
+
+def _fmpy_set(s, vr: int, v: ms.Variable, value):
+    if v.type == "Real":
+        s.setReal([vr], [value])
+    elif v.type in ("Integer", "Enumeration"):
+        s.setInteger([vr], [value])
+    elif v.type == "Boolean":
+        s.setBoolean([vr], [value])
+    else:
+        s.setString([vr], [value])
+
+
+def _fmpy_get(s, vr: int, v: ms.Variable):
+    if v.type == "Real":
+        return s.getReal([vr])[0]
+    if v.type in ("Integer", "Enumeration"):
+        return s.getInteger([vr])[0]
+    if v.type == "Boolean":
+        return bool(s.getBoolean([vr])[0])
+    return s.getString([vr])[0].decode()
+
+
+def _check_read_back(host: str, c: Case, read) -> None:
+    """Every experiment value, read back after initialization, is the value written."""
+    for name, value in c.exp.values().items():
+        got = read(name)
+        if got != value:
+            raise HostFailure(f"{host}, {c.ident}: {name} reads {got!r} after initialization, the experiment set {value!r}")
+
+
+def run_fmpy(c: Case, all_starts: bool = False, only_starts: list[str] | None = None, steps: int | None = None,
+             ns_grid: bool = False):
+    """fmpy FMU2Slave step loop; with all_starts, every parameter's declared start is written first
+    (only_starts: just those parameters' starts, to find which ones change the result).
+
+    The communication points are start + k*h with the constant step h; with ns_grid, libcosim's grid
+    instead: libcosim counts time in integer nanoseconds, passes t_k = (k*h_ns)/1e9 and the step
+    t_(k+1) - t_k, which differs from h by a few ulps from step to step."""
+    s, vrs = _fmpy_slave(c, c.fmu)
+    s.setupExperiment(startTime=c.exp.start_time)
+    if all_starts or only_starts:
+        for v in c.model.parameters():
+            if v.start is not None and (only_starts is None or v.name in only_starts):
+                _fmpy_set(s, vrs[v.name], v, c.typed_start(v))
+    for name, value in c.exp.values().items():
+        _fmpy_set(s, vrs[name], c.model.variables[name], value)
+    s.enterInitializationMode()
+    s.exitInitializationMode()
+    _check_read_back("fmpy", c, lambda n: _fmpy_get(s, vrs[n], c.model.variables[n]))
+    out_vrs = [vrs[n] for n in c.outputs]
+    h_ns, t0_ns = round(c.exp.step_size * 1e9), round(c.exp.start_time * 1e9)
+    rows = []
+    for k in range(steps or c.steps):
+        if ns_grid:
+            t, t_next = (t0_ns + k * h_ns) / 1e9, (t0_ns + (k + 1) * h_ns) / 1e9
+            s.doStep(t, t_next - t)
+        else:
+            s.doStep(c.exp.start_time + k * c.exp.step_size, c.exp.step_size)
+        rows.append(s.getReal(out_vrs))
+    s.terminate()
+    s.freeInstance()
+    return np.array(rows)
+
+
+def reference(c: Case) -> np.ndarray:
+    if c.ident not in _REFERENCE:
+        _REFERENCE[c.ident] = run_fmpy(c)
+    return _REFERENCE[c.ident]
+
+
+def run_fmpy_ssp(c: Case) -> np.ndarray:
+    """fmpy.ssp: read_ssd (validates against the SSP 1.0 schema), simulate_ssp with the SSD's own values.
+
+    fmpy 0.3.32's simulate_ssp does not apply the ParameterBindings it reads; it applies the
+    parameter_set argument, whose names must carry the component path ("vehicle.contact.model"), and
+    its set_value turns every Boolean string into True. So the bound set is passed on, with the
+    component prefix and typed Booleans: the values are still the ones the generated file holds.
+    """
+    from fmpy.ssp.simulation import simulate_ssp
+    from fmpy.ssp.ssd import Parameter, ParameterSet, read_ssd
+
+    ssd = read_ssd(str(c.files.ssp), validate=True)
+    (comp,) = [e for e in ssd.system.elements if e.name == c.exp.instance]
+    bound = ParameterSet(name=c.exp.instance)
+    for binding in comp.parameterBindings:
+        for pset in binding.parameterValues:
+            for p in pset.parameters:
+                q = Parameter(name=f"{comp.name}.{p.name}")
+                q.type, q.value = p.type, (p.value == "true") if p.type == "Boolean" else p.value
+                bound.parameters.append(q)
+    if sorted(p.name for p in bound.parameters) != sorted(f"{comp.name}.{n}" for n in c.exp.values()):
+        raise HostFailure(f"fmpy_ssp, {c.ident}: the SSD binds {[p.name for p in bound.parameters]}")
+    r = simulate_ssp(str(c.files.ssp), start_time=c.exp.start_time, stop_time=c.exp.stop_time,
+                     step_size=c.exp.step_size, parameter_set=bound)
+    # simulate_ssp records each row after the step, labelled with the step's start time; it steps
+    # while time < stop_time with an accumulated float time, so it may take one step more.
+    return np.array([[r[f"{comp.name}.{n}"][k] for n in c.outputs] for k in range(c.steps)])
+
+
+def run_container(c: Case) -> np.ndarray:
+    """fmu-manipulation-toolbox builds a container FMU from the generated JSON; fmpy steps it."""
+    from fmu_manipulation_toolbox.assembly import Assembly
+
+    d = c.files.container_json.parent
+    Assembly(c.files.container_json.name, fmu_directory=d).make_fmu()
+    container = d / f"{c.model.model_identifier}_container.fmu"
+    s, vrs = _fmpy_slave(c, container, "container")
+    missing = [n for n in c.outputs if n not in vrs]
+    if missing:
+        raise HostFailure(f"container, {c.ident}: outputs not exposed: {missing}")
+    s.setupExperiment(startTime=c.exp.start_time)
+    s.enterInitializationMode()
+    s.exitInitializationMode()
+    out_vrs = [vrs[n] for n in c.outputs]
+    rows = []
+    for k in range(c.steps):
+        s.doStep(c.exp.start_time + k * c.exp.step_size, c.exp.step_size)
+        rows.append(s.getReal(out_vrs))
+    s.terminate()
+    s.freeInstance()
+    return np.array(rows)
+
+
+# ---------------------------------------------------------------- libcosim
+
+
+def _cosim_refs(ex, idx) -> dict[str, object]:
+    return {v.name.decode(): v for v in ex.slave_variables(idx)}
+
+
+def _cosim_missing(host: str, c: Case, refs) -> None:
+    missing = [f"{n} ({c.model.variables[n].type})" for n in c.exp.values() if n not in refs]
+    if missing:
+        raise HostFailure(f"{host}, {c.ident}: libcosim does not list the variables {missing}, so it cannot set them "
+                          "(libcosim ignores FMI 2.0 Enumeration variables)")
+
+
+def _cosim_run(host: str, c: Case, ex, idx) -> np.ndarray:
+    from libcosimpy.CosimObserver import CosimObserver
+
+    refs = _cosim_refs(ex, idx)
+    _cosim_missing(host, c, refs)
+    obs = CosimObserver.create_last_value()
+    ex.add_observer(observer=obs)
+    out = [refs[n].reference for n in c.outputs]
+    rows = []
+    for k in range(c.steps):
+        if not ex.step():
+            raise HostFailure(f"{host}, {c.ident}: step {k} failed: {ex.status()}")
+        if k == 0:
+            def read(n):
+                v, r = c.model.variables[n], refs[n].reference
+                if v.type == "Real":
+                    return obs.last_real_values(idx, [r])[0]
+                if v.type in ("Integer", "Enumeration"):
+                    return obs.last_integer_values(idx, [r])[0]
+                if v.type == "Boolean":
+                    return obs.last_boolean_values(idx, [r])[0]
+                return obs.last_string_values(idx, [r])[0]
+
+            # parameters are fixed and inputs unconnected: after one step they still hold what was set
+            _check_read_back(host, c, read)
+        rows.append(obs.last_real_values(idx, out))
+    status = ex.status()
+    if status.current_time != round(c.exp.stop_time * 1e9):
+        raise HostFailure(f"{host}, {c.ident}: stopped at {status.current_time} ns, step size not {c.exp.step_size} s?")
+    return np.array(rows)
+
+
+def run_libcosim_api(c: Case) -> np.ndarray:
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimSlave import CosimLocalSlave
+
+    ex = CosimExecution.from_step_size(step_size=round(c.exp.step_size * 1e9))
+    idx = ex.add_local_slave(local_slave=CosimLocalSlave(fmu_path=str(c.fmu), instance_name=c.exp.instance))
+    refs = _cosim_refs(ex, idx)
+    _cosim_missing("libcosim_api", c, refs)
+    for name, value in c.exp.values().items():
+        v, r = c.model.variables[name], refs[name].reference
+        setter = {"Real": ex.real_initial_value, "Integer": ex.integer_initial_value,
+                  "Enumeration": ex.integer_initial_value, "Boolean": ex.boolean_initial_value,
+                  "String": ex.string_initial_value}[v.type]
+        if not setter(idx, r, value):
+            raise HostFailure(f"libcosim_api, {c.ident}: {setter.__name__}({name}, {value!r}) returned false")
+    return _cosim_run("libcosim_api", c, ex, idx)
+
+
+def run_libcosim_ssp(c: Case) -> np.ndarray:
+    from libcosimpy.CosimExecution import CosimExecution
+
+    # no step size given: libcosim takes it from the SSD's OSP FixedStepAlgorithm annotation
+    ex = CosimExecution.from_ssp_file(str(c.files.ssp))
+    return _cosim_run("libcosim_ssp", c, ex, ex.slave_index_from_instance_name(c.exp.instance))
+
+
+def run_libcosim_osp(c: Case) -> np.ndarray:
+    from libcosimpy.CosimExecution import CosimExecution
+
+    try:
+        ex = CosimExecution.from_osp_config_file(str(c.files.osp.parent))
+    except AssertionError as e:
+        raise HostFailure(f"libcosim_osp, {c.ident}: {e}") from None
+    return _cosim_run("libcosim_osp", c, ex, ex.slave_index_from_instance_name(c.exp.instance))
+
+
+# ---------------------------------------------------------------- ecos
+
+
+def _ecos_run(host: str, c: Case, sim, parameter_set: str) -> np.ndarray:
+    if not sim.init(start_time=c.exp.start_time, parameter_set=parameter_set):
+        raise HostFailure(f"{host}, {c.ident}: init(parameter_set={parameter_set!r}) failed")
+
+    def read(n):
+        v, ident = c.model.variables[n], f"{c.exp.instance}::{n}"
+        try:
+            if v.type == "Real":
+                return sim.get_real(ident)
+            if v.type in ("Integer", "Enumeration"):
+                return sim.get_integer(ident)
+            if v.type == "Boolean":
+                return sim.get_bool(ident)
+            return sim.get_string(ident)
+        except Exception as e:  # ecospy raises a bare Exception with ecos' message
+            raise HostFailure(f"{host}, {c.ident}: cannot read {n} ({v.type}): {e}") from None
+
+    _check_read_back(host, c, read)
+    ids = [f"{c.exp.instance}::{n}" for n in c.outputs]
+    rows = []
+    for _ in range(c.steps):
+        sim.step(1)
+        rows.append([sim.get_real(i) for i in ids])
+    sim.terminate()
+    return np.array(rows)
+
+
+def run_ecos_api(c: Case) -> np.ndarray:
+    from ecospy import EcosSimulation, EcosSimulationStructure
+
+    ss = EcosSimulationStructure()
+    ss.add_model(c.exp.instance, str(c.fmu))
+    values = {}
+    for name, value in c.exp.values().items():
+        # ecospy picks the setter from the Python type: Reals must be floats, Integers ints
+        values[f"{c.exp.instance}::{name}"] = float(value) if c.model.variables[name].type == "Real" else value
+    if not ss.add_parameter_set("experiment", values):
+        raise HostFailure(f"ecos_api, {c.ident}: add_parameter_set refused {values}")
+    with EcosSimulation(structure=ss, step_size=c.exp.step_size) as sim:
+        return _ecos_run("ecos_api", c, sim, "experiment")
+
+
+def run_ecos_ssp(c: Case) -> np.ndarray:
+    from ecospy import EcosSimulation
+
+    # ecos takes the step size as an argument; the parameter set is chosen by its name (the .ssv's)
+    with EcosSimulation(ssp_path=str(c.files.ssp), step_size=c.exp.step_size) as sim:
+        return _ecos_run("ecos_ssp", c, sim, c.exp.instance)
+
+
+RUNNERS = {
+    "fmpy_all_starts": lambda c: run_fmpy(c, all_starts=True),
+    "fmpy_ssp": run_fmpy_ssp,
+    "container": run_container,
+    "libcosim_api": run_libcosim_api,
+    "libcosim_ssp": run_libcosim_ssp,
+    "libcosim_osp": run_libcosim_osp,
+    "ecos_api": run_ecos_api,
+    "ecos_ssp": run_ecos_ssp,
+}
+
+
+# ---------------------------------------------------------------- comparison
+
+
+def relative_difference(got: np.ndarray, ref: np.ndarray) -> tuple[float, str, int]:
+    """max over outputs of max_k |got - ref| / max_k |ref| (the output's own scale); with the output and step."""
+    if got.shape != ref.shape:
+        return math.inf, f"shape {got.shape} vs {ref.shape}", -1
+    scale = np.max(np.abs(ref), axis=0)
+    scale[scale == 0.0] = 1.0  # an output that is 0 throughout: absolute difference
+    rel = np.abs(got - ref) / scale
+    if not np.all(np.isfinite(got)):
+        return math.inf, "non-finite values", -1
+    k, j = np.unravel_index(int(np.argmax(rel)), rel.shape)
+    return float(rel[k, j]), str(j), int(k)
+
+
+def start_value_culprits(c: Case) -> list[str]:
+    """The groups of parameters (by name prefix: soil.*, contact.*, ...) whose declared starts, written
+    alone, change the first communication step; a group of up to 12 is narrowed to its members.
+    One run per group (a rover's initialization settles it on the ground: about a second each)."""
+    ref = run_fmpy(c, steps=1)
+    groups: dict[str, list[str]] = {}
+    for v in c.model.parameters():
+        if v.start is not None and v.name not in c.exp.values():
+            groups.setdefault(v.name.split(".")[0], []).append(v.name)
+
+    def changes(names):
+        return not np.array_equal(run_fmpy(c, only_starts=names, steps=1), ref)
+
+    found = []
+    for prefix, names in groups.items():
+        if changes(names):
+            members = [n for n in names if changes([n])] if len(names) <= 12 else []
+            found += members or [f"{prefix}.* ({len(names)} parameters)"]
+    return found
+
+
+# ---------------------------------------------------------------- tests
+
+
+@pytest.mark.parametrize("ident", list(EXPERIMENTS))
+def test_generated_system_files_are_valid_and_hold_the_experiment(ident):
+    """The SSD and SSV validate against the SSP 1.0 schemas (fmpy ships them); the OSP file is
+    well formed; each holds exactly the experiment's values, in their type, and the step size."""
+    import xml.etree.ElementTree as ET
+
+    from fmpy.ssp.ssd import read_ssd
+
+    c = case(ident)
+    ssd = read_ssd(str(c.files.ssp), validate=True)  # raises with the schema errors
+    (comp,) = ssd.system.elements
+    assert comp.name == c.exp.instance and comp.source == f"resources/{c.fmu.name}"
+    assert [x.name for x in comp.connectors] == c.outputs
+    with zipfile.ZipFile(c.files.ssp) as z:
+        assert sorted(z.namelist()) == sorted(["SystemStructure.ssd", f"resources/{c.fmu.name}",
+                                               f"resources/{c.exp.instance}.ssv"])
+        assert z.read(f"resources/{c.fmu.name}") == c.fmu.read_bytes()
+        root = ET.fromstring(z.read("SystemStructure.ssd"))
+    step = root.find(".//{%s}FixedStepAlgorithm" % ms.OSP_SSP_NS)
+    assert float(step.get("baseStepSize")) == c.exp.step_size
+    de = root.find("{%s}DefaultExperiment" % ms.SSD_NS)
+    assert (float(de.get("startTime")), float(de.get("stopTime"))) == (c.exp.start_time, c.exp.stop_time)
+
+    def parse(text, type_):
+        return float(text) if type_ == "Real" else int(text) if type_ == "Integer" else text
+
+    written = {p.name: parse(p.value, p.type) for p in comp.parameterBindings[0].parameterValues[0].parameters}
+    assert written == EXPERIMENTS[ident]["parameters"] | EXPERIMENTS[ident]["inputs"]
+
+    osp = ET.parse(c.files.osp).getroot()
+    n = "{%s}" % ms.OSP_NS
+    assert float(osp.find(f"{n}BaseStepSize").text) == c.exp.step_size
+    (sim,) = osp.find(f"{n}Simulators")
+    assert (sim.get("name"), sim.get("source")) == (c.exp.instance, c.fmu.name)
+    assert (c.files.osp.parent / c.fmu.name).read_bytes() == c.fmu.read_bytes()
+    osp_values = {}
+    for iv in sim.find(f"{n}InitialValues"):
+        (typed,) = iv
+        osp_values[iv.get("variable")] = parse(typed.get("value"), typed.tag[len(n):])
+    assert osp_values == written
+
+
+def test_generator_refuses_bad_values_naming_variable_value_and_range():
+    c = case("wheel_rig")
+    bad = [
+        ({"parameters": {"rig.radius": 20.0}}, "rig.radius = 20.0 is outside the allowed range [0.001, 10.0]"),
+        ({"parameters": {"no.such": 1.0}}, "no variable named 'no.such'"),
+        ({"parameters": {"cmd.slip": 0.1}}, "cmd.slip has causality 'input'"),
+        ({"inputs": {"cmd.slip": 1.5}}, "cmd.slip = 1.5 is outside the allowed range [-1.0, 1.0]"),
+        ({"parameters": {"contact.bekker.quadrature_order": 65}}, "contact.bekker.quadrature_order = 65 is outside"),
+        ({"parameters": {"rig.radius": float("nan")}}, "rig.radius = nan is outside"),
+        ({"step_size": 0.0}, "step_size = 0.0 must be finite and > 0"),
+    ]
+    for spec, message in bad:
+        with pytest.raises(ms.ExperimentError) as e:
+            ms.make_experiment(c.model, spec)
+        assert message in str(e.value), (spec, str(e.value))
+
+
+def test_generator_command_line_writes_the_files_and_reports_errors(tmp_path):
+    import json
+    import subprocess
+
+    c = case("wheel_rig")
+    spec = tmp_path / "spec.json"
+    spec.write_text(json.dumps(EXPERIMENTS["wheel_rig"]))
+    script = ROOT / "tools" / "systems" / "make_systems.py"
+    r = subprocess.run([sys.executable, str(script), str(c.fmu), str(spec), "-o", str(tmp_path / "out")],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert (tmp_path / "out" / "wheel_rig.ssp").is_file()
+    assert (tmp_path / "out" / "osp" / "OspSystemStructure.xml").is_file()
+    assert (tmp_path / "out" / "container" / "wheel_rig_container.json").is_file()
+    spec.write_text(json.dumps({"parameters": {"rig.width": -1.0}}))
+    r = subprocess.run([sys.executable, str(script), str(c.fmu), str(spec), "-o", str(tmp_path / "bad")],
+                       capture_output=True, text=True)
+    assert r.returncode == 2 and "rig.width = -1.0 is outside the allowed range [0.001, 10.0]" in r.stderr
+
+
+@pytest.mark.parametrize("ident", list(EXPERIMENTS))
+def test_reference_run_in_fmpy_is_non_default_and_finite(ident):
+    """Host 1. The experiment must change the outputs (else every other host could lose it unnoticed)."""
+    c = case(ident)
+    ref = reference(c)
+    assert ref.shape == (c.steps, len(c.outputs)) and np.all(np.isfinite(ref))
+    default = ms.make_experiment(c.model, {k: v for k, v in EXPERIMENTS[ident].items() if k not in ("parameters", "inputs")})
+    plain = run_fmpy(Case(c.ident, c.fmu, c.model, default, c.files, c.workdir))
+    assert not np.allclose(plain, ref, rtol=1e-3, atol=0), "the experiment's values do not show in the outputs"
+    RESULTS[(ident, "fmpy")] = "reference"
+
+
+@pytest.mark.parametrize("host", list(RUNNERS))
+@pytest.mark.parametrize("ident", list(EXPERIMENTS))
+def test_host_gives_the_reference_outputs(ident, host):
+    c = case(ident)
+    ref = reference(c)
+    try:
+        got = RUNNERS[host](c)
+    except HostFailure:
+        RESULTS[(ident, host)] = "FAIL: refused"
+        raise
+    rel, output, step = relative_difference(got, ref)
+    if not output.isdigit():
+        RESULTS[(ident, host)] = f"FAIL: {output}"
+        pytest.fail(f"{host}, {ident}: {output}")
+    where = f"{c.outputs[int(output)]} at step {step + 1}"
+    if host == "fmpy_all_starts":
+        if np.array_equal(got, ref):
+            RESULTS[(ident, host)] = "bit-identical"
+            return
+        RESULTS[(ident, host)] = f"FAIL {rel:.1e}"
+        culprits = start_value_culprits(c)
+        pytest.fail(f"{ident}: writing every declared start value changes the outputs: max rel diff {rel:.3e} "
+                    f"({where}: {got[step, int(output)]!r} vs {ref[step, int(output)]!r}); the parameters whose "
+                    f"declared start, written alone, changes the first step: {culprits}")
+    if rel <= REL_TOL:
+        RESULTS[(ident, host)] = "bit-identical" if np.array_equal(got, ref) else f"{rel:.1e}"
+        return
+    if host.startswith("libcosim"):
+        # libcosim's step sizes differ from h by ulps (see run_fmpy): the same grid in fmpy must match
+        grid = run_fmpy(c, ns_grid=True)
+        grid_rel, _, _ = relative_difference(got, grid)
+        if grid_rel <= REL_TOL:
+            RESULTS[(ident, host)] = f"{rel:.1e} (ns grid)"
+            print(f"{host}, {ident}: {rel:.3e} from the reference ({where}), because libcosim steps by "
+                  f"t[k+1]-t[k] of its nanosecond clock (ulps away from {c.exp.step_size}); fmpy on libcosim's "
+                  f"grid gives libcosim's outputs to {grid_rel:.1e}: the FMU is that sensitive to ulps of h")
+            return
+    RESULTS[(ident, host)] = f"{rel:.1e} FAIL"
+    pytest.fail(f"{host}, {ident}: max rel diff {rel:.3e} > {REL_TOL} ({where}: {got[step, int(output)]!r} vs "
+                f"reference {ref[step, int(output)]!r})")
+
+
+def summary() -> str:
+    """The host x FMU table of this run (conftest prints it at the end of the session)."""
+    if not RESULTS:
+        return ""
+    idents = [i for i in EXPERIMENTS if any(k[0] == i for k in RESULTS)]
+    width = max(len(x) for x in [*idents, *RESULTS.values()]) + 2
+    lines = ["host matrix: max relative difference to fmpy (rel. to each output's largest magnitude; "
+             f"pass <= {REL_TOL:g}, all-starts must be bit-identical)",
+             f"{'host':<16}" + "".join(f"{i:>{width}}" for i in idents)]
+    for h in HOSTS:
+        lines.append(f"{h:<16}" + "".join(f"{RESULTS.get((i, h), '-'):>{width}}" for i in idents))
+    return "\n".join(lines)
