@@ -19,8 +19,8 @@ input held at a non-default value; 1 s at 10 ms) runs through
 
 Every host is compared with host 1 on every Real output after each of the
 100 communication steps; the relative difference of an output is taken
-against the largest magnitude that output reaches in the reference run, and
-the test asks for <= 1e-9 (bit-identical for host 2). Where the host can read
+against the largest magnitude that the outputs of its unit reach in the
+reference run, and the test asks for <= 1e-9 (bit-identical for host 2). Where the host can read
 variables back (fmpy, libcosim, ecos), every experiment value is also read
 back after initialization and must be the value written. The system files are
 written by tools/systems/make_systems.py, never by hand. The terminal summary
@@ -123,6 +123,10 @@ class Case:
     @property
     def outputs(self) -> list[str]:
         return [v.name for v in self.model.outputs()]
+
+    @property
+    def units(self) -> list[str]:
+        return [v.unit for v in self.model.outputs()]
 
     @property
     def steps(self) -> int:
@@ -445,15 +449,21 @@ RUNNERS = {
 # ---------------------------------------------------------------- comparison
 
 
-def relative_difference(got: np.ndarray, ref: np.ndarray) -> tuple[float, str, int]:
-    """max over outputs of max_k |got - ref| / max_k |ref| (the output's own scale); with the output and step."""
+def relative_difference(got: np.ndarray, ref: np.ndarray, units: list[str]) -> tuple[float, str, int]:
+    """max |got - ref| / scale over outputs and steps, with the output and the step where it is largest.
+
+    An output's scale is the largest magnitude the reference reaches over the run among the outputs of
+    its unit (a lateral force that is round-off noise around 0 N is measured against the run's largest
+    force, not against its own noise)."""
     if got.shape != ref.shape:
         return math.inf, f"shape {got.shape} vs {ref.shape}", -1
-    scale = np.max(np.abs(ref), axis=0)
-    scale[scale == 0.0] = 1.0  # an output that is 0 throughout: absolute difference
-    rel = np.abs(got - ref) / scale
     if not np.all(np.isfinite(got)):
         return math.inf, "non-finite values", -1
+    col = np.max(np.abs(ref), axis=0)
+    by_unit = {u: max(col[j] for j in range(len(units)) if units[j] == u) for u in set(units)}
+    scale = np.array([by_unit[u] for u in units])
+    scale[scale == 0.0] = 1.0  # a quantity that is 0 throughout: absolute difference
+    rel = np.abs(got - ref) / scale
     k, j = np.unravel_index(int(np.argmax(rel)), rel.shape)
     return float(rel[k, j]), str(j), int(k)
 
@@ -583,7 +593,7 @@ def test_host_gives_the_reference_outputs(ident, host):
     except HostFailure:
         RESULTS[(ident, host)] = "FAIL: refused"
         raise
-    rel, output, step = relative_difference(got, ref)
+    rel, output, step = relative_difference(got, ref, c.units)
     if not output.isdigit():
         RESULTS[(ident, host)] = f"FAIL: {output}"
         pytest.fail(f"{host}, {ident}: {output}")
@@ -603,7 +613,7 @@ def test_host_gives_the_reference_outputs(ident, host):
     if host.startswith("libcosim"):
         # libcosim's step sizes differ from h by ulps (see run_fmpy): the same grid in fmpy must match
         grid = run_fmpy(c, ns_grid=True)
-        grid_rel, _, _ = relative_difference(got, grid)
+        grid_rel, _, _ = relative_difference(got, grid, c.units)
         if grid_rel <= REL_TOL:
             RESULTS[(ident, host)] = f"{rel:.1e} (ns grid)"
             print(f"{host}, {ident}: {rel:.3e} from the reference ({where}), because libcosim steps by "
@@ -615,13 +625,42 @@ def test_host_gives_the_reference_outputs(ident, host):
                 f"reference {ref[step, int(output)]!r})")
 
 
+#: FMUs whose outputs legitimately move more than REL_TOL when h moves by ulps, with the reason.
+ULP_SENSITIVITY = {
+    "wall_climb": (2e-6, "lambda_* and mu_* are central second differences of the positions with hd = 1e-5 "
+                         "(crates/rover/src/wall_climb.rs, multipliers): round-off of order 1e-16 in theta comes "
+                         "out of them as ~1e-6 relative; measured 8.9e-7 (lambda_1), theta and energy ~1e-9"),
+}
+
+
+@pytest.mark.parametrize("ident", list(EXPERIMENTS))
+def test_outputs_do_not_depend_on_ulps_of_the_step_size(ident):
+    """libcosim's steps (t[k+1] - t[k] of a nanosecond clock) are 0.01 give or take a few ulps; a constant
+    h = nextafter(0.01, 1) is one ulp more. Either must leave the outputs where they are (<= 1e-9): an FMU
+    that rounds h/max_substep up without a tolerance takes one substep more and moves by far more."""
+    c = case(ident)
+    ref = reference(c)
+    grid_rel, out1, step1 = relative_difference(run_fmpy(c, ns_grid=True), ref, c.units)
+    one_ulp = Case(c.ident, c.fmu, c.model, ms.Experiment(**{**c.exp.__dict__, "step_size": math.nextafter(
+        c.exp.step_size, 1.0), "stop_time": c.exp.start_time + c.steps * math.nextafter(c.exp.step_size, 1.0)}),
+        c.files, c.workdir)
+    ulp_rel, out2, step2 = relative_difference(run_fmpy(one_ulp)[: c.steps], ref, c.units)
+    tol, why = ULP_SENSITIVITY.get(ident, (REL_TOL, ""))
+    print(f"{ident}: libcosim's ns grid {grid_rel:.2e} ({c.outputs[int(out1)]}, step {step1 + 1}), "
+          f"h + 1 ulp {ulp_rel:.2e} ({c.outputs[int(out2)]}, step {step2 + 1}){'; allowed ' + str(tol) + ': ' + why if why else ''}")
+    assert max(grid_rel, ulp_rel) <= tol, (
+        f"{ident}: the outputs move by {grid_rel:.3e} on libcosim's nanosecond grid ({c.outputs[int(out1)]}, step "
+        f"{step1 + 1}) and by {ulp_rel:.3e} with h = 0.01 + 1 ulp ({c.outputs[int(out2)]}, step {step2 + 1}): "
+        "a substep count ceil(h / max_substep) without tolerance gives one substep more for h a hair above 0.01")
+
+
 def summary() -> str:
     """The host x FMU table of this run (conftest prints it at the end of the session)."""
     if not RESULTS:
         return ""
     idents = [i for i in EXPERIMENTS if any(k[0] == i for k in RESULTS)]
     width = max(len(x) for x in [*idents, *RESULTS.values()]) + 2
-    lines = ["host matrix: max relative difference to fmpy (rel. to each output's largest magnitude; "
+    lines = ["host matrix: max relative difference to fmpy (rel. to the largest magnitude of the output's unit; "
              f"pass <= {REL_TOL:g}, all-starts must be bit-identical)",
              f"{'host':<16}" + "".join(f"{i:>{width}}" for i in idents)]
     for h in HOSTS:

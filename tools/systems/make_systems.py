@@ -70,6 +70,7 @@ class Variable:
     start: str | None = None
     min: float | None = None
     max: float | None = None
+    unit: str = ""
     items: dict[str, int] = field(default_factory=dict)  # Enumeration: item name -> value
 
 
@@ -119,6 +120,7 @@ def read_model(fmu: str | Path) -> ModelInfo:
             start=t.get("start"),
             min=float(t.get("min")) if t.get("min") is not None else None,
             max=float(t.get("max")) if t.get("max") is not None else None,
+            unit=t.get("unit", ""),
         )
         if v.type == "Enumeration":
             v.items = enums.get(t.get("declaredType"), {})
