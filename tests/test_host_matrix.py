@@ -501,6 +501,7 @@ def test_generated_system_files_are_valid_and_hold_the_experiment(ident):
     from fmpy.ssp.ssd import read_ssd
 
     c = case(ident)
+    assert len(ms.validate(c.files)) == 4  # 3 documents well formed, the SSD and SSV schema-valid
     ssd = read_ssd(str(c.files.ssp), validate=True)  # raises with the schema errors
     (comp,) = ssd.system.elements
     assert comp.name == c.exp.instance and comp.source == f"resources/{c.fmu.name}"

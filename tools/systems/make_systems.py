@@ -369,6 +369,26 @@ def write_all(fmu: str | Path, spec: dict[str, Any], out_dir: str | Path) -> Sys
     )
 
 
+def validate(files: SystemFiles) -> list[str]:
+    """Checks what was written: every XML document parses (well formed); the SSD and its SSV validate
+    against the SSP 1.0 schemas when fmpy (which ships them) is importable. Returns what was checked."""
+    done = []
+    with zipfile.ZipFile(files.ssp) as z:
+        for name in z.namelist():
+            if name.endswith((".ssd", ".ssv")):
+                ET.fromstring(z.read(name))  # raises ParseError if not well formed
+                done.append(f"{files.ssp.name}:{name} well formed")
+    ET.parse(files.osp)
+    done.append(f"{files.osp.name} well formed")
+    try:
+        from fmpy.ssp.ssd import read_ssd
+    except ImportError:
+        return done
+    read_ssd(str(files.ssp), validate=True)  # raises with the schema errors (the SSD and every bound SSV)
+    done.append(f"{files.ssp.name}: SystemStructure.ssd and its .ssv valid against the SSP 1.0 schemas")
+    return done
+
+
 def main(argv: list[str] | None = None) -> int:
     """Command line: FMU, experiment JSON, output directory."""
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
@@ -379,10 +399,16 @@ def main(argv: list[str] | None = None) -> int:
     try:
         spec = json.loads(Path(args.experiment).read_text())
         files = write_all(args.fmu, spec, args.out)
-    except (OSError, json.JSONDecodeError, ExperimentError) as e:
+        checked = validate(files)
+    except (OSError, json.JSONDecodeError, ExperimentError, ET.ParseError) as e:
         print(f"make_systems: {e}", file=sys.stderr)
         return 2
+    except Exception as e:  # fmpy's schema validation raises a bare Exception listing the errors
+        print(f"make_systems: the written files do not validate: {e}", file=sys.stderr)
+        return 3
     print(f"{files.ssp}\n{files.osp}\n{files.container_json}")
+    for line in checked:
+        print(f"checked: {line}", file=sys.stderr)
     return 0
 
 
