@@ -273,7 +273,17 @@ pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
     }
     // SAFETY: c came from Box::into_raw in instantiate.
     let inst = unsafe { Box::from_raw(c as *mut Instance<M>) };
-    let _ = catch_unwind(AssertUnwindSafe(move || drop(inst)));
+    let _ = catch_unwind(AssertUnwindSafe(move || {
+        // The standard: fmi2FreeInstance frees everything the instance
+        // allocated, FMU states the host never freed included.
+        for &address in &inst.fmu_states {
+            // SAFETY: every address in the set came from Box::into_raw of a
+            // StateBox<M::State> of this instance and is removed from the set
+            // when fmi2FreeFMUstate frees it, so each is live and freed once.
+            drop(unsafe { Box::from_raw(address as *mut StateBox<M::State>) });
+        }
+        drop(inst)
+    }));
 }
 
 /// fmi2SetDebugLogging.
@@ -620,6 +630,35 @@ struct StateBox<S> {
     snapshot: Snapshot<S>,
 }
 
+/// FMU states alive in this process (every instance and model).
+static LIVE_STATES: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+
+/// The number of FMU states alive in this process, all instances and models
+/// together: a leak check for tests (fmi2GetFMUstate and
+/// fmi2DeSerializeFMUstate add one, fmi2FreeFMUstate and fmi2FreeInstance
+/// take away the ones they free).
+pub fn live_fmu_states() -> usize {
+    LIVE_STATES.load(std::sync::atomic::Ordering::SeqCst)
+}
+
+impl<S> Drop for StateBox<S> {
+    fn drop(&mut self) {
+        LIVE_STATES.fetch_sub(1, std::sync::atomic::Ordering::SeqCst);
+    }
+}
+
+/// A new heap state owned by `inst` (freed by fmi2FreeFMUstate or, at the
+/// latest, by fmi2FreeInstance).
+fn new_state<M: Model>(inst: &mut Instance<M>, snapshot: Snapshot<M::State>) -> fmi2FMUstate {
+    LIVE_STATES.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+    let p = Box::into_raw(Box::new(StateBox {
+        tag: tag_of::<M>(),
+        snapshot,
+    }));
+    inst.fmu_states.insert(p as usize);
+    p as fmi2FMUstate
+}
+
 fn tag_of<M: Model>() -> u64 {
     M::description()
         .guid()
@@ -629,16 +668,26 @@ fn tag_of<M: Model>() -> u64 {
         })
 }
 
+/// The state behind `state`, which must be one `inst` handed out and the
+/// host has not freed: anything else (a state of another instance, one
+/// already freed, a stray pointer) is refused without being dereferenced.
+///
 /// # Safety
-/// `state` is a state pointer produced by this layer, or NULL.
+/// The states in `inst.fmu_states` are live (see [`new_state`]).
 unsafe fn state_ref<'a, M: Model>(
+    inst: &Instance<M>,
     func: &str,
     state: fmi2FMUstate,
 ) -> Result<&'a mut StateBox<M::State>, Failure> {
     if state.is_null() {
         return Err(Failure::refused(format!("{func}: FMUstate is NULL")));
     }
-    // SAFETY: produced by get_fmu_state/de_serialize for some model; the tag
+    if !inst.fmu_states.contains(&(state as usize)) {
+        return Err(Failure::refused(format!(
+            "{func}: this FMUstate was not created by this instance, or it was freed already"
+        )));
+    }
+    // SAFETY: a live StateBox of this instance (checked above); the tag
     // (first field, repr(C)) is checked before the rest is trusted.
     let b = unsafe { &mut *(state as *mut StateBox<M::State>) };
     if b.tag != tag_of::<M>() {
@@ -663,13 +712,9 @@ pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate
             }
             let snapshot = inst.snapshot();
             if (*state).is_null() {
-                let b = Box::new(StateBox {
-                    tag: tag_of::<M>(),
-                    snapshot,
-                });
-                *state = Box::into_raw(b) as fmi2FMUstate;
+                *state = new_state(inst, snapshot);
             } else {
-                state_ref::<M>("fmi2GetFMUstate", *state)?.snapshot = snapshot;
+                state_ref::<M>(inst, "fmi2GetFMUstate", *state)?.snapshot = snapshot;
             }
             Ok(Status::Ok)
         })
@@ -683,7 +728,7 @@ pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate
 pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
     unsafe {
         guard::<M>(c, "fmi2SetFMUstate", M_ANY, |inst| {
-            let b = state_ref::<M>("fmi2SetFMUstate", state)?;
+            let b = state_ref::<M>(inst, "fmi2SetFMUstate", state)?;
             inst.restore(&b.snapshot)
         })
     }
@@ -695,11 +740,12 @@ pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> 
 /// `state` NULL or pointing to a state of this model.
 pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
     unsafe {
-        guard::<M>(c, "fmi2FreeFMUstate", M_ANY, |_| {
+        guard::<M>(c, "fmi2FreeFMUstate", M_ANY, |inst| {
             if state.is_null() || (*state).is_null() {
                 return Ok(Status::Ok);
             }
-            state_ref::<M>("fmi2FreeFMUstate", *state)?;
+            state_ref::<M>(inst, "fmi2FreeFMUstate", *state)?;
+            inst.fmu_states.remove(&(*state as usize));
             drop(Box::from_raw(*state as *mut StateBox<M::State>));
             *state = std::ptr::null_mut();
             Ok(Status::Ok)
@@ -722,8 +768,8 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
     size: *mut usize,
 ) -> fmi2Status {
     unsafe {
-        guard::<M>(c, "fmi2SerializedFMUstateSize", M_ANY, |_| {
-            let b = state_ref::<M>("fmi2SerializedFMUstateSize", state)?;
+        guard::<M>(c, "fmi2SerializedFMUstateSize", M_ANY, |inst| {
+            let b = state_ref::<M>(inst, "fmi2SerializedFMUstateSize", state)?;
             if size.is_null() {
                 return Err(Failure::refused(
                     "fmi2SerializedFMUstateSize: size pointer is NULL",
@@ -746,8 +792,8 @@ pub unsafe fn serialize_fmu_state<M: Model>(
     size: usize,
 ) -> fmi2Status {
     unsafe {
-        guard::<M>(c, "fmi2SerializeFMUstate", M_ANY, |_| {
-            let b = state_ref::<M>("fmi2SerializeFMUstate", state)?;
+        guard::<M>(c, "fmi2SerializeFMUstate", M_ANY, |inst| {
+            let b = state_ref::<M>(inst, "fmi2SerializeFMUstate", state)?;
             let data = encode_state::<M>("fmi2SerializeFMUstate", b)?;
             if size < data.len() {
                 return Err(Failure::refused(format!(
@@ -778,7 +824,7 @@ pub unsafe fn de_serialize_fmu_state<M: Model>(
     state: *mut fmi2FMUstate,
 ) -> fmi2Status {
     unsafe {
-        guard::<M>(c, "fmi2DeSerializeFMUstate", M_ANY, |_| {
+        guard::<M>(c, "fmi2DeSerializeFMUstate", M_ANY, |inst| {
             if state.is_null() {
                 return Err(Failure::refused(
                     "fmi2DeSerializeFMUstate: FMUstate pointer is NULL",
@@ -793,15 +839,12 @@ pub unsafe fn de_serialize_fmu_state<M: Model>(
             let snapshot: Snapshot<M::State> = crate::state::decode(M::description().guid(), data)
                 .map_err(|e| Failure::refused(format!("fmi2DeSerializeFMUstate: {e}")))?;
             if !(*state).is_null()
-                && let Ok(b) = state_ref::<M>("fmi2DeSerializeFMUstate", *state)
+                && let Ok(b) = state_ref::<M>(inst, "fmi2DeSerializeFMUstate", *state)
             {
                 b.snapshot = snapshot;
                 return Ok(Status::Ok);
             }
-            *state = Box::into_raw(Box::new(StateBox {
-                tag: tag_of::<M>(),
-                snapshot,
-            })) as fmi2FMUstate;
+            *state = new_state(inst, snapshot);
             Ok(Status::Ok)
         })
     }

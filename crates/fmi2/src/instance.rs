@@ -237,11 +237,61 @@ pub struct Instance<M: Model> {
     last_successful_time: f64,
     /// Strings handed out by fmi2GetString; valid until the next call.
     pub(crate) string_cache: Vec<CString>,
+    /// Addresses of the FMU states this instance handed out and the host has
+    /// not freed yet; fmi2FreeInstance frees them.
+    pub(crate) fmu_states: std::collections::HashSet<usize>,
 }
 
 /// Tolerance when comparing a communication point with the instance's time.
 fn time_tolerance(t: f64) -> f64 {
     1e-9 * (1.0 + t.abs())
+}
+
+/// Name of the initialization phase in messages (fmi2ExitInitializationMode
+/// and gets during initialization mode).
+const INITIALIZATION: &str = "initialization";
+
+/// The first computed Real (output, calculated parameter or local) that is
+/// not finite, as a message naming it; `None` when all are finite. The FMI
+/// layer never hands out a non-finite value under fmi2OK.
+fn non_finite_output(desc: &crate::ModelDescription, values: &Values) -> Option<String> {
+    desc.variables
+        .iter()
+        .filter(|v| {
+            matches!(v.kind, Kind::Real { .. })
+                && matches!(
+                    v.causality,
+                    Causality::Output | Causality::CalculatedParameter | Causality::Local
+                )
+        })
+        .find_map(|v| {
+            let x = values.real(v.vr);
+            (!x.is_finite()).then(|| format!("{} = {x} is not finite", v.name))
+        })
+}
+
+/// The number of equal internal steps of at most `max_step` that cover a
+/// step of `h` (at least 1), refused when it exceeds `budget`: the work a
+/// single FMI call may do is bounded whatever the parameters. The refusal
+/// is a [`ModelError::Discard`] naming the budget and the parameter to
+/// change (fmi2DoStep answers fmi2Discard; during initialization the layer
+/// answers fmi2Error). `what` says which call needs the steps, e.g. "a
+/// communication step of 0.01 s".
+pub fn internal_steps(
+    what: &str,
+    h: f64,
+    max_step: f64,
+    parameter: &str,
+    budget: u64,
+) -> Result<u64, ModelError> {
+    let n = (h / max_step - 1e-9).ceil().max(1.0);
+    if max_step > 0.0 && n.is_finite() && n <= budget as f64 {
+        Ok(n as u64)
+    } else {
+        Err(ModelError::Discard(format!(
+            "{what} needs {n:.0} internal steps of at most {parameter} = {max_step} s, more than the work budget of {budget} internal steps per call: increase {parameter} or make the communication step shorter"
+        )))
+    }
 }
 
 impl<M: Model> Instance<M> {
@@ -261,6 +311,7 @@ impl<M: Model> Instance<M> {
             terminated: false,
             last_successful_time: 0.0,
             string_cache: Vec::new(),
+            fmu_states: std::collections::HashSet::new(),
         }
     }
 
@@ -321,6 +372,13 @@ impl<M: Model> Instance<M> {
 
     fn model_failure(func: &str, e: ModelError) -> Failure {
         match e {
+            // FMI 2.0 ties fmi2Discard to stepping: a model that cannot start
+            // answers fmi2Error (the instance can still be reset or freed).
+            ModelError::Discard(m) | ModelError::EndedEarly { message: m, .. }
+                if func == INITIALIZATION =>
+            {
+                Failure::error(format!("{func}: {m}"))
+            }
             ModelError::Invalid(m) => Failure::error(format!("{func}: {m}")),
             ModelError::Discard(m) | ModelError::EndedEarly { message: m, .. } => Failure {
                 status: Status::Discard,
@@ -334,14 +392,49 @@ impl<M: Model> Instance<M> {
     fn refresh(&mut self) -> Result<(), Failure> {
         self.ensure_model_and_state()?;
         if self.outputs_stale {
-            if let (Some(model), Some(state)) = (&self.model, &self.state) {
-                model
-                    .outputs(state, &mut self.values)
-                    .map_err(|e| Self::model_failure("computing outputs", e))?;
-            }
-            self.outputs_stale = false;
+            self.compute_outputs()?;
         }
         Ok(())
+    }
+
+    /// Computes the outputs of the current state into the values and checks
+    /// that every computed Real is finite. A non-finite one is refused
+    /// naming the variable, and the last good values are kept: fmi2Error
+    /// during initialization (the model cannot start), a refused get later
+    /// (the current inputs are outside what the model can evaluate).
+    fn compute_outputs(&mut self) -> Result<(), Failure> {
+        let init = matches!(self.phase, Phase::Instantiated | Phase::InitializationMode);
+        let (Some(model), Some(state)) = (&self.model, &self.state) else {
+            return Ok(());
+        };
+        let good = self.values.clone();
+        let checked = model
+            .outputs(state, &mut self.values)
+            .map_err(|e| {
+                Self::model_failure(if init { INITIALIZATION } else { "computing outputs" }, e)
+            })
+            .and_then(|()| {
+                non_finite_output(M::description(), &self.values).map_or(Ok(()), |why| {
+                    Err(if init {
+                        Failure::error(format!("{INITIALIZATION}: {why}"))
+                    } else {
+                        Failure::refused(format!(
+                            "computing outputs at t = {} s: {why} with the current inputs; the last finite values are kept",
+                            self.time
+                        ))
+                    })
+                })
+            });
+        match checked {
+            Ok(()) => {
+                self.outputs_stale = false;
+                Ok(())
+            }
+            Err(f) => {
+                self.values = good;
+                Err(f)
+            }
+        }
     }
 
     /// Builds the model if a parameter changed and, during initialization,
@@ -351,7 +444,7 @@ impl<M: Model> Instance<M> {
         let init = matches!(self.phase, Phase::Instantiated | Phase::InitializationMode);
         if self.model_stale || self.model.is_none() {
             let model = M::build(&self.values, &self.env)
-                .map_err(|e| Self::model_failure("initialization", e))?;
+                .map_err(|e| Self::model_failure(INITIALIZATION, e))?;
             self.model = Some(model);
             self.model_stale = false;
             self.outputs_stale = true;
@@ -363,7 +456,7 @@ impl<M: Model> Instance<M> {
         if init && (self.state.is_none() || self.outputs_stale) {
             let s = model
                 .initial_state(&self.values, self.start_time)
-                .map_err(|e| Self::model_failure("initialization", e))?;
+                .map_err(|e| Self::model_failure(INITIALIZATION, e))?;
             self.state = Some(s);
             self.outputs_stale = true;
         }
@@ -375,13 +468,8 @@ impl<M: Model> Instance<M> {
         match self.phase {
             Phase::InitializationMode | Phase::StepComplete => self.refresh(),
             _ => {
-                if self.outputs_stale
-                    && let (Some(model), Some(state)) = (&self.model, &self.state)
-                {
-                    model
-                        .outputs(state, &mut self.values)
-                        .map_err(|e| Self::model_failure("computing outputs", e))?;
-                    self.outputs_stale = false;
+                if self.outputs_stale {
+                    self.compute_outputs()?;
                 }
                 Ok(())
             }
@@ -572,42 +660,79 @@ impl<M: Model> Instance<M> {
         let mut next = self.state.clone().expect("refreshed");
         match model.do_step(&mut next, &self.values, self.time, h) {
             Ok(()) => {
+                if let Err(why) = self.outputs_of(&next) {
+                    return Err(self.discard_step(format!(
+                        "fmi2DoStep: {why} at the end of the step from t = {t} s; the state and the outputs are those of t = {t} s, the last successful time"
+                    )));
+                }
                 self.state = Some(next);
                 self.time += h;
                 self.last_successful_time = self.time;
-                self.outputs_stale = true;
                 Ok(Status::Ok)
             }
-            Err(ModelError::Discard(m)) => {
-                self.terminated = true;
-                self.last_successful_time = self.time;
-                self.phase = Phase::StepFailed;
-                Err(Failure {
-                    status: Status::Discard,
-                    message: format!(
-                        "fmi2DoStep: {m} (during the step from t = {t} s; the last successful time is {t} s)"
-                    ),
-                    enter_error: false,
-                })
-            }
+            Err(ModelError::Discard(m)) => Err(self.discard_step(format!(
+                "fmi2DoStep: {m} (during the step from t = {t} s; the last successful time is {t} s)"
+            ))),
             Err(ModelError::EndedEarly { message, time }) => {
                 let reached = time.clamp(self.time, self.time + h);
+                let outputs = self.outputs_of(&next);
                 self.state = Some(next);
                 self.time = reached;
-                self.terminated = true;
+                let mut message = format!(
+                    "fmi2DoStep: {message} (the step from t = {t} s ended at {reached} s)"
+                );
+                if let Err(why) = outputs {
+                    message.push_str(&format!(
+                        "; {why} there, so the outputs keep their last finite values"
+                    ));
+                }
+                let failure = self.discard_step(message);
                 self.last_successful_time = reached;
-                self.outputs_stale = true;
-                self.phase = Phase::StepFailed;
-                Err(Failure {
-                    status: Status::Discard,
-                    message: format!(
-                        "fmi2DoStep: {message} (the step from t = {t} s ended at {reached} s)"
-                    ),
-                    enter_error: false,
-                })
+                Err(failure)
             }
             Err(ModelError::Invalid(m)) => {
                 Err(Failure::error(format!("fmi2DoStep at t = {t} s: {m}")))
+            }
+        }
+    }
+
+    /// Ends the run after a failed step: fmi2Discard, terminated, the last
+    /// successful time is the current time.
+    fn discard_step(&mut self, message: String) -> Failure {
+        self.terminated = true;
+        self.last_successful_time = self.time;
+        self.phase = Phase::StepFailed;
+        Failure {
+            status: Status::Discard,
+            message,
+            enter_error: false,
+        }
+    }
+
+    /// Computes the outputs of `state` (the state a step reached) into the
+    /// values. When one of them is not finite, the values are put back as
+    /// they were (the last good outputs) and the reason is returned. A model
+    /// that cannot evaluate its outputs leaves them stale, so that the next
+    /// get reports why.
+    fn outputs_of(&mut self, state: &M::State) -> Result<(), String> {
+        let model = self.model.as_ref().expect("built before stepping");
+        let good = self.values.clone();
+        match model.outputs(state, &mut self.values) {
+            Ok(()) => match non_finite_output(M::description(), &self.values) {
+                None => {
+                    self.outputs_stale = false;
+                    Ok(())
+                }
+                Some(why) => {
+                    self.values = good;
+                    self.outputs_stale = false;
+                    Err(why)
+                }
+            },
+            Err(_) => {
+                self.values = good;
+                self.outputs_stale = true;
+                Ok(())
             }
         }
     }

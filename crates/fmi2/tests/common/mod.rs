@@ -23,6 +23,11 @@ pub const V: u32 = 7;
 pub const MOVING: u32 = 8;
 pub const LABEL_OUT: u32 = 9;
 pub const PARTIAL: u32 = 10;
+pub const PERIOD: u32 = 11;
+pub const SUBSTEP: u32 = 12;
+
+/// Internal steps the test model may take in one fmi2DoStep.
+pub const BUDGET: u64 = 10_000;
 
 /// Force value that makes the test model panic inside do_step.
 pub const PANIC_FORCE: f64 = 12345.0;
@@ -33,6 +38,7 @@ pub struct Oscillator {
     stiffness: f64,
     limit: f64,
     semi_implicit: bool,
+    substep: f64,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -95,6 +101,11 @@ fn description() -> ModelDescription {
             Variable::boolean(PARTIAL, "partial_discard", Parameter, false).describe(
                 "end a failing step where it fails (EndedEarly) instead of discarding it",
             ),
+            Variable::real(PERIOD, "period", CalculatedParameter, "s", 0.0)
+                .describe("2 pi sqrt(mass / stiffness): infinite for stiffness = 0"),
+            Variable::real(SUBSTEP, "substep", Parameter, "s", 0.001)
+                .range(1e-9, 0.1)
+                .describe("largest internal step"),
         ],
     )
     .expect("valid test description")
@@ -124,10 +135,17 @@ impl Model for Oscillator {
             stiffness,
             limit: values.real(LIMIT),
             semi_implicit: values.integer(MODE) == 2,
+            substep: values.real(SUBSTEP),
         })
     }
 
     fn initial_state(&self, _values: &Values, _t: f64) -> Result<OscState, ModelError> {
+        if self.limit < 1.0 {
+            return Err(ModelError::Discard(format!(
+                "the start position x = 1 m is beyond limit = {} m",
+                self.limit
+            )));
+        }
         Ok(OscState { x: 1.0, v: 0.0 })
     }
 
@@ -136,7 +154,14 @@ impl Model for Oscillator {
         if f == PANIC_FORCE {
             panic!("test panic");
         }
-        let n = 10;
+        let n = fmi2::internal_steps(
+            &format!("a communication step of {h} s"),
+            h,
+            self.substep,
+            "substep",
+            BUDGET,
+        )?
+        .max(10);
         let dt = h / n as f64;
         for k in 0..n {
             if self.partial && s.x.abs() > self.limit {
@@ -170,6 +195,8 @@ impl Model for Oscillator {
         values.set_boolean(MOVING, s.v != 0.0);
         let label = format!("{}!", values.string(LABEL));
         values.set_string(LABEL_OUT, &label);
+        let period = 2.0 * std::f64::consts::PI * (self.mass / self.stiffness).sqrt();
+        values.set_real(PERIOD, period);
         Ok(())
     }
 }
