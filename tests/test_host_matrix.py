@@ -147,6 +147,16 @@ _CASES: dict[str, Case] = {}
 _REFERENCE: dict[str, np.ndarray] = {}
 
 
+@pytest.fixture(scope="module", autouse=True)
+def _remove_work_directories():
+    """The FMU copies, generated files and unzipped instances live in one temporary directory per FMU."""
+    yield
+    for c in _CASES.values():
+        shutil.rmtree(c.workdir, ignore_errors=True)
+    _CASES.clear()
+    _REFERENCE.clear()
+
+
 def case(ident: str) -> Case:
     """The FMU (copied, so a rebuild of target/fmu mid-test cannot pull it away) and its generated files."""
     if ident not in _CASES:
@@ -666,4 +676,6 @@ def summary() -> str:
              f"{'host':<16}" + "".join(f"{i:>{width}}" for i in idents)]
     for h in HOSTS:
         lines.append(f"{h:<16}" + "".join(f"{RESULTS.get((i, h), '-'):>{width}}" for i in idents))
+    lines.append("(ns grid): libcosim steps by t[k+1]-t[k] of its nanosecond clock, a few ulps off h; its outputs are "
+                 "fmpy's on that grid to <= 1e-9, the difference is the FMU's own (test_outputs_do_not_depend_on_ulps_...)")
     return "\n".join(lines)
