@@ -92,10 +92,15 @@ pub enum Error {
         function: &'static str,
     },
     /// No variable of that name exists.
-    #[error("model has no variable named '{name}'")]
+    #[error(
+        "model has no variable named '{name}'{}",
+        crate::names::did_you_mean(suggestions)
+    )]
     UnknownVariable {
         /// The name asked for.
         name: String,
+        /// Up to three similar variable names of the model ("did you mean").
+        suggestions: Vec<String>,
     },
     /// A value does not fit the variable's type.
     #[error("variable '{name}': invalid value '{value}': {reason}")]

@@ -129,6 +129,15 @@ impl Fmu {
         self.by_name.get(name).map(|&i| &self.md.model_variables[i])
     }
 
+    /// The variable with this name, or [`Error::UnknownVariable`] with up to
+    /// three similar names of the model as suggestions.
+    pub fn require_variable(&self, name: &str) -> Result<&ScalarVariable> {
+        self.variable(name).ok_or_else(|| Error::UnknownVariable {
+            name: name.to_owned(),
+            suggestions: crate::names::similar_variables(&self.md, name),
+        })
+    }
+
     /// The .fmu file this was loaded from.
     pub fn path(&self) -> &Path {
         &self.path

@@ -11,8 +11,10 @@
 pub mod error;
 pub mod ffi;
 pub mod fmu;
+pub mod grid;
 pub mod input;
 pub mod model_description;
+pub mod names;
 pub mod schedule;
 pub mod simulate;
 pub mod uri;
@@ -26,5 +28,6 @@ pub use model_description::ModelDescription;
 pub use schedule::StepSchedule;
 pub use simulate::{
     Progress, ProgressFn, SimulationOptions, SimulationResult, StopReason, simulate,
+    simulate_partial,
 };
 pub use value::{Value, parse_value};

@@ -6,21 +6,57 @@
 //!         [--outputs a,b,c] [--quiet] [--log]
 //! ```
 //! Without `--output` the result CSV goes to stdout. The real-time factor is
-//! printed to stderr at the end (unless `--quiet`).
+//! printed to stderr at the end (unless `--quiet`). Exit codes: see
+//! [`EXIT_CODES`].
 
 use std::cell::Cell;
 use std::path::PathBuf;
-use std::sync::Arc;
+use std::process::ExitCode;
+use std::sync::{Arc, Mutex};
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result, anyhow};
 use clap::Parser;
 use fmu_runner::{
-    Fmu, InputTable, LogMessage, SimulationOptions, Status, StepSchedule, StopReason, simulate,
+    Fmu, InputTable, LogMessage, SimulationOptions, SimulationResult, Status, StepSchedule,
+    StopReason, simulate_partial,
 };
+
+/// The run reached the stop time.
+const EXIT_COMPLETED: u8 = 0;
+/// Usage or user error: bad arguments, unreadable or invalid files, an FMU
+/// that cannot be loaded, an unknown variable, a bad or refused start value.
+const EXIT_USER: u8 = 1;
+/// The FMU answered fmi2Error, fmi2Fatal or fmi2Pending (or fmi2Instantiate
+/// returned NULL) during instantiation, initialization, a step or termination.
+const EXIT_FMU_ERROR: u8 = 2;
+/// The run stopped before the stop time: the FMU answered fmi2Discard.
+const EXIT_STOPPED_EARLY: u8 = 3;
+
+/// The exit codes as printed by `--help`.
+const EXIT_CODES: &str = "\
+Exit codes:
+  0  the run reached the stop time
+  1  usage or user error: bad arguments, unreadable files, an FMU that cannot be
+     loaded, an unknown variable (with suggestions), a bad or refused start value
+  2  the FMU answered fmi2Error or fmi2Fatal (or fmi2Pending, or fmi2Instantiate
+     returned NULL); the CSV holds the rows up to the failed step
+  3  the run stopped early: the FMU answered fmi2Discard; the CSV ends at the
+     last successful time
+For 2 and 3 the time reached and the FMU's last message are printed on stderr.
+
+Time column: t_k = start + k*h from the integer step index k, computed exactly
+in decimal from the digits of start and h and rounded once (0.3, never
+0.30000000000000004); the last row is the stop time.
+
+Inputs (--input): before each step [t, t+h) every input is set to the table's
+value at t, the step's start (continuous Reals interpolated linearly between
+samples, all other inputs hold the last sample at or before t); the FMU sees
+that value constant over the step. Before the first sample the first row
+holds, after the last the last; at a repeated time the later row wins.";
 
 /// Simulate an FMI 2.0 Co-Simulation FMU (linux64) and write the outputs as CSV.
 #[derive(Parser, Debug)]
-#[command(name = "fmu-run", version)]
+#[command(name = "fmu-run", version, allow_negative_numbers = true, after_help = EXIT_CODES)]
 struct Cli {
     /// The .fmu file.
     fmu: PathBuf,
@@ -39,7 +75,8 @@ struct Cli {
     /// File of absolute communication points.
     #[arg(long)]
     points_file: Option<PathBuf>,
-    /// Start value `name=value` (repeatable); enumerations by item name or number.
+    /// Start value `name=value` (repeatable); enumerations and Integer switches
+    /// by number or item name.
     #[arg(long = "set", value_name = "NAME=VALUE")]
     set: Vec<String>,
     /// Input table CSV: first column `time`, others named after input variables.
@@ -59,11 +96,52 @@ struct Cli {
     log: bool,
 }
 
-fn main() -> Result<()> {
-    let cli = Cli::parse();
-    let fmu = Fmu::from_file(&cli.fmu).with_context(|| format!("loading {}", cli.fmu.display()))?;
+/// The last messages the FMU itself sent (not the runner's notes).
+#[derive(Default)]
+struct LastMessages {
+    any: Option<LogMessage>,
+    not_ok: Option<LogMessage>,
+}
 
-    let step = if let Some(h) = cli.step {
+impl LastMessages {
+    /// The last message of status warning or worse, else the last message.
+    fn describe(&self) -> String {
+        self.not_ok.as_ref().or(self.any.as_ref()).map_or_else(
+            || "none (the FMU logged nothing; --log turns its debug logging on)".to_owned(),
+            ToString::to_string,
+        )
+    }
+}
+
+/// Why `run` did not produce a result.
+struct Failure {
+    error: anyhow::Error,
+    /// The start time, once the FMU is loaded (a failure before the first step).
+    start: Option<f64>,
+}
+
+impl<E: Into<anyhow::Error>> From<E> for Failure {
+    fn from(e: E) -> Self {
+        Self {
+            error: e.into(),
+            start: None,
+        }
+    }
+}
+
+/// The exit code of an error: FMU statuses are 2 or 3, everything else 1.
+fn exit_code(error: &anyhow::Error) -> u8 {
+    match error.downcast_ref::<fmu_runner::Error>() {
+        Some(fmu_runner::Error::Status { .. } | fmu_runner::Error::InstantiateFailed { .. }) => {
+            EXIT_FMU_ERROR
+        }
+        Some(fmu_runner::Error::Discard { .. }) => EXIT_STOPPED_EARLY,
+        _ => EXIT_USER,
+    }
+}
+
+fn schedule(cli: &Cli) -> Result<Option<StepSchedule>> {
+    Ok(if let Some(h) = cli.step {
         Some(StepSchedule::Fixed(h))
     } else if let Some(f) = &cli.steps_file {
         Some(StepSchedule::Sizes(StepSchedule::read_numbers(f)?))
@@ -71,11 +149,16 @@ fn main() -> Result<()> {
         Some(StepSchedule::Points(StepSchedule::read_numbers(f)?))
     } else {
         None
-    };
+    })
+}
+
+fn run(cli: &Cli, last: &Arc<Mutex<LastMessages>>) -> Result<SimulationResult, Failure> {
+    let fmu = Fmu::from_file(&cli.fmu).with_context(|| format!("loading {}", cli.fmu.display()))?;
+    let step = schedule(cli)?;
     let mut start_values = Vec::new();
     for s in &cli.set {
         let Some((name, value)) = s.split_once('=') else {
-            bail!("--set '{s}': expected NAME=VALUE");
+            return Err(anyhow!("--set '{s}': expected NAME=VALUE").into());
         };
         start_values.push((name.trim().to_owned(), value.to_owned()));
     }
@@ -94,11 +177,20 @@ fn main() -> Result<()> {
         if decile > last_decile.get() {
             last_decile.set(decile);
             if started.elapsed().as_secs_f64() > 1.0 {
-                eprintln!("fmu-run: t = {:.6} s ({:.0} %)", p.time, p.fraction * 100.0);
+                eprintln!("fmu-run: t = {} s ({:.0} %)", p.time, p.fraction * 100.0);
             }
         }
     };
+    let store = last.clone();
     let log_sink = Arc::new(move |m: &LogMessage| {
+        if m.category != "fmu-runner"
+            && let Ok(mut last) = store.lock()
+        {
+            if m.status != Status::Ok {
+                last.not_ok = Some(m.clone());
+            }
+            last.any = Some(m.clone());
+        }
         if !quiet || !matches!(m.status, Status::Ok) {
             eprintln!("{m}");
         }
@@ -119,33 +211,104 @@ fn main() -> Result<()> {
         logging_on: cli.log,
         ..SimulationOptions::default()
     };
-    let result = simulate(&fmu, &options)?;
+    let start = cli
+        .start
+        .or_else(|| fmu.model_description().default_experiment?.start_time)
+        .unwrap_or(0.0);
+    let result = simulate_partial(&fmu, &options).map_err(|e| Failure {
+        error: e.into(),
+        start: Some(start),
+    })?;
     match &cli.output {
         Some(path) => result.write_csv(path)?,
         None => result
             .write_csv_to(std::io::stdout().lock())
             .context("writing CSV to stdout")?,
     }
-    if !quiet {
-        if let StopReason::Discarded {
-            at,
-            last_successful_time,
-            ..
-        } = &result.stop_reason
-        {
-            eprintln!(
-                "fmu-run: stopped early: step from t = {at} discarded (last successful time {})",
-                last_successful_time.map_or_else(|| "unknown".to_owned(), |t| t.to_string())
-            );
+    Ok(result)
+}
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            // --help and --version print to stdout and succeed; usage errors
+            // print clap's message (no backtrace) and exit 1, not clap's 2.
+            let code = if e.use_stderr() {
+                EXIT_USER
+            } else {
+                EXIT_COMPLETED
+            };
+            let _ = e.print();
+            return ExitCode::from(code);
         }
-        eprintln!(
-            "fmu-run: {} steps, t = {} .. {} s, wall time {:.3} s, real-time factor {:.3}",
-            result.steps,
-            result.start_time,
-            result.end_time,
-            result.wall_time.as_secs_f64(),
-            result.real_time_factor()
-        );
+    };
+    let last = Arc::new(Mutex::new(LastMessages::default()));
+    let last_message = || last.lock().map(|l| l.describe()).unwrap_or_default();
+    match run(&cli, &last) {
+        Ok(result) => {
+            let code = match &result.stop_reason {
+                StopReason::Completed => EXIT_COMPLETED,
+                StopReason::Discarded {
+                    at,
+                    last_successful_time,
+                    terminated,
+                } => {
+                    eprintln!(
+                        "fmu-run: stopped early at t = {at} s: fmi2DoStep discarded the step \
+                         (last successful time {}, terminated {})",
+                        last_successful_time
+                            .map_or_else(|| "unknown".to_owned(), |t| t.to_string()),
+                        terminated.map_or_else(|| "unknown".to_owned(), |t| t.to_string()),
+                    );
+                    EXIT_STOPPED_EARLY
+                }
+                StopReason::Failed {
+                    at,
+                    function,
+                    status,
+                } => {
+                    eprintln!("fmu-run: error: {function} returned {status} at t = {at} s");
+                    if *status == Status::Discard {
+                        EXIT_STOPPED_EARLY
+                    } else {
+                        EXIT_FMU_ERROR
+                    }
+                }
+            };
+            if code != EXIT_COMPLETED {
+                eprintln!(
+                    "fmu-run: time reached: {} s; last FMU message: {}",
+                    result.end_time,
+                    last_message()
+                );
+            }
+            if !cli.quiet {
+                eprintln!(
+                    "fmu-run: {} steps, t = {} .. {} s, wall time {:.3} s, real-time factor {:.3}",
+                    result.steps,
+                    result.start_time,
+                    result.end_time,
+                    result.wall_time.as_secs_f64(),
+                    result.real_time_factor()
+                );
+            }
+            ExitCode::from(code)
+        }
+        Err(Failure { error, start }) => {
+            // `{:#}` prints the context chain on one line; never Debug, which
+            // would add a backtrace under RUST_BACKTRACE=1.
+            eprintln!("fmu-run: error: {error:#}");
+            let code = exit_code(&error);
+            if code != EXIT_USER {
+                let reached =
+                    start.map_or_else(|| "unknown".to_owned(), |t| format!("{t} s (the start)"));
+                eprintln!(
+                    "fmu-run: time reached: {reached}, initialization did not complete; last FMU message: {}",
+                    last_message()
+                );
+            }
+            ExitCode::from(code)
+        }
     }
-    Ok(())
 }

@@ -4,6 +4,7 @@
 use std::path::Path;
 
 use crate::error::{Error, Result};
+use crate::grid::DecimalGrid;
 
 /// Upper bound on the number of communication steps of one simulation.
 pub const MAX_STEPS: usize = 50_000_000;
@@ -60,10 +61,15 @@ impl StepSchedule {
         match self {
             Self::Fixed(h) => {
                 check_step(*h)?;
-                let mut i: u64 = 1;
+                let grid = DecimalGrid::new(start, &[*h]);
+                let mut k: u64 = 1;
                 loop {
-                    // Multiply instead of accumulating to avoid drift.
-                    let t = start + (i as f64) * h;
+                    // From the integer step index, never accumulated: exact
+                    // decimal start + k·h rounded once (see `grid`).
+                    let t = grid
+                        .as_ref()
+                        .and_then(|g| g.fixed_point(0, k))
+                        .unwrap_or_else(|| start + (k as f64) * h);
                     if t >= stop - SLIVER * h {
                         points.push(stop);
                         break;
@@ -72,22 +78,33 @@ impl StepSchedule {
                     if points.len() > MAX_STEPS {
                         return Err(too_many());
                     }
-                    i += 1;
+                    k += 1;
                 }
             }
             Self::Sizes(sizes) => {
-                let Some(&last) = sizes.last() else {
+                if sizes.is_empty() {
                     return Err(Error::Options("the list of step sizes is empty".to_owned()));
-                };
+                }
                 for &h in sizes {
                     check_step(h)?;
                 }
+                // Exact decimal running sum when the digits allow, else floats.
+                let grid = DecimalGrid::new(start, sizes);
+                let mut exact = grid.as_ref().map(DecimalGrid::start_mantissa);
                 let mut t = start;
                 let mut k = 0usize;
                 loop {
-                    let h = sizes.get(k).copied().unwrap_or(last);
+                    let i = k.min(sizes.len() - 1);
+                    let h = sizes[i];
                     k += 1;
-                    let next = t + h;
+                    exact = match (&grid, exact) {
+                        (Some(g), Some(n)) => g.step_mantissa(i).and_then(|m| n.checked_add(m)),
+                        _ => None,
+                    };
+                    let next = match (&grid, exact) {
+                        (Some(g), Some(n)) => g.value(n),
+                        _ => t + h,
+                    };
                     if next >= stop - SLIVER * h {
                         points.push(stop);
                         break;
@@ -180,6 +197,13 @@ mod tests {
             .unwrap();
         assert_eq!(p.len(), 10);
         assert_eq!(p[9], 1.0);
+        let text: Vec<String> = p.iter().map(f64::to_string).collect();
+        assert_eq!(
+            text,
+            [
+                "0.1", "0.2", "0.3", "0.4", "0.5", "0.6", "0.7", "0.8", "0.9", "1"
+            ]
+        );
         let p = StepSchedule::Fixed(1e-3)
             .communication_points(2.0, 12.0)
             .unwrap();
@@ -195,11 +219,9 @@ mod tests {
         let p = StepSchedule::Sizes(vec![0.1, 0.2, 0.5])
             .communication_points(0.0, 1.5)
             .unwrap();
-        let expect = [0.1, 0.30000000000000004, 0.8, 1.3, 1.5];
+        let expect = [0.1, 0.3, 0.8, 1.3, 1.5];
         assert_eq!(p.len(), expect.len());
-        for (a, b) in p.iter().zip(expect) {
-            approx::assert_relative_eq!(*a, b, epsilon = 1e-12);
-        }
+        assert_eq!(p, expect, "exact decimal sums, no float noise");
     }
 
     #[test]

@@ -76,6 +76,17 @@ pub enum StopReason {
         /// fmi2GetBooleanStatus(fmi2Terminated), when available.
         terminated: Option<bool>,
     },
+    /// An fmi2 function answered fmi2Error, fmi2Fatal or fmi2Pending after
+    /// initialization (from [`simulate_partial`] only; [`simulate`] turns
+    /// this into [`Error::Status`]). The rows end at `at`.
+    Failed {
+        /// Communication point reached (start of the failed step).
+        at: f64,
+        /// The fmi2 function that failed.
+        function: &'static str,
+        /// What it returned.
+        status: Status,
+    },
 }
 
 /// The recorded result of [`simulate`].
@@ -196,9 +207,15 @@ fn bind_inputs(fmu: &Fmu, table: &InputTable) -> Result<Vec<BoundInput>> {
     };
     let mut out = Vec::new();
     for (column, name) in table.columns().iter().enumerate() {
-        let var = fmu
-            .variable(name)
-            .ok_or_else(|| err(format!("column '{name}' names no variable of the model")))?;
+        let var = fmu.variable(name).ok_or_else(|| {
+            err(format!(
+                "column '{name}' names no variable of the model{}",
+                crate::names::did_you_mean(&crate::names::similar_variables(
+                    fmu.model_description(),
+                    name
+                ))
+            ))
+        })?;
         let settable = var.causality == Causality::Input
             || (var.causality == Causality::Parameter && var.variability == Variability::Tunable);
         if !settable {
@@ -256,9 +273,7 @@ fn recorder(fmu: &Fmu, names: &[String]) -> Result<Recorder> {
         width: names.len(),
     };
     for (col, name) in names.iter().enumerate() {
-        let var = fmu
-            .variable(name)
-            .ok_or_else(|| Error::UnknownVariable { name: name.clone() })?;
+        let var = fmu.require_variable(name)?;
         let vr = var.value_reference;
         match var.var_type {
             VariableType::Real => r.reals.push((col, vr)),
@@ -277,7 +292,30 @@ fn recorder(fmu: &Fmu, names: &[String]) -> Result<Recorder> {
 }
 
 /// Runs a complete simulation of `fmu` and records the selected variables.
+///
+/// A step the FMU discards ends the run early with
+/// [`StopReason::Discarded`]; an fmi2Error, fmi2Fatal or fmi2Pending anywhere
+/// is an [`Error::Status`].
 pub fn simulate(fmu: &Fmu, options: &SimulationOptions) -> Result<SimulationResult> {
+    let result = simulate_partial(fmu, options)?;
+    match result.stop_reason {
+        StopReason::Failed {
+            function,
+            status: Status::Discard,
+            ..
+        } => Err(Error::Discard { function }),
+        StopReason::Failed {
+            function, status, ..
+        } => Err(Error::Status { function, status }),
+        _ => Ok(result),
+    }
+}
+
+/// Like [`simulate`], but an FMU that fails after initialization (fmi2Error,
+/// fmi2Fatal or fmi2Pending from fmi2DoStep, an input setter, fmi2Terminate)
+/// gives the rows recorded so far with [`StopReason::Failed`] instead of an
+/// error. Failures before the first step are still errors.
+pub fn simulate_partial(fmu: &Fmu, options: &SimulationOptions) -> Result<SimulationResult> {
     let md = fmu.model_description();
     let cs = md
         .co_simulation
@@ -311,9 +349,7 @@ pub fn simulate(fmu: &Fmu, options: &SimulationOptions) -> Result<SimulationResu
         None => Vec::new(),
     };
     for (name, _) in &options.start_values {
-        if fmu.variable(name).is_none() {
-            return Err(Error::UnknownVariable { name: name.clone() });
-        }
+        fmu.require_variable(name)?;
     }
 
     let instance_options = InstanceOptions {
@@ -364,12 +400,17 @@ pub fn simulate(fmu: &Fmu, options: &SimulationOptions) -> Result<SimulationResu
     let mut steps = 0usize;
     let mut stop_reason = StopReason::Completed;
     for &next in &points {
-        if let Some(table) = &options.input {
-            apply_inputs(&mut inst, table, &inputs, t)?;
-        }
-        match inst.do_step(t, next - t, true) {
+        let step = (|| {
+            if let Some(table) = &options.input {
+                apply_inputs(&mut inst, table, &inputs, t)?;
+            }
+            inst.do_step(t, next - t, true)
+        })();
+        match step {
             Ok(_) => {}
-            Err(Error::Discard { .. }) => {
+            Err(Error::Discard {
+                function: "fmi2DoStep",
+            }) => {
                 let last = inst.last_successful_time();
                 let terminated = inst.terminated();
                 if let Some(lt) = last
@@ -393,6 +434,22 @@ pub fn simulate(fmu: &Fmu, options: &SimulationOptions) -> Result<SimulationResu
                 );
                 break;
             }
+            Err(Error::Status { function, status }) => {
+                stop_reason = StopReason::Failed {
+                    at: t,
+                    function,
+                    status,
+                };
+                break;
+            }
+            Err(Error::Discard { function }) => {
+                stop_reason = StopReason::Failed {
+                    at: t,
+                    function,
+                    status: Status::Discard,
+                };
+                break;
+            }
             Err(e) => return Err(e),
         }
         t = next;
@@ -408,10 +465,25 @@ pub fn simulate(fmu: &Fmu, options: &SimulationOptions) -> Result<SimulationResu
             });
         }
     }
-    // After a discard the FMU may refuse to terminate; that does not change the result.
-    let terminate = inst.terminate();
-    if stop_reason == StopReason::Completed {
-        terminate?;
+    // After a discard or an error the FMU may refuse to terminate (FMI 2.0
+    // allows only fmi2FreeInstance after fmi2Error); that does not change the
+    // result.
+    match stop_reason {
+        StopReason::Completed => match inst.terminate() {
+            Ok(_) => {}
+            Err(Error::Status { function, status }) => {
+                stop_reason = StopReason::Failed {
+                    at: t,
+                    function,
+                    status,
+                };
+            }
+            Err(e) => return Err(e),
+        },
+        StopReason::Discarded { .. } => {
+            let _ = inst.terminate();
+        }
+        StopReason::Failed { .. } => {}
     }
     drop(inst);
     let wall_time = wall_start.elapsed();

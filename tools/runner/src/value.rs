@@ -4,7 +4,7 @@ use std::fmt;
 
 use crate::error::{Error, Result};
 use crate::ffi::{Instance, Status};
-use crate::model_description::{ModelDescription, ScalarVariable, VariableType};
+use crate::model_description::{ModelDescription, ScalarVariable, SimpleTypeKind, VariableType};
 
 /// A value of one scalar variable.
 #[derive(Debug, Clone, PartialEq)]
@@ -51,20 +51,81 @@ fn invalid(var: &ScalarVariable, text: &str, reason: impl Into<String>) -> Error
     }
 }
 
+/// The declared `[min, max]` of a Real or Integer variable (its own
+/// attributes, else its declared type's); None for an absent bound.
+pub fn declared_range(md: &ModelDescription, var: &ScalarVariable) -> (Option<f64>, Option<f64>) {
+    let parse = |s: Option<&String>| s.and_then(|s| s.trim().parse::<f64>().ok());
+    let (tmin, tmax) = match md.declared_type(var).map(|t| &t.kind) {
+        Some(SimpleTypeKind::Real { min, max, .. } | SimpleTypeKind::Integer { min, max, .. }) => {
+            (parse(min.as_ref()), parse(max.as_ref()))
+        }
+        _ => (None, None),
+    };
+    (
+        parse(var.min.as_ref()).or(tmin),
+        parse(var.max.as_ref()).or(tmax),
+    )
+}
+
+fn check_range(md: &ModelDescription, var: &ScalarVariable, text: &str, v: f64) -> Result<()> {
+    let (min, max) = declared_range(md, var);
+    let fmt = |b: Option<f64>, inf: &str| b.map_or_else(|| inf.to_owned(), |b| b.to_string());
+    let outside = v.is_nan() || min.is_some_and(|m| v < m) || max.is_some_and(|m| v > m);
+    if outside {
+        return Err(invalid(
+            var,
+            text,
+            format!(
+                "outside the declared range [{}, {}]",
+                fmt(min, "-inf"),
+                fmt(max, "inf")
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// Parses `text` according to the variable's type: Real as f64, Integer as
-/// i32, Boolean as `true`/`false`/`1`/`0`, String verbatim, Enumeration by
+/// i32 or by the name of an item `N = name` its description lists, Boolean as `true`/`false`/`1`/`0`, String verbatim, Enumeration by
 /// item name or item value.
 pub fn parse_value(md: &ModelDescription, var: &ScalarVariable, text: &str) -> Result<Value> {
     let t = text.trim();
     match var.var_type {
-        VariableType::Real => t
-            .parse::<f64>()
-            .map(Value::Real)
-            .map_err(|_| invalid(var, text, "expected a real number")),
-        VariableType::Integer => t
-            .parse::<i32>()
-            .map(Value::Integer)
-            .map_err(|_| invalid(var, text, "expected a 32-bit integer")),
+        VariableType::Real => {
+            let v = t
+                .parse::<f64>()
+                .map_err(|_| invalid(var, text, "expected a real number"))?;
+            check_range(md, var, text, v)?;
+            Ok(Value::Real(v))
+        }
+        VariableType::Integer => {
+            let items = crate::names::integer_items(md, var);
+            let v = match t.parse::<i32>() {
+                Ok(v) => v,
+                Err(_) => match items.iter().find(|(_, n)| n == t) {
+                    Some(&(v, _)) => v,
+                    None if items.is_empty() => {
+                        return Err(invalid(var, text, "expected a 32-bit integer"));
+                    }
+                    None => {
+                        let names: Vec<&str> = items.iter().map(|(_, n)| n.as_str()).collect();
+                        let listed: Vec<String> =
+                            items.iter().map(|(v, n)| format!("{v} = {n}")).collect();
+                        return Err(invalid(
+                            var,
+                            text,
+                            format!(
+                                "expected an integer or an item name ({}){}",
+                                listed.join(", "),
+                                crate::names::did_you_mean(&crate::names::closest(t, names, 3))
+                            ),
+                        ));
+                    }
+                },
+            };
+            check_range(md, var, text, f64::from(v))?;
+            Ok(Value::Integer(v))
+        }
         VariableType::Boolean => match t {
             "true" | "1" => Ok(Value::Boolean(true)),
             "false" | "0" => Ok(Value::Boolean(false)),
@@ -90,7 +151,15 @@ pub fn parse_value(md: &ModelDescription, var: &ScalarVariable, text: &str) -> R
                 _ => Err(invalid(
                     var,
                     text,
-                    format!("expected an enumeration item ({})", names()),
+                    format!(
+                        "expected an enumeration item ({}){}",
+                        names(),
+                        crate::names::did_you_mean(&crate::names::closest(
+                            t,
+                            items.iter().map(|i| i.name.as_str()),
+                            3
+                        ))
+                    ),
                 )),
             }
         }
@@ -99,12 +168,7 @@ pub fn parse_value(md: &ModelDescription, var: &ScalarVariable, text: &str) -> R
 
 impl Instance<'_> {
     fn variable(&self, name: &str) -> Result<ScalarVariable> {
-        self.fmu()
-            .variable(name)
-            .cloned()
-            .ok_or_else(|| Error::UnknownVariable {
-                name: name.to_owned(),
-            })
+        self.fmu().require_variable(name).cloned()
     }
 
     /// Sets one variable by name.
@@ -143,6 +207,7 @@ impl Instance<'_> {
             if n == 0 {
                 Err(Error::UnknownVariable {
                     name: name.to_owned(),
+                    suggestions: Vec::new(),
                 })
             } else {
                 Ok(())

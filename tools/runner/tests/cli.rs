@@ -1,0 +1,423 @@
+//! The `fmu-run` binary as a subprocess: exit codes, the time grid, error
+//! messages without backtraces, "did you mean", Integer switches by item name
+//! and the documented input timing, against the C fixture FMU.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+mod common;
+use common::{build_fmu, closed_form};
+
+struct Run {
+    code: i32,
+    stderr: String,
+    stdout: String,
+}
+
+fn fmu_run(fmu: &Path, args: &[&str]) -> Run {
+    run_with_env(fmu, args, &[])
+}
+
+fn run_with_env(fmu: &Path, args: &[&str], env: &[(&str, &str)]) -> Run {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_fmu-run"));
+    cmd.arg(fmu).args(args);
+    for (k, v) in env {
+        cmd.env(k, v);
+    }
+    let out: Output = cmd.output().expect("run fmu-run");
+    Run {
+        code: out.status.code().expect("fmu-run exited by a signal"),
+        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
+    }
+}
+
+/// Asserts the exit code and that stderr contains every part.
+fn expect(r: &Run, code: i32, parts: &[&str]) {
+    assert_eq!(r.code, code, "{}", r.stderr);
+    for part in parts {
+        assert!(
+            r.stderr.contains(part),
+            "missing {part:?} in:\n{}",
+            r.stderr
+        );
+    }
+}
+
+fn fixture() -> (tempfile::TempDir, PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = build_fmu(dir.path(), &[]);
+    (dir, fmu)
+}
+
+/// (time text, other columns parsed) of a CSV.
+fn table(csv: &str) -> (Vec<String>, Vec<(String, Vec<f64>)>) {
+    let mut lines = csv.lines();
+    let header: Vec<String> = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_owned)
+        .collect();
+    let rows = lines
+        .map(|l| {
+            let mut cells = l.split(',');
+            let t = cells.next().unwrap().to_owned();
+            (t, cells.map(|c| c.parse().unwrap()).collect())
+        })
+        .collect();
+    (header, rows)
+}
+
+#[test]
+fn completed_run_exits_0_and_prints_the_time_grid_without_float_noise() {
+    let (_dir, fmu) = fixture();
+    let r = fmu_run(&fmu, &["--step", "0.1", "--stop", "1", "--outputs", "x"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let (header, rows) = table(&r.stdout);
+    assert_eq!(header, ["time", "x"]);
+    // Independent of the runner's arithmetic: k/10 written out by hand.
+    let expect: Vec<String> = (0..=10)
+        .map(|k: u32| match k {
+            0 => "0".to_owned(),
+            10 => "1".to_owned(),
+            k => format!("0.{k}"),
+        })
+        .collect();
+    let times: Vec<&str> = rows.iter().map(|(t, _)| t.as_str()).collect();
+    assert_eq!(times, expect);
+    assert!(!r.stdout.contains("0.30000000000000004"));
+    for (t, v) in &rows {
+        let t: f64 = t.parse().unwrap();
+        assert!(
+            (v[0] - closed_form(t, 4.0, 0.4, 1.0, 0.0, 0.0)).abs() < 1e-9,
+            "t = {t}"
+        );
+    }
+
+    // Start and step whose float products are noisy (0.2 + 3·0.3 =
+    // 1.0999999999999999 in floats); the stop is off the grid, so the last,
+    // shortened step ends on it.
+    let r = fmu_run(
+        &fmu,
+        &[
+            "--start",
+            "0.2",
+            "--step",
+            "0.3",
+            "--stop",
+            "2.05",
+            "--outputs",
+            "x",
+        ],
+    );
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let (_, rows) = table(&r.stdout);
+    let times: Vec<&str> = rows.iter().map(|(t, _)| t.as_str()).collect();
+    assert_eq!(
+        times,
+        ["0.2", "0.5", "0.8", "1.1", "1.4", "1.7", "2", "2.05"]
+    );
+}
+
+#[test]
+fn discard_exits_3_with_time_reached_and_the_fmus_message() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = build_fmu(dir.path(), &[]);
+    let input = dir.path().join("push.csv");
+    std::fs::write(&input, "time,u\n0,10\n").unwrap();
+    let out = dir.path().join("out.csv");
+    let r = fmu_run(
+        &fmu,
+        &[
+            "--set",
+            "x_limit=1.5",
+            "--step",
+            "0.1",
+            "--quiet",
+            "--outputs",
+            "x",
+            "--input",
+            input.to_str().unwrap(),
+            "--output",
+            out.to_str().unwrap(),
+        ],
+    );
+    let (_, rows) = table(&std::fs::read_to_string(&out).unwrap());
+    let (t_last, x_last) = rows.last().unwrap();
+    expect(
+        &r,
+        3,
+        &[
+            "stopped early",
+            "last FMU message: [oscillator] fmi2Discard [logStatusDiscard] x exceeds x_limit",
+            &format!("time reached: {t_last} s"),
+        ],
+    );
+    let t_last: f64 = t_last.parse().unwrap();
+    // Closed form with u = 10 (x_eq = 2.5): the limit is crossed within the
+    // next 1 ms internal substep after the last successful time.
+    assert!(x_last[0] <= 1.5);
+    assert!(closed_form(t_last, 4.0, 0.4, 1.0, 0.0, 10.0) <= 1.5 + 1e-9);
+    assert!(closed_form(t_last + 1.001e-3, 4.0, 0.4, 1.0, 0.0, 10.0) > 1.5);
+    assert!(t_last < 5.0, "stopped before the stop time 5");
+}
+
+#[test]
+fn fmi2error_in_a_step_exits_2_and_keeps_the_rows_before_it() {
+    let (_dir, fmu) = fixture();
+    let r = fmu_run(
+        &fmu,
+        &[
+            "--set",
+            "error_time=0.35",
+            "--step",
+            "0.1",
+            "--outputs",
+            "x",
+        ],
+    );
+    expect(
+        &r,
+        2,
+        &[
+            "fmu-run: error: fmi2DoStep returned fmi2Error at t = 0.3 s",
+            "time reached: 0.3 s; last FMU message: [oscillator] fmi2Error [logStatusError] \
+             the step from t = 0.3 to 0.4 passes error_time = 0.35",
+        ],
+    );
+    let (_, rows) = table(&r.stdout);
+    let times: Vec<&str> = rows.iter().map(|(t, _)| t.as_str()).collect();
+    assert_eq!(times, ["0", "0.1", "0.2", "0.3"]);
+}
+
+#[test]
+fn fmi2error_in_initialization_exits_2_without_output() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = build_fmu(dir.path(), &[]);
+    let out = dir.path().join("out.csv");
+    let r = fmu_run(&fmu, &["--set", "k=-1", "--output", out.to_str().unwrap()]);
+    expect(
+        &r,
+        2,
+        &[
+            "fmu-run: error: fmi2ExitInitializationMode returned fmi2Error",
+            "time reached: 0 s (the start), initialization did not complete",
+            "stiffness k = -1 is negative",
+        ],
+    );
+    assert!(!out.exists());
+}
+
+#[test]
+fn user_errors_exit_1_with_one_line_and_no_backtrace_even_with_rust_backtrace() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = build_fmu(dir.path(), &[]);
+    let missing = dir.path().join("absent.fmu");
+    // (file, arguments separated by spaces, expected message part)
+    let cases = [
+        (
+            &fmu,
+            "--set nosuch=1",
+            "model has no variable named 'nosuch'",
+        ),
+        (&fmu, "--set k=stiff", "variable 'k': invalid value 'stiff'"),
+        (&fmu, "--set k", "--set 'k': expected NAME=VALUE"),
+        (&fmu, "--set scheme=7", "outside the declared range [0, 2]"),
+        (&fmu, "--set steps=3", "the FMU refused the start value"),
+        (&fmu, "--step -0.1", "step size -0.1 must be positive"),
+        (
+            &fmu,
+            "--stop 0",
+            "stop time 0 must be finite and greater than start time 0",
+        ),
+        (&missing, "", "absent.fmu"),
+    ];
+    for (path, args, expect) in cases {
+        let args: Vec<&str> = args.split_whitespace().collect();
+        for env in [
+            &[][..],
+            &[("RUST_BACKTRACE", "1")][..],
+            &[("RUST_BACKTRACE", "full")][..],
+        ] {
+            let r = run_with_env(&path, &args, env);
+            assert_eq!(r.code, 1, "{args:?} {env:?}: {}", r.stderr);
+            assert!(r.stderr.contains(expect), "{args:?}: {}", r.stderr);
+            let lines: Vec<&str> = r.stderr.lines().collect();
+            // The FMU's own refusal may precede the runner's line.
+            let own: Vec<&&str> = lines
+                .iter()
+                .filter(|l| !l.starts_with("[oscillator]"))
+                .collect();
+            assert_eq!(
+                own.len(),
+                1,
+                "{args:?} {env:?}: one line expected:\n{}",
+                r.stderr
+            );
+            assert!(own[0].starts_with("fmu-run: error: "), "{}", r.stderr);
+            for noise in [
+                "backtrace",
+                "Backtrace",
+                "Caused by",
+                "Error {",
+                "panicked",
+                "Stack",
+            ] {
+                assert!(!r.stderr.contains(noise), "{args:?} {env:?}: {}", r.stderr);
+            }
+        }
+    }
+}
+
+#[test]
+fn fmu_errors_print_no_backtrace_with_rust_backtrace() {
+    let (_dir, fmu) = fixture();
+    for args in [&["--set", "k=-1"][..], &["--set", "error_time=0.35"][..]] {
+        let r = run_with_env(&fmu, args, &[("RUST_BACKTRACE", "1")]);
+        assert_eq!(r.code, 2, "{}", r.stderr);
+        for noise in ["backtrace", "Caused by", "Error {", "panicked", "Stack"] {
+            assert!(!r.stderr.contains(noise), "{args:?}: {}", r.stderr);
+        }
+    }
+}
+
+#[test]
+fn usage_errors_exit_1_and_help_lists_the_exit_codes() {
+    let (_dir, fmu) = fixture();
+    for args in [
+        &["--bogus"][..],
+        &["--step", "abc"][..],
+        &["--step", "0.1", "--steps-file", "f"][..],
+    ] {
+        let r = run_with_env(&fmu, args, &[("RUST_BACKTRACE", "1")]);
+        assert_eq!(r.code, 1, "{args:?}: {}", r.stderr);
+        assert!(r.stderr.starts_with("error: "), "{}", r.stderr);
+        assert!(!r.stderr.contains("backtrace"), "{}", r.stderr);
+    }
+    let out = Command::new(env!("CARGO_BIN_EXE_fmu-run"))
+        .arg("--help")
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    let help = String::from_utf8_lossy(&out.stdout);
+    for line in [
+        "0  the run reached the stop time",
+        "1  usage or user error",
+        "2  the FMU answered fmi2Error",
+        "3  the run stopped early",
+    ] {
+        assert!(help.contains(line), "{help}");
+    }
+    assert!(help.contains("value at t, the step's start"), "{help}");
+}
+
+#[test]
+fn misspelled_names_get_suggestions() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = build_fmu(dir.path(), &[]);
+    let input = dir.path().join("in.csv");
+    std::fs::write(&input, "time,actve\n0,1\n").unwrap();
+    let input = format!("--input {}", input.display());
+    for (args, part) in [
+        (
+            "--set x_limt=2",
+            "model has no variable named 'x_limt'; did you mean 'x_limit'?",
+        ),
+        ("--outputs x,stpes", "did you mean 'steps'?"),
+        // Several candidates at the same distance, in name order.
+        ("--set y0=1", "did you mean 'v0' or 'x0'?"),
+        (
+            &input,
+            "column 'actve' names no variable of the model; did you mean 'active'?",
+        ),
+        ("--set integrator=eulr", "did you mean 'euler'?"),
+    ] {
+        let args: Vec<&str> = args.split_whitespace().collect();
+        expect(&fmu_run(&fmu, &args), 1, &[part]);
+    }
+}
+
+#[test]
+fn integer_switch_by_item_name_or_number() {
+    let (_dir, fmu) = fixture();
+    let run = |set: &str| {
+        let r = fmu_run(&fmu, &["--set", set, "--stop", "2", "--outputs", "x"]);
+        assert_eq!(r.code, 0, "{set}: {}", r.stderr);
+        r.stdout
+    };
+    let by_name = run("scheme=euler");
+    assert_eq!(by_name, run("scheme=2"));
+    assert_eq!(
+        by_name,
+        run("integrator=euler"),
+        "the enumeration gives the same scheme"
+    );
+    assert_ne!(by_name, run("scheme=rk4"));
+    expect(
+        &fmu_run(&fmu, &["--set", "scheme=midpoint"]),
+        1,
+        &[
+            "variable 'scheme': invalid value 'midpoint': expected an integer or an item name \
+           (0 = from_integrator, 1 = rk4, 2 = euler)",
+        ],
+    );
+}
+
+#[test]
+fn inputs_are_sampled_at_the_start_of_each_step() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = build_fmu(dir.path(), &[]);
+    let input = dir.path().join("in.csv");
+    // `active` (discrete Boolean) switches on at 0.9 = 3 × 0.3, a point the
+    // float product 3 × 0.3 = 0.8999999999999999 would miss; `u` (continuous
+    // Real) ramps linearly.
+    std::fs::write(
+        &input,
+        "time,u,active\n0,0,false\n0.9,0,true\n1.5,15,true\n",
+    )
+    .unwrap();
+    let r = fmu_run(
+        &fmu,
+        &[
+            "--step",
+            "0.3",
+            "--stop",
+            "1.8",
+            "--input",
+            input.to_str().unwrap(),
+            "--outputs",
+            "u,active",
+        ],
+    );
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let (_, rows) = table(&r.stdout);
+    let times: Vec<&str> = rows.iter().map(|(t, _)| t.as_str()).collect();
+    assert_eq!(times, ["0", "0.3", "0.6", "0.9", "1.2", "1.5", "1.8"]);
+    // The row at t_{k+1} shows what the FMU saw over [t_k, t_{k+1}): the
+    // table's value at t_k.
+    let u_at = |t: f64| {
+        if t <= 0.9 {
+            0.0
+        } else if t <= 1.5 {
+            25.0 * (t - 0.9)
+        } else {
+            15.0
+        }
+    };
+    for w in rows.windows(2) {
+        let t_k: f64 = w[0].0.parse().unwrap();
+        assert!(
+            (w[1].1[0] - u_at(t_k)).abs() < 1e-12,
+            "u over the step from {t_k}: {}",
+            w[1].1[0]
+        );
+        let active = if t_k >= 0.9 { 1.0 } else { 0.0 };
+        assert_eq!(w[1].1[1], active, "active over the step from {t_k}");
+    }
+    assert_eq!(
+        rows[0].1,
+        [0.0, 0.0],
+        "the start row: the table at the start time"
+    );
+}
