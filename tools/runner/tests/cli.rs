@@ -240,7 +240,7 @@ fn user_errors_exit_1_with_one_line_and_no_backtrace_even_with_rust_backtrace() 
             &[("RUST_BACKTRACE", "1")][..],
             &[("RUST_BACKTRACE", "full")][..],
         ] {
-            let r = run_with_env(&path, &args, env);
+            let r = run_with_env(path, &args, env);
             assert_eq!(r.code, 1, "{args:?} {env:?}: {}", r.stderr);
             assert!(r.stderr.contains(expect), "{args:?}: {}", r.stderr);
             let lines: Vec<&str> = r.stderr.lines().collect();
