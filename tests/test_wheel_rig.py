@@ -1,6 +1,6 @@
 """The single-wheel test rig FMU through fmpy: every contact model against
 its closed form or published values, both slip conventions, both drive
-modes, the load input, the soil library with single-parameter overrides,
+modes, the load input, the soil library and custom soils,
 the bundled example plugin, and non-physical parameters refused by name.
 """
 from __future__ import annotations
@@ -108,29 +108,37 @@ def test_bekker_wong_sinkage_balances_the_load_and_rises_with_it():
     assert sinkage[0] < sinkage[1] < sinkage[2]
 
 
-def test_soil_chosen_by_name_and_a_single_parameter_override():
+def test_soil_chosen_by_name_and_a_custom_soil():
     base = {"contact.model": CONTACT["bekker_wong"], "cmd.slip": 0.2}
     dry = at({**base, "soil.name": SOIL["dry_sand"]})
     lete = at({**base, "soil.name": SOIL["lete_sand"]})
     assert lete["sinkage"] < dry["sinkage"], "LETE sand is much stiffer than dry sand"
-    # override only the cohesion of dry sand: more cohesion, more drawbar pull, same sinkage law
-    stronger = at({**base, "soil.name": SOIL["dry_sand"], "soil.cohesion": 5000.0})
+    # custom: the soil.* start values are dry sand's; change only the cohesion
+    stronger = at({**base, "soil.name": SOIL["custom"], "soil.cohesion": 5000.0})
     assert stronger["drawbar_pull"] > dry["drawbar_pull"]
+    assert stronger["sinkage"] == pytest.approx(dry["sinkage"], rel=1e-12), "cohesion does not enter the sinkage law"
+    # a library soil ignores soil.*: the same cohesion under dry_sand changes nothing
+    ignored = at({**base, "soil.name": SOIL["dry_sand"], "soil.cohesion": 5000.0})
+    assert ignored["drawbar_pull"] == dry["drawbar_pull"]
 
 
-def test_soil_used_reports_the_library_values_and_overrides():
+def test_soil_used_reports_the_library_values_and_the_custom_values():
     o = open_fmu("wheel_rig")
-    s = o.slave()
-    s.setInteger([o.vr["soil.name"]], [SOIL["lunar_nominal"]])
-    s.setReal([o.vr["soil.cohesion"]], [321.0])
-    s.setupExperiment(startTime=0.0)
-    s.enterInitializationMode()
-    s.exitInitializationMode()
-    kphi, c = s.getReal([o.vr["soil.used.kphi"], o.vr["soil.used.cohesion"]])
-    assert kphi == pytest.approx(820e3), "lunar nominal kphi = 820 kN/m^(n+2)"
-    assert c == 321.0
-    s.terminate()
-    s.freeInstance()
+    for name, cohesion, kphi_expected, c_expected in [
+        ("lunar_nominal", 321.0, 820e3, 170.0),  # library: soil.cohesion ignored (lunar nominal c = 0.17 kPa)
+        ("custom", 321.0, 1_528.43e3, 321.0),  # custom: dry sand's kphi (start value), the given cohesion
+    ]:
+        s = o.slave()
+        s.setInteger([o.vr["soil.name"]], [SOIL[name]])
+        s.setReal([o.vr["soil.cohesion"]], [cohesion])
+        s.setupExperiment(startTime=0.0)
+        s.enterInitializationMode()
+        s.exitInitializationMode()
+        kphi, c = s.getReal([o.vr["soil.used.kphi"], o.vr["soil.used.cohesion"]])
+        assert kphi == pytest.approx(kphi_expected), name
+        assert c == pytest.approx(c_expected), name
+        s.terminate()
+        s.freeInstance()
     o.cleanup()
 
 
@@ -212,7 +220,7 @@ def test_non_physical_parameters_are_refused_by_name(log, name, value, words):
 def test_model_rules_beyond_ranges_are_refused_at_initialization(log):
     msg = exit_init_error(log, {"contact.model": CONTACT["pacejka"], "contact.pacejka.C": 3.0})
     assert "C" in msg and "3" in msg, msg
-    msg = exit_init_error(log, {"contact.model": CONTACT["bekker_wong"], "soil.friction_angle": 2.0})
+    msg = exit_init_error(log, {"contact.model": CONTACT["bekker_wong"], "soil.name": SOIL["custom"], "soil.friction_angle": 2.0})
     assert "friction_angle" in msg, msg
 
 

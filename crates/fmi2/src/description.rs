@@ -165,6 +165,17 @@ impl ModelDescription {
             if e.items.is_empty() {
                 return Err(format!("enumeration '{}' has no items", e.name));
             }
+            // Switches are Integer variables in the XML whose min/max span
+            // the items: the span must hold nothing but items, so that the
+            // declared range is the enforced one.
+            let mut values: Vec<i32> = e.items.iter().map(|i| i.value).collect();
+            values.sort_unstable();
+            if values.windows(2).any(|w| w[1] != w[0] + 1) {
+                return Err(format!(
+                    "enumeration '{}' has non-contiguous item values {values:?}",
+                    e.name
+                ));
+            }
         }
         let mut desc = ModelDescription {
             info,

@@ -445,6 +445,9 @@ impl<M: Model> Instance<M> {
         if self.model_stale || self.model.is_none() {
             let model = M::build(&self.values, &self.env)
                 .map_err(|e| Self::model_failure(INITIALIZATION, e))?;
+            for notice in M::notices(&self.values) {
+                self.log(Status::Warning, &format!("initialization: {notice}"));
+            }
             self.model = Some(model);
             self.model_stale = false;
             self.outputs_stale = true;

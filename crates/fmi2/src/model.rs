@@ -82,6 +82,14 @@ pub trait Model: Sized + Send + 'static {
         h: f64,
     ) -> Result<(), ModelError>;
 
+    /// Warnings about the parameter values, logged (status fmi2Warning,
+    /// category logStatusWarning) each time the model is built: settings
+    /// that have no effect under the chosen options, named with their value.
+    /// The call itself still succeeds. Default: none.
+    fn notices(_values: &Values) -> Vec<String> {
+        Vec::new()
+    }
+
     /// Writes every output into `values` from the state and the inputs.
     /// Fails when the current inputs are outside what the model can
     /// evaluate (the get call then returns the error).

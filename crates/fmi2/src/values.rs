@@ -12,8 +12,6 @@ use crate::variables::{Value, ValueRef};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Values {
     values: Vec<Value>,
-    /// Which variables the host has set since instantiation or reset.
-    set_by_host: Vec<bool>,
 }
 
 impl Values {
@@ -21,7 +19,6 @@ impl Values {
     pub fn from_start(desc: &ModelDescription) -> Self {
         Values {
             values: desc.variables.iter().map(|v| v.start.clone()).collect(),
-            set_by_host: vec![false; desc.variables.len()],
         }
     }
 
@@ -46,19 +43,11 @@ impl Values {
         }
     }
 
-    /// A value set by the host through fmi2Set*.
+    /// A value set by the host through fmi2Set*. Stored like any other:
+    /// the layer keeps no "was it set?" flag, so that a host writing every
+    /// start value gets exactly what a host writing none gets.
     pub(crate) fn set_from_host(&mut self, vr: ValueRef, value: Value) {
         self.set(vr, value);
-        if let Some(flag) = self.set_by_host.get_mut(vr as usize) {
-            *flag = true;
-        }
-    }
-
-    /// Whether the host has set this variable since instantiation or reset
-    /// (lets a model tell "left at its default" from "chosen", e.g. a soil
-    /// parameter overriding the library value of the chosen soil).
-    pub fn is_set_by_host(&self, vr: ValueRef) -> bool {
-        self.set_by_host.get(vr as usize).copied().unwrap_or(false)
     }
 
     /// A Real value. A value reference of another type reads as NaN, which

@@ -5,7 +5,18 @@ use serde::Serialize;
 
 use crate::description::{LOG_CATEGORIES, ModelDescription};
 use crate::units;
-use crate::variables::{Causality, Kind, Value, Variability};
+use crate::variables::{Causality, EnumItem, Kind, Value, Variability};
+
+/// The description of a switch in the XML: the table's text followed by its
+/// items, `Items (Type): 1 = a, 2 = b`, the form tools parse to set a switch
+/// by name.
+pub fn switch_description(text: &str, type_name: &str, items: &[EnumItem]) -> String {
+    let list: Vec<String> = items
+        .iter()
+        .map(|i| format!("{} = {}", i.value, i.name))
+        .collect();
+    format!("{text}. Items ({type_name}): {}", list.join(", "))
+}
 
 #[derive(Serialize)]
 #[serde(rename = "fmiModelDescription")]
@@ -194,8 +205,6 @@ struct ScalarVariable {
     boolean: Option<StartOnly<bool>>,
     #[serde(rename = "String", skip_serializing_if = "Option::is_none")]
     string: Option<StartOnly<String>>,
-    #[serde(rename = "Enumeration", skip_serializing_if = "Option::is_none")]
-    enumeration: Option<EnumerationXml>,
 }
 
 #[derive(Serialize)]
@@ -226,14 +235,6 @@ struct IntegerXml {
 struct StartOnly<T> {
     #[serde(rename = "@start", skip_serializing_if = "Option::is_none")]
     start: Option<T>,
-}
-
-#[derive(Serialize)]
-struct EnumerationXml {
-    #[serde(rename = "@declaredType")]
-    declared_type: String,
-    #[serde(rename = "@start", skip_serializing_if = "Option::is_none")]
-    start: Option<i32>,
 }
 
 #[derive(Serialize)]
@@ -314,7 +315,19 @@ pub(crate) fn render(desc: &ModelDescription, guid: &str) -> Result<String, Stri
             .iter()
             .map(|e| SimpleType {
                 name: e.name.to_owned(),
-                description: e.description.to_owned(),
+                description: {
+                    let users: Vec<&str> = desc
+                        .variables
+                        .iter()
+                        .filter(|v| matches!(v.kind, Kind::Enumeration { type_name } if type_name == e.name))
+                        .map(|v| v.name)
+                        .collect();
+                    format!(
+                        "{}. Item names of the Integer switch {}",
+                        e.description,
+                        users.join(", ")
+                    )
+                },
                 enumeration: EnumerationType {
                     items: e
                         .items
@@ -353,7 +366,6 @@ pub(crate) fn render(desc: &ModelDescription, guid: &str) -> Result<String, Stri
                 integer: None,
                 boolean: None,
                 string: None,
-                enumeration: None,
             };
             match (&v.kind, &v.start) {
                 (
@@ -381,8 +393,15 @@ pub(crate) fn render(desc: &ModelDescription, guid: &str) -> Result<String, Stri
                     })
                 }
                 (Kind::Enumeration { type_name }, Value::Integer(x)) => {
-                    sv.enumeration = Some(EnumerationXml {
-                        declared_type: (*type_name).to_owned(),
+                    // A switch is an Integer in the XML (libcosim and ecos
+                    // refuse Enumeration variables); its items are in the
+                    // description and in the (unreferenced) SimpleType of
+                    // the same name, so names stay discoverable.
+                    let items = desc.enum_type(type_name).map_or(&[][..], |e| &e.items[..]);
+                    sv.description = switch_description(v.description, type_name, items);
+                    sv.integer = Some(IntegerXml {
+                        min: items.iter().map(|i| i.value).min(),
+                        max: items.iter().map(|i| i.value).max(),
                         start: has_start.then_some(*x),
                     })
                 }

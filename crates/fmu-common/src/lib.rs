@@ -11,11 +11,18 @@
 //! [`SoilBlock`] (`soil.*`) the soil it runs on. The tracked vehicle, whose
 //! track–terrain model is fixed (seed 003 §5), takes only the soil block.
 //!
-//! ## Soil: choose by name, override any single parameter
-//! `soil.name` picks an entry of the soil library (`models/soils.toml`). Each
-//! `soil.*` parameter overrides the library value only when the host sets it;
-//! the values actually used are reported in the calculated parameters
-//! `soil.used.*`.
+//! ## Soil: a library soil, or `custom` with every `soil.*` value as given
+//! `soil.name` picks an entry of the soil library (`models/soils.toml`,
+//! items 1..) or the item `custom` (0). A library soil is used exactly as the
+//! library gives it; the `soil.*` parameters are read only under `custom`
+//! (their start values are the FMU's default library soil, so `custom` at
+//! the start values is that soil). No meaning depends on whether the host
+//! wrote a value — hosts that write every start value before initialization
+//! (FMI 2.0 allows it; Modelica and Simulink importers do) get exactly the
+//! soil they chose. The values actually used are reported in the calculated
+//! parameters `soil.used.*`; a `soil.*` value that differs from its start
+//! while a library soil is chosen is ignored with a logged warning
+//! ([`SoilBlock::notices`]).
 #![forbid(unsafe_code)]
 
 use std::path::{Path, PathBuf};
@@ -28,6 +35,8 @@ use fmi2::{Causality, EnumItem, EnumType, Environment, ModelError, ValueRef, Val
 pub const CONTACT_ENUM: &str = "ContactModel";
 /// Name of the Enumeration type that selects a library soil.
 pub const SOIL_ENUM: &str = "Soil";
+/// Item value of `soil.name` that uses the `soil.*` parameters as given.
+pub const CUSTOM_SOIL: i32 = 0;
 /// Number of plugin parameters an FMU can pass to a plugin.
 pub const PLUGIN_PARAMETERS: usize = 8;
 
@@ -181,63 +190,63 @@ const SOIL_REALS: &[RealParam] = &[
         "soil.n",
         "1",
         Some(0.0),
-        "Bekker sinkage exponent n; overrides the chosen library soil when set",
+        "Bekker sinkage exponent n; read when soil.name = custom",
         |c| c.soil.n
     ),
     real!(
         "soil.kc",
         "N/m^(n+1)",
         None,
-        "Bekker cohesive modulus kc; overrides the chosen library soil when set",
+        "Bekker cohesive modulus kc; read when soil.name = custom",
         |c| c.soil.kc
     ),
     real!(
         "soil.kphi",
         "N/m^(n+2)",
         None,
-        "Bekker frictional modulus kphi; overrides the chosen library soil when set",
+        "Bekker frictional modulus kphi; read when soil.name = custom",
         |c| c.soil.kphi
     ),
     real!(
         "soil.cohesion",
         "Pa",
         Some(0.0),
-        "Mohr-Coulomb cohesion c; overrides the chosen library soil when set",
+        "Mohr-Coulomb cohesion c; read when soil.name = custom",
         |c| c.soil.cohesion
     ),
     real!(
         "soil.friction_angle",
         "rad",
         Some(0.0),
-        "Mohr-Coulomb internal friction angle phi; overrides the chosen library soil when set",
+        "Mohr-Coulomb internal friction angle phi; read when soil.name = custom",
         |c| c.soil.friction_angle
     ),
     real!(
         "soil.shear_modulus",
         "m",
         Some(0.0),
-        "Janosi-Hanamoto shear deformation modulus K; overrides the chosen library soil when set",
+        "Janosi-Hanamoto shear deformation modulus K; read when soil.name = custom",
         |c| c.soil.shear_modulus
     ),
     real!(
         "soil.a0",
         "1",
         Some(0.0),
-        "Wong-Reece coefficient a0 of the angle of maximum stress; overrides the chosen library soil when set",
+        "Wong-Reece coefficient a0 of the angle of maximum stress; read when soil.name = custom",
         |c| c.soil.a0
     ),
     real!(
         "soil.a1",
         "1",
         None,
-        "Wong-Reece coefficient a1 of the angle of maximum stress; overrides the chosen library soil when set",
+        "Wong-Reece coefficient a1 of the angle of maximum stress; read when soil.name = custom",
         |c| c.soil.a1
     ),
     real!(
         "soil.rear_angle_ratio",
         "1",
         Some(0.0),
-        "Exit angle as a fraction of the entry angle; overrides the chosen library soil when set",
+        "Exit angle as a fraction of the entry angle; read when soil.name = custom",
         |c| c.soil.rear_angle_ratio
     ),
 ];
@@ -320,18 +329,20 @@ impl SoilBlock {
     pub fn enums() -> Vec<EnumType> {
         vec![EnumType {
             name: SOIL_ENUM,
-            description: "Soil of the soil library (models/soils.toml)",
-            items: soil::library()
-                .iter()
-                .enumerate()
-                .map(|(i, s)| EnumItem {
-                    // The description is built once per process (OnceLock'd
-                    // by every FMU); EnumItem holds 'static text.
-                    name: Box::leak(s.key.clone().into_boxed_str()),
-                    value: i as i32 + 1,
-                    description: Box::leak(format!("{} ({})", s.name, s.source).into_boxed_str()),
-                })
-                .collect(),
+            description: "Soil of the soil library (models/soils.toml), or custom",
+            items: std::iter::once(EnumItem {
+                name: "custom",
+                value: CUSTOM_SOIL,
+                description: "The soil.* parameters as given (their start values are the FMU's default library soil)",
+            })
+            .chain(soil::library().iter().enumerate().map(|(i, s)| EnumItem {
+                // The description is built once per process (OnceLock'd by
+                // every FMU); EnumItem holds 'static text.
+                name: Box::leak(s.key.clone().into_boxed_str()),
+                value: i as i32 + 1,
+                description: Box::leak(format!("{} ({})", s.name, s.source).into_boxed_str()),
+            }))
+            .collect(),
         }]
     }
 
@@ -345,7 +356,7 @@ impl SoilBlock {
             ..ContactConfig::default()
         };
         let mut vars = vec![Variable::enumeration(self.base + SOIL_NAME, "soil.name", Parameter, SOIL_ENUM, index as i32 + 1)
-            .describe("Soil of the terramechanics models, from the soil library; single soil.* parameters override it when set")];
+            .describe("Soil of the terramechanics models: a library soil, used as the library gives it, or custom (0), which uses the soil.* parameters as given")];
         push_reals(
             &mut vars,
             self.base + SOIL_REAL,
@@ -374,34 +385,57 @@ impl SoilBlock {
             CalculatedParameter,
             Some(&USED),
             Some(
-                "Soil parameter actually used: the library value of soil.name, or the override when one was set",
+                "Soil parameter actually used: the library value of soil.name, or the soil.* value under custom",
             ),
         );
         debug_assert_eq!(vars.len() as u32, SOIL_COUNT);
         vars
     }
 
-    /// The soil: the library entry of `soil.name` with every `soil.*`
-    /// parameter the host set applied on top.
+    /// The soil: the library entry of `soil.name` as the library gives it,
+    /// or, under `custom`, the `soil.*` parameters as given.
     pub fn read(&self, values: &Values) -> Result<Soil, ModelError> {
         let index = values.integer(self.base + SOIL_NAME);
-        let named = library_soil(index)
-            .ok_or_else(|| ModelError::out_of_range("soil.name", index, "not a Soil item"))?;
-        let mut config = ContactConfig {
-            soil: named.soil,
-            ..ContactConfig::default()
-        };
-        for (i, p) in SOIL_REALS.iter().enumerate() {
-            let vr = self.base + SOIL_REAL + i as u32;
-            if values.is_set_by_host(vr) {
-                (p.set)(&mut config, values.real(vr));
+        let mut config = ContactConfig::default();
+        if index == CUSTOM_SOIL {
+            for (i, p) in SOIL_REALS.iter().enumerate() {
+                (p.set)(&mut config, values.real(self.base + SOIL_REAL + i as u32));
             }
+        } else {
+            config.soil = library_soil(index)
+                .ok_or_else(|| ModelError::out_of_range("soil.name", index, "not a Soil item"))?
+                .soil;
         }
         config
             .soil
             .validate()
             .map_err(|e| ModelError::Invalid(format!("soil.{e}")))?;
         Ok(config.soil)
+    }
+
+    /// The value references of the block's parameters (`soil.name` and the
+    /// `soil.*` values; not the calculated `soil.used.*`).
+    pub fn inputs(&self) -> std::ops::Range<ValueRef> {
+        self.base + SOIL_NAME..self.base + SOIL_USED
+    }
+
+    /// Warnings for settings that have no effect: a `soil.*` value that
+    /// differs from its declared start while `soil.name` is a library soil.
+    /// Value-based, so a host that writes every start value gets none.
+    pub fn notices(&self, values: &Values, description: &fmi2::ModelDescription) -> Vec<String> {
+        let index = values.integer(self.base + SOIL_NAME);
+        if index == CUSTOM_SOIL {
+            return Vec::new();
+        }
+        let name = library_soil(index).map_or("?", |s| s.key.as_str());
+        changed_from_start(values, description, self.base + SOIL_REAL, SOIL_REALS.len())
+            .into_iter()
+            .map(|(var, x)| {
+                format!(
+                    "{var} = {x} is ignored: soil.name = {name} ({index}) is a library soil, used as the library gives it; choose soil.name = custom ({CUSTOM_SOIL}) to use the soil.* parameters"
+                )
+            })
+            .collect()
     }
 
     /// Writes the calculated parameters `soil.used.*`.
@@ -423,6 +457,55 @@ impl ContactBlock {
     /// The value reference of the contact-model selector.
     pub fn model_vr(&self) -> ValueRef {
         self.base + MODEL
+    }
+
+    /// The value references of the block's variables.
+    pub fn vrs(&self) -> std::ops::Range<ValueRef> {
+        self.base..self.base + CONTACT_COUNT
+    }
+
+    /// Warnings for settings that have no effect under the chosen contact
+    /// law: every `contact.*` variable whose value differs from its declared
+    /// start but which the law does not read ([`reads`]), and, when `soil` is
+    /// given, the soil (a `soil.name` or `soil.*` value differing from its
+    /// start) under a rigid-ground law. Value-based: writing every start
+    /// value gives no warning.
+    pub fn notices(
+        &self,
+        values: &Values,
+        description: &fmi2::ModelDescription,
+        soil: Option<&SoilBlock>,
+    ) -> Vec<String> {
+        let value = values.integer(self.base + MODEL);
+        let Some(choice) = ContactChoice::from_value(value) else {
+            return Vec::new();
+        };
+        let law = choice_name(choice);
+        let mut out: Vec<String> = self
+            .vrs()
+            .filter_map(|vr| description.variable(vr))
+            .filter(|var| !reads(choice, var.name) && values.get(var.vr) != Some(&var.start))
+            .map(|var| {
+                format!(
+                    "{} = {} is ignored: contact.model = {law} ({value}) does not read it",
+                    var.name,
+                    show(values.get(var.vr))
+                )
+            })
+            .collect();
+        if let Some(soil) = soil
+            && !reads(choice, "soil.name")
+        {
+            let changed = changed_from_start_in(values, description, soil.inputs());
+            if !changed.is_empty() {
+                out.push(format!(
+                    "{} ignored: contact.model = {law} ({value}) runs on rigid ground and reads no soil; only bekker_wong ({}) uses soil.*",
+                    changed.join(", "),
+                    ContactChoice::BekkerWong as i32
+                ));
+            }
+        }
+        out
     }
 
     /// The Enumeration type of the contact laws.
@@ -538,6 +621,96 @@ impl ContactBlock {
     }
 }
 
+/// Every warning of [`ContactBlock::notices`] and [`SoilBlock::notices`] for
+/// an FMU with these blocks (the soil block's own warnings only when the
+/// chosen law reads the soil, or when there is no contact block, as in the
+/// tracked vehicle).
+pub fn notices(
+    values: &Values,
+    description: &fmi2::ModelDescription,
+    contact: Option<&ContactBlock>,
+    soil: Option<&SoilBlock>,
+) -> Vec<String> {
+    let mut out = contact.map_or_else(Vec::new, |c| c.notices(values, description, soil));
+    let soil_read = contact.is_none_or(|c| {
+        ContactChoice::from_value(values.integer(c.model_vr()))
+            .is_some_and(|choice| reads(choice, "soil.name"))
+    });
+    if soil_read && let Some(s) = soil {
+        out.extend(s.notices(values, description));
+    }
+    out
+}
+
+/// `name = value` of every variable in `vrs` whose value differs from its
+/// declared start (for warnings about settings that have no effect).
+pub fn changed_from_start_in(
+    values: &Values,
+    description: &fmi2::ModelDescription,
+    vrs: std::ops::Range<ValueRef>,
+) -> Vec<String> {
+    vrs.filter_map(|vr| description.variable(vr))
+        .filter(|var| values.get(var.vr) != Some(&var.start))
+        .map(|var| format!("{} = {}", var.name, show(values.get(var.vr))))
+        .collect()
+}
+
+/// Whether the contact law `choice` reads the parameter `name` (a
+/// `contact.*` or `soil.*` name). The one place that says which settings
+/// each law uses; the README's table lists the same.
+pub fn reads(choice: ContactChoice, name: &str) -> bool {
+    use ContactChoice::*;
+    let rigid = matches!(choice, Coulomb | Pacejka | Yoshida);
+    match name {
+        "contact.model" => true,
+        "contact.stiffness" | "contact.damping" => rigid,
+        _ if name.starts_with("contact.coulomb.") => choice == Coulomb,
+        _ if name.starts_with("contact.pacejka.") => choice == Pacejka,
+        _ if name.starts_with("contact.yoshida.") => choice == Yoshida,
+        _ if name.starts_with("contact.bekker.") => choice == BekkerWong,
+        _ if name.starts_with("contact.plugin.") => choice == Plugin,
+        _ if name.starts_with("soil.") => choice == BekkerWong,
+        _ => true,
+    }
+}
+
+fn choice_name(choice: ContactChoice) -> &'static str {
+    ContactChoice::ALL
+        .iter()
+        .find(|(c, _, _)| *c == choice)
+        .map_or("?", |(_, n, _)| n)
+}
+
+fn show(value: Option<&fmi2::Value>) -> String {
+    match value {
+        Some(fmi2::Value::Real(x)) => x.to_string(),
+        Some(fmi2::Value::Integer(x)) => x.to_string(),
+        Some(fmi2::Value::Boolean(x)) => x.to_string(),
+        Some(fmi2::Value::String(x)) => format!("\"{x}\""),
+        None => "?".into(),
+    }
+}
+
+/// The Real parameters `base .. base + len` whose value differs from the
+/// declared start, with their names and values.
+fn changed_from_start(
+    values: &Values,
+    description: &fmi2::ModelDescription,
+    base: ValueRef,
+    len: usize,
+) -> Vec<(&'static str, f64)> {
+    (base..base + len as u32)
+        .filter_map(|vr| {
+            let var = description.variable(vr)?;
+            let x = values.real(vr);
+            match var.start {
+                fmi2::Value::Real(start) if start.to_bits() != x.to_bits() => Some((var.name, x)),
+                _ => None,
+            }
+        })
+        .collect()
+}
+
 fn resolve(path: &str, resources: Option<&Path>) -> PathBuf {
     let p = Path::new(path);
     if path.is_empty() || p.is_absolute() {
@@ -570,7 +743,8 @@ mod tests {
     #[test]
     fn every_library_soil_is_an_enumeration_item() {
         let e = &SoilBlock::enums()[0];
-        assert_eq!(e.items.len(), soil::library().len());
-        assert_eq!(e.items[0].name, "dry_sand");
+        assert_eq!(e.items.len(), soil::library().len() + 1);
+        assert_eq!(e.items[0].name, "custom");
+        assert_eq!(e.items[1].name, "dry_sand");
     }
 }

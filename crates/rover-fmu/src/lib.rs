@@ -1067,6 +1067,10 @@ impl<P: Preset> Model for RoverFmu<P> {
         P::description_cell().get_or_init(build_description::<P>)
     }
 
+    fn notices(values: &Values) -> Vec<String> {
+        fmu_common::notices(values, Self::description(), Some(&L.contact), Some(&L.soil))
+    }
+
     fn build(values: &Values, env: &Environment) -> Result<Self, ModelError> {
         let mut params = read_params(values, preset_params::<P>());
         let soil = L.soil.read(values)?;

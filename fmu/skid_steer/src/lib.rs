@@ -554,6 +554,22 @@ impl Model for SkidSteerFmu {
         D.get_or_init(description)
     }
 
+    fn notices(values: &Values) -> Vec<String> {
+        let d = Self::description();
+        if values.integer(vr::FORCES) == FORCES_CONTACT {
+            return fmu_common::notices(values, d, Some(&CONTACT_BLOCK), Some(&SOIL_BLOCK));
+        }
+        let mut changed = fmu_common::changed_from_start_in(values, d, CONTACT_BLOCK.vrs());
+        changed.extend(fmu_common::changed_from_start_in(values, d, SOIL_BLOCK.inputs()));
+        if changed.is_empty() {
+            return Vec::new();
+        }
+        vec![format!(
+            "{} ignored: vehicle.forces = seed (1) uses the seed 003 §4 wheel forces; set vehicle.forces = contact_models ({FORCES_CONTACT}) to use contact.* and soil.*",
+            changed.join(", ")
+        )]
+    }
+
     fn build(values: &Values, env: &Environment) -> Result<Self, ModelError> {
         for (vr, name, rule) in [
             (

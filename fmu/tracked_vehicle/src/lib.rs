@@ -652,6 +652,10 @@ impl Model for TrackedVehicleFmu {
         D.get_or_init(description)
     }
 
+    fn notices(values: &Values) -> Vec<String> {
+        fmu_common::notices(values, Self::description(), None, Some(&SOIL_BLOCK))
+    }
+
     fn build(values: &Values, _env: &Environment) -> Result<Self, ModelError> {
         let mode = values.integer(vr::DRIVE_MODE);
         if mode != DRIVE_SPEED && mode != DRIVE_TORQUE {

@@ -205,6 +205,15 @@ impl Model for WheelRigFmu {
         D.get_or_init(description)
     }
 
+    fn notices(values: &Values) -> Vec<String> {
+        fmu_common::notices(
+            values,
+            Self::description(),
+            Some(&CONTACT_BLOCK),
+            Some(&SOIL_BLOCK),
+        )
+    }
+
     fn build(values: &Values, env: &Environment) -> Result<Self, ModelError> {
         let mode = match values.integer(vr::DRIVE_MODE) {
             1 => DriveMode::ImposedSlip,
