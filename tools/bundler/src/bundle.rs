@@ -10,11 +10,51 @@ use crate::archive::{Archive, Source};
 use crate::config::{FmuCrate, discover_fmu_crates, lib_name_of};
 use crate::error::{BundleError, Result};
 use crate::html::documentation_page;
+use crate::pe::{MACHINE_X86_64, read_pe};
 use crate::platform::Platform;
 
 /// The exported function every FMU of this workspace provides (crates/fmi2):
 /// `const char* fmi2rs_model_description(void)`.
 pub const DESCRIPTION_SYMBOL: &str = "fmi2rs_model_description";
+
+/// The 34 functions of the FMI 2.0 Co-Simulation API (standard §2.1 and
+/// §4.2) that every FMU binary must export; checked on every platform.
+pub const FMI2_FUNCTIONS: [&str; 34] = [
+    "fmi2GetTypesPlatform",
+    "fmi2GetVersion",
+    "fmi2SetDebugLogging",
+    "fmi2Instantiate",
+    "fmi2FreeInstance",
+    "fmi2SetupExperiment",
+    "fmi2EnterInitializationMode",
+    "fmi2ExitInitializationMode",
+    "fmi2Terminate",
+    "fmi2Reset",
+    "fmi2GetReal",
+    "fmi2GetInteger",
+    "fmi2GetBoolean",
+    "fmi2GetString",
+    "fmi2SetReal",
+    "fmi2SetInteger",
+    "fmi2SetBoolean",
+    "fmi2SetString",
+    "fmi2GetFMUstate",
+    "fmi2SetFMUstate",
+    "fmi2FreeFMUstate",
+    "fmi2SerializedFMUstateSize",
+    "fmi2SerializeFMUstate",
+    "fmi2DeSerializeFMUstate",
+    "fmi2GetDirectionalDerivative",
+    "fmi2SetRealInputDerivatives",
+    "fmi2GetRealOutputDerivatives",
+    "fmi2DoStep",
+    "fmi2CancelStep",
+    "fmi2GetStatus",
+    "fmi2GetRealStatus",
+    "fmi2GetIntegerStatus",
+    "fmi2GetBooleanStatus",
+    "fmi2GetStringStatus",
+];
 
 /// Where the workspace, its build output and cargo are.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -56,9 +96,19 @@ impl Workspace {
         })
     }
 
-    /// `<target>/release`.
+    /// `<target>/release`: the host build.
     pub fn release_dir(&self) -> PathBuf {
         self.target_dir.join("release")
+    }
+
+    /// Where cargo puts release libraries for `platform`: `<target>/release`
+    /// for the host, `<target>/<triple>/release` for a cross build.
+    pub fn release_dir_for(&self, platform: Platform) -> PathBuf {
+        if platform.is_host() {
+            self.release_dir()
+        } else {
+            self.target_dir.join(platform.rust_target()).join("release")
+        }
     }
 
     /// The FMU crates under `fmu/`.
@@ -66,26 +116,75 @@ impl Workspace {
         discover_fmu_crates(&self.root)
     }
 
-    /// `cargo build --release -p <p>...` in the workspace root (output inherited).
-    pub fn build_release(&self, packages: &[String]) -> Result<()> {
+    /// Errors with the install commands unless the Rust standard library
+    /// for `platform`'s target is installed (cross builds only).
+    pub fn check_cross_target(&self, platform: Platform) -> Result<()> {
+        if platform.is_host() {
+            return Ok(());
+        }
+        let triple = platform.rust_target();
+        let rustc = std::env::var_os("RUSTC").unwrap_or_else(|| OsString::from("rustc"));
+        let hint = if platform == Platform::Win64 {
+            " and the linker with `apt-get install gcc-mingw-w64-x86-64` (tools/env.sh \
+             does both), or bundle linux64 only with --no-win64 (or FMU_BUNDLE_NO_WIN64=1)"
+        } else {
+            ""
+        };
+        let missing = |why: String| {
+            Err(BundleError::Platform(format!(
+                "cannot build {} binaries: {why}. Install the target with \
+                 `rustup target add {triple}`{hint}",
+                platform.binaries_dir()
+            )))
+        };
+        let out = Command::new(&rustc)
+            .current_dir(&self.root)
+            .args(["--print", "target-libdir", "--target", triple])
+            .output();
+        match out {
+            Ok(o) if o.status.success() => {
+                let dir = PathBuf::from(String::from_utf8_lossy(&o.stdout).trim());
+                if dir.is_dir() {
+                    Ok(())
+                } else {
+                    missing(format!(
+                        "the Rust target {triple} is not installed ({} does not exist)",
+                        dir.display()
+                    ))
+                }
+            }
+            Ok(o) => missing(format!(
+                "`rustc --print target-libdir --target {triple}` failed: {}",
+                String::from_utf8_lossy(&o.stderr).trim()
+            )),
+            Err(e) => missing(format!("cannot run {}: {e}", rustc.to_string_lossy())),
+        }
+    }
+
+    /// `cargo build --release [--target <triple>] -p <p>...` in the
+    /// workspace root (output inherited); `--target` for a cross build.
+    pub fn build_release(&self, platform: Platform, packages: &[String]) -> Result<()> {
         if packages.is_empty() {
             return Ok(());
         }
-        let mut cmd = Command::new(&self.cargo);
-        cmd.current_dir(&self.root).args(["build", "--release"]);
-        for p in packages {
-            cmd.args(["-p", p]);
+        self.check_cross_target(platform)?;
+        let mut args = vec!["build".to_owned(), "--release".to_owned()];
+        if !platform.is_host() {
+            args.extend(["--target".to_owned(), platform.rust_target().to_owned()]);
         }
-        cmd.env("CARGO_TARGET_DIR", &self.target_dir);
-        let line = format!(
-            "{} build --release -p {}",
-            self.cargo.to_string_lossy(),
-            packages.join(" -p ")
-        );
-        let status = cmd.status().map_err(|e| BundleError::Cargo {
-            command: line.clone(),
-            message: format!("cannot start: {e}"),
-        })?;
+        for p in packages {
+            args.extend(["-p".to_owned(), p.clone()]);
+        }
+        let line = format!("{} {}", self.cargo.to_string_lossy(), args.join(" "));
+        let status = Command::new(&self.cargo)
+            .current_dir(&self.root)
+            .args(&args)
+            .env("CARGO_TARGET_DIR", &self.target_dir)
+            .status()
+            .map_err(|e| BundleError::Cargo {
+                command: line.clone(),
+                message: format!("cannot start: {e}"),
+            })?;
         if status.success() {
             Ok(())
         } else {
@@ -111,7 +210,9 @@ pub fn packages_to_build(crates: &[FmuCrate]) -> Vec<String> {
     out
 }
 
-/// Loads a built FMU library and returns the XML of `fmi2rs_model_description()`.
+/// Loads a built FMU library of the host platform, checks that it exports
+/// the 34 [`FMI2_FUNCTIONS`], and returns the XML of
+/// `fmi2rs_model_description()`.
 pub fn model_description_from_library(path: &Path) -> Result<String> {
     let lib_err = |message: String| BundleError::Library {
         path: path.to_path_buf(),
@@ -130,6 +231,16 @@ pub fn model_description_from_library(path: &Path) -> Result<String> {
                     "does not export {DESCRIPTION_SYMBOL} (is it an FMU built on crates/fmi2?)"
                 ))
             })?;
+    let missing: Vec<&str> = FMI2_FUNCTIONS
+        .iter()
+        .copied()
+        // SAFETY: only the symbol's presence is checked; it is never called
+        // through this (deliberately opaque) pointer type.
+        .filter(|name| unsafe { library.get::<*const ()>(name.as_bytes()) }.is_err())
+        .collect();
+    if !missing.is_empty() {
+        return Err(lib_err(missing_exports_message(&missing)));
+    }
     // SAFETY: the function takes no arguments and returns a pointer to a
     // static NUL-terminated string (or NULL, checked below).
     let ptr = unsafe { func() };
@@ -148,6 +259,67 @@ pub fn model_description_from_library(path: &Path) -> Result<String> {
     Ok(text)
 }
 
+fn missing_exports_message(missing: &[&str]) -> String {
+    format!(
+        "does not export {} of the {} FMI 2.0 functions: {}",
+        missing.len(),
+        FMI2_FUNCTIONS.len(),
+        missing.join(", ")
+    )
+}
+
+/// Reads a Windows DLL's headers (it cannot be loaded here) and checks that
+/// it is a 64-bit x86-64 DLL exporting every name of `required`.
+pub fn check_win64_library(path: &Path, required: &[&str]) -> Result<()> {
+    let lib_err = |message: String| BundleError::Library {
+        path: path.to_path_buf(),
+        message,
+    };
+    let bytes = std::fs::read(path).map_err(|source| BundleError::Io {
+        action: "reading",
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let info = read_pe(&bytes).map_err(|e| lib_err(format!("not a valid win64 DLL: {e}")))?;
+    if info.machine != MACHINE_X86_64 {
+        return Err(lib_err(format!(
+            "PE machine is {:#06x}, not x86-64 ({MACHINE_X86_64:#06x})",
+            info.machine
+        )));
+    }
+    if !info.is_dll {
+        return Err(lib_err(
+            "is a PE executable, not a DLL (IMAGE_FILE_DLL not set)".to_owned(),
+        ));
+    }
+    let missing: Vec<&str> = required
+        .iter()
+        .copied()
+        .filter(|name| !info.exports.iter().any(|e| e == name))
+        .collect();
+    if missing.is_empty() {
+        Ok(())
+    } else {
+        Err(lib_err(missing_exports_message(&missing)))
+    }
+}
+
+/// Checks a built library of `platform` before it goes into an archive: a
+/// win64 FMU DLL must export the [`FMI2_FUNCTIONS`] and
+/// `fmi2rs_model_description`; a win64 resource DLL must be an x86-64 DLL.
+/// (Host libraries are checked when they are loaded.)
+fn check_library(platform: Platform, path: &Path, is_fmu: bool) -> Result<()> {
+    if platform != Platform::Win64 {
+        return Ok(());
+    }
+    let mut required: Vec<&str> = Vec::new();
+    if is_fmu {
+        required.extend(FMI2_FUNCTIONS);
+        required.push(DESCRIPTION_SYMBOL);
+    }
+    check_win64_library(path, &required)
+}
+
 /// What was written for one FMU.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct BundleSummary {
@@ -163,23 +335,48 @@ pub struct BundleSummary {
     pub entries: Vec<String>,
 }
 
-/// Assembles `<out_dir>/<modelIdentifier>.fmu` for an already built crate.
+/// A built library that must exist, or the error naming what and where.
+fn artifact(path: PathBuf, what: impl FnOnce() -> String) -> Result<PathBuf> {
+    if path.is_file() {
+        Ok(path)
+    } else {
+        Err(BundleError::MissingArtifact { what: what(), path })
+    }
+}
+
+/// Assembles `<out_dir>/<modelIdentifier>.fmu` for an already built crate,
+/// with `binaries/<platform>/` for each of `platforms` (which must include
+/// the host platform: the model description is read from its library) and,
+/// in `resources/`, each bundle.toml cdylib for each platform.
 pub fn bundle_fmu(
     ws: &Workspace,
     krate: &FmuCrate,
-    platform: Platform,
+    platforms: &[Platform],
     out_dir: &Path,
 ) -> Result<BundleSummary> {
-    platform.ensure_implemented()?;
-    let release = ws.release_dir();
-    let lib = release.join(platform.cargo_library_file(&krate.lib_name));
-    if !lib.is_file() {
-        return Err(BundleError::MissingArtifact {
-            what: format!("library of FMU crate {}", krate.package),
-            path: lib,
-        });
+    for p in platforms {
+        p.ensure_implemented()?;
     }
-    let xml = model_description_from_library(&lib)?;
+    let host = platforms.iter().copied().find(|p| p.is_host()).ok_or_else(|| {
+        BundleError::Platform(format!(
+            "the platforms to bundle ({}) do not include the host's: the model description is read from the host library",
+            platforms.iter().map(|p| p.binaries_dir()).collect::<Vec<_>>().join(", ")
+        ))
+    })?;
+    let fmu_lib = |platform: Platform| {
+        artifact(
+            ws.release_dir_for(platform)
+                .join(platform.cargo_library_file(&krate.lib_name)),
+            || {
+                format!(
+                    "{} library of FMU crate {}",
+                    platform.binaries_dir(),
+                    krate.package
+                )
+            },
+        )
+    };
+    let xml = model_description_from_library(&fmu_lib(host)?)?;
     let md_err = |message: String| BundleError::ModelDescription {
         package: krate.package.clone(),
         message,
@@ -199,7 +396,11 @@ pub fn bundle_fmu(
 
     let mut archive = Archive::new();
     archive.add("modelDescription.xml", Source::Bytes(xml.into_bytes()))?;
-    archive.add(&platform.fmu_binary_entry(&id), Source::File(lib))?;
+    for &platform in platforms {
+        let lib = fmu_lib(platform)?;
+        check_library(platform, &lib, true)?;
+        archive.add(&platform.fmu_binary_entry(&id), Source::File(lib))?;
+    }
     archive.add(
         "documentation/index.html",
         Source::Bytes(documentation_page(&md).into_bytes()),
@@ -212,18 +413,18 @@ pub fn bundle_fmu(
         archive.add_path("resources", &ws.root.join(extra))?;
     }
     for package in &krate.config.resources.cdylibs {
-        let file = platform.cargo_library_file(&lib_name_of(package));
-        let path = release.join(&file);
-        if !path.is_file() {
-            return Err(BundleError::MissingArtifact {
-                what: format!(
-                    "cdylib {package} listed in {}/bundle.toml",
+        for &platform in platforms {
+            let file = platform.cargo_library_file(&lib_name_of(package));
+            let path = artifact(ws.release_dir_for(platform).join(&file), || {
+                format!(
+                    "{} cdylib {package} listed in {}/bundle.toml",
+                    platform.binaries_dir(),
                     krate.dir.display()
-                ),
-                path,
-            });
+                )
+            })?;
+            check_library(platform, &path, false)?;
+            archive.add(&format!("resources/{file}"), Source::File(path))?;
         }
-        archive.add(&format!("resources/{file}"), Source::File(path))?;
     }
 
     let out = out_dir.join(format!("{id}.fmu"));
@@ -319,11 +520,42 @@ mod tests {
         assert!(ws.root.join("Cargo.toml").is_file());
         assert!(ws.root.join("tools/bundler/Cargo.toml").is_file());
         assert_eq!(ws.release_dir(), ws.target_dir.join("release"));
+        assert_eq!(ws.release_dir_for(Platform::Linux64), ws.release_dir());
+        assert_eq!(
+            ws.release_dir_for(Platform::Win64),
+            ws.target_dir.join("x86_64-pc-windows-gnu/release")
+        );
     }
 
     #[test]
     fn library_without_description_symbol_is_reported() {
         let err = model_description_from_library(Path::new("/nonexistent/libx.so")).unwrap_err();
         assert!(err.to_string().contains("/nonexistent/libx.so"), "{err}");
+        let err = check_win64_library(Path::new("/nonexistent/x.dll"), &[]).unwrap_err();
+        assert!(err.to_string().contains("/nonexistent/x.dll"), "{err}");
+    }
+
+    #[test]
+    fn the_fmi2_function_list_has_34_distinct_names() {
+        let mut names = FMI2_FUNCTIONS.to_vec();
+        names.sort_unstable();
+        names.dedup();
+        assert_eq!(names.len(), 34);
+        assert!(names.iter().all(|n| n.starts_with("fmi2")));
+    }
+
+    #[test]
+    fn a_missing_cross_target_names_the_install_commands() {
+        let ws = Workspace::from_env(None).unwrap();
+        assert!(ws.check_cross_target(Platform::Linux64).is_ok());
+        // Darwin's standard library is never installed by tools/env.sh.
+        let msg = ws
+            .check_cross_target(Platform::Darwin64)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            msg.contains("rustup target add x86_64-apple-darwin") && msg.contains("darwin64"),
+            "{msg}"
+        );
     }
 }

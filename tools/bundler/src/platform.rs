@@ -2,8 +2,9 @@
 
 use crate::error::{BundleError, Result};
 
-/// An FMI 2.0 platform. Only [`Platform::Linux64`] is implemented; the others
-/// are named so that their file layout is in one place when they are added.
+/// An FMI 2.0 platform. [`Platform::Linux64`] and [`Platform::Win64`] are
+/// implemented (win64 is cross-compiled from Linux with mingw-w64);
+/// darwin64 is named so that its file layout is in one place.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Platform {
     /// 64-bit Linux: `binaries/linux64/<id>.so`, cargo builds `lib<name>.so`.
@@ -35,12 +36,27 @@ impl Platform {
     /// Errors unless bundling for this platform is implemented.
     pub fn ensure_implemented(self) -> Result<()> {
         match self {
-            Self::Linux64 => Ok(()),
+            Self::Linux64 | Self::Win64 => Ok(()),
             other => Err(BundleError::Platform(format!(
-                "bundling for {} is not implemented yet (only linux64)",
+                "bundling for {} is not implemented yet (only linux64 and win64)",
                 other.binaries_dir()
             ))),
         }
+    }
+
+    /// The Rust target triple cargo builds this platform's binaries for.
+    pub fn rust_target(self) -> &'static str {
+        match self {
+            Self::Linux64 => "x86_64-unknown-linux-gnu",
+            Self::Win64 => "x86_64-pc-windows-gnu",
+            Self::Darwin64 => "x86_64-apple-darwin",
+        }
+    }
+
+    /// Whether binaries for this platform can be loaded by the running
+    /// process (the bundler reads the model description from such a build).
+    pub fn is_host(self) -> bool {
+        Self::host().is_ok_and(|h| h == self)
     }
 
     /// The directory name under `binaries/`.
@@ -112,19 +128,21 @@ mod tests {
     }
 
     #[test]
-    fn only_linux64_is_implemented() {
+    fn linux64_and_win64_are_implemented() {
         assert!(Platform::Linux64.ensure_implemented().is_ok());
-        let err = Platform::Win64
+        assert!(Platform::Win64.ensure_implemented().is_ok());
+        let err = Platform::Darwin64
             .ensure_implemented()
             .unwrap_err()
             .to_string();
         assert!(
-            err.contains("win64") && err.contains("not implemented"),
+            err.contains("darwin64") && err.contains("not implemented"),
             "{err}"
         );
-        assert!(Platform::Darwin64.ensure_implemented().is_err());
+        assert_eq!(Platform::Win64.rust_target(), "x86_64-pc-windows-gnu");
         if cfg!(all(target_os = "linux", target_pointer_width = "64")) {
             assert_eq!(Platform::host().unwrap(), Platform::Linux64);
+            assert!(Platform::Linux64.is_host() && !Platform::Win64.is_host());
         }
     }
 }
