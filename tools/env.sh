@@ -10,11 +10,24 @@ missing=()
 for pkg in libtbb12 python3-venv; do
   dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || missing+=("$pkg")
 done
-if [ ${#missing[@]} -gt 0 ]; then
-  echo "env: installing Debian packages: ${missing[*]}"
+# win64 binaries: mingw-w64 links the cross-compiled DLLs (.cargo/config.toml);
+# wine runs the Windows test host (tests/test_win64.py). No recommends: wine's
+# pull in fonts and 32-bit pieces the console host does not need.
+missing_win=()
+for pkg in gcc-mingw-w64-x86-64 wine wine64; do
+  dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || missing_win+=("$pkg")
+done
+if [ ${#missing[@]} -gt 0 ] || [ ${#missing_win[@]} -gt 0 ]; then
+  echo "env: installing Debian packages: ${missing[*]} ${missing_win[*]}"
   SUDO=""; [ "$(id -u)" = 0 ] || SUDO="sudo"
   $SUDO apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${missing[@]}"
+  [ ${#missing[@]} -eq 0 ] || DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${missing[@]}"
+  [ ${#missing_win[@]} -eq 0 ] || DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing_win[@]}"
+fi
+# The Rust standard library for the win64 cross build.
+if ! rustup target list --installed | grep -qx x86_64-pc-windows-gnu; then
+  echo "env: adding the Rust target x86_64-pc-windows-gnu"
+  rustup target add x86_64-pc-windows-gnu
 fi
 
 VENV="$ROOT/.venv"
