@@ -91,7 +91,7 @@ def wheel_rig_lete(extra: dict) -> dict:
     o = open_fmu("wheel_rig")
     try:
         s = o.slave()
-        write(o, s, {**extra, "contact.model": items(o.md, "ContactModel")["bekker_wong"], "soil.name": items(o.md, "Soil")["lete_sand"]})
+        write(o, s, {**extra, "contact.model": items(o.md, "ContactModel")["bekker_wong"], "soil.name": items(o.md, "Soil")["lete_sand"], "cmd.slip": 0.2})
         s.setupExperiment(startTime=0.0)
         s.enterInitializationMode()
         s.exitInitializationMode()
@@ -106,10 +106,11 @@ def wheel_rig_lete(extra: dict) -> dict:
 
 
 def test_lete_sand_stays_lete_sand_when_every_start_value_is_written():
-    """The reviewer's case: LETE sand, every start value written. Before the
-    fix the dry-sand start values of soil.* counted as overrides (28.4 mm
-    sinkage, -13.2 N drawbar pull); now the library soil is used as the library
-    gives it (the values of models/soils.toml: n = 0.79, kphi = 5301 kN/m^(n+2))."""
+    """The reviewer's case: LETE sand at slip 0.2, every start value written.
+    Before the fix the dry-sand start values of soil.* counted as overrides
+    (28.4 mm sinkage, -13.2 N drawbar pull); the reviewer's figures for LETE
+    sand are 3.45 mm and +0.74 N. Now the library soil is used as the library
+    gives it (models/soils.toml: n = 0.79, kphi = 5301 kN/m^(n+2))."""
     o = open_fmu("wheel_rig")
     every = start_values(o)
     o.cleanup()
@@ -118,8 +119,8 @@ def test_lete_sand_stays_lete_sand_when_every_start_value_is_written():
     print(f"LETE sand: sinkage {plain['sinkage'] * 1e3:.3f} mm, drawbar pull {plain['drawbar_pull']:+.3f} N")
     assert written == plain
     assert plain["soil.used.kphi"] == 5_301_000.0 and plain["soil.used.n"] == 0.79
-    assert plain["sinkage"] < 0.01, "LETE sand is firm: the wheel sinks a few millimetres, not 28 mm"
-    assert plain["drawbar_pull"] > 0
+    assert plain["sinkage"] == pytest.approx(3.45e-3, abs=0.005e-3), "the reviewer's 3.45 mm"
+    assert plain["drawbar_pull"] == pytest.approx(0.74, abs=0.005), "the reviewer's +0.74 N"
 
 
 def notices(ident: str, values: dict) -> list[str]:
