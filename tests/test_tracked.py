@@ -229,7 +229,7 @@ def test_out_of_range_parameters_are_refused_when_set(log, name, value):
     ({"vehicle.cg_longitudinal_offset": 0.2}, ["vehicle.cg_longitudinal_offset = 0.2", "contact_length/6"]),
     ({"turn.radius": 0.2}, ["turn.radius = 0.2", "tread/2"]),
     ({"turn.radius": 2.0, "turn.speed": 0.0}, ["turn.speed = 0"]),
-    ({"soil.friction_angle": 2.0}, ["friction_angle"]),
+    ({"soil.name": 0, "soil.friction_angle": 2.0}, ["friction_angle"]),  # 0 = custom: soil.* as given
 ])
 def test_non_physical_combinations_are_refused_at_initialization_by_name(log, values, words):
     msg = init_error(log, values)
