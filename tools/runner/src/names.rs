@@ -195,6 +195,42 @@ mod tests {
     }
 
     #[test]
+    fn items_of_an_integer_switch_in_the_fmi2_layers_form() {
+        let xml = r#"<?xml version="1.0"?>
+<fmiModelDescription fmiVersion="2.0" modelName="m" guid="g">
+  <CoSimulation modelIdentifier="m"/>
+  <ModelVariables>
+    <ScalarVariable name="contact.model" valueReference="0" causality="parameter" variability="fixed" initial="exact"
+      description="Contact law of every wheel: coulomb, pacejka or plugin; contact.* configures them. Items (ContactModel): 1 = coulomb, 2 = pacejka, 5 = plugin">
+      <Integer start="1" min="1" max="5"/></ScalarVariable>
+    <ScalarVariable name="k" valueReference="1" causality="parameter" variability="fixed" initial="exact"
+      description="not a switch: 1 = one"><Real start="1"/></ScalarVariable>
+  </ModelVariables>
+  <ModelStructure/>
+</fmiModelDescription>"#;
+        let md = ModelDescription::parse(xml).unwrap();
+        let items = integer_items(&md, md.variable("contact.model").unwrap());
+        assert_eq!(
+            items,
+            [
+                (1, "coulomb".into()),
+                (2, "pacejka".into()),
+                (5, "plugin".into())
+            ]
+        );
+        assert!(integer_items(&md, md.variable("k").unwrap()).is_empty());
+        let var = md.variable("contact.model").unwrap();
+        assert_eq!(
+            crate::value::parse_value(&md, var, "pacejka").unwrap(),
+            crate::value::Value::Integer(2)
+        );
+        let err = crate::value::parse_value(&md, var, "pacjeka")
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("did you mean 'pacejka'?"), "{err}");
+    }
+
+    #[test]
     fn items_from_descriptions() {
         assert_eq!(
             parse_items(

@@ -100,6 +100,10 @@ pub fn parse_value(md: &ModelDescription, var: &ScalarVariable, text: &str) -> R
         }
         VariableType::Integer => {
             let items = crate::names::integer_items(md, var);
+            let listed = || {
+                let l: Vec<String> = items.iter().map(|(v, n)| format!("{v} = {n}")).collect();
+                l.join(", ")
+            };
             let v = match t.parse::<i32>() {
                 Ok(v) => v,
                 Err(_) => match items.iter().find(|(_, n)| n == t) {
@@ -108,22 +112,31 @@ pub fn parse_value(md: &ModelDescription, var: &ScalarVariable, text: &str) -> R
                         return Err(invalid(var, text, "expected a 32-bit integer"));
                     }
                     None => {
-                        let names: Vec<&str> = items.iter().map(|(_, n)| n.as_str()).collect();
-                        let listed: Vec<String> =
-                            items.iter().map(|(v, n)| format!("{v} = {n}")).collect();
+                        let names = items.iter().map(|(_, n)| n.as_str());
                         return Err(invalid(
                             var,
                             text,
                             format!(
                                 "expected an integer or an item name ({}){}",
-                                listed.join(", "),
+                                listed(),
                                 crate::names::did_you_mean(&crate::names::closest(t, names, 3))
                             ),
                         ));
                     }
                 },
             };
-            check_range(md, var, text, f64::from(v))?;
+            check_range(md, var, text, f64::from(v)).map_err(|e| match e {
+                Error::InvalidValue {
+                    name,
+                    value,
+                    reason,
+                } if !items.is_empty() => Error::InvalidValue {
+                    name,
+                    value,
+                    reason: format!("{reason}; items: {}", listed()),
+                },
+                e => e,
+            })?;
             Ok(Value::Integer(v))
         }
         VariableType::Boolean => match t {

@@ -223,7 +223,11 @@ fn user_errors_exit_1_with_one_line_and_no_backtrace_even_with_rust_backtrace() 
         ),
         (&fmu, "--set k=stiff", "variable 'k': invalid value 'stiff'"),
         (&fmu, "--set k", "--set 'k': expected NAME=VALUE"),
-        (&fmu, "--set scheme=7", "outside the declared range [0, 2]"),
+        (
+            &fmu,
+            "--set scheme=7",
+            "outside the declared range [0, 2]; items: 0 = from_integrator, 1 = rk4, 2 = euler",
+        ),
         (&fmu, "--set steps=3", "the FMU refused the start value"),
         (&fmu, "--step -0.1", "step size -0.1 must be positive"),
         (
