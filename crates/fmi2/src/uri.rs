@@ -30,7 +30,21 @@ pub fn file_uri_to_path(uri: &str) -> Result<PathBuf, String> {
     }
     let decoded = percent_decode(&format!("/{trimmed}"))
         .ok_or_else(|| format!("fmuResourceLocation '{uri}' has a bad percent-encoding"))?;
+    if cfg!(windows) {
+        return Ok(PathBuf::from(without_drive_slash(&decoded)));
+    }
     Ok(PathBuf::from(decoded))
+}
+
+/// `/C:/dir` → `C:/dir`: on Windows a file URI's path starts with the drive
+/// letter after a slash (`file:///C:/dir`, RFC 8089 appendix E.2).
+fn without_drive_slash(path: &str) -> &str {
+    let b = path.as_bytes();
+    if b.len() >= 3 && b[0] == b'/' && b[1].is_ascii_alphabetic() && b[2] == b':' {
+        &path[1..]
+    } else {
+        path
+    }
 }
 
 fn percent_decode(s: &str) -> Option<String> {
@@ -72,6 +86,14 @@ mod tests {
                 "{uri}"
             );
         }
+    }
+
+    #[test]
+    fn windows_drive_letters_lose_the_leading_slash() {
+        assert_eq!(without_drive_slash("/Z:/tmp/fmu"), "Z:/tmp/fmu");
+        assert_eq!(without_drive_slash("/c:"), "c:");
+        assert_eq!(without_drive_slash("/tmp/fmu"), "/tmp/fmu");
+        assert_eq!(without_drive_slash("/1:/x"), "/1:/x");
     }
 
     #[test]
