@@ -31,7 +31,10 @@ pub fn file_uri_to_path(uri: &str) -> Result<PathBuf, String> {
     let decoded = percent_decode(&format!("/{trimmed}"))
         .ok_or_else(|| format!("fmuResourceLocation '{uri}' has a bad percent-encoding"))?;
     if cfg!(windows) {
-        return Ok(PathBuf::from(without_drive_slash(&decoded)));
+        // Backslashes: LoadLibrary (plugins) wants them in Windows paths.
+        return Ok(PathBuf::from(
+            without_drive_slash(&decoded).replace('/', "\\"),
+        ));
     }
     Ok(PathBuf::from(decoded))
 }
