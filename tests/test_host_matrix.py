@@ -55,7 +55,7 @@ REL_TOL = 1e-9
 
 # Switches by number (fmi2SetInteger): the same spec works for Enumeration- and Integer-typed switches.
 COULOMB, PACEJKA, YOSHIDA, BEKKER = 1, 2, 3, 4
-SOIL = {"sandy_loam_lll_15": 2, "sandy_loam_lll_22": 3, "sandy_loam_michigan_23": 5, "lete_sand": 12, "lunar_nominal": 14}
+SOIL = {"custom": 0, "sandy_loam_lll_15": 2, "sandy_loam_lll_22": 3, "sandy_loam_michigan_23": 5, "lete_sand": 12, "lunar_nominal": 14}
 PROFILE = {"slope": 2, "step": 3, "bump": 4, "sinusoid": 6}
 
 EXPERIMENTS: dict[str, dict] = {
@@ -85,8 +85,9 @@ EXPERIMENTS: dict[str, dict] = {
         "inputs": {"torque_u": 300.0},
     },
     "tracked_vehicle": {
-        "parameters": {"soil.name": SOIL["lete_sand"], "vehicle.drive_mode": 2, "vehicle.quadrature_points_length": 16,
-                       "vehicle.mass": 180.0},
+        # a custom soil (soil.name = 0): the soil.* values as given
+        "parameters": {"soil.name": SOIL["custom"], "soil.n": 1.0, "soil.cohesion": 800.0, "soil.friction_angle": 0.55,
+                       "vehicle.drive_mode": 2, "vehicle.quadrature_points_length": 16, "vehicle.mass": 180.0},
         "inputs": {"cmd.left_torque": 25.0, "cmd.right_torque": 15.0},
     },
     "skid_steer": {
