@@ -5,6 +5,7 @@ terrain where the FMU has them, non-default Real and Integer parameters, an
 input held at a non-default value; 1 s at 10 ms) runs through
 
 1. ``fmpy``            fmpy's FMU2Slave, our step loop: the reference;
+   ``fmpy_simulate``   fmpy.simulate_fmu with the values as start_values;
 2. ``fmpy_all_starts`` the same, after writing every causality="parameter"
                        variable's declared start value first (what Modelica
                        and Simulink importers do): must be bit-identical to 1;
@@ -99,7 +100,7 @@ EXPERIMENTS: dict[str, dict] = {
 for _spec in EXPERIMENTS.values():
     _spec.update({"start_time": 0.0, "stop_time": 1.0, "step_size": 0.01, "instance": "vehicle"})
 
-HOSTS = ["fmpy", "fmpy_all_starts", "fmpy_ssp", "container", "libcosim_api", "libcosim_ssp", "libcosim_osp",
+HOSTS = ["fmpy", "fmpy_simulate", "fmpy_all_starts", "fmpy_ssp", "container", "libcosim_api", "libcosim_ssp", "libcosim_osp",
          "ecos_api", "ecos_ssp"]
 
 #: (fmu, host) -> what the table shows; filled by the tests, printed by conftest's terminal summary.
@@ -218,13 +219,14 @@ def _check_read_back(host: str, c: Case, read) -> None:
 
 
 def run_fmpy(c: Case, all_starts: bool = False, only_starts: list[str] | None = None, steps: int | None = None,
-             ns_grid: bool = False):
+             grid: str = "constant"):
     """fmpy FMU2Slave step loop; with all_starts, every parameter's declared start is written first
     (only_starts: just those parameters' starts, to find which ones change the result).
 
-    The communication points are start + k*h with the constant step h; with ns_grid, libcosim's grid
-    instead: libcosim counts time in integer nanoseconds, passes t_k = (k*h_ns)/1e9 and the step
-    t_(k+1) - t_k, which differs from h by a few ulps from step to step."""
+    grid "constant": the communication points are start + k*h and every step is h. Other hosts step
+    by differences of their time points, which differ from h by a few ulps from step to step:
+    "ns" is libcosim's grid (integer nanoseconds: t_k = (k*h_ns)/1e9, step t_(k+1) - t_k), "product"
+    fmpy.simulate_fmu's (t_k = start + k*h, step t_(k+1) - t_k)."""
     s, vrs = _fmpy_slave(c, c.fmu)
     s.setupExperiment(startTime=c.exp.start_time)
     if all_starts or only_starts:
@@ -240,8 +242,11 @@ def run_fmpy(c: Case, all_starts: bool = False, only_starts: list[str] | None = 
     h_ns, t0_ns = round(c.exp.step_size * 1e9), round(c.exp.start_time * 1e9)
     rows = []
     for k in range(steps or c.steps):
-        if ns_grid:
+        if grid == "ns":
             t, t_next = (t0_ns + k * h_ns) / 1e9, (t0_ns + (k + 1) * h_ns) / 1e9
+            s.doStep(t, t_next - t)
+        elif grid == "product":
+            t, t_next = c.exp.start_time + k * c.exp.step_size, c.exp.start_time + (k + 1) * c.exp.step_size
             s.doStep(t, t_next - t)
         else:
             s.doStep(c.exp.start_time + k * c.exp.step_size, c.exp.step_size)
@@ -255,6 +260,18 @@ def reference(c: Case) -> np.ndarray:
     if c.ident not in _REFERENCE:
         _REFERENCE[c.ident] = run_fmpy(c)
     return _REFERENCE[c.ident]
+
+
+def run_fmpy_simulate(c: Case) -> np.ndarray:
+    """fmpy.simulate_fmu with the experiment's values as start_values (fmpy's own start-value path)."""
+    from fmpy import simulate_fmu
+
+    r = simulate_fmu(str(c.fmu), start_time=c.exp.start_time, stop_time=c.exp.stop_time,
+                     step_size=c.exp.step_size, output_interval=c.exp.step_size,
+                     start_values=dict(c.exp.values()), output=c.outputs, fmi_type="CoSimulation")
+    if len(r) != c.steps + 1:
+        raise HostFailure(f"fmpy_simulate, {c.ident}: {len(r)} rows for {c.steps} steps")
+    return np.array([[r[n][k] for n in c.outputs] for k in range(1, c.steps + 1)])
 
 
 def run_fmpy_ssp(c: Case) -> np.ndarray:
@@ -446,6 +463,7 @@ def run_ecos_ssp(c: Case) -> np.ndarray:
 
 
 RUNNERS = {
+    "fmpy_simulate": run_fmpy_simulate,
     "fmpy_all_starts": lambda c: run_fmpy(c, all_starts=True),
     "fmpy_ssp": run_fmpy_ssp,
     "container": run_container,
@@ -622,15 +640,15 @@ def test_host_gives_the_reference_outputs(ident, host):
     if rel <= REL_TOL:
         RESULTS[(ident, host)] = "bit-identical" if np.array_equal(got, ref) else f"{rel:.1e}"
         return
-    if host.startswith("libcosim"):
-        # libcosim's step sizes differ from h by ulps (see run_fmpy): the same grid in fmpy must match
-        grid = run_fmpy(c, ns_grid=True)
-        grid_rel, _, _ = relative_difference(got, grid, c.units)
+    grid = "ns" if host.startswith("libcosim") else "product" if host == "fmpy_simulate" else None
+    if grid:
+        # the host's step sizes differ from h by ulps (see run_fmpy): fmpy on the same grid must match
+        grid_rel, _, _ = relative_difference(got, run_fmpy(c, grid=grid), c.units)
         if grid_rel <= REL_TOL:
-            RESULTS[(ident, host)] = f"{rel:.1e} (ns grid)"
-            print(f"{host}, {ident}: {rel:.3e} from the reference ({where}), because libcosim steps by "
-                  f"t[k+1]-t[k] of its nanosecond clock (ulps away from {c.exp.step_size}); fmpy on libcosim's "
-                  f"grid gives libcosim's outputs to {grid_rel:.1e}: the FMU is that sensitive to ulps of h")
+            RESULTS[(ident, host)] = f"{rel:.1e} ({grid} grid)"
+            print(f"{host}, {ident}: {rel:.3e} from the reference ({where}), because the host steps by "
+                  f"t[k+1]-t[k] of its {grid} time grid (ulps away from {c.exp.step_size}); fmpy on that grid "
+                  f"gives the host's outputs to {grid_rel:.1e}: the FMU is that sensitive to ulps of h")
             return
     RESULTS[(ident, host)] = f"{rel:.1e} FAIL"
     pytest.fail(f"{host}, {ident}: max rel diff {rel:.3e} > {REL_TOL} ({where}: {got[step, int(output)]!r} vs "
@@ -647,21 +665,22 @@ ULP_SENSITIVITY = {
 
 @pytest.mark.parametrize("ident", list(EXPERIMENTS))
 def test_outputs_do_not_depend_on_ulps_of_the_step_size(ident):
-    """libcosim's steps (t[k+1] - t[k] of a nanosecond clock) are 0.01 give or take a few ulps; a constant
+    """libcosim's steps (t[k+1] - t[k] of a nanosecond clock) and fmpy.simulate_fmu's (t[k+1] - t[k] of
+    t0 + k*h) are 0.01 give or take a few ulps; a constant
     h = nextafter(0.01, 1) is one ulp more. Either must leave the outputs where they are (<= 1e-9): an FMU
     that rounds h/max_substep up without a tolerance takes one substep more and moves by far more."""
     c = case(ident)
     ref = reference(c)
-    grid_rel, out1, step1 = relative_difference(run_fmpy(c, ns_grid=True), ref, c.units)
+    grid_rel, out1, step1 = max(relative_difference(run_fmpy(c, grid=g), ref, c.units) for g in ("ns", "product"))
     one_ulp = Case(c.ident, c.fmu, c.model, ms.Experiment(**{**c.exp.__dict__, "step_size": math.nextafter(
         c.exp.step_size, 1.0), "stop_time": c.exp.start_time + c.steps * math.nextafter(c.exp.step_size, 1.0)}),
         c.files, c.workdir)
     ulp_rel, out2, step2 = relative_difference(run_fmpy(one_ulp)[: c.steps], ref, c.units)
     tol, why = ULP_SENSITIVITY.get(ident, (REL_TOL, ""))
-    print(f"{ident}: libcosim's ns grid {grid_rel:.2e} ({c.outputs[int(out1)]}, step {step1 + 1}), "
+    print(f"{ident}: libcosim's or simulate_fmu's grid {grid_rel:.2e} ({c.outputs[int(out1)]}, step {step1 + 1}), "
           f"h + 1 ulp {ulp_rel:.2e} ({c.outputs[int(out2)]}, step {step2 + 1}){'; allowed ' + str(tol) + ': ' + why if why else ''}")
     assert max(grid_rel, ulp_rel) <= tol, (
-        f"{ident}: the outputs move by {grid_rel:.3e} on libcosim's nanosecond grid ({c.outputs[int(out1)]}, step "
+        f"{ident}: the outputs move by {grid_rel:.3e} on libcosim's or simulate_fmu's time grid ({c.outputs[int(out1)]}, step "
         f"{step1 + 1}) and by {ulp_rel:.3e} with h = 0.01 + 1 ulp ({c.outputs[int(out2)]}, step {step2 + 1}): "
         "a substep count ceil(h / max_substep) without tolerance gives one substep more for h a hair above 0.01")
 
@@ -677,6 +696,7 @@ def summary() -> str:
              f"{'host':<16}" + "".join(f"{i:>{width}}" for i in idents)]
     for h in HOSTS:
         lines.append(f"{h:<16}" + "".join(f"{RESULTS.get((i, h), '-'):>{width}}" for i in idents))
-    lines.append("(ns grid): libcosim steps by t[k+1]-t[k] of its nanosecond clock, a few ulps off h; its outputs are "
-                 "fmpy's on that grid to <= 1e-9, the difference is the FMU's own (test_outputs_do_not_depend_on_ulps_...)")
+    lines.append("(ns grid), (product grid): the host steps by t[k+1]-t[k] (libcosim: of its nanosecond clock; "
+                 "simulate_fmu: of t0 + k*h), a few ulps off h; its outputs are fmpy's on that grid to <= 1e-9, the "
+                 "difference is the FMU's own (test_outputs_do_not_depend_on_ulps_of_the_step_size)")
     return "\n".join(lines)
