@@ -20,8 +20,7 @@ SOIL = {i.name: int(i.value) for i in next(t for t in MD.typeDefinitions if t.na
 CONTACT = {i.name: int(i.value) for i in next(t for t in MD.typeDefinitions if t.name == "ContactModel").items}
 PLUGIN = {
     "contact.model": CONTACT["plugin"],
-    "contact.plugin.path": "libcontact_plugin_example.so",
-    "contact.plugin.parameter_count": 5,
+    "contact.plugin.path": "contact_plugin_example",
     "contact.plugin.p1": 1e6, "contact.plugin.p2": 1e4, "contact.plugin.p3": 5.0,
     "contact.plugin.p4": 5.0, "contact.plugin.p5": 0.8,
 }
@@ -177,26 +176,15 @@ def test_bad_plugins_give_clear_errors(log):
     assert "no_such_plugin.so" in msg, msg
     msg = exit_init_error(log, {**PLUGIN, "contact.plugin.path": "/etc/hostname"})
     assert "/etc/hostname" in msg and "librar" in msg.lower(), msg
-    msg = exit_init_error(log, {"contact.model": CONTACT["plugin"]})
+    msg = exit_init_error(log, {"contact.model": CONTACT["plugin"], "contact.plugin.path": ""})
     assert "contact.plugin.path is empty" in msg, msg
-    # the example plugin refuses a negative friction through its error buffer
+    # a friction outside the example plugin's declared range is refused by name
     msg = exit_init_error(log, {**PLUGIN, "contact.plugin.p5": -1.0})
-    assert "linear-slip" in msg, msg
+    assert "linear-slip" in msg and "friction" in msg, msg
 
 
-def test_plugin_returning_nan_gives_an_error_not_a_crash(log):
-    o = open_fmu("wheel_rig")
-    s = o.slave(callbacks=log.callbacks)
-    for name, value in {**PLUGIN, "contact.plugin.parameter_count": 6, "contact.plugin.p6": 1.0}.items():
-        v = o.var[name]
-        (s.setString if v.type == "String" else s.setReal if v.type == "Real" else s.setInteger)([v.valueReference], [value])
-    s.setupExperiment(startTime=0.0)
-    s.enterInitializationMode()
-    with pytest.raises(FMICallException):
-        s.exitInitializationMode()
-    assert "non-finite" in log.last(), log.text()
-    s.freeInstance()
-    o.cleanup()
+# Bad plugin output (NaN, negative normal force, failure status) at
+# initialization and during steps, in the rig and a rover: tests/test_plugin.py.
 
 
 @pytest.mark.parametrize("name, value, words", [
@@ -249,7 +237,7 @@ def test_soil_that_cannot_carry_the_load_discards_with_a_message(log):
     s.setupExperiment(startTime=0.0)
     s.enterInitializationMode()
     s.exitInitializationMode()
-    s.setReal([o.vr["rig.load"]], [1e6])  # tunable: accepted, the soil cannot carry it
+    s.setReal([o.vr["rig.load"]], [1e5])  # tunable, the largest allowed: the soil cannot carry it
     with pytest.raises(FMICallException) as e:
         s.doStep(0.0, 0.01)
     assert e.value.status == 2, "fmi2Discard"

@@ -34,8 +34,7 @@ def wheel_rig_contact_models(out: Path) -> None:
             # the example plugin bundled in the FMU's resources:
             # params Kw, Dw, slip stiffness, cornering stiffness, mu
             start.update({
-                "contact.plugin.path": "libcontact_plugin_example.so",
-                "contact.plugin.parameter_count": 5,
+                "contact.plugin.path": "contact_plugin_example",
                 "contact.plugin.p1": 1e6, "contact.plugin.p2": 1e4,
                 "contact.plugin.p3": 5.0, "contact.plugin.p4": 5.0, "contact.plugin.p5": 0.8,
             })

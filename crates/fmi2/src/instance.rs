@@ -448,6 +448,9 @@ impl<M: Model> Instance<M> {
             for notice in M::notices(&self.values) {
                 self.log(Status::Warning, &format!("initialization: {notice}"));
             }
+            for event in model.events() {
+                self.event(&format!("initialization: {event}"));
+            }
             self.model = Some(model);
             self.model_stale = false;
             self.outputs_stale = true;

@@ -90,6 +90,14 @@ pub trait Model: Sized + Send + 'static {
         Vec::new()
     }
 
+    /// Informational messages about the built model (e.g. the parameters a
+    /// contact plugin received), logged (status fmi2OK, category logEvents,
+    /// when debug logging is on) each time the model is built during
+    /// initialization. Default: none.
+    fn events(&self) -> Vec<String> {
+        Vec::new()
+    }
+
     /// Writes every output into `values` from the state and the inputs.
     /// Fails when the current inputs are outside what the model can
     /// evaluate (the get call then returns the error).

@@ -23,9 +23,15 @@
 //! parameters `soil.used.*`; a `soil.*` value that differs from its start
 //! while a library soil is chosen is ignored with a logged warning
 //! ([`SoilBlock::notices`]).
+//!
+//! ## Contact plugins: declared parameters in eight slots
+//! Under `contact.model = plugin`, `contact.plugin.path` names the library
+//! (a platform-neutral name such as `contact_plugin_example` works on every
+//! platform) and the slots `contact.plugin.p1..p8` carry the parameters the
+//! plugin declares through its ABI: all 0 selects the plugin's declared
+//! defaults, otherwise each declared slot is passed as given, range-checked,
+//! and undeclared slots must be 0 (the [`plugin`] module).
 #![forbid(unsafe_code)]
-
-use std::path::{Path, PathBuf};
 
 use contact::Soil;
 use contact_registry::{ContactChoice, ContactConfig, PluginConfig};
@@ -37,149 +43,161 @@ pub const CONTACT_ENUM: &str = "ContactModel";
 pub const SOIL_ENUM: &str = "Soil";
 /// Item value of `soil.name` that uses the `soil.*` parameters as given.
 pub const CUSTOM_SOIL: i32 = 0;
-/// Number of plugin parameters an FMU can pass to a plugin.
-pub const PLUGIN_PARAMETERS: usize = 8;
+pub mod plugin;
+pub use plugin::{DEFAULT_PLUGIN, PLUGIN_PARAMETERS, PluginSetup, SLOT_NAMES};
 
 /// One Real parameter of the block and where it lives in a [`ContactConfig`].
 struct RealParam {
     name: &'static str,
     unit: &'static str,
     description: &'static str,
-    min: Option<f64>,
+    /// Declared and enforced range (inclusive), see above `CONTACT_REALS`.
+    range: (f64, f64),
     get: fn(&ContactConfig) -> f64,
     set: fn(&mut ContactConfig, f64),
 }
 
 macro_rules! real {
-    ($name:literal, $unit:literal, $min:expr, $desc:literal, |$c:ident| $field:expr) => {
+    ($name:literal, $unit:literal, $range:expr, $desc:literal, |$c:ident| $field:expr) => {
         RealParam {
             name: $name,
             unit: $unit,
             description: $desc,
-            min: $min,
+            range: $range,
             get: |$c: &ContactConfig| $field,
             set: |$c: &mut ContactConfig, x: f64| $field = x,
         }
     };
 }
 
+// The ranges of the contact and soil parameters, declared in the XML and
+// enforced at set time, are the rules the contact laws apply (FMI min/max
+// are inclusive, so "> 0" becomes the smallest physical value): Pacejka
+// 0 < B <= 100, 0 < C <= 2.5, 0 <= D <= 5, -10 <= E <= 1; Coulomb and
+// Yoshida friction <= 10; stiffness 1e3 .. 1e9 N/m (below 1e3 N/m no wheel
+// of a vehicle is carried) and damping <= 1e7 N s/m; Bekker 0.05 <= n <= 2.5
+// (the closed-form sinkage needs n < 3; measured soils lie in 0.1 .. 1.6),
+// |kc| <= 1e7, 0 <= kphi <= 1e9, cohesion <= 1 MPa, friction angle <= 1.5 rad
+// (the law needs < pi/2), 0.1 mm <= K <= 1 m, 0 <= a0 <= 1, |a1| <= 1 and a
+// rear-angle ratio below 1. Measured soils (Wong's table) lie well inside.
+
 const CONTACT_REALS: &[RealParam] = &[
     real!(
         "contact.stiffness",
         "N/m",
-        Some(0.0),
+        (1e3, 1e9),
         "Normal contact stiffness Kw of the rigid-ground laws, fn = Kw*h + Dw*dh/dt (seed 004 eq. 3); 1e6 N/m as in seed 002's Simscape runs",
         |c| c.compliance.stiffness
     ),
     real!(
         "contact.damping",
         "N.s/m",
-        Some(0.0),
+        (0.0, 1e7),
         "Normal contact damping Dw of the rigid-ground laws (seed 004 eq. 3); 1e4 N.s/m as in seed 002",
         |c| c.compliance.damping
     ),
     real!(
         "contact.coulomb.friction",
         "1",
-        Some(0.0),
+        (0.0, 10.0),
         "Coulomb friction coefficient mu; 0.3 as in seed 002's Simscape model",
         |c| c.coulomb.friction
     ),
     real!(
         "contact.coulomb.regularisation_velocity",
         "m/s",
-        Some(1e-9),
+        (1e-6, 10.0),
         "Sliding speed at which Coulomb friction reaches tanh(1) = 76 % of mu*Fn",
         |c| c.coulomb.regularisation_velocity
     ),
     real!(
         "contact.pacejka.B",
         "1",
-        Some(0.0),
+        (1e-3, 100.0),
         "Magic formula (seed 000) stiffness factor B of Fx/Fn against the slip ratio; default dry tarmac (Simscape Tire-Road Interaction preset)",
         |c| c.pacejka.longitudinal.b
     ),
     real!(
         "contact.pacejka.C",
         "1",
-        Some(0.0),
+        (1e-3, 2.5),
         "Magic formula shape factor C (longitudinal)",
         |c| c.pacejka.longitudinal.c
     ),
     real!(
         "contact.pacejka.D",
         "1",
-        Some(0.0),
+        (0.0, 5.0),
         "Magic formula peak factor D = peak Fx/Fn (longitudinal)",
         |c| c.pacejka.longitudinal.d
     ),
     real!(
         "contact.pacejka.E",
         "1",
-        None,
+        (-10.0, 1.0),
         "Magic formula curvature factor E (longitudinal)",
         |c| c.pacejka.longitudinal.e
     ),
     real!(
         "contact.pacejka.By",
         "1",
-        Some(0.0),
+        (1e-3, 100.0),
         "Magic formula stiffness factor By of -Fy/Fn against the slip angle in rad (lateral; defaults equal the longitudinal preset, an isotropic assumption)",
         |c| c.pacejka.lateral.b
     ),
     real!(
         "contact.pacejka.Cy",
         "1",
-        Some(0.0),
+        (1e-3, 2.5),
         "Magic formula shape factor Cy (lateral)",
         |c| c.pacejka.lateral.c
     ),
     real!(
         "contact.pacejka.Dy",
         "1",
-        Some(0.0),
+        (0.0, 5.0),
         "Magic formula peak factor Dy = peak |Fy|/Fn (lateral)",
         |c| c.pacejka.lateral.d
     ),
     real!(
         "contact.pacejka.Ey",
         "1",
-        None,
+        (-10.0, 1.0),
         "Magic formula curvature factor Ey (lateral)",
         |c| c.pacejka.lateral.e
     ),
     real!(
         "contact.yoshida.a1",
         "1",
-        Some(0.0),
+        (0.0, 10.0),
         "Yoshida load-traction factor f(s) = -(a1*s + a2*s*|s|), s the seed 004 slip ratio (negative when driving); default shaped like seed 004 Fig. 10",
         |c| c.yoshida.a1
     ),
     real!(
         "contact.yoshida.a2",
         "1",
-        None,
+        (-10.0, 10.0),
         "Quadratic coefficient a2 of the Yoshida load-traction factor (a1 + a2 >= 0)",
         |c| c.yoshida.a2
     ),
     real!(
         "contact.yoshida.lateral_friction",
         "1",
-        Some(0.0),
+        (0.0, 10.0),
         "Lateral friction coefficient of the Yoshida law (not in seed 004; 0.3 as seed 002)",
         |c| c.yoshida.lateral_friction
     ),
     real!(
         "contact.yoshida.lateral_regularisation_velocity",
         "m/s",
-        Some(1e-9),
+        (1e-6, 10.0),
         "Side-slip speed at which the Yoshida lateral force reaches 76 % of its limit",
         |c| c.yoshida.lateral_regularisation_velocity
     ),
     real!(
         "contact.bekker.damping",
         "N.s/m",
-        Some(0.0),
+        (0.0, 1e7),
         "Damping added to the Bekker-Wong normal force under penetration (keeps vehicle dynamics damped)",
         |c| c.bekker.damping
     ),
@@ -189,63 +207,63 @@ const SOIL_REALS: &[RealParam] = &[
     real!(
         "soil.n",
         "1",
-        Some(0.0),
+        (0.05, 2.5),
         "Bekker sinkage exponent n; read when soil.name = custom",
         |c| c.soil.n
     ),
     real!(
         "soil.kc",
         "N/m^(n+1)",
-        None,
+        (-1e7, 1e7),
         "Bekker cohesive modulus kc; read when soil.name = custom",
         |c| c.soil.kc
     ),
     real!(
         "soil.kphi",
         "N/m^(n+2)",
-        None,
+        (0.0, 1e9),
         "Bekker frictional modulus kphi; read when soil.name = custom",
         |c| c.soil.kphi
     ),
     real!(
         "soil.cohesion",
         "Pa",
-        Some(0.0),
+        (0.0, 1e6),
         "Mohr-Coulomb cohesion c; read when soil.name = custom",
         |c| c.soil.cohesion
     ),
     real!(
         "soil.friction_angle",
         "rad",
-        Some(0.0),
+        (0.0, 1.5),
         "Mohr-Coulomb internal friction angle phi; read when soil.name = custom",
         |c| c.soil.friction_angle
     ),
     real!(
         "soil.shear_modulus",
         "m",
-        Some(0.0),
+        (1e-4, 1.0),
         "Janosi-Hanamoto shear deformation modulus K; read when soil.name = custom",
         |c| c.soil.shear_modulus
     ),
     real!(
         "soil.a0",
         "1",
-        Some(0.0),
+        (0.0, 1.0),
         "Wong-Reece coefficient a0 of the angle of maximum stress; read when soil.name = custom",
         |c| c.soil.a0
     ),
     real!(
         "soil.a1",
         "1",
-        None,
+        (-1.0, 1.0),
         "Wong-Reece coefficient a1 of the angle of maximum stress; read when soil.name = custom",
         |c| c.soil.a1
     ),
     real!(
         "soil.rear_angle_ratio",
         "1",
-        Some(0.0),
+        (0.0, 0.99),
         "Exit angle as a fraction of the entry angle; read when soil.name = custom",
         |c| c.soil.rear_angle_ratio
     ),
@@ -255,8 +273,7 @@ const SOIL_REALS: &[RealParam] = &[
 const MODEL: u32 = 0;
 const QUADRATURE: u32 = 1;
 const PLUGIN_PATH: u32 = 2;
-const PLUGIN_COUNT: u32 = 3;
-const PLUGIN_P: u32 = 4;
+const PLUGIN_P: u32 = 3;
 const CONTACT_REAL: u32 = PLUGIN_P + PLUGIN_PARAMETERS as u32;
 const CONTACT_COUNT: u32 = CONTACT_REAL + CONTACT_REALS.len() as u32;
 
@@ -290,6 +307,9 @@ pub struct BuiltContact {
     pub model: Box<dyn contact::ContactModel>,
     /// The configuration it was built from (the soil actually used included).
     pub config: ContactConfig,
+    /// Informational messages for the host's log (fmi2OK, logEvents): the
+    /// contact plugin's slot table under `contact.model = plugin`.
+    pub events: Vec<String>,
 }
 
 fn library_soil(index: i32) -> Option<&'static soil::NamedSoil> {
@@ -311,8 +331,8 @@ fn push_reals(
         let name = names.map_or(p.name, |n| n[i]);
         let mut v = Variable::real(base + i as u32, name, causality, p.unit, (p.get)(cfg))
             .describe(description.unwrap_or(p.description));
-        if let (Some(m), Causality::Parameter) = (p.min, causality) {
-            v = v.min(m);
+        if causality == Causality::Parameter {
+            v = v.range(p.range.0, p.range.1);
         }
         if p.unit == "rad" {
             v = v.display("deg");
@@ -535,27 +555,13 @@ impl ContactBlock {
             Variable::integer(b + QUADRATURE, "contact.bekker.quadrature_order", Parameter, defaults.bekker.quadrature_order as i32)
                 .int_range(2, 64)
                 .describe("Gauss-Legendre points per stress region of the Wong-Reece contact arc (12 converges to 1e-4 for n >= 0.7)"),
-            Variable::string(b + PLUGIN_PATH, "contact.plugin.path", Parameter, &defaults.plugin.path.to_string_lossy())
-                .describe("Contact plugin shared library: an absolute path, or a path relative to the FMU's resources/ directory"),
-            Variable::integer(b + PLUGIN_COUNT, "contact.plugin.parameter_count", Parameter, defaults.plugin.parameters.len() as i32)
-                .int_range(0, PLUGIN_PARAMETERS as i32)
-                .describe("How many of contact.plugin.p1..p8 are passed to the plugin's create function"),
+            Variable::string(b + PLUGIN_PATH, "contact.plugin.path", Parameter, &plugin_default_path(defaults))
+                .describe("Contact plugin shared library (ABI v2, crates/contact-plugin/include/rover_contact.h): an absolute path, a path relative to the FMU's resources/, or a library name without prefix and suffix (contact_plugin_example = libcontact_plugin_example.so, contact_plugin_example.dll, libcontact_plugin_example.dylib in resources/)"),
         ];
-        const P_NAMES: [&str; PLUGIN_PARAMETERS] = [
-            "contact.plugin.p1",
-            "contact.plugin.p2",
-            "contact.plugin.p3",
-            "contact.plugin.p4",
-            "contact.plugin.p5",
-            "contact.plugin.p6",
-            "contact.plugin.p7",
-            "contact.plugin.p8",
-        ];
-        for (i, name) in P_NAMES.iter().enumerate() {
-            let start = defaults.plugin.parameters.get(i).copied().unwrap_or(0.0);
+        for (i, name) in SLOT_NAMES.iter().enumerate() {
             vars.push(
-                Variable::real(b + PLUGIN_P + i as u32, name, Parameter, "1", start).describe(
-                    "Parameter passed to the contact plugin (meaning defined by the plugin)",
+                Variable::real(b + PLUGIN_P + i as u32, name, Parameter, "1", 0.0).describe(
+                    "Contact plugin parameter slot: slot pK is the plugin's declared parameter K-1 (name, unit and range are declared by the plugin and logged at initialization); if every slot is 0 the plugin runs on its declared defaults, otherwise each declared slot is passed as given and undeclared slots must be 0",
                 ),
             );
         }
@@ -572,8 +578,9 @@ impl ContactBlock {
         vars
     }
 
-    /// Reads the block into a configuration on `soil`; plugin paths are
-    /// resolved against the FMU's resources directory.
+    /// Reads the block into a configuration on `soil`. Under
+    /// `contact.model = plugin` the plugin is opened and the slots are
+    /// mapped to its declared parameters and checked ([`ContactBlock::plugin`]).
     pub fn read(
         &self,
         values: &Values,
@@ -595,14 +602,9 @@ impl ContactBlock {
         }
         config.bekker.quadrature_order =
             usize::try_from(values.integer(b + QUADRATURE)).unwrap_or(0);
-        let count = usize::try_from(values.integer(b + PLUGIN_COUNT))
-            .unwrap_or(0)
-            .min(PLUGIN_PARAMETERS);
-        config.plugin = PluginConfig {
-            path: resolve(values.string(b + PLUGIN_PATH), env.resource_dir.as_deref()),
-            parameters: (0..count)
-                .map(|i| values.real(b + PLUGIN_P + i as u32))
-                .collect(),
+        config.plugin = match self.plugin(values, env, choice)? {
+            Some(setup) => setup.config,
+            None => PluginConfig::default(),
         };
         Ok(config)
     }
@@ -617,7 +619,38 @@ impl ContactBlock {
     ) -> Result<BuiltContact, ModelError> {
         let config = self.read(values, env, soil)?;
         let model = contact_registry::build(&config).map_err(|e| ModelError::Invalid(e.0))?;
-        Ok(BuiltContact { model, config })
+        let events = self
+            .plugin(values, env, config.choice)?
+            .map(|setup| setup.table)
+            .into_iter()
+            .collect();
+        Ok(BuiltContact {
+            model,
+            config,
+            events,
+        })
+    }
+
+    /// Under `contact.model = plugin`: the plugin `contact.plugin.path`
+    /// names and the declared parameters the slots give it, checked
+    /// ([`plugin`](crate::plugin) module docs); `None` under another law.
+    pub fn plugin(
+        &self,
+        values: &Values,
+        env: &Environment,
+        choice: ContactChoice,
+    ) -> Result<Option<PluginSetup>, ModelError> {
+        if choice != ContactChoice::Plugin {
+            return Ok(None);
+        }
+        let slots: [f64; PLUGIN_PARAMETERS] =
+            std::array::from_fn(|k| values.real(self.base + PLUGIN_P + k as u32));
+        plugin::configure(
+            values.string(self.base + PLUGIN_PATH),
+            env.resource_dir.as_deref(),
+            &slots,
+        )
+        .map(Some)
     }
 }
 
@@ -711,34 +744,17 @@ fn changed_from_start(
         .collect()
 }
 
-fn resolve(path: &str, resources: Option<&Path>) -> PathBuf {
-    let p = Path::new(path);
-    if path.is_empty() || p.is_absolute() {
-        p.to_path_buf()
+fn plugin_default_path(defaults: &ContactConfig) -> String {
+    if defaults.plugin.path.as_os_str().is_empty() {
+        DEFAULT_PLUGIN.to_owned()
     } else {
-        match resources {
-            Some(dir) => dir.join(p),
-            None => p.to_path_buf(),
-        }
+        defaults.plugin.path.to_string_lossy().into_owned()
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn relative_plugin_paths_resolve_against_resources() {
-        assert_eq!(
-            resolve("libx.so", Some(Path::new("/fmu/resources"))),
-            PathBuf::from("/fmu/resources/libx.so")
-        );
-        assert_eq!(
-            resolve("/abs/libx.so", Some(Path::new("/fmu/resources"))),
-            PathBuf::from("/abs/libx.so")
-        );
-        assert_eq!(resolve("", Some(Path::new("/r"))), PathBuf::from(""));
-    }
 
     #[test]
     fn every_library_soil_is_an_enumeration_item() {

@@ -1042,6 +1042,12 @@ fn read_input(values: &Values, mode: DriveMode) -> RoverInput {
 
 fn rover_error(e: RoverError) -> ModelError {
     match e {
+        // A contact plugin's bad answer (failure status, non-finite or
+        // negative field) is the plugin's fault, not the rover's: fmi2Error,
+        // as in every FMU (plugin header, section 6).
+        RoverError::Contact(contact::ContactError::Plugin { .. }) => {
+            ModelError::Invalid(e.to_string())
+        }
         RoverError::TippedOver { .. } | RoverError::NonFinite { .. } | RoverError::Contact(_) => {
             ModelError::Discard(e.to_string())
         }
@@ -1057,6 +1063,8 @@ pub struct RoverFmu<P: Preset> {
     rover: Rover,
     mode: DriveMode,
     soil: contact::Soil,
+    /// What the contact block reports for the log (the plugin's slot table).
+    events: Vec<String>,
     _preset: PhantomData<P>,
 }
 
@@ -1087,8 +1095,13 @@ impl<P: Preset> Model for RoverFmu<P> {
             rover,
             mode,
             soil,
+            events: contact.events,
             _preset: PhantomData,
         })
+    }
+
+    fn events(&self) -> Vec<String> {
+        self.events.clone()
     }
 
     fn initial_state(&self, values: &Values, _start_time: f64) -> Result<RoverState, ModelError> {

@@ -172,6 +172,8 @@ pub struct WheelRigFmu {
     rig: WheelRig,
     load_from_input: bool,
     contact: ContactConfig,
+    /// What the contact block reports for the log (the plugin's slot table).
+    events: Vec<String>,
 }
 
 impl WheelRigFmu {
@@ -231,7 +233,12 @@ impl Model for WheelRigFmu {
             rig,
             load_from_input: values.integer(vr::LOAD_SOURCE) == LOAD_FROM_INPUT,
             contact: contact.config,
+            events: contact.events,
         })
+    }
+
+    fn events(&self) -> Vec<String> {
+        self.events.clone()
     }
 
     fn initial_state(&self, values: &Values, _t: f64) -> Result<RigState, ModelError> {
