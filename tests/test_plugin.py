@@ -326,3 +326,16 @@ def test_energy_balance_on_a_climb_passes_for_good_plugins_and_fails_for_the_tor
               f"(potential {e['energy.potential']:.1f} J), travelled {e['chassis.x']:.2f} m")
     assert bad["energy.potential"] > 50.0, bad  # the breaker climbs too ...
     assert bad["work"] < 0.5 * bad["mechanical"], bad  # ... on energy from nowhere: the check fails it
+
+
+def test_bad_plugin_output_is_an_error_in_the_skid_steer_vehicle_too(plugins):
+    # the skid-steer vehicle's contact_models mode (vehicle.forces = 2) on the NaN fault
+    r = Run("skid_steer", {"vehicle.forces": 2, **faulty(plugins, 1.0, 0.0)})
+    try:
+        with pytest.raises(FMICallException) as e:
+            r.init()
+            r.step()
+        assert e.value.status == FMI_ERROR, f"status {e.value.status}: {r.log.text()}"
+        assert "faulty-coulomb" in r.log.last() and "non-finite longitudinal_force" in r.log.last(), r.log.text()
+    finally:
+        r.close()
