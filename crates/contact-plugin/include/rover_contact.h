@@ -114,7 +114,7 @@
  *     slot, the plugin's parameter name and unit, the value, the range and
  *     the plugin's default); a nonzero value in a slot the plugin does not
  *     declare is refused the same way. No slot is ever ignored.
- *   - The FMU logs (status OK, category logStatusInfo, when debug logging is
+ *   - The FMU logs (status OK, category logEvents, when debug logging is
  *     on) the table "contact.plugin.pK -> name [unit] = value".
  *
  * 5. GUARANTEES MADE BY THE HOST
