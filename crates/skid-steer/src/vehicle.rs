@@ -427,7 +427,9 @@ impl SkidSteerVehicle {
         check_input("h", h, h > 0.0, "step size must be > 0 s")?;
         Self::check_input(input)?;
         let p = &self.params;
-        let n = (h / p.max_substep).ceil().max(1.0);
+        // A step a few ulps longer than k·max_substep (hosts with integer
+        // clocks pass t[k+1] − t[k]) still takes k sub-steps.
+        let n = (h / p.max_substep * (1.0 - 1e-9)).ceil().max(1.0);
         check_input(
             "h",
             h,
