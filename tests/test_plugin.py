@@ -308,7 +308,9 @@ def climb(values: dict, seconds: float = 6.0, h: float = 0.005) -> dict[str, flo
 def test_energy_balance_on_a_climb_passes_for_good_plugins_and_fails_for_the_torque_rule_breaker(plugins):
     good = {
         "pacejka (built in, reference)": {"contact.model": 2},
-        "rust example": {"contact.model": PLUGIN, "contact.plugin.path": plugins["rust"]},
+        # nothing but the switch: the default path names the example shipped in
+        # the rover's resources, and the all-zero slots select its defaults
+        "rust example": {"contact.model": PLUGIN},
         "c example": {"contact.model": PLUGIN, "contact.plugin.path": plugins["c"]},
         "faulty fixture, fault 0": {"contact.model": PLUGIN, "contact.plugin.path": plugins["faulty"]},
     }
