@@ -135,3 +135,47 @@ pub fn configure(
         table,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn message(r: Result<PluginSetup, ModelError>) -> String {
+        match r {
+            Err(ModelError::Invalid(m)) => m,
+            other => panic!("expected ModelError::Invalid, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn an_empty_path_is_refused_naming_the_setting() {
+        let m = message(configure("", None, &[0.0; PLUGIN_PARAMETERS]));
+        assert!(m.starts_with("contact.plugin.path is empty"), "{m}");
+        assert!(m.contains(DEFAULT_PLUGIN), "{m}");
+    }
+
+    #[test]
+    fn a_neutral_name_is_looked_up_in_resources_as_this_platform_s_file() {
+        let dir = std::env::temp_dir().join("fmu-common-plugin-test-resources");
+        let m = message(configure(
+            "no_such_model",
+            Some(&dir),
+            &[0.0; PLUGIN_PARAMETERS],
+        ));
+        let file = dir.join(contact_plugin_file("no_such_model"));
+        assert!(
+            m.starts_with("contact.plugin.path = \"no_such_model\": ")
+                && m.contains(&file.display().to_string())
+                && m.contains("not found"),
+            "{m}"
+        );
+    }
+
+    fn contact_plugin_file(name: &str) -> String {
+        format!(
+            "{}{name}{}",
+            std::env::consts::DLL_PREFIX,
+            std::env::consts::DLL_SUFFIX
+        )
+    }
+}
