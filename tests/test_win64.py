@@ -286,7 +286,9 @@ CASES = {
         "wheel_rig", {"contact.model": 5, "soil.name": 12, "cmd.slip": 0.3,
                       "contact.plugin.path": "@plugin"}, 1e-2, 100),
     # The MER-class rover on LETE sand (Bekker-Wong), sinusoidal terrain,
-    # wheel-speed command 2 rad/s: 2 s.
+    # wheel-speed command 2 rad/s: 2 s. Not bitwise (glibc and wine's msvcrt
+    # libm differ in last bits); measured 9.9e-10, near the rover's own
+    # round-off sensitivity (tools/win64/README.md).
     "rover_mer-bekker_wong-lete_sand-sinusoid": (
         "rover_mer", {"contact.model": 4, "soil.name": 12, "terrain.profile": 6,
                       "cmd.speed.all": 2.0}, 1e-2, 200),
