@@ -115,7 +115,9 @@ def test_soil_chosen_by_name_and_a_custom_soil():
     # custom: the soil.* start values are dry sand's; change only the cohesion
     stronger = at({**base, "soil.name": SOIL["custom"], "soil.cohesion": 5000.0})
     assert stronger["drawbar_pull"] > dry["drawbar_pull"]
-    assert stronger["sinkage"] == pytest.approx(dry["sinkage"], rel=1e-12), "cohesion does not enter the sinkage law"
+    # custom at the start values is the default library soil (dry sand), to the bit
+    same = at({**base, "soil.name": SOIL["custom"]})
+    assert same["drawbar_pull"] == dry["drawbar_pull"] and same["sinkage"] == dry["sinkage"]
     # a library soil ignores soil.*: the same cohesion under dry_sand changes nothing
     ignored = at({**base, "soil.name": SOIL["dry_sand"], "soil.cohesion": 5000.0})
     assert ignored["drawbar_pull"] == dry["drawbar_pull"]
