@@ -289,7 +289,7 @@ pub fn internal_steps(
         Ok(n as u64)
     } else {
         Err(ModelError::Discard(format!(
-            "{what} needs {n:.0} internal steps of at most {parameter} = {max_step} s, more than the work budget of {budget} internal steps per call: increase {parameter} or make the communication step shorter"
+            "{what} needs {n:.0} internal steps of at most {parameter} = {max_step:?} s, more than the work budget of {budget} internal steps per call: increase {parameter} or make the communication step shorter"
         )))
     }
 }
@@ -553,10 +553,11 @@ impl<M: Model> Instance<M> {
                     )));
                 }
                 if min.is_some_and(|m| *x < m) || max.is_some_and(|m| *x > m) {
+                    // {:?} prints 1e-9 and 1e300 as such, not as 300 digits
                     return Err(Failure::refused(format!(
-                        "{func}: {name} = {x} {unit} is out of range: allowed [{}, {}] {unit}",
-                        min.map_or("-inf".into(), |m| m.to_string()),
-                        max.map_or("+inf".into(), |m| m.to_string()),
+                        "{func}: {name} = {x:?} {unit} is out of range: allowed [{}, {}] {unit}",
+                        min.map_or("-inf".into(), |m| format!("{m:?}")),
+                        max.map_or("+inf".into(), |m| format!("{m:?}")),
                     )));
                 }
             }

@@ -234,6 +234,14 @@ impl Variable {
         self
     }
 
+    /// Sets the maximum of a Real.
+    pub fn max(mut self, hi: f64) -> Self {
+        if let Kind::Real { max, .. } = &mut self.kind {
+            *max = Some(hi);
+        }
+        self
+    }
+
     /// Sets the range of an Integer.
     pub fn int_range(mut self, lo: i32, hi: i32) -> Self {
         if let Kind::Integer { min, max } = &mut self.kind {

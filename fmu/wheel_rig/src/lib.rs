@@ -56,6 +56,13 @@ pub mod vr {
 
 const CONTACT_BLOCK: ContactBlock = ContactBlock { base: vr::CONTACT };
 const SOIL_BLOCK: SoilBlock = SoilBlock { base: vr::SOIL };
+/// Largest vertical load, N: 100 kN (10 t on one wheel) is above any rover
+/// or laboratory single-wheel rig and keeps every force far from overflow.
+const MAX_LOAD: f64 = 1e5;
+/// Largest carriage or circumferential speed, m/s (360 km/h).
+const MAX_SPEED: f64 = 100.0;
+/// Largest wheel speed, rad/s (100 m/s on a 0.1 m wheel).
+const MAX_OMEGA: f64 = 1e3;
 const LOAD_FROM_PARAMETER: i32 = 1;
 const LOAD_FROM_INPUT: i32 = 2;
 
@@ -118,17 +125,17 @@ fn description() -> ModelDescription {
             .describe("imposed_slip: slip and the larger of r*omega and v are imposed; imposed_speeds: omega and v are imposed"),
         Variable::enumeration(LOAD_SOURCE, "rig.load_source", Parameter, "LoadSource", LOAD_FROM_PARAMETER)
             .describe("Vertical load from the parameter rig.load or from the input cmd.load"),
-        Variable::real(LOAD, "rig.load", Parameter, "N", 100.0).min(0.0).tunable()
+        Variable::real(LOAD, "rig.load", Parameter, "N", 100.0).range(0.0, MAX_LOAD).tunable()
             .describe("Vertical load W on the wheel when rig.load_source = parameter"),
-        Variable::real(CMD_LOAD, "cmd.load", Input, "N", 100.0).min(0.0)
+        Variable::real(CMD_LOAD, "cmd.load", Input, "N", 100.0).range(0.0, MAX_LOAD)
             .describe("Vertical load W on the wheel when rig.load_source = input"),
         Variable::real(CMD_SLIP, "cmd.slip", Input, "1", 0.0).range(-1.0, 1.0)
             .describe("Imposed slip ratio, seed 000 convention: (r*omega - v)/max(r*omega, v), positive when driving (imposed_slip mode)"),
-        Variable::real(CMD_REFERENCE_SPEED, "cmd.reference_speed", Input, "m/s", 0.1).min(0.0)
+        Variable::real(CMD_REFERENCE_SPEED, "cmd.reference_speed", Input, "m/s", 0.1).range(0.0, MAX_SPEED)
             .describe("The larger of the circumferential speed r*omega and the carriage speed v (imposed_slip mode)"),
-        Variable::real(CMD_OMEGA, "cmd.omega", Input, "rad/s", 1.0).display("deg/s")
+        Variable::real(CMD_OMEGA, "cmd.omega", Input, "rad/s", 1.0).range(-MAX_OMEGA, MAX_OMEGA).display("deg/s")
             .describe("Wheel angular speed, positive rolling forward (imposed_speeds mode)"),
-        Variable::real(CMD_CARRIAGE_SPEED, "cmd.carriage_speed", Input, "m/s", 0.1)
+        Variable::real(CMD_CARRIAGE_SPEED, "cmd.carriage_speed", Input, "m/s", 0.1).range(-MAX_SPEED, MAX_SPEED)
             .describe("Carriage (wheel centre) forward speed (imposed_speeds mode)"),
         out(DRAWBAR_PULL, "drawbar_pull", "N", "Drawbar pull DP: longitudinal force of the ground on the wheel, positive forward"),
         out(DRIVE_TORQUE, "drive_torque", "N.m", "Driving torque T the wheel drive supplies (moment of the contact stresses about the axle)"),
