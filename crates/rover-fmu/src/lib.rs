@@ -57,276 +57,311 @@ struct Field<T> {
     name: &'static str,
     unit: &'static str,
     description: &'static str,
-    min: Option<f64>,
+    /// Declared and enforced range (inclusive).
+    range: (f64, f64),
     get: fn(&T) -> f64,
     set: fn(&mut T, f64),
 }
 
 macro_rules! field {
-    ($name:literal, $unit:literal, $min:expr, $desc:literal, |$p:ident| $place:expr) => {
+    ($name:literal, $unit:literal, $range:expr, $desc:literal, |$p:ident| $place:expr) => {
         Field {
             name: $name,
             unit: $unit,
             description: $desc,
-            min: $min,
+            range: $range,
             get: |$p| $place,
             set: |$p, x| $place = x,
         }
     };
 }
 
-const POS: Option<f64> = Some(1e-9);
-const NONNEG: Option<f64> = Some(0.0);
+// Physical ranges, declared in the XML and enforced at set time (FMI min
+// and max are inclusive, so a quantity that must be > 0 gets the smallest
+// physical value as its minimum). Rover-sized: links 1 cm .. 10 m, body
+// masses 1 g .. 10 t, inertias 1e-6 .. 1e5 kg m^2, gravity 0.1 (small moons)
+// .. 50 m/s^2 (5 g, beyond Jupiter). Inside them every force and energy stays
+// far from overflow; the rules that tie parameters together (triangle
+// inequality of the inertias, I_spin <= m r^2, track_width > wheel_width)
+// are checked when the model is built.
+const LENGTH: (f64, f64) = (0.01, 10.0);
+const LEVER: (f64, f64) = (-10.0, 10.0);
+const OPEN_ANGLE: (f64, f64) = (0.01, std::f64::consts::PI - 0.01);
+const MASS: (f64, f64) = (1e-3, 1e4);
+const INERTIA: (f64, f64) = (1e-6, 1e5);
+const DAMPING: (f64, f64) = (0.0, 1e5);
+const FRAC_PI_2: f64 = std::f64::consts::FRAC_PI_2;
+/// Largest initial speed, m/s (rovers drive below 1 m/s).
+const MAX_SPEED: f64 = 20.0;
+/// Largest motor torque command, N m.
+const MAX_TORQUE: f64 = 1e5;
+/// Largest wheel speed command, rad/s.
+const MAX_WHEEL_SPEED: f64 = 1e3;
+/// Smallest `numerics.max_step`, s (the Tohoku and ED4060 defaults): one
+/// internal step costs up to about 0.2 ms (Bekker-Wong), so a 10 ms
+/// communication step is at most 10 of them (2 ms), and the settling at
+/// initialization (0.5 .. 30 s of simulated time, 500 .. 30 000 steps)
+/// takes at most about 3 s, typically 0.1 .. 1 s.
+const MIN_STEP: f64 = 1e-3;
+/// Internal steps one fmi2DoStep may take (about 1 s of work).
+const STEP_BUDGET: u64 = 5_000;
+/// Internal steps the settling at initialization may take: 30 s of
+/// simulated time at the smallest `numerics.max_step`.
+const SETTLE_BUDGET: u64 = 30_000;
 
 /// Every Real rover parameter (seed 000 names for the suspension geometry).
 const PARAMS: &[Field<RoverParams>] = &[
     field!(
         "gravity",
         "m/s2",
-        POS,
+        (0.1, 50.0),
         "Gravitational acceleration (9.81 Earth, 3.71 Mars, 1.62 Moon)",
         |p| p.gravity
     ),
     field!(
         "geometry.pivot_x",
         "m",
-        None,
+        LEVER,
         "Rocker pivot (differential axis) x in the chassis frame, from the chassis centre of mass",
         |p| p.geometry.pivot_x
     ),
     field!(
         "geometry.pivot_z",
         "m",
-        None,
+        LEVER,
         "Rocker pivot z in the chassis frame",
         |p| p.geometry.pivot_z
     ),
     field!(
         "geometry.track_width",
         "m",
-        POS,
+        LENGTH,
         "Lateral distance between left and right wheel centres",
         |p| p.geometry.track_width
     ),
     field!(
         "geometry.l1",
         "m",
-        POS,
+        LENGTH,
         "Rocker arm from the pivot to the rocker wheel centre (seed 000 l1)",
         |p| p.geometry.l1
     ),
     field!(
         "geometry.lb",
         "m",
-        POS,
+        LENGTH,
         "Rocker arm from the pivot to the bogie pivot (seed 000 lb)",
         |p| p.geometry.lb
     ),
     field!(
         "geometry.gamma",
         "rad",
-        POS,
+        OPEN_ANGLE,
         "Included angle between the two rocker arms (seed 000 gamma)",
         |p| p.geometry.gamma
     ),
     field!(
         "geometry.l2",
         "m",
-        POS,
+        LENGTH,
         "Bogie arm from the bogie pivot to each bogie wheel centre (seed 000 l2)",
         |p| p.geometry.l2
     ),
     field!(
         "geometry.beta",
         "rad",
-        POS,
+        OPEN_ANGLE,
         "Included angle between the two bogie arms (seed 000 beta)",
         |p| p.geometry.beta
     ),
-    field!("geometry.wheel_radius", "m", POS, "Wheel radius r", |p| p
-        .geometry
-        .wheel_radius),
-    field!("geometry.wheel_width", "m", POS, "Wheel width b", |p| p
+    field!(
+        "geometry.wheel_radius",
+        "m",
+        LENGTH,
+        "Wheel radius r",
+        |p| p.geometry.wheel_radius
+    ),
+    field!("geometry.wheel_width", "m", LENGTH, "Wheel width b", |p| p
         .geometry
         .wheel_width),
     field!(
         "chassis.mass",
         "kg",
-        POS,
+        MASS,
         "Chassis mass (body with the differential)",
         |p| p.chassis.mass
     ),
     field!(
         "chassis.inertia_xx",
         "kg.m2",
-        POS,
+        INERTIA,
         "Chassis moment of inertia about x (roll) at its centre of mass",
         |p| p.chassis.inertia[0]
     ),
     field!(
         "chassis.inertia_yy",
         "kg.m2",
-        POS,
+        INERTIA,
         "Chassis moment of inertia about y (pitch)",
         |p| p.chassis.inertia[1]
     ),
     field!(
         "chassis.inertia_zz",
         "kg.m2",
-        POS,
+        INERTIA,
         "Chassis moment of inertia about z (yaw)",
         |p| p.chassis.inertia[2]
     ),
-    field!("rocker.mass", "kg", POS, "Mass of one rocker", |p| p
+    field!("rocker.mass", "kg", MASS, "Mass of one rocker", |p| p
         .rocker
         .mass),
     field!(
         "rocker.inertia_xx",
         "kg.m2",
-        POS,
+        INERTIA,
         "Rocker moment of inertia about x at its centre of mass",
         |p| p.rocker.inertia[0]
     ),
     field!(
         "rocker.inertia_yy",
         "kg.m2",
-        POS,
+        INERTIA,
         "Rocker moment of inertia about y",
         |p| p.rocker.inertia[1]
     ),
     field!(
         "rocker.inertia_zz",
         "kg.m2",
-        POS,
+        INERTIA,
         "Rocker moment of inertia about z",
         |p| p.rocker.inertia[2]
     ),
     field!(
         "rocker.com_x",
         "m",
-        None,
+        LEVER,
         "Rocker centre of mass x relative to its pivot (level pose)",
         |p| p.rocker.com[0]
     ),
     field!(
         "rocker.com_z",
         "m",
-        None,
+        LEVER,
         "Rocker centre of mass z relative to its pivot",
         |p| p.rocker.com[1]
     ),
-    field!("bogie.mass", "kg", POS, "Mass of one bogie", |p| p
+    field!("bogie.mass", "kg", MASS, "Mass of one bogie", |p| p
         .bogie
         .mass),
     field!(
         "bogie.inertia_xx",
         "kg.m2",
-        POS,
+        INERTIA,
         "Bogie moment of inertia about x at its centre of mass",
         |p| p.bogie.inertia[0]
     ),
     field!(
         "bogie.inertia_yy",
         "kg.m2",
-        POS,
+        INERTIA,
         "Bogie moment of inertia about y",
         |p| p.bogie.inertia[1]
     ),
     field!(
         "bogie.inertia_zz",
         "kg.m2",
-        POS,
+        INERTIA,
         "Bogie moment of inertia about z",
         |p| p.bogie.inertia[2]
     ),
     field!(
         "bogie.com_x",
         "m",
-        None,
+        LEVER,
         "Bogie centre of mass x relative to its pivot",
         |p| p.bogie.com[0]
     ),
     field!(
         "bogie.com_z",
         "m",
-        None,
+        LEVER,
         "Bogie centre of mass z relative to its pivot",
         |p| p.bogie.com[1]
     ),
     field!(
         "wheel.mass",
         "kg",
-        POS,
+        MASS,
         "Mass of one wheel (hub and motor rotor included)",
         |p| p.wheel.mass
     ),
     field!(
         "wheel.spin_inertia",
         "kg.m2",
-        POS,
+        INERTIA,
         "Wheel moment of inertia about its axle",
         |p| p.wheel.spin_inertia
     ),
     field!(
         "wheel.transverse_inertia",
         "kg.m2",
-        POS,
+        INERTIA,
         "Wheel moment of inertia about a diameter",
         |p| p.wheel.transverse_inertia
     ),
     field!(
         "damping.differential",
         "N.m.s/rad",
-        NONNEG,
+        DAMPING,
         "Viscous damping of the differential (rocker) joint",
         |p| p.damping.differential
     ),
     field!(
         "damping.bogie",
         "N.m.s/rad",
-        NONNEG,
+        DAMPING,
         "Viscous damping of the rocker-bogie joints",
         |p| p.damping.bogie
     ),
     field!(
         "damping.wheel",
         "N.m.s/rad",
-        NONNEG,
+        DAMPING,
         "Viscous damping of the wheel bearings",
         |p| p.damping.wheel
     ),
     field!(
         "motor.torque_limit",
         "N.m",
-        POS,
+        (1e-3, 1e5),
         "Motor torque limit |tau| <= tau_sat (seed 000)",
         |p| p.motor.torque_limit
     ),
     field!(
         "motor.kp",
         "N.m.s/rad",
-        NONNEG,
+        (0.0, 1e5),
         "Proportional gain of the wheel speed controller (speed mode)",
         |p| p.motor.kp
     ),
     field!(
         "motor.ki",
         "N.m/rad",
-        NONNEG,
+        (0.0, 1e6),
         "Integral gain of the wheel speed controller (speed mode)",
         |p| p.motor.ki
     ),
     field!(
         "limits.max_tilt",
         "rad",
-        POS,
+        (0.01, FRAC_PI_2),
         "The run ends (fmi2Discard) when |roll| or |pitch| exceeds this",
         |p| p.limits.max_tilt
     ),
     field!(
         "numerics.max_step",
         "s",
-        POS,
+        (MIN_STEP, 0.01),
         "Largest internal integration step; a communication step is split into equal steps no larger",
         |p| p.numerics.max_step
     ),
@@ -350,47 +385,63 @@ const TERRAIN: &[Field<TerrainSpec>] = &[
     field!(
         "terrain.x",
         "m",
-        None,
+        (-1e3, 1e3),
         "Where the feature is: slope and increasing-slope start, step and wall face, bump centre",
         |t| t.x
     ),
     field!(
         "terrain.height",
         "m",
-        None,
+        (-10.0, 10.0),
         "Step or wall height (negative: step down), bump height, flat ground height",
         |t| t.height
     ),
-    field!("terrain.length", "m", POS, "Bump base length", |t| t.length),
-    field!("terrain.angle", "rad", None, "Slope inclination", |t| t
-        .angle),
+    field!(
+        "terrain.length",
+        "m",
+        (0.01, 100.0),
+        "Bump base length",
+        |t| t.length
+    ),
+    field!(
+        "terrain.angle",
+        "rad",
+        (-1.5, 1.5),
+        "Slope inclination",
+        |t| t.angle
+    ),
     field!(
         "terrain.rate",
         "rad/m",
-        POS,
+        (1e-4, 10.0),
         "Increasing slope: growth of the inclination per metre",
         |t| t.rate
     ),
     field!(
         "terrain.max_angle",
         "rad",
-        POS,
+        (0.01, 1.5),
         "Increasing slope: largest inclination",
         |t| t.max_angle
     ),
     field!(
         "terrain.amplitude",
         "m",
-        NONNEG,
+        (0.0, 10.0),
         "Sinusoid amplitude",
         |t| t.amplitude
     ),
-    field!("terrain.wavelength", "m", POS, "Sinusoid wavelength", |t| t
-        .wavelength),
+    field!(
+        "terrain.wavelength",
+        "m",
+        (0.01, 1e3),
+        "Sinusoid wavelength",
+        |t| t.wavelength
+    ),
     field!(
         "terrain.edge_width",
         "m",
-        POS,
+        (1e-4, 10.0),
         "Horizontal width of the ramp that models a step or wall face",
         |t| t.edge_width
     ),
@@ -760,9 +811,7 @@ fn push_fields<T>(vars: &mut Vec<Variable>, list: &[Field<T>], defaults: &T) {
             (f.get)(defaults),
         )
         .describe(f.description);
-        if let Some(m) = f.min {
-            v = v.min(m);
-        }
+        v = v.range(f.range.0, f.range.1);
         if f.unit == "rad" {
             v = v.display("deg");
         }
@@ -801,21 +850,35 @@ fn build_description<P: Preset>() -> ModelDescription {
     );
     vars.push(Variable::enumeration(n(&vars), "motor.mode", Parameter, "DriveMode", if p.motor.mode == DriveMode::Torque { 1 } else { 2 })
         .describe("torque: cmd.torque.* are motor torques; speed: cmd.speed.* are commanded wheel speeds tracked by a PI controller within the torque limit"));
-    for (name, unit, desc) in [
+    for (name, unit, range, desc) in [
         (
             "init.x",
             "m",
+            (-1e3, 1e3),
             "Initial x of the chassis centre of mass; the rover is settled on the terrain at initialization",
         ),
-        ("init.y", "m", "Initial y of the chassis centre of mass"),
-        ("init.yaw", "rad", "Initial heading"),
+        (
+            "init.y",
+            "m",
+            (-1e3, 1e3),
+            "Initial y of the chassis centre of mass",
+        ),
+        (
+            "init.yaw",
+            "rad",
+            (-2.0 * std::f64::consts::PI, 2.0 * std::f64::consts::PI),
+            "Initial heading",
+        ),
         (
             "init.speed",
             "m/s",
+            (-MAX_SPEED, MAX_SPEED),
             "Initial forward speed: after settling at rest, the chassis is given this speed along its heading and every wheel the matching rolling spin rate",
         ),
     ] {
-        let v = Variable::real(n(&vars), name, Parameter, unit, 0.0).describe(desc);
+        let v = Variable::real(n(&vars), name, Parameter, unit, 0.0)
+            .range(range.0, range.1)
+            .describe(desc);
         vars.push(if unit == "rad" { v.display("deg") } else { v });
     }
     vars.push(
@@ -841,14 +904,21 @@ fn build_description<P: Preset>() -> ModelDescription {
             "Commanded wheel spin rate (motor.mode = speed), positive forward",
         ),
     ] {
+        let max = if unit == "N.m" {
+            MAX_TORQUE
+        } else {
+            MAX_WHEEL_SPEED
+        };
         for w in WHEEL_NAMES {
             vars.push(
                 Variable::real(n(&vars), leak(format!("cmd.{group}.{w}")), Input, unit, 0.0)
+                    .range(-max, max)
                     .describe(leak(format!("{what}, {w} wheel; added to cmd.{group}.all"))),
             );
         }
         vars.push(
             Variable::real(n(&vars), leak(format!("cmd.{group}.all")), Input, unit, 0.0)
+                .range(-max, max)
                 .describe(leak(format!("{what}, added to every wheel's command"))),
         );
     }
@@ -1110,6 +1180,15 @@ impl<P: Preset> Model for RoverFmu<P> {
             values.real(L.init + 1),
             values.real(L.init + 2),
         );
+        let max_step = self.rover.params().numerics.max_step;
+        fmi2::internal_steps(
+            "settling the rover at initialization (up to 30 s of simulated time)",
+            30.0,
+            max_step,
+            "numerics.max_step",
+            SETTLE_BUDGET,
+        )
+        .map_err(|e| ModelError::Invalid(e.to_string()))?;
         let mut state = self.rover.initial_state(x, y, yaw).map_err(|e| match e {
             RoverError::TippedOver { .. } | RoverError::NonFinite { .. } => {
                 ModelError::Invalid(format!("the rover cannot be placed on the terrain at init.x = {x} m, init.y = {y} m: {e}"))
@@ -1135,6 +1214,13 @@ impl<P: Preset> Model for RoverFmu<P> {
         _time: f64,
         h: f64,
     ) -> Result<(), ModelError> {
+        fmi2::internal_steps(
+            &format!("a communication step of {h} s"),
+            h,
+            self.rover.params().numerics.max_step,
+            "numerics.max_step",
+            STEP_BUDGET,
+        )?;
         // On failure the rover leaves the state at its last good internal
         // step: keep it, so that the host reads where and when it happened.
         self.rover

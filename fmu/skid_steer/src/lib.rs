@@ -361,6 +361,20 @@ fn leak(s: String) -> &'static str {
     Box::leak(s.into_boxed_str())
 }
 
+// Physical ranges of the vehicle parameters (declared in the XML and
+// enforced at set time): lengths up to 100 m, mass 1 kg .. 1000 t, gravity
+// 0.1 (small moons) .. 100 m/s^2 (10 g), wheel torque up to 1 MN m, wheel
+// speeds up to 1000 rad/s: every force and energy stays far from overflow.
+
+/// Smallest internal sub-step, s: a 10 ms communication step is then at
+/// most 1000 sub-steps (about 0.35 s with four Bekker-Wong contacts).
+const MIN_SUBSTEP: f64 = 1e-5;
+/// Sub-steps one fmi2DoStep may take with contact models: about 0.9 s with
+/// four Bekker-Wong contacts (about 0.35 ms a sub-step).
+const WORK_BUDGET_CONTACT: u64 = 2_500;
+/// Sub-steps one fmi2DoStep may take with the seed's closed-form forces.
+const WORK_BUDGET_SEED: u64 = 100_000;
+
 fn description() -> ModelDescription {
     use vr::*;
     let d = defaults();
@@ -408,33 +422,33 @@ fn description() -> ModelDescription {
         Variable::real(vr, name, Parameter, unit, start).describe(description)
     };
     let mut vars = vec![
-        p(MASS, "vehicle.mass", "kg", d.mass, "Vehicle mass m (seed 003 eq. 13); > 0").min(0.0),
-        p(YAW_INERTIA, "vehicle.yaw_inertia", "kg.m2", d.yaw_inertia, "Yaw moment of inertia I about the CG (seed 003 eq. 13); > 0").min(0.0),
-        p(WHEELBASE, "vehicle.wheelbase", "m", d.wheelbase, "Wheelbase L (seed 003 eq. 6); > 0").min(0.0),
-        p(CG_TO_FRONT_AXLE, "vehicle.cg_to_front_axle", "m", d.cg_to_front_axle, "Distance a from the CG to the front axle (seed 003 eq. 6); 0 < a < vehicle.wheelbase").min(0.0),
-        p(HALF_TREAD, "vehicle.half_tread", "m", d.half_tread, "Half tread c: wheel centres at y = +/-c (seed 003 eq. 6); > 0").min(0.0),
-        p(WHEEL_RADIUS, "vehicle.wheel_radius", "m", d.wheel_radius, "Wheel radius r (seed 003 eq. 9); > 0").min(0.0),
-        p(WHEEL_WIDTH, "vehicle.wheel_width", "m", d.wheel_width, "Wheel width b (passed to the contact models); > 0").min(0.0),
-        p(WHEEL_INERTIA, "vehicle.wheel_inertia", "kg.m2", d.wheel_inertia, "Spin inertia of one wheel with its drive (contact models, torque drive); > 0").min(0.0),
-        p(ROLLING_RESISTANCE, "vehicle.rolling_resistance", "1", d.rolling_resistance, "Rolling-resistance coefficient f_r of the seed forces, F_s = -f_r*N*sign(v_x) (seed 003 §4); 0 <= f_r < 1").range(0.0, 1.0),
+        p(MASS, "vehicle.mass", "kg", d.mass, "Vehicle mass m (seed 003 eq. 13); > 0").range(1.0, 1e6),
+        p(YAW_INERTIA, "vehicle.yaw_inertia", "kg.m2", d.yaw_inertia, "Yaw moment of inertia I about the CG (seed 003 eq. 13); > 0").range(0.01, 1e9),
+        p(WHEELBASE, "vehicle.wheelbase", "m", d.wheelbase, "Wheelbase L (seed 003 eq. 6); > 0").range(0.02, 100.0),
+        p(CG_TO_FRONT_AXLE, "vehicle.cg_to_front_axle", "m", d.cg_to_front_axle, "Distance a from the CG to the front axle (seed 003 eq. 6); 0 < a < vehicle.wheelbase").range(0.01, 100.0),
+        p(HALF_TREAD, "vehicle.half_tread", "m", d.half_tread, "Half tread c: wheel centres at y = +/-c (seed 003 eq. 6); > 0").range(0.01, 50.0),
+        p(WHEEL_RADIUS, "vehicle.wheel_radius", "m", d.wheel_radius, "Wheel radius r (seed 003 eq. 9); > 0").range(0.01, 10.0),
+        p(WHEEL_WIDTH, "vehicle.wheel_width", "m", d.wheel_width, "Wheel width b (passed to the contact models); > 0").range(0.01, 10.0),
+        p(WHEEL_INERTIA, "vehicle.wheel_inertia", "kg.m2", d.wheel_inertia, "Spin inertia of one wheel with its drive (contact models, torque drive); > 0").range(1e-6, 1e4),
+        p(ROLLING_RESISTANCE, "vehicle.rolling_resistance", "1", d.rolling_resistance, "Rolling-resistance coefficient f_r of the seed forces, F_s = -f_r*N*sign(v_x) (seed 003 §4); 0 <= f_r < 1").range(0.0, 0.999),
         p(LATERAL_COULOMB, "vehicle.lateral_coulomb", "1", d.lateral_coulomb, "Coulomb coefficient mu_c of the seed lateral friction F_l = -(mu_c*N*sign(v_y) + mu_v*v_y) (seed 003 §4); 0..2").range(0.0, 2.0),
-        p(LATERAL_VISCOUS, "vehicle.lateral_viscous", "N.s/m", d.lateral_viscous, "Viscous coefficient mu_v of the seed lateral friction (seed 003 §4); >= 0").min(0.0),
-        p(SIGN_VELOCITY, "vehicle.sign_velocity", "m/s", d.sign_velocity, "Velocity below which sign() of the seed forces is a linear ramp; 0 < eps <= 0.1").range(0.0, 0.1),
+        p(LATERAL_VISCOUS, "vehicle.lateral_viscous", "N.s/m", d.lateral_viscous, "Viscous coefficient mu_v of the seed lateral friction (seed 003 §4); >= 0").range(0.0, 1e6),
+        p(SIGN_VELOCITY, "vehicle.sign_velocity", "m/s", d.sign_velocity, "Velocity below which sign() of the seed forces is a linear ramp; 0 < eps <= 0.1").range(1e-6, 0.1),
         Variable::enumeration(DRIVE_MODE, "vehicle.drive_mode", Parameter, "SkidSteerDriveMode", drive_start)
             .describe("torque: inputs cmd.*_torque are side torques; speed: inputs cmd.*_speed are side wheel speeds (needs vehicle.forces = contact_models)"),
-        p(MAX_WHEEL_TORQUE, "vehicle.max_wheel_torque", "N.m", d.max_wheel_torque, "Motor limit per wheel |tau| <= max_wheel_torque; > 0").min(0.0),
-        p(MAX_WHEEL_SPEED, "vehicle.max_wheel_speed", "rad/s", d.max_wheel_speed, "Motor limit per wheel |omega| <= max_wheel_speed (torque fades to 0 over the last 5 %); > 0").min(0.0),
-        p(GRAVITY, "vehicle.gravity", "m/s2", d.gravity, "Gravitational acceleration g (Earth by default: the library soils are terrestrial); > 0").min(0.0),
-        p(MAX_SUBSTEP, "vehicle.max_substep", "s", d.max_substep, "Largest internal integrator sub-step (linearly implicit Euler); 0 < h <= 0.1").range(0.0, 0.1),
+        p(MAX_WHEEL_TORQUE, "vehicle.max_wheel_torque", "N.m", d.max_wheel_torque, "Motor limit per wheel |tau| <= max_wheel_torque; > 0").range(0.01, 1e6),
+        p(MAX_WHEEL_SPEED, "vehicle.max_wheel_speed", "rad/s", d.max_wheel_speed, "Motor limit per wheel |omega| <= max_wheel_speed (torque fades to 0 over the last 5 %); > 0").range(0.01, 1e3),
+        p(GRAVITY, "vehicle.gravity", "m/s2", d.gravity, "Gravitational acceleration g (Earth by default: the library soils are terrestrial); > 0").range(0.1, 100.0),
+        p(MAX_SUBSTEP, "vehicle.max_substep", "s", d.max_substep, "Largest internal integrator sub-step (linearly implicit Euler); 0 < h <= 0.1").range(MIN_SUBSTEP, 0.1),
         Variable::enumeration(FORCES, "vehicle.forces", Parameter, "SkidSteerForces", FORCES_SEED)
             .describe("seed: the seed 003 §4 wheel forces; contact_models: one contact.model per wheel on soil.*"),
-        Variable::real(CMD_LEFT_TORQUE, "cmd.left_torque", Input, "N.m", 30.0)
+        Variable::real(CMD_LEFT_TORQUE, "cmd.left_torque", Input, "N.m", 30.0).range(-1e6, 1e6)
             .describe("Left side torque tau_L = tau_1 + tau_3 (seed 003 after eq. 19), positive driving forward (torque drive)"),
-        Variable::real(CMD_RIGHT_TORQUE, "cmd.right_torque", Input, "N.m", 30.0)
+        Variable::real(CMD_RIGHT_TORQUE, "cmd.right_torque", Input, "N.m", 30.0).range(-1e6, 1e6)
             .describe("Right side torque tau_R = tau_2 + tau_4 (seed 003 after eq. 19), positive driving forward (torque drive)"),
-        Variable::real(CMD_LEFT_SPEED, "cmd.left_speed", Input, "rad/s", 4.0).display("deg/s")
+        Variable::real(CMD_LEFT_SPEED, "cmd.left_speed", Input, "rad/s", 4.0).range(-1e3, 1e3).display("deg/s")
             .describe("Spin rate imposed on both left wheels (speed drive)"),
-        Variable::real(CMD_RIGHT_SPEED, "cmd.right_speed", Input, "rad/s", 4.0).display("deg/s")
+        Variable::real(CMD_RIGHT_SPEED, "cmd.right_speed", Input, "rad/s", 4.0).range(-1e3, 1e3).display("deg/s")
             .describe("Spin rate imposed on both right wheels (speed drive)"),
     ];
     for (i, o) in VEHICLE_OUTPUTS.iter().enumerate() {
@@ -560,7 +574,11 @@ impl Model for SkidSteerFmu {
             return fmu_common::notices(values, d, Some(&CONTACT_BLOCK), Some(&SOIL_BLOCK));
         }
         let mut changed = fmu_common::changed_from_start_in(values, d, CONTACT_BLOCK.vrs());
-        changed.extend(fmu_common::changed_from_start_in(values, d, SOIL_BLOCK.inputs()));
+        changed.extend(fmu_common::changed_from_start_in(
+            values,
+            d,
+            SOIL_BLOCK.inputs(),
+        ));
         if changed.is_empty() {
             return Vec::new();
         }
@@ -622,6 +640,17 @@ impl Model for SkidSteerFmu {
         t: f64,
         h: f64,
     ) -> Result<(), ModelError> {
+        fmi2::internal_steps(
+            &format!("a communication step of {h} s"),
+            h,
+            self.vehicle.params().max_substep,
+            "vehicle.max_substep",
+            if values.integer(vr::FORCES) == FORCES_CONTACT {
+                WORK_BUDGET_CONTACT
+            } else {
+                WORK_BUDGET_SEED
+            },
+        )?;
         self.vehicle
             .step(state, &self.input(values), h)
             .map_err(|e| match model_error(e) {

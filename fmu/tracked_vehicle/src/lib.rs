@@ -67,6 +67,22 @@ pub mod vr {
 }
 
 const SOIL_BLOCK: SoilBlock = SoilBlock { base: vr::SOIL };
+
+// Physical ranges of the vehicle parameters (declared in the XML and
+// enforced at set time): lengths up to 100 m, mass 1 kg .. 1000 t, gravity
+// 0.1 (small moons) .. 100 m/s^2 (10 g), sprocket torque up to 1 MN m,
+// drawbar load up to 100 MN (10 g on 1000 t), sprocket speeds up to
+// 1000 rad/s. Within them every force, energy and sinkage stays far from
+// overflow.
+
+/// Smallest internal sub-step, s: a 10 ms communication step is then at
+/// most 1000 sub-steps, about 0.3 s with the most quadrature points (64 x 16,
+/// about 0.3 us per point and sub-step).
+const MIN_SUBSTEP: f64 = 1e-5;
+/// Work budget of one call: quadrature-point evaluations (sub-steps times
+/// the points of a track) one fmi2DoStep may do, about 0.9 s of work; with
+/// the default 24 x 3 points that is 41 666 sub-steps.
+const WORK_BUDGET_POINTS: u64 = 3_000_000;
 const DRIVE_SPEED: i32 = 1;
 const DRIVE_TORQUE: i32 = 2;
 const INPUTS: [ValueRef; 5] = [
@@ -514,38 +530,38 @@ fn description() -> ModelDescription {
         Variable::real(vr, name, Parameter, unit, start).describe(description)
     };
     let mut vars = vec![
-        p(CONTACT_LENGTH, "vehicle.contact_length", "m", d.contact_length, "Length of the track-ground contact L_s = l (seed 003 eq. 21); > 0").min(0.0),
-        p(TRACK_WIDTH, "vehicle.track_width", "m", d.track_width, "Track width b (seed 003 eq. 21); > 0 and < vehicle.tread").min(0.0),
-        p(TREAD, "vehicle.tread", "m", d.tread, "Tread B = 2c, lateral distance between the track centrelines (seed 003 eq. 22); > vehicle.track_width").min(0.0),
-        p(MASS, "vehicle.mass", "kg", d.mass, "Vehicle mass m; weight W = m*g; > 0").min(0.0),
-        p(YAW_INERTIA, "vehicle.yaw_inertia", "kg.m2", d.yaw_inertia, "Yaw moment of inertia about the CG; > 0").min(0.0),
-        p(CG_LONGITUDINAL_OFFSET, "vehicle.cg_longitudinal_offset", "m", d.cg_longitudinal_offset, "Longitudinal offset C_y of the CG ahead of the contact-patch centre (seed 003 §5); |C_y| <= contact_length/6 so the linear pressure stays >= 0"),
-        p(CG_HEIGHT, "vehicle.cg_height", "m", d.cg_height, "Height h of the CG above the ground (load transfer, seed 003 eq. 22); >= 0").min(0.0),
-        p(SPROCKET_RADIUS, "vehicle.sprocket_radius", "m", d.sprocket_radius, "Sprocket pitch radius r_s: belt speed V_t = r_s*omega; > 0").min(0.0),
+        p(CONTACT_LENGTH, "vehicle.contact_length", "m", d.contact_length, "Length of the track-ground contact L_s = l (seed 003 eq. 21); > 0").range(0.05, 100.0),
+        p(TRACK_WIDTH, "vehicle.track_width", "m", d.track_width, "Track width b (seed 003 eq. 21); > 0 and < vehicle.tread").range(0.01, 10.0),
+        p(TREAD, "vehicle.tread", "m", d.tread, "Tread B = 2c, lateral distance between the track centrelines (seed 003 eq. 22); > vehicle.track_width").range(0.02, 100.0),
+        p(MASS, "vehicle.mass", "kg", d.mass, "Vehicle mass m; weight W = m*g; > 0").range(1.0, 1e6),
+        p(YAW_INERTIA, "vehicle.yaw_inertia", "kg.m2", d.yaw_inertia, "Yaw moment of inertia about the CG; > 0").range(0.01, 1e9),
+        p(CG_LONGITUDINAL_OFFSET, "vehicle.cg_longitudinal_offset", "m", d.cg_longitudinal_offset, "Longitudinal offset C_y of the CG ahead of the contact-patch centre (seed 003 §5); |C_y| <= contact_length/6 so the linear pressure stays >= 0").range(-100.0 / 6.0, 100.0 / 6.0),
+        p(CG_HEIGHT, "vehicle.cg_height", "m", d.cg_height, "Height h of the CG above the ground (load transfer, seed 003 eq. 22); >= 0").range(0.0, 100.0),
+        p(SPROCKET_RADIUS, "vehicle.sprocket_radius", "m", d.sprocket_radius, "Sprocket pitch radius r_s: belt speed V_t = r_s*omega; > 0").range(0.01, 10.0),
         Variable::enumeration(DRIVE_MODE, "vehicle.drive_mode", Parameter, "TrackedDriveMode", drive_start)
             .describe("speed: inputs cmd.*_speed are imposed sprocket speeds; torque: inputs cmd.*_torque are sprocket torques"),
-        p(MAX_SPROCKET_SPEED, "vehicle.max_sprocket_speed", "rad/s", d.max_sprocket_speed, "Motor limit: largest sprocket speed magnitude (speed commands are clamped; torque fades to 0 over the last 5 %); > 0").min(0.0),
-        p(MAX_SPROCKET_TORQUE, "vehicle.max_sprocket_torque", "N.m", d.max_sprocket_torque, "Motor limit: largest sprocket torque magnitude (torque commands are clamped); > 0").min(0.0),
-        p(DRIVE_INERTIA, "vehicle.drive_inertia", "kg.m2", d.drive_inertia, "Rotational inertia of one side's drive reflected at the sprocket (torque drive); > 0").min(0.0),
-        p(GRAVITY, "vehicle.gravity", "m/s2", d.gravity, "Gravitational acceleration g (Earth by default: the library soils are terrestrial measurements); > 0").min(0.0),
+        p(MAX_SPROCKET_SPEED, "vehicle.max_sprocket_speed", "rad/s", d.max_sprocket_speed, "Motor limit: largest sprocket speed magnitude (speed commands are clamped; torque fades to 0 over the last 5 %); > 0").range(0.01, 1e3),
+        p(MAX_SPROCKET_TORQUE, "vehicle.max_sprocket_torque", "N.m", d.max_sprocket_torque, "Motor limit: largest sprocket torque magnitude (torque commands are clamped); > 0").range(0.01, 1e6),
+        p(DRIVE_INERTIA, "vehicle.drive_inertia", "kg.m2", d.drive_inertia, "Rotational inertia of one side's drive reflected at the sprocket (torque drive); > 0").range(1e-4, 1e4),
+        p(GRAVITY, "vehicle.gravity", "m/s2", d.gravity, "Gravitational acceleration g (Earth by default: the library soils are terrestrial measurements); > 0").range(0.1, 100.0),
         Variable::integer(QUADRATURE_LENGTH, "vehicle.quadrature_points_length", Parameter, d.quadrature_points_length as i32)
             .int_range(2, 64)
             .describe("Gauss-Legendre points along each track for the shear-displacement field (seed 003 eqs. 24-33)"),
         Variable::integer(QUADRATURE_WIDTH, "vehicle.quadrature_points_width", Parameter, d.quadrature_points_width as i32)
             .int_range(1, 16)
             .describe("Gauss-Legendre points across each track"),
-        p(MAX_SUBSTEP, "vehicle.max_substep", "s", d.max_substep, "Largest internal integrator sub-step (linearly implicit Euler); 0 < h <= 0.1").range(0.0, 0.1),
-        p(TURN_SPEED, "turn.speed", "m/s", 0.5, "Steady-turn calculator: CG speed of the turn to solve (seed 003 eqs. 22-35 with the shear-field model); > 0 when turn.radius != 0").min(0.0),
-        p(TURN_RADIUS, "turn.radius", "m", 0.0, "Steady-turn calculator: CG path radius, positive turning left; 0 = do not solve, otherwise |R| > vehicle.tread/2"),
-        Variable::real(CMD_LEFT_SPEED, "cmd.left_speed", Input, "rad/s", 5.0).display("deg/s")
+        p(MAX_SUBSTEP, "vehicle.max_substep", "s", d.max_substep, "Largest internal integrator sub-step (linearly implicit Euler); 0 < h <= 0.1").range(MIN_SUBSTEP, 0.1),
+        p(TURN_SPEED, "turn.speed", "m/s", 0.5, "Steady-turn calculator: CG speed of the turn to solve (seed 003 eqs. 22-35 with the shear-field model); > 0 when turn.radius != 0").range(0.0, 100.0),
+        p(TURN_RADIUS, "turn.radius", "m", 0.0, "Steady-turn calculator: CG path radius, positive turning left; 0 = do not solve, otherwise |R| > vehicle.tread/2").range(-1e4, 1e4),
+        Variable::real(CMD_LEFT_SPEED, "cmd.left_speed", Input, "rad/s", 5.0).range(-1e3, 1e3).display("deg/s")
             .describe("Left sprocket speed command, positive driving forward (speed drive)"),
-        Variable::real(CMD_RIGHT_SPEED, "cmd.right_speed", Input, "rad/s", 5.0).display("deg/s")
+        Variable::real(CMD_RIGHT_SPEED, "cmd.right_speed", Input, "rad/s", 5.0).range(-1e3, 1e3).display("deg/s")
             .describe("Right sprocket speed command, positive driving forward (speed drive)"),
-        Variable::real(CMD_LEFT_TORQUE, "cmd.left_torque", Input, "N.m", 20.0)
+        Variable::real(CMD_LEFT_TORQUE, "cmd.left_torque", Input, "N.m", 20.0).range(-1e6, 1e6)
             .describe("Left sprocket torque command, positive driving forward (torque drive)"),
-        Variable::real(CMD_RIGHT_TORQUE, "cmd.right_torque", Input, "N.m", 20.0)
+        Variable::real(CMD_RIGHT_TORQUE, "cmd.right_torque", Input, "N.m", 20.0).range(-1e6, 1e6)
             .describe("Right sprocket torque command, positive driving forward (torque drive)"),
-        Variable::real(CMD_DRAWBAR_FORCE, "cmd.drawbar_force", Input, "N", 0.0)
+        Variable::real(CMD_DRAWBAR_FORCE, "cmd.drawbar_force", Input, "N", 0.0).range(-1e8, 1e8)
             .describe("External drawbar load pulling the hull rearwards along body -x at the CG (0 = free running; a drawbar-pull test imposes it)"),
     ];
     for (i, o) in outputs_table().iter().enumerate() {
@@ -718,6 +734,18 @@ impl Model for TrackedVehicleFmu {
         t: f64,
         h: f64,
     ) -> Result<(), ModelError> {
+        let p = self.vehicle.params();
+        let points = (p.quadrature_points_length * p.quadrature_points_width).max(1) as u64;
+        fmi2::internal_steps(
+            &format!(
+                "a communication step of {h} s (with {} x {} quadrature points)",
+                p.quadrature_points_length, p.quadrature_points_width
+            ),
+            h,
+            p.max_substep,
+            "vehicle.max_substep",
+            (WORK_BUDGET_POINTS / points).max(1),
+        )?;
         self.vehicle
             .step(state, &self.input(values), h)
             .map_err(|e| match e {

@@ -59,12 +59,34 @@ pub mod vr {
     pub const ON_WALL: u32 = 30;
 }
 
+/// Smallest RK4 step, s: one call may take at most [`WORK_BUDGET`] steps.
+const MIN_STEP: f64 = 1e-6;
+/// Largest RK4 step, s: coarser steps do not resolve the climb.
+const MAX_STEP: f64 = 0.01;
+/// RK4 steps one fmi2DoStep may take: about 0.9 s of work (an RK4 step of
+/// the reduced equation with its multipliers costs about 19 us).
+const WORK_BUDGET: u64 = 50_000;
+/// Largest drive torque of a wheel pair, N m.
+const MAX_TORQUE: f64 = 1e5;
+
 fn description() -> ModelDescription {
     use vr::*;
     let s = WallClimbParams::seed_002();
-    let p = |vr, name, unit, start, desc| {
+    // Physical ranges (declared and enforced, FMI min/max are inclusive):
+    // lengths 1 cm .. 10 m, masses 1 g .. 10 t, inertia 1e-6 .. 1e5 kg m^2,
+    // g 0.1 (small moons) .. 100 m/s^2 (10 g), angles strictly between 0
+    // and pi (a link pair that folds flat has no wall-climb pose).
+    let p = |vr, name, unit, start, (lo, hi): (f64, f64), desc| {
         Variable::real(vr, name, Parameter, unit, start)
-            .min(1e-9)
+            .range(lo, hi)
+            .describe(desc)
+    };
+    const LENGTH: (f64, f64) = (0.01, 10.0);
+    const MASS: (f64, f64) = (1e-3, 1e4);
+    const ANGLE: (f64, f64) = (0.01, std::f64::consts::PI - 0.01);
+    let torque = |vr, name, start, desc| {
+        Variable::real(vr, name, Input, "N.m", start)
+            .range(-MAX_TORQUE, MAX_TORQUE)
             .describe(desc)
     };
     let ins = [T_U, T_V, T_W];
@@ -77,24 +99,24 @@ fn description() -> ModelDescription {
         a.max(std::f64::consts::FRAC_PI_4)
     });
     let vars = vec![
-        p(G, "g", "m/s2", s.g, "Gravitational acceleration (seed 002 section 6.5.2: g = 10)"),
-        p(M_BOX, "m_box", "kg", s.m_box, "Box (chassis) mass M (seed: 40 kg)"),
-        p(I_BOX, "i_box", "kg.m2", s.i_box, "Box moment of inertia I = M (l_1^2 + l_2^2)/12"),
-        p(L1, "l_1", "m", s.l1, "HALF length of link 1, the rocker arm to wheel 1 (seed: 0.75 m)"),
-        p(L2, "l_2", "m", s.l2, "HALF length of link 2, the rocker arm to the bogie (seed: 0.375 m)"),
-        p(L3, "l_3", "m", s.l3, "HALF length of the bogie links 3 and 4 (seed: 0.375 m)"),
-        p(R, "r", "m", s.r, "Wheel radius (seed: (0.2575 + 0.2425)/2 m)"),
-        p(GAMMA, "gamma", "rad", s.gamma, "Angle between links 1 and 2 (seed: pi/2)").display("deg"),
-        p(DELTA, "delta", "rad", s.delta, "Angle between the bogie links 3 and 4 (seed: pi/2)").display("deg"),
-        p(M1, "m_1", "kg", s.m1, "Mass of one link 1: aluminium tube, 2700 kg/m3 * 2 l_1 * pi (0.06^2 - 0.04^2)"),
-        p(M2, "m_2", "kg", s.m2, "Mass of one link 2 (same tube)"),
-        p(M3, "m_3", "kg", s.m3, "Mass of one bogie link (same tube)"),
-        p(MW, "m_w", "kg", s.mw, "Mass of one wheel: aluminium ring 2700 * pi (r1^2 - r2^2) * 0.5 m"),
-        p(THETA0, "theta_0", "rad", theta0, "Initial angle of link 1 (from rest); seed: pi/4").display("deg"),
-        p(DT, "integration_step", "s", 2.5e-4, "Fixed RK4 step of the reduced equation"),
-        Variable::real(T_U, "torque_u", Input, "N.m", s.t_u).describe("Drive torque of the wheel-1 pair T_u (seed: 280 N.m)"),
-        Variable::real(T_V, "torque_v", Input, "N.m", s.t_v).describe("Drive torque of the wheel-2 pair T_v (seed: 50 N.m)"),
-        Variable::real(T_W, "torque_w", Input, "N.m", s.t_w).describe("Drive torque of the wheel-3 pair T_w (seed: 50 N.m)"),
+        p(G, "g", "m/s2", s.g, (0.1, 100.0), "Gravitational acceleration (seed 002 section 6.5.2: g = 10)"),
+        p(M_BOX, "m_box", "kg", s.m_box, MASS, "Box (chassis) mass M (seed: 40 kg)"),
+        p(I_BOX, "i_box", "kg.m2", s.i_box, (1e-6, 1e5), "Box moment of inertia I = M (l_1^2 + l_2^2)/12"),
+        p(L1, "l_1", "m", s.l1, LENGTH, "HALF length of link 1, the rocker arm to wheel 1 (seed: 0.75 m)"),
+        p(L2, "l_2", "m", s.l2, LENGTH, "HALF length of link 2, the rocker arm to the bogie (seed: 0.375 m)"),
+        p(L3, "l_3", "m", s.l3, LENGTH, "HALF length of the bogie links 3 and 4 (seed: 0.375 m)"),
+        p(R, "r", "m", s.r, LENGTH, "Wheel radius (seed: (0.2575 + 0.2425)/2 m)"),
+        p(GAMMA, "gamma", "rad", s.gamma, ANGLE, "Angle between links 1 and 2 (seed: pi/2)").display("deg"),
+        p(DELTA, "delta", "rad", s.delta, ANGLE, "Angle between the bogie links 3 and 4 (seed: pi/2)").display("deg"),
+        p(M1, "m_1", "kg", s.m1, MASS, "Mass of one link 1: aluminium tube, 2700 kg/m3 * 2 l_1 * pi (0.06^2 - 0.04^2)"),
+        p(M2, "m_2", "kg", s.m2, MASS, "Mass of one link 2 (same tube)"),
+        p(M3, "m_3", "kg", s.m3, MASS, "Mass of one bogie link (same tube)"),
+        p(MW, "m_w", "kg", s.mw, MASS, "Mass of one wheel: aluminium ring 2700 * pi (r1^2 - r2^2) * 0.5 m"),
+        p(THETA0, "theta_0", "rad", theta0, (0.01, std::f64::consts::FRAC_PI_2), "Initial angle of link 1 (from rest); seed: pi/4").display("deg"),
+        p(DT, "integration_step", "s", 2.5e-4, (MIN_STEP, MAX_STEP), "Fixed RK4 step of the reduced equation: at most 0.01 s to resolve the climb, at least 1e-6 s so that a 10 ms communication step is at most 1e4 RK4 steps (about 0.2 s); one call may take at most 5e4"),
+        torque(T_U, "torque_u", s.t_u, "Drive torque of the wheel-1 pair T_u (seed: 280 N.m)"),
+        torque(T_V, "torque_v", s.t_v, "Drive torque of the wheel-2 pair T_v (seed: 50 N.m)"),
+        torque(T_W, "torque_w", s.t_w, "Drive torque of the wheel-3 pair T_w (seed: 50 N.m)"),
         out(THETA, "theta", "rad", "Angle of link 1").display("deg"),
         out(THETA_DOT, "theta_dot", "rad/s", "Rate of the angle of link 1"),
         out(WHEEL1_HEIGHT, "wheel1_height", "m", "Height of wheel 1's centre climbing the wall"),
@@ -182,15 +204,9 @@ impl Model for WallClimb {
             m3: r(M3),
             mw: r(MW),
         };
-        let dt = r(DT);
-        if dt > 0.01 {
-            return Err(ModelError::out_of_range(
-                "integration_step",
-                dt,
-                "must be <= 0.01 s for the RK4 step to resolve the climb",
-            ));
-        }
-        Ok(WallClimb { params, dt })
+        // integration_step's range [MIN_STEP, MAX_STEP] is declared and
+        // enforced at set time by the FMI layer.
+        Ok(WallClimb { params, dt: r(DT) })
     }
 
     fn initial_state(&self, values: &Values, start_time: f64) -> Result<ClimbState, ModelError> {
@@ -225,7 +241,13 @@ impl Model for WallClimb {
             ));
         }
         let p = self.with_torques(values);
-        let n = (h / self.dt - 1e-9).ceil().max(1.0) as usize;
+        let n = fmi2::internal_steps(
+            &format!("a communication step of {h} s"),
+            h,
+            self.dt,
+            "integration_step",
+            WORK_BUDGET,
+        )? as usize;
         let dt = h / n as f64;
         let f = |th: f64, w: f64| (w, p.theta_ddot(th, w));
         let mut lam_prev = p.multipliers(s.theta, s.theta_dot)[0];
