@@ -184,9 +184,7 @@ def init_error(log, values: dict) -> str:
 
 @pytest.mark.parametrize("values, words", [
     ({"vehicle.cg_to_front_axle": 1.2}, ["vehicle.cg_to_front_axle = 1.2", "wheelbase"]),
-    ({"vehicle.mass": 0.0}, ["vehicle.mass = 0", "> 0"]),
     ({"vehicle.drive_mode": SPEED}, ["vehicle.drive_mode = speed", "vehicle.forces = seed"]),
-    ({"vehicle.forces": CONTACT_MODELS, "contact.model": CONTACT["pacejka"], "contact.pacejka.C": 3.0}, ["C", "3"]),
 ])
 def test_non_physical_combinations_are_refused_at_initialization_by_name(log, values, words):
     msg = init_error(log, values)
@@ -195,7 +193,9 @@ def test_non_physical_combinations_are_refused_at_initialization_by_name(log, va
 
 
 @pytest.mark.parametrize("name, value", [("vehicle.mass", -1.0), ("vehicle.rolling_resistance", 1.5),
-                                         ("vehicle.lateral_coulomb", -0.1)])
+                                         ("vehicle.lateral_coulomb", -0.1),
+                                         # single-parameter rules are declared ranges: refused when set
+                                         ("vehicle.mass", 0.0), ("contact.pacejka.C", 3.0)])
 def test_out_of_range_parameters_are_refused_when_set(log, name, value):
     o = open_fmu("skid_steer")
     s = o.slave(callbacks=log.callbacks)

@@ -211,7 +211,9 @@ def init_error(log, values: dict) -> str:
 
 
 @pytest.mark.parametrize("name, value", [("vehicle.mass", -1.0), ("vehicle.contact_length", -0.5),
-                                         ("vehicle.max_substep", 0.5), ("vehicle.quadrature_points_length", 1)])
+                                         ("vehicle.max_substep", 0.5), ("vehicle.quadrature_points_length", 1),
+                                         # single-parameter rules are declared ranges: refused when set
+                                         ("vehicle.mass", 0.0), ("soil.friction_angle", 2.0)])
 def test_out_of_range_parameters_are_refused_when_set(log, name, value):
     o = open_fmu("tracked_vehicle")
     s = o.slave(callbacks=log.callbacks)
@@ -225,11 +227,9 @@ def test_out_of_range_parameters_are_refused_when_set(log, name, value):
 
 @pytest.mark.parametrize("values, words", [
     ({"vehicle.tread": 0.1}, ["vehicle.tread = 0.1", "track_width"]),
-    ({"vehicle.mass": 0.0}, ["vehicle.mass = 0", "> 0"]),
     ({"vehicle.cg_longitudinal_offset": 0.2}, ["vehicle.cg_longitudinal_offset = 0.2", "contact_length/6"]),
     ({"turn.radius": 0.2}, ["turn.radius = 0.2", "tread/2"]),
     ({"turn.radius": 2.0, "turn.speed": 0.0}, ["turn.speed = 0"]),
-    ({"soil.name": 0, "soil.friction_angle": 2.0}, ["friction_angle"]),  # 0 = custom: soil.* as given
 ])
 def test_non_physical_combinations_are_refused_at_initialization_by_name(log, values, words):
     msg = init_error(log, values)

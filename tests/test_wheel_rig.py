@@ -207,11 +207,21 @@ def test_non_physical_parameters_are_refused_by_name(log, name, value, words):
     o.cleanup()
 
 
-def test_model_rules_beyond_ranges_are_refused_at_initialization(log):
-    msg = exit_init_error(log, {"contact.model": CONTACT["pacejka"], "contact.pacejka.C": 3.0})
-    assert "C" in msg and "3" in msg, msg
-    msg = exit_init_error(log, {"contact.model": CONTACT["bekker_wong"], "soil.name": SOIL["custom"], "soil.friction_angle": 2.0})
-    assert "friction_angle" in msg, msg
+def test_model_rules_are_declared_ranges_refused_when_set(log):
+    """The contact laws' own rules (Pacejka C <= 2.5, friction angle < pi/2)
+    are the declared ranges: refused at set time, naming the range."""
+    o = open_fmu("wheel_rig")
+    s = o.slave(callbacks=log.callbacks)
+    try:
+        for name, value, words in [("contact.pacejka.C", 3.0, ["contact.pacejka.C = 3", "2.5"]),
+                                   ("soil.friction_angle", 2.0, ["soil.friction_angle = 2", "1.5"])]:
+            with pytest.raises(FMICallException):
+                s.setReal([o.vr[name]], [value])
+            for w in words:
+                assert w in log.last(), log.last()
+    finally:
+        s.freeInstance()
+        o.cleanup()
 
 
 def test_fixed_parameter_cannot_change_after_initialization(log):

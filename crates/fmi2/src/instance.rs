@@ -270,6 +270,17 @@ fn non_finite_output(desc: &crate::ModelDescription, values: &Values) -> Option<
         })
 }
 
+/// A number as a user reads it: `10`, `0.001`, `1e-9`, `1e300` (Rust's
+/// `Display` writes 1e300 with 301 digits, `Debug` writes 10 as `10.0`).
+fn number(x: f64) -> String {
+    let a = x.abs();
+    if a != 0.0 && a.is_finite() && !(1e-4..1e16).contains(&a) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
+
 /// The number of equal internal steps of at most `max_step` that cover a
 /// step of `h` (at least 1), refused when it exceeds `budget`: the work a
 /// single FMI call may do is bounded whatever the parameters. The refusal
@@ -289,7 +300,8 @@ pub fn internal_steps(
         Ok(n as u64)
     } else {
         Err(ModelError::Discard(format!(
-            "{what} needs {n:.0} internal steps of at most {parameter} = {max_step:?} s, more than the work budget of {budget} internal steps per call: increase {parameter} or make the communication step shorter"
+            "{what} needs {n:.0} internal steps of at most {parameter} = {} s, more than the work budget of {budget} internal steps per call: increase {parameter} or make the communication step shorter",
+            number(max_step)
         )))
     }
 }
@@ -553,11 +565,11 @@ impl<M: Model> Instance<M> {
                     )));
                 }
                 if min.is_some_and(|m| *x < m) || max.is_some_and(|m| *x > m) {
-                    // {:?} prints 1e-9 and 1e300 as such, not as 300 digits
                     return Err(Failure::refused(format!(
-                        "{func}: {name} = {x:?} {unit} is out of range: allowed [{}, {}] {unit}",
-                        min.map_or("-inf".into(), |m| format!("{m:?}")),
-                        max.map_or("+inf".into(), |m| format!("{m:?}")),
+                        "{func}: {name} = {} {unit} is out of range: allowed [{}, {}] {unit}",
+                        number(*x),
+                        min.map_or("-inf".into(), number),
+                        max.map_or("+inf".into(), number),
                     )));
                 }
             }

@@ -94,7 +94,7 @@ fn out_of_range_parameter_names_value_and_range() {
     assert_eq!(h.set_real(MASS, -2.0), fmi2Error);
     let m = h.last();
     assert!(
-        m.contains("mass = -2") && m.contains("[0.000001, 1000000]"),
+        m.contains("mass = -2 kg") && m.contains("[1e-6, 1000000] kg"),
         "{m}"
     );
     assert_eq!(h.set_int(MODE, 7), fmi2Error);

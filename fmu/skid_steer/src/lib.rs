@@ -369,9 +369,10 @@ fn leak(s: String) -> &'static str {
 /// Smallest internal sub-step, s: a 10 ms communication step is then at
 /// most 1000 sub-steps (about 0.35 s with four Bekker-Wong contacts).
 const MIN_SUBSTEP: f64 = 1e-5;
-/// Sub-steps one fmi2DoStep may take with contact models: about 0.9 s with
-/// four Bekker-Wong contacts (about 0.35 ms a sub-step).
-const WORK_BUDGET_CONTACT: u64 = 2_500;
+/// Sub-steps one fmi2DoStep may take with contact models: about 1.8 s with
+/// four Bekker-Wong contacts (about 0.35 ms a sub-step), enough for a 0.5 s
+/// communication step at 0.1 ms sub-steps.
+const WORK_BUDGET_CONTACT: u64 = 5_000;
 /// Sub-steps one fmi2DoStep may take with the seed's closed-form forces.
 const WORK_BUDGET_SEED: u64 = 100_000;
 
