@@ -66,8 +66,6 @@ const MAX_STEP: f64 = 0.01;
 /// RK4 steps one fmi2DoStep may take: about 0.9 s of work (an RK4 step of
 /// the reduced equation with its multipliers costs about 19 us).
 const WORK_BUDGET: u64 = 50_000;
-/// Largest drive torque of a wheel pair, N m.
-const MAX_TORQUE: f64 = 1e5;
 
 fn description() -> ModelDescription {
     use vr::*;
@@ -84,11 +82,11 @@ fn description() -> ModelDescription {
     const LENGTH: (f64, f64) = (0.01, 10.0);
     const MASS: (f64, f64) = (1e-3, 1e4);
     const ANGLE: (f64, f64) = (0.01, std::f64::consts::PI - 0.01);
-    let torque = |vr, name, start, desc| {
-        Variable::real(vr, name, Input, "N.m", start)
-            .range(-MAX_TORQUE, MAX_TORQUE)
-            .describe(desc)
-    };
+    // The torques are inputs without a declared range (any finite torque is
+    // a climb to analyse); one so large that the state overflows ends the
+    // run with fmi2Discard, and no non-finite output is ever handed out.
+    let torque =
+        |vr, name, start, desc| Variable::real(vr, name, Input, "N.m", start).describe(desc);
     let ins = [T_U, T_V, T_W];
     let out = |vr, name, unit, desc| {
         Variable::real(vr, name, Output, unit, 0.0)
