@@ -48,6 +48,16 @@ def any_fmu(request) -> Path:
     return request.param
 
 
+# fmpy's C logger proxy keeps ONE process-wide pointer to the Python logger
+# it forwards to (the last one given to addLoggerProxy), and every proxied
+# callback struct — fmpy's default callbacks included — logs through it. If
+# that Python callback were garbage-collected with its LogCapture, the next
+# message any FMU logs (e.g. a warning at initialization) would jump into
+# freed memory. So every logger thunk handed to the proxy lives as long as the
+# process.
+_LOGGERS_KEPT_ALIVE: list = []
+
+
 class LogCapture:
     """fmi2 callbacks whose logger records (status, category, message).
 
@@ -71,6 +81,7 @@ class LogCapture:
             self.messages.append((status, category.decode(), message.decode()))
 
         self._logger = fmi2CallbackLoggerTYPE(logger)
+        _LOGGERS_KEPT_ALIVE.append(self._logger)
         self.callbacks = fmi2CallbackFunctions()
         self.callbacks.logger = self._logger
         self.callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
