@@ -163,8 +163,7 @@ def case(ident: str) -> Case:
     """The FMU (copied, so a rebuild of target/fmu mid-test cannot pull it away) and its generated files."""
     if ident not in _CASES:
         src = FMU_DIR / f"{ident}.fmu"
-        if not src.exists():
-            pytest.skip(f"{src} was not built")
+        assert src.exists(), f"{src} was not built (the bundler builds every FMU before the tests)"
         work = Path(tempfile.mkdtemp(prefix=f"hostmatrix-{ident}-"))
         fmu = work / src.name
         shutil.copyfile(src, fmu)
