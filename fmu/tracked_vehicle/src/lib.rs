@@ -8,7 +8,7 @@
 //!
 //! * Parameters `vehicle.*`: every field of [`TrackedParams`], start values
 //!   parsed from `models/tracked/default.toml` (never retyped here).
-//! * Soil: the shared [`SoilBlock`] (`soil.name`, `soil.*` overrides,
+//! * Soil: the shared [`SoilBlock`] (`soil.name`, or `custom` with the `soil.*` values,
 //!   `soil.used.*`); the track–terrain law itself is fixed (Bekker
 //!   compaction and Janosi–Hanamoto shear, seed 003 eq. 21, and the
 //!   shear-displacement field of eqs. 24–33).
