@@ -44,6 +44,35 @@ class Run:
         return STOP / self.stepping
 
 
+def machine() -> str:
+    """One line on the machine and the peers' versions (the benchmarks run on
+    a shared 2-core VM: say how loaded it was)."""
+    import os
+    import platform
+
+    import fmpy
+
+    try:
+        import mujoco
+
+        mj = mujoco.__version__
+    except ImportError:
+        mj = "-"
+    cpu = "?"
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    load = " ".join(f"{x:.1f}" for x in os.getloadavg())
+    return (
+        f"machine: {os.cpu_count()} CPUs, {cpu}; load average {load}; Python {platform.python_version()}, "
+        f"fmpy {fmpy.__version__}, MuJoCo {mj}"
+    )
+
+
 def summary(xs: list[float], fmt: str = "{:.0f}") -> str:
     """median (min-max)."""
     return f"{fmt.format(statistics.median(xs))} ({fmt.format(min(xs))}-{fmt.format(max(xs))})"
@@ -116,9 +145,11 @@ class FmpyRover:
 
 
 _RTF = re.compile(r"real-time factor\s*([0-9.eE+-]+|inf)")
-_STEP_RTF = re.compile(r"stepping[^\n]*?real-time factor\s*([0-9.eE+-]+|inf)|real-time factor\s*([0-9.eE+-]+)[^\n]*stepping")
-_INIT = re.compile(r"init[a-z]*[^\n0-9]*?([0-9.]+)\s*(ms|s)\b")
-_WALL = re.compile(r"wall time\s*([0-9.]+)\s*s")
+# fmu-run's summary (issue 10 item 3): "real-time factor R (stepping; ...)" and
+# "wall time: load L s, initialization I s, stepping S s, total T s"
+_STEP_RTF = re.compile(r"real-time factor\s*([0-9.eE+-]+|inf)\s*\(stepping")
+_INIT = re.compile(r"initiali[sz]ation\s*([0-9.eE+-]+)\s*s\b")
+_STEPPING = re.compile(r"stepping\s*([0-9.eE+-]+)\s*s\b")
 
 
 def runner(contact: str, terrain: str, stop: float = STOP, quiet: bool = False) -> Run:
@@ -150,19 +181,20 @@ def runner(contact: str, terrain: str, stop: float = STOP, quiet: bool = False) 
         x0 = float(rows[1].split(",")[1])
         x1 = float(rows[-1].split(",")[1])
     text = p.stderr + p.stdout
-    m = _STEP_RTF.search(text)
     init = _INIT.search(text)
-    init_s = float("nan") if not init else float(init.group(1)) * (1e-3 if init.group(2) == "ms" else 1.0)
-    if m:
-        rtf = float(m.group(1) or m.group(2))
-        kind = "stepping"
+    init_s = float(init.group(1)) if init else float("nan")
+    stepping = _STEPPING.search(text)
+    m = _STEP_RTF.search(text)
+    if stepping:
+        stepping_s, kind = float(stepping.group(1)), "stepping"
+    elif m:
+        stepping_s, kind = stop / float(m.group(1)), "stepping"
     else:
         m = _RTF.search(text)
         if not m:
             raise RuntimeError(f"no real-time factor in fmu-run's output: {text!r}")
-        rtf = float(m.group(1))
-        kind = "whole run"
-    return Run(distance=x1 - x0, init=init_s, stepping=stop / rtf, extra={"kind": kind, "process_wall": wall, "text": text})
+        stepping_s, kind = stop / float(m.group(1)), "whole run"
+    return Run(distance=x1 - x0, init=init_s, stepping=stepping_s, extra={"kind": kind, "process_wall": wall, "text": text})
 
 
 def mujoco_run(

@@ -75,6 +75,7 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=5)
     args = ap.parse_args()
+    print(peers.machine())
     fmu = peers.FmpyRover("rover_mer")
     print("1. MuJoCo's time step (untimed runs)")
     ours0 = {t: {c: fmu.run(c, t).distance for c in CONTACTS} for t in TERRAINS}
@@ -117,9 +118,10 @@ def main() -> int:
     print(f"3. real-time factor, median (min-max) of {args.repeats}; runner: its {kind} real-time factor")
     print(
         "| case | ours, fmpy loop | ours, runner | MuJoCo 2 ms (nstep) | MuJoCo 2 ms (per-step calls) "
-        "| MuJoCo at its step (nstep) | ratio ours/MuJoCo (fmpy; runner) | target | distance ours / MuJoCo |"
+        "| MuJoCo at its step (nstep) | ratio ours/MuJoCo at its step (fmpy; runner) | target | ratio at MuJoCo's 2 ms (fmpy) "
+        "| distance ours / MuJoCo |"
     )
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     failed = []
     for t in TERRAINS:
         mj = ("mujoco chosen", t, "")
@@ -136,6 +138,7 @@ def main() -> int:
                 f"| {peers.summary(rtf(mj), '{:.1f}')} at {steps[t][0] * 1e3:g} ms"
                 + (f", {steps[t][1] * 100:g} cm grid " if t == "sinusoid" else " ")
                 + f"| {ratio_f:.1f}; {ratio_r:.1f} | >= 5 ({'met' if ratio_f >= 5 else 'NOT met'}) "
+                f"| {med(f) / med(('mujoco 2 ms', t, '')):.1f} "
                 f"| {d_ours:.3f} / {d_mj:.3f} m ({dev * 100:+.1f} %) |"
             )
             if abs(dev) > TOLERANCE:
@@ -152,6 +155,7 @@ def main() -> int:
                 file=sys.stderr,
             )
         return 1
+    print("at the end: " + peers.machine())
     return 0
 
 

@@ -103,6 +103,7 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=5)
     args = ap.parse_args()
+    print(peers.machine())
     fmu = peers.FmpyRover("rover_mer")
     modes = ["default", "extracted", "few"]
     names = {
@@ -149,6 +150,7 @@ def main() -> int:
                 f"| {ratio:.2f} | {tot / loop_total:.2f} | {xs[0][2]:.4f} |"
             )
     print(f"target: simulate_fmu within 1.3x of the bare step loop; worst default-case ratio to the loop's stepping: {worst:.2f}")
+    print("at the end: " + peers.machine())
     return 0
 
 
