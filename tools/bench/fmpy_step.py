@@ -2,7 +2,8 @@
 """Cost of one communication step of a bundled FMU through fmpy
 (FMU2Slave.setReal of one input + doStep + getReal of every Real output;
 the input alternates so that every step does real work), median of repeated
-timed batches. Compare with `cargo bench -p fmu-bench` (the same step
+timed batches; initialization (instantiate to exitInitializationMode) is
+timed once and printed apart. Compare with `cargo bench -p fmu-bench` (the same step
 through the Rust runner) to get fmpy's overhead per step.
 
 usage: .venv/bin/python tools/bench/fmpy_step.py [fmu-identifier] [--steps N]
@@ -34,6 +35,7 @@ def main() -> None:
     d = extract(str(path))
     vr = {v.name: v.valueReference for v in md.modelVariables}
     outs = [v.valueReference for v in md.modelVariables if v.causality == "output" and v.type == "Real"]
+    t_init = time.perf_counter()
     s = FMU2Slave(guid=md.guid, unzipDirectory=d, modelIdentifier=md.coSimulation.modelIdentifier, instanceName="bench")
     s.instantiate()
     for item in args.set_int:
@@ -42,6 +44,7 @@ def main() -> None:
     s.setupExperiment(startTime=0.0)
     s.enterInitializationMode()
     s.exitInitializationMode()
+    t_init = time.perf_counter() - t_init
     h, t = 0.01, 0.0
     per_step = []
     u = [vr[args.input]]
@@ -57,7 +60,8 @@ def main() -> None:
     med = statistics.median(per_step)
     print(f"fmpy {args.fmu} {' '.join(args.set_int)}: setReal + doStep + getReal({len(outs)} outputs) "
           f"median {med * 1e6:.2f} us/step over {args.batches} x {args.steps} steps "
-          f"(min {min(per_step) * 1e6:.2f}, max {max(per_step) * 1e6:.2f}); real-time factor at h = 10 ms: {h / med:.0f}")
+          f"(min {min(per_step) * 1e6:.2f}, max {max(per_step) * 1e6:.2f}); real-time factor at h = 10 ms: {h / med:.0f}; "
+          f"initialization (fmi2Instantiate .. fmi2ExitInitializationMode, untimed above) {t_init * 1e3:.1f} ms")
     s.terminate()
     s.freeInstance()
 
