@@ -119,3 +119,24 @@ def test_height_field_is_the_fmu_sinusoid():
         assert hit[0] == geom
         z = 1.0 - dist
         assert z == pytest.approx(a * math.sin(2 * math.pi * x / wl), abs=2e-5), x
+
+
+def test_wheel_motors_are_pi_speed_controllers():
+    """In the air (no gravity, no contact) a wheel commanded at 2 rad/s
+    spins at 2 rad/s: the bearing damping d would leave a P-only controller
+    d * omega / kp = 5 mrad/s short; the integral term removes that error.
+    The torque stays within mer.toml's limit."""
+    r = mujoco_rover.Rover("flat", 0.002)
+    m, d = r.model, r.data
+    m.opt.gravity[:] = 0.0
+    d.qpos[r.chassis_qpos + 2] += 1.0
+    r.command(2.0)
+    mujoco.mj_step(m, d, 1500)
+    assert d.ncon == 0
+    p_only_error = MER["damping"]["wheel"] * 2.0 / MER["motor"]["kp"]
+    assert p_only_error > 4e-3
+    for w in mujoco_rover.WHEELS:
+        j = m.joint(f"spin_{w}")
+        # spin relative to the carrier (the chassis turns a little in reaction)
+        assert d.qvel[m.jnt_dofadr[j.id]] == pytest.approx(2.0, abs=0.1 * p_only_error), w
+        assert abs(d.qfrc_actuator[m.jnt_dofadr[j.id]]) <= MER["motor"]["torque_limit"] + 1e-9
