@@ -211,8 +211,8 @@ struct Evaluation {
     mass: MatN,
     /// Generalized applied forces minus velocity-product inertial forces.
     force: VecN,
-    /// ∂force/∂u of the joints and motors (diagonal, always fresh).
-    damping: MatN,
+    /// ∂force/∂u of the joints and motors (a diagonal, always fresh).
+    damping: VecN,
     /// ∂force/∂u of the contacts (fresh when `refreshed`, else zero).
     contact_damping: MatN,
     /// Whether the contact Jacobian was formed at this evaluation.
@@ -228,6 +228,31 @@ struct Evaluation {
     motor: [f64; 6],
     motor_saturated: [bool; 6],
     rotation: Matrix3<f64>,
+    /// Wheel centres, chassis frame (from the same body kinematics).
+    wheel_centre: [V3; 6],
+}
+
+impl Evaluation {
+    /// An evaluation to be filled by [`Rover::evaluate_into`] (zero Jacobians).
+    fn empty() -> Evaluation {
+        Evaluation {
+            body_mass_centre: [(0.0, V3::zeros()); 11],
+            mass: MatN::zeros(),
+            force: VecN::zeros(),
+            damping: VecN::zeros(),
+            contact_damping: MatN::zeros(),
+            refreshed: false,
+            pattern: 0,
+            normal_force: [0.0; 12],
+            speed: [0.0; 12],
+            stiffness: MatN::zeros(),
+            contacts: [[None; 2]; 6],
+            motor: [0.0; 6],
+            motor_saturated: [false; 6],
+            rotation: Matrix3::zeros(),
+            wheel_centre: [V3::zeros(); 6],
+        }
+    }
 }
 
 /// Which contact Jacobian an evaluation forms.
@@ -469,6 +494,7 @@ impl Rover {
         Ok(())
     }
 
+    /// Everything at `st` (see [`Evaluation`]), freshly allocated.
     fn evaluate(
         &self,
         st: &RoverState,
@@ -476,6 +502,33 @@ impl Rover {
         jac_req: Jac<'_>,
         settle: Option<&Settle>,
     ) -> Result<Box<Evaluation>, RoverError> {
+        let mut ev = Box::new(Evaluation::empty());
+        self.evaluate_into(st, input, jac_req, settle, &mut ev)?;
+        Ok(ev)
+    }
+
+    /// Fills `ev` with everything at `st`. The contact Jacobians
+    /// (`contact_damping`, `stiffness`) are written only when `ev.refreshed`
+    /// and otherwise keep whatever `ev` held (zero for
+    /// [`Evaluation::empty`]).
+    ///
+    /// Mass matrix: `M = Σ_k J_kᵀ diag(m_k 1, I_k) J_k` (crate docs), with
+    /// the block of the six chassis columns, common to every body
+    /// (`J_k = [1, −[r_k×]; 0, 1]` there), summed first as the composite
+    /// rigid body about the chassis centre: `[Σm 1, −[c×]; [c×], Σ(I_k +
+    /// m_k(|r_k|² 1 − r_k r_kᵀ))]`, `c = Σ m_k r_k` (the parallel-axis
+    /// theorem; Featherstone, *Rigid Body Dynamics Algorithms*, 2008, §2.13
+    /// and the composite-rigid-body algorithm of §6.2). Only the joint
+    /// columns of each body (differential, bogie, spin) are then formed
+    /// pair by pair.
+    fn evaluate_into(
+        &self,
+        st: &RoverState,
+        input: &RoverInput,
+        jac_req: Jac<'_>,
+        settle: Option<&Settle>,
+        ev: &mut Evaluation,
+    ) -> Result<(), RoverError> {
         let p = &self.params;
         let u = &st.velocity;
         let steer = Self::steer6(input);
@@ -496,13 +549,29 @@ impl Rover {
         // order), mirrored below
         let mut upper = [[0.0; NDOF]; NDOF];
         let mut f = [0.0; NDOF];
+        let mut m_total = 0.0;
+        let mut first_moment = V3::zeros();
+        let mut rot_inertia = Matrix3::zeros();
         for b in &bodies {
             let j = &b.jac;
             let im = b.inertia;
-            for a in 0..j.n {
-                let row = &mut upper[j.idx[a]];
+            let r = b.r;
+            m_total += b.mass;
+            first_moment += r * b.mass;
+            rot_inertia += im
+                + (Matrix3::from_diagonal_element(r.norm_squared()) - r * r.transpose()) * b.mass;
+            // the joint columns (after the six chassis columns of `base`)
+            for a in 6..j.n {
+                let ia = j.idx[a];
                 let lin_a = j.lin[a] * b.mass;
                 let ang_a = im * j.ang[a];
+                // against the chassis columns: e_k·(m l) and (e_k×r)·(m l) + e_k·(I a)
+                let rot_col = r.cross(&lin_a) + ang_a;
+                for k in 0..3 {
+                    upper[k][ia] += lin_a[k];
+                    upper[3 + k][ia] += rot_col[k];
+                }
+                let row = &mut upper[ia];
                 for c in a..j.n {
                     row[j.idx[c]] += lin_a.dot(&j.lin[c]) + ang_a.dot(&j.ang[c]);
                 }
@@ -512,16 +581,27 @@ impl Rover {
             let moment = -(im * b.alpha0 + b.omega.cross(&(im * b.omega)));
             j.add_transpose(&force, &moment, &mut f);
         }
+        // the chassis block: m 1, −[c×] (column j of −[c×] is e_j × c), Θ
+        let c = first_moment;
+        let cross_cols = [[0.0, -c.z, c.y], [c.z, 0.0, -c.x], [-c.y, c.x, 0.0]];
+        for k in 0..3 {
+            upper[k][k] = m_total;
+            for jc in 0..3 {
+                upper[k][3 + jc] = cross_cols[jc][k];
+                if jc >= k {
+                    upper[3 + k][3 + jc] = rot_inertia[(k, jc)];
+                }
+            }
+        }
         let mass = MatN::from_fn(|r, c| if r <= c { upper[r][c] } else { upper[c][r] });
-        let mut damping = MatN::zeros();
-        let mut stiffness = MatN::zeros();
+        let mut damping = VecN::zeros();
         // joint damping
         let d = &p.damping;
         f[I_DELTA] -= d.differential * u[I_DELTA];
-        damping[(I_DELTA, I_DELTA)] -= d.differential;
+        damping[I_DELTA] -= d.differential;
         for s in 0..2 {
             f[I_BOGIE + s] -= d.bogie * u[I_BOGIE + s];
-            damping[(I_BOGIE + s, I_BOGIE + s)] -= d.bogie;
+            damping[I_BOGIE + s] -= d.bogie;
         }
         // motors
         let mut motor = [0.0; 6];
@@ -530,7 +610,7 @@ impl Rover {
         for i in 0..6 {
             let w = u[I_SPIN + i];
             f[I_SPIN + i] -= d.wheel * w;
-            damping[(I_SPIN + i, I_SPIN + i)] -= d.wheel;
+            damping[I_SPIN + i] -= d.wheel;
             if settle.is_some() {
                 continue;
             }
@@ -549,7 +629,7 @@ impl Rover {
                 motor_saturated[i] = true;
             } else {
                 motor[i] = tau;
-                damping[(I_SPIN + i, I_SPIN + i)] += dtau_dw;
+                damping[I_SPIN + i] += dtau_dw;
             }
             f[I_SPIN + i] += motor[i];
         }
@@ -644,15 +724,16 @@ impl Rover {
             Jac::Fresh => true,
             Jac::Reuse(cache) => !self.cache_still_valid(cache, pattern, &normal_force, &speed),
         };
-        let mut contact_damping = MatN::zeros();
         if refreshed {
+            ev.contact_damping.fill(0.0);
+            ev.stiffness.fill(0.0);
             for pj in pending.iter().flatten() {
                 self.contact_jacobian(
                     pj,
                     &bodies[pj.body].jac,
                     settle.is_some(),
-                    &mut contact_damping,
-                    &mut stiffness,
+                    &mut ev.contact_damping,
+                    &mut ev.stiffness,
                 )?;
             }
         }
@@ -677,25 +758,24 @@ impl Rover {
                 f[3 + k] += tc[k];
             }
         }
-        Ok(Box::new(Evaluation {
-            body_mass_centre: std::array::from_fn(|k| (bodies[k].mass, bodies[k].r)),
-            mass,
-            force: VecN::from_column_slice(&f),
-            damping,
-            contact_damping,
-            refreshed,
-            pattern,
-            normal_force,
-            speed,
-            stiffness,
-            contacts,
-            motor,
-            motor_saturated,
-            rotation: rot,
-        }))
+        ev.body_mass_centre = std::array::from_fn(|k| (bodies[k].mass, bodies[k].r));
+        ev.mass = mass;
+        ev.force = VecN::from_column_slice(&f);
+        ev.damping = damping;
+        ev.refreshed = refreshed;
+        ev.pattern = pattern;
+        ev.normal_force = normal_force;
+        ev.speed = speed;
+        ev.contacts = contacts;
+        ev.motor = motor;
+        ev.motor_saturated = motor_saturated;
+        ev.rotation = rot;
+        ev.wheel_centre = std::array::from_fn(|i| wheels[i].centre);
+        Ok(())
     }
 
-    /// One internal step of the linearly implicit Euler method (see crate docs).
+    /// One internal step of the linearly implicit Euler method (see crate
+    /// docs); `ev` is scratch space (its contents on entry do not matter).
     fn internal_step(
         &self,
         st: &mut RoverState,
@@ -703,24 +783,37 @@ impl Rover {
         h: f64,
         t_new: f64,
         settle: Option<&Settle>,
+        ev: &mut Evaluation,
     ) -> Result<(), RoverError> {
         let req = if settle.is_some() {
             Jac::Fresh
         } else {
             Jac::Reuse(&st.jacobian)
         };
-        let ev = self.evaluate(st, input, req, settle)?;
+        self.evaluate_into(st, input, req, settle, ev)?;
         let u = VecN::from_column_slice(&st.velocity);
-        let (c_damp, c_stiff) = if ev.refreshed {
-            (ev.contact_damping, ev.stiffness)
+        // the contact Jacobian, column-major: fresh, or the cached one (which
+        // `cache_still_valid` checked to be NDOF × NDOF)
+        let (c_damp, c_stiff): (&[f64], &[f64]) = if ev.refreshed {
+            (ev.contact_damping.as_slice(), ev.stiffness.as_slice())
         } else {
-            (
-                MatN::from_column_slice(&st.jacobian.damping),
-                MatN::from_column_slice(&st.jacobian.stiffness),
-            )
+            (&st.jacobian.damping, &st.jacobian.stiffness)
         };
-        let mut a = ev.mass - (ev.damping + c_damp) * h - c_stiff * (h * h);
-        let mut b = (ev.force + c_stiff * u * h) * h;
+        // A = M − h (D + C) − h² K, D the diagonal joint and motor damping
+        let h2 = h * h;
+        let mut a = MatN::from_fn(|r, c| {
+            let i = c * NDOF + r;
+            let d = if r == c { ev.damping[r] } else { 0.0 };
+            ev.mass[(r, c)] - (d + c_damp[i]) * h - c_stiff[i] * h2
+        });
+        // b = h (f + h K u)
+        let mut ku = VecN::zeros();
+        for (c, uc) in u.iter().enumerate() {
+            for (r, kr) in ku.iter_mut().enumerate() {
+                *kr += c_stiff[c * NDOF + r] * uc;
+            }
+        }
+        let mut b = (ev.force + ku * h) * h;
         if let Some(s) = settle {
             a += ev.mass * (h * s.alpha);
             b -= ev.mass * u * (h * s.alpha);
@@ -828,13 +921,14 @@ impl Rover {
         let n = (h / self.params.numerics.max_step - 1e-9).ceil().max(1.0) as usize;
         let dt = h / n as f64;
         let t0 = state.time;
+        let mut ev = Evaluation::empty();
         for k in 0..n {
             let t_new = if k + 1 == n {
                 t0 + h
             } else {
                 t0 + dt * (k + 1) as f64
             };
-            self.internal_step(state, input, dt, t_new, None)?;
+            self.internal_step(state, input, dt, t_new, None, &mut ev)?;
         }
         Ok(())
     }
@@ -854,8 +948,11 @@ impl Rover {
         let v_w = ev.rotation * V3::new(u[0], u[1], u[2]);
         let r = p.geometry.wheel_radius;
         let mut wheels = [WheelOutput::default(); 6];
-        for (w, c) in wheels.iter_mut().zip(self.wheel_centres(state, input)) {
-            w.centre = c;
+        let pos = V3::new(state.position[0], state.position[1], state.position[2]);
+        for (w, c) in wheels.iter_mut().zip(&ev.wheel_centre) {
+            // as `wheel_centres` (same kinematics, same rotation)
+            let c = pos + ev.rotation * c;
+            w.centre = [c.x, c.y, c.z];
         }
         let mut elastic = 0.0;
         let mut drive_power = 0.0;
@@ -893,7 +990,6 @@ impl Rover {
         }
         let uv = VecN::from_column_slice(u);
         let kinetic = 0.5 * uv.dot(&(ev.mass * uv));
-        let pos = V3::new(state.position[0], state.position[1], state.position[2]);
         let potential: f64 = ev
             .body_mass_centre
             .iter()
@@ -943,7 +1039,76 @@ impl Rover {
     }
 
     /// Places the rover at rest on the terrain at `(x, y)` with heading `yaw`
-    /// (rad), all wheels touching and the suspension in static equilibrium.
+    /// (rad), in static equilibrium: the static solve of
+    /// [`crate::equilibrium`] (chassis height, roll, pitch, differential and
+    /// bogie angles such that gravity and the contact normal forces balance,
+    /// the tangential contact forces off; `x`, `y`, `yaw` as given). The
+    /// result has zero velocities, zero controller integrals and time 0.
+    ///
+    /// # Errors
+    /// [`RoverError::InvalidInput`] for a non-finite position or heading;
+    /// [`RoverError::NoEquilibrium`] if the solve finds no equilibrium (see
+    /// [`crate::equilibrium`]); contact-model errors.
+    pub fn initial_state(&self, x: f64, y: f64, yaw: f64) -> Result<RoverState, RoverError> {
+        Ok(self.static_equilibrium(x, y, yaw)?.state)
+    }
+
+    /// [`Rover::initial_state`] with the solver's record (residual,
+    /// iterations, normal forces).
+    ///
+    /// # Errors
+    /// As [`Rover::initial_state`].
+    pub fn static_equilibrium(
+        &self,
+        x: f64,
+        y: f64,
+        yaw: f64,
+    ) -> Result<crate::equilibrium::Equilibrium, RoverError> {
+        for (name, v) in [("x", x), ("y", y), ("yaw", yaw)] {
+            if !v.is_finite() {
+                return Err(RoverError::InvalidInput {
+                    name,
+                    value: v,
+                    rule: "initial position must be finite",
+                });
+            }
+        }
+        crate::equilibrium::solve(self, x, y, yaw)
+    }
+
+    /// The static solve's only access to the dynamics: generalized forces at
+    /// `st` at rest (zero velocities) with the tangential contact forces off
+    /// and the contact law seeing the wheel at rest, as in
+    /// [`Rover::settle_dynamically`] (a zero-stiffness pin, so no pin force).
+    pub(crate) fn static_forces(
+        &self,
+        st: &RoverState,
+    ) -> Result<crate::equilibrium::StaticForces, RoverError> {
+        let settle = Settle {
+            target: [st.position[0], st.position[1]],
+            yaw: 0.0,
+            alpha: 0.0,
+            omega: 0.0,
+        };
+        let ev = self.evaluate(st, &RoverInput::default(), Jac::No, Some(&settle))?;
+        let mut depth = [None; 6];
+        let mut normal = [0.0; 6];
+        for (i, cs) in ev.contacts.iter().enumerate() {
+            for c in cs.iter().flatten() {
+                depth[i] = Some(depth[i].map_or(c.ground.depth, |d: f64| d.max(c.ground.depth)));
+                normal[i] += c.out.normal_force;
+            }
+        }
+        Ok(crate::equilibrium::StaticForces {
+            force: std::array::from_fn(|k| ev.force[k]),
+            depth,
+            normal,
+        })
+    }
+
+    /// The former initialization, kept as the reference the static solve is
+    /// tested against (`tests/equilibrium.rs`), not used by
+    /// [`Rover::initial_state`]: places the rover at rest by simulating.
     ///
     /// Procedure: zero suspension angles and roll/pitch, chassis height such
     /// that the highest ground point under a wheel centre is touched; then the
@@ -954,7 +1119,7 @@ impl Rover {
     /// damping (8 1/s), until every
     /// velocity is below 1e-7 (at most 30 s of simulated time). The result has
     /// zero velocities, zero controller integrals and time 0.
-    pub fn initial_state(&self, x: f64, y: f64, yaw: f64) -> Result<RoverState, RoverError> {
+    pub fn settle_dynamically(&self, x: f64, y: f64, yaw: f64) -> Result<RoverState, RoverError> {
         for (name, v) in [("x", x), ("y", y), ("yaw", yaw)] {
             if !v.is_finite() {
                 return Err(RoverError::InvalidInput {
@@ -992,8 +1157,9 @@ impl Rover {
         let h = self.params.numerics.max_step;
         let max_steps = (30.0 / h) as usize;
         let min_steps = (0.5 / h) as usize;
+        let mut ev = Evaluation::empty();
         for k in 0..max_steps {
-            self.internal_step(&mut st, &input, h, 0.0, Some(&settle))?;
+            self.internal_step(&mut st, &input, h, 0.0, Some(&settle), &mut ev)?;
             let vmax = st.velocity.iter().fold(0.0f64, |m, v| m.max(v.abs()));
             if k > min_steps && vmax < 1e-7 {
                 st.velocity = [0.0; NDOF];
@@ -1032,4 +1198,65 @@ fn check_state_finite(s: &RoverState) -> Result<(), RoverError> {
         return bad("wheel spin angles or motor integrals");
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The composite-body assembly of `M` against the definition
+    /// `Σ_k J_kᵀ diag(m_k 1, I_k) J_k` summed densely over every body's full
+    /// Jacobian, in a pose with every joint deflected and the wheels steered.
+    #[test]
+    fn the_mass_matrix_is_the_sum_of_the_body_jacobian_products() {
+        let text = include_str!("../../../models/rover/mer.toml");
+        let p = RoverParams::from_toml_str(text).unwrap();
+        let contact = contact_coulomb::Coulomb::new(contact_coulomb::CoulombParams::default());
+        let rover = Rover::new(
+            p.clone(),
+            Box::new(contact.unwrap()),
+            Box::new(terrain::Profile::flat(-10.0).unwrap()),
+        )
+        .unwrap();
+        let input = RoverInput {
+            wheel: [0.0; 6],
+            steering: [0.3, -0.2, 0.1, 0.4],
+        };
+        let q = UnitQuaternion::from_euler_angles(0.1, -0.2, 0.7);
+        let st = RoverState {
+            time: 0.0,
+            position: [0.0, 0.0, 1.0],
+            orientation: [q.w, q.i, q.j, q.k],
+            differential: 0.15,
+            bogie: [-0.3, 0.25],
+            spin_angle: [0.0; 6],
+            velocity: std::array::from_fn(|k| 0.1 * k as f64 - 0.5),
+            motor_integral: [0.0; 6],
+            jacobian: JacobianCache::default(),
+        };
+        let ev = rover.evaluate(&st, &input, Jac::No, None).unwrap();
+        let cfg = Config {
+            delta: st.differential,
+            bogie: st.bogie,
+            steer: Rover::steer6(&input),
+            u: &st.velocity,
+        };
+        let (bodies, _) = kin::bodies(&p, &Geom::new(&p), &cfg);
+        let mut dense = MatN::zeros();
+        for b in &bodies {
+            let mut jl = SMatrix::<f64, 3, NDOF>::zeros();
+            let mut ja = SMatrix::<f64, 3, NDOF>::zeros();
+            for k in 0..b.jac.n {
+                for r in 0..3 {
+                    jl[(r, b.jac.idx[k])] += b.jac.lin[k][r];
+                    ja[(r, b.jac.idx[k])] += b.jac.ang[k][r];
+                }
+            }
+            dense += jl.transpose() * jl * b.mass + ja.transpose() * b.inertia * ja;
+        }
+        let scale = dense.amax();
+        let err = (ev.mass - dense).amax();
+        assert!(err <= 1e-12 * scale, "max |ΔM| = {err:e} of {scale}");
+        assert!(ev.mass[(0, 0)] > 0.0 && (ev.mass - ev.mass.transpose()).amax() == 0.0);
+    }
 }
