@@ -1039,76 +1039,7 @@ impl Rover {
     }
 
     /// Places the rover at rest on the terrain at `(x, y)` with heading `yaw`
-    /// (rad), in static equilibrium: the static solve of
-    /// [`crate::equilibrium`] (chassis height, roll, pitch, differential and
-    /// bogie angles such that gravity and the contact normal forces balance,
-    /// the tangential contact forces off; `x`, `y`, `yaw` as given). The
-    /// result has zero velocities, zero controller integrals and time 0.
-    ///
-    /// # Errors
-    /// [`RoverError::InvalidInput`] for a non-finite position or heading;
-    /// [`RoverError::NoEquilibrium`] if the solve finds no equilibrium (see
-    /// [`crate::equilibrium`]); contact-model errors.
-    pub fn initial_state(&self, x: f64, y: f64, yaw: f64) -> Result<RoverState, RoverError> {
-        Ok(self.static_equilibrium(x, y, yaw)?.state)
-    }
-
-    /// [`Rover::initial_state`] with the solver's record (residual,
-    /// iterations, normal forces).
-    ///
-    /// # Errors
-    /// As [`Rover::initial_state`].
-    pub fn static_equilibrium(
-        &self,
-        x: f64,
-        y: f64,
-        yaw: f64,
-    ) -> Result<crate::equilibrium::Equilibrium, RoverError> {
-        for (name, v) in [("x", x), ("y", y), ("yaw", yaw)] {
-            if !v.is_finite() {
-                return Err(RoverError::InvalidInput {
-                    name,
-                    value: v,
-                    rule: "initial position must be finite",
-                });
-            }
-        }
-        crate::equilibrium::solve(self, x, y, yaw)
-    }
-
-    /// The static solve's only access to the dynamics: generalized forces at
-    /// `st` at rest (zero velocities) with the tangential contact forces off
-    /// and the contact law seeing the wheel at rest, as in
-    /// [`Rover::settle_dynamically`] (a zero-stiffness pin, so no pin force).
-    pub(crate) fn static_forces(
-        &self,
-        st: &RoverState,
-    ) -> Result<crate::equilibrium::StaticForces, RoverError> {
-        let settle = Settle {
-            target: [st.position[0], st.position[1]],
-            yaw: 0.0,
-            alpha: 0.0,
-            omega: 0.0,
-        };
-        let ev = self.evaluate(st, &RoverInput::default(), Jac::No, Some(&settle))?;
-        let mut depth = [None; 6];
-        let mut normal = [0.0; 6];
-        for (i, cs) in ev.contacts.iter().enumerate() {
-            for c in cs.iter().flatten() {
-                depth[i] = Some(depth[i].map_or(c.ground.depth, |d: f64| d.max(c.ground.depth)));
-                normal[i] += c.out.normal_force;
-            }
-        }
-        Ok(crate::equilibrium::StaticForces {
-            force: std::array::from_fn(|k| ev.force[k]),
-            depth,
-            normal,
-        })
-    }
-
-    /// The former initialization, kept as the reference the static solve is
-    /// tested against (`tests/equilibrium.rs`), not used by
-    /// [`Rover::initial_state`]: places the rover at rest by simulating.
+    /// (rad), all wheels touching and the suspension in static equilibrium.
     ///
     /// Procedure: zero suspension angles and roll/pitch, chassis height such
     /// that the highest ground point under a wheel centre is touched; then the
@@ -1119,7 +1050,7 @@ impl Rover {
     /// damping (8 1/s), until every
     /// velocity is below 1e-7 (at most 30 s of simulated time). The result has
     /// zero velocities, zero controller integrals and time 0.
-    pub fn settle_dynamically(&self, x: f64, y: f64, yaw: f64) -> Result<RoverState, RoverError> {
+    pub fn initial_state(&self, x: f64, y: f64, yaw: f64) -> Result<RoverState, RoverError> {
         for (name, v) in [("x", x), ("y", y), ("yaw", yaw)] {
             if !v.is_finite() {
                 return Err(RoverError::InvalidInput {
