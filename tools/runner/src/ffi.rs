@@ -565,6 +565,15 @@ impl<'fmu> Instance<'fmu> {
         Ok(out)
     }
 
+    /// fmi2GetReal into a buffer of the caller's (no allocation).
+    pub fn get_real_into(&mut self, vrs: &[u32], out: &mut [f64]) -> Result<Status> {
+        Self::lengths(vrs.len(), out.len())?;
+        // SAFETY: vrs and out both hold vrs.len() elements.
+        let st =
+            unsafe { (self.api().get_real)(self.c(), vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) };
+        self.check("fmi2GetReal", st)
+    }
+
     /// fmi2GetInteger (also for Enumeration variables).
     pub fn get_integer(&mut self, vrs: &[u32]) -> Result<Vec<i32>> {
         let mut out: Vec<c_int> = vec![0; vrs.len()];

@@ -8,6 +8,7 @@
 //! a step schedule, and returns a [`SimulationResult`] that can be written as
 //! CSV. All FFI code lives in the [`ffi`] module.
 
+pub mod csv_out;
 pub mod error;
 pub mod ffi;
 pub mod fmu;
@@ -28,6 +29,6 @@ pub use model_description::ModelDescription;
 pub use schedule::StepSchedule;
 pub use simulate::{
     Progress, ProgressFn, SimulationOptions, SimulationResult, StopReason, simulate,
-    simulate_partial,
+    simulate_partial, simulate_partial_csv,
 };
 pub use value::{Value, parse_value};

@@ -5,20 +5,23 @@
 //!         [--set name=value ...] [--input in.csv] [--output out.csv]
 //!         [--outputs a,b,c] [--quiet] [--log]
 //! ```
-//! Without `--output` the result CSV goes to stdout. The real-time factor is
-//! printed to stderr at the end (unless `--quiet`). Exit codes: see
-//! [`EXIT_CODES`].
+//! Without `--output` the result CSV goes to stdout, streamed while stepping.
+//! At the end (unless `--quiet`) stderr gets the stepping real-time factor
+//! and the wall time of each phase (load, initialization, stepping, total).
+//! Exit codes: see [`EXIT_CODES`].
 
 use std::cell::Cell;
-use std::path::PathBuf;
+use std::io::Write;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result, anyhow};
 use clap::Parser;
 use fmu_runner::{
     Fmu, InputTable, LogMessage, SimulationOptions, SimulationResult, Status, StepSchedule,
-    StopReason, simulate_partial,
+    StopReason, simulate_partial_csv,
 };
 
 /// The run reached the stop time.
@@ -152,8 +155,16 @@ fn schedule(cli: &Cli) -> Result<Option<StepSchedule>> {
     })
 }
 
-fn run(cli: &Cli, last: &Arc<Mutex<LastMessages>>) -> Result<SimulationResult, Failure> {
+/// A finished run and the wall time of loading the FMU (unzip, parse, dlopen).
+struct Run {
+    result: SimulationResult,
+    load_time: Duration,
+}
+
+fn run(cli: &Cli, last: &Arc<Mutex<LastMessages>>) -> Result<Run, Failure> {
+    let load_start = Instant::now();
     let fmu = Fmu::from_file(&cli.fmu).with_context(|| format!("loading {}", cli.fmu.display()))?;
+    let load_time = load_start.elapsed();
     let step = schedule(cli)?;
     let mut start_values = Vec::new();
     for s in &cli.set {
@@ -170,7 +181,7 @@ fn run(cli: &Cli, last: &Arc<Mutex<LastMessages>>) -> Result<SimulationResult, F
 
     let quiet = cli.quiet;
     let last_decile = Cell::new(0u32);
-    let started = std::time::Instant::now();
+    let started = Instant::now();
     let progress = move |p: &fmu_runner::Progress| {
         // Report every 10 % of the time span, only for runs longer than a second.
         let decile = (p.fraction * 10.0).floor() as u32;
@@ -215,17 +226,80 @@ fn run(cli: &Cli, last: &Arc<Mutex<LastMessages>>) -> Result<SimulationResult, F
         .start
         .or_else(|| fmu.model_description().default_experiment?.start_time)
         .unwrap_or(0.0);
-    let result = simulate_partial(&fmu, &options).map_err(|e| Failure {
+    let failure = |e: fmu_runner::Error| Failure {
         error: e.into(),
         start: Some(start),
-    })?;
-    match &cli.output {
-        Some(path) => result.write_csv(path)?,
-        None => result
-            .write_csv_to(std::io::stdout().lock())
-            .context("writing CSV to stdout")?,
+    };
+    // The CSV is streamed while stepping; the file is created only once
+    // initialization has succeeded.
+    let result = match &cli.output {
+        Some(path) => {
+            let file = LazyFile {
+                path: path.clone(),
+                file: None,
+            };
+            simulate_partial_csv(&fmu, &options, file, path).map_err(failure)?
+        }
+        None => simulate_partial_csv(
+            &fmu,
+            &options,
+            std::io::stdout().lock(),
+            Path::new("<stdout>"),
+        )
+        .map_err(failure)?,
+    };
+    Ok(Run { result, load_time })
+}
+
+/// A file created at the first write (so a run that fails in initialization
+/// leaves no CSV behind, as before streaming).
+struct LazyFile {
+    path: PathBuf,
+    file: Option<std::fs::File>,
+}
+
+impl LazyFile {
+    fn file(&mut self) -> std::io::Result<&mut std::fs::File> {
+        if self.file.is_none() {
+            let f = std::fs::File::create(&self.path).map_err(|e| {
+                std::io::Error::new(e.kind(), format!("creating {}: {e}", self.path.display()))
+            })?;
+            self.file = Some(f);
+        }
+        Ok(self.file.as_mut().expect("just created"))
     }
-    Ok(result)
+}
+
+impl Write for LazyFile {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.file()?.write(buf)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        match &mut self.file {
+            Some(f) => f.flush(),
+            None => Ok(()),
+        }
+    }
+}
+
+/// The end-of-run summary: the stepping real-time factor, then the wall time
+/// of each phase.
+fn summary(run: &Run, total: Duration) -> String {
+    let r = &run.result;
+    format!(
+        "fmu-run: {} steps, t = {} .. {} s, real-time factor {:.3} (stepping; {:.3} over the total wall time)\n\
+         fmu-run: wall time: load {:.6} s, initialization {:.6} s, stepping {:.6} s, total {:.6} s",
+        r.steps,
+        r.start_time,
+        r.end_time,
+        r.stepping_real_time_factor(),
+        (r.end_time - r.start_time) / total.as_secs_f64(),
+        run.load_time.as_secs_f64(),
+        r.init_time.as_secs_f64(),
+        r.stepping_time.as_secs_f64(),
+        total.as_secs_f64(),
+    )
 }
 
 fn main() -> ExitCode {
@@ -245,8 +319,11 @@ fn main() -> ExitCode {
     };
     let last = Arc::new(Mutex::new(LastMessages::default()));
     let last_message = || last.lock().map(|l| l.describe()).unwrap_or_default();
+    let total_start = Instant::now();
     match run(&cli, &last) {
-        Ok(result) => {
+        Ok(run) => {
+            let total = total_start.elapsed();
+            let result = &run.result;
             let code = match &result.stop_reason {
                 StopReason::Completed => EXIT_COMPLETED,
                 StopReason::Discarded {
@@ -284,14 +361,7 @@ fn main() -> ExitCode {
                 );
             }
             if !cli.quiet {
-                eprintln!(
-                    "fmu-run: {} steps, t = {} .. {} s, wall time {:.3} s, real-time factor {:.3}",
-                    result.steps,
-                    result.start_time,
-                    result.end_time,
-                    result.wall_time.as_secs_f64(),
-                    result.real_time_factor()
-                );
+                eprintln!("{}", summary(&run, total));
             }
             ExitCode::from(code)
         }

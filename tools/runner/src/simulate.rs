@@ -5,6 +5,7 @@ use std::io::Write;
 use std::path::Path;
 use std::time::{Duration, Instant};
 
+use crate::csv_out::CsvRows;
 use crate::error::{Error, Result};
 use crate::ffi::{Instance, InstanceOptions, LogSink, Status, stderr_sink};
 use crate::fmu::Fmu;
@@ -104,20 +105,30 @@ pub struct SimulationResult {
     pub end_time: f64,
     /// Communication steps done.
     pub steps: usize,
-    /// Wall-clock time of initialization plus stepping.
+    /// Wall-clock time of initialization plus stepping (fmi2Instantiate to
+    /// fmi2FreeInstance).
     pub wall_time: Duration,
+    /// Wall-clock time of fmi2Instantiate, fmi2SetupExperiment, the start
+    /// values, the inputs at the start and fmi2Enter/ExitInitializationMode.
+    pub init_time: Duration,
+    /// Wall-clock time of the stepping loop: every fmi2DoStep with its input
+    /// setting, reading the outputs at each communication point (the start
+    /// included) and, for [`simulate_partial_csv`], writing them.
+    pub stepping_time: Duration,
 }
 
 impl SimulationResult {
-    /// Simulated seconds per wall-clock second.
+    /// Simulated seconds per wall-clock second of the whole run
+    /// ([`SimulationResult::wall_time`], initialization included).
     pub fn real_time_factor(&self) -> f64 {
-        let wall = self.wall_time.as_secs_f64();
-        let sim = self.end_time - self.start_time;
-        if wall > 0.0 {
-            sim / wall
-        } else {
-            f64::INFINITY
-        }
+        ratio(self.end_time - self.start_time, self.wall_time)
+    }
+
+    /// Simulated seconds per wall-clock second of the stepping loop
+    /// ([`SimulationResult::stepping_time`]): the real-time factor of the
+    /// simulation proper, initialization excluded.
+    pub fn stepping_real_time_factor(&self) -> f64 {
+        ratio(self.end_time - self.start_time, self.stepping_time)
     }
 
     /// The index of a column.
@@ -131,14 +142,14 @@ impl SimulationResult {
         Some(self.rows.iter().map(|r| r[i]).collect())
     }
 
-    /// Writes the table as CSV (header row, then one row per time).
+    /// Writes the table as CSV (header row, then one row per time; numbers in
+    /// shortest round-trip positional form, see [`crate::csv_out`]).
     pub fn write_csv_to<W: Write>(&self, writer: W) -> std::result::Result<(), csv::Error> {
-        let mut w = csv::Writer::from_writer(writer);
-        w.write_record(&self.columns)?;
+        let mut w = CsvRows::new(writer, &self.columns)?;
         for row in &self.rows {
-            w.write_record(row.iter().map(|v| v.to_string()))?;
+            w.row(row)?;
         }
-        w.flush()?;
+        w.finish()?;
         Ok(())
     }
 
@@ -158,37 +169,91 @@ impl SimulationResult {
     }
 }
 
-/// Value references of the recorded variables, grouped by type.
+fn ratio(simulated: f64, wall: Duration) -> f64 {
+    let wall = wall.as_secs_f64();
+    if wall > 0.0 {
+        simulated / wall
+    } else {
+        f64::INFINITY
+    }
+}
+
+/// Value references of the recorded variables, grouped by type, with the
+/// buffers one row is read into (reused: no allocation per row for Reals).
 struct Recorder {
-    reals: Vec<(usize, u32)>,
+    real_cols: Vec<usize>,
+    real_vrs: Vec<u32>,
+    real_values: Vec<f64>,
     integers: Vec<(usize, u32)>,
     booleans: Vec<(usize, u32)>,
-    width: usize,
+    row: Vec<f64>,
 }
 
 impl Recorder {
-    fn row(&self, inst: &mut Instance<'_>, time: f64) -> Result<Vec<f64>> {
-        let mut row = vec![0.0; self.width + 1];
-        row[0] = time;
-        if !self.reals.is_empty() {
-            let vrs: Vec<u32> = self.reals.iter().map(|&(_, vr)| vr).collect();
-            for ((col, _), v) in self.reals.iter().zip(inst.get_real(&vrs)?) {
-                row[col + 1] = v;
+    /// Reads the recorded variables at `time` into [`Recorder::row`]'s buffer.
+    fn read(&mut self, inst: &mut Instance<'_>, time: f64) -> Result<&[f64]> {
+        self.row[0] = time;
+        if !self.real_vrs.is_empty() {
+            inst.get_real_into(&self.real_vrs, &mut self.real_values)?;
+            for (&col, &v) in self.real_cols.iter().zip(&self.real_values) {
+                self.row[col + 1] = v;
             }
         }
         if !self.integers.is_empty() {
             let vrs: Vec<u32> = self.integers.iter().map(|&(_, vr)| vr).collect();
             for ((col, _), v) in self.integers.iter().zip(inst.get_integer(&vrs)?) {
-                row[col + 1] = f64::from(v);
+                self.row[col + 1] = f64::from(v);
             }
         }
         if !self.booleans.is_empty() {
             let vrs: Vec<u32> = self.booleans.iter().map(|&(_, vr)| vr).collect();
             for ((col, _), v) in self.booleans.iter().zip(inst.get_boolean(&vrs)?) {
-                row[col + 1] = if v { 1.0 } else { 0.0 };
+                self.row[col + 1] = if v { 1.0 } else { 0.0 };
             }
         }
-        Ok(row)
+        Ok(&self.row)
+    }
+}
+
+/// Where the rows of a run go: kept in memory, or streamed as CSV.
+trait RowSink {
+    fn push(&mut self, row: &[f64]) -> Result<()>;
+    /// Called once after the last row.
+    fn flush(&mut self) -> Result<()> {
+        Ok(())
+    }
+}
+
+impl RowSink for Vec<Vec<f64>> {
+    fn push(&mut self, row: &[f64]) -> Result<()> {
+        Vec::push(self, row.to_vec());
+        Ok(())
+    }
+}
+
+/// A [`CsvRows`] writer and the name its errors report.
+struct CsvSink<'p, W: Write> {
+    rows: CsvRows<W>,
+    target: &'p Path,
+}
+
+impl<W: Write> CsvSink<'_, W> {
+    fn error(&self, source: std::io::Error) -> Error {
+        Error::Io {
+            action: "writing",
+            path: self.target.to_path_buf(),
+            source,
+        }
+    }
+}
+
+impl<W: Write> RowSink for CsvSink<'_, W> {
+    fn push(&mut self, row: &[f64]) -> Result<()> {
+        self.rows.row(row).map_err(|e| self.error(e))
+    }
+
+    fn flush(&mut self) -> Result<()> {
+        self.rows.flush().map_err(|e| self.error(e))
     }
 }
 
@@ -267,16 +332,21 @@ fn apply_inputs(
 
 fn recorder(fmu: &Fmu, names: &[String]) -> Result<Recorder> {
     let mut r = Recorder {
-        reals: Vec::new(),
+        real_cols: Vec::new(),
+        real_vrs: Vec::new(),
+        real_values: Vec::new(),
         integers: Vec::new(),
         booleans: Vec::new(),
-        width: names.len(),
+        row: vec![0.0; names.len() + 1],
     };
     for (col, name) in names.iter().enumerate() {
         let var = fmu.require_variable(name)?;
         let vr = var.value_reference;
         match var.var_type {
-            VariableType::Real => r.reals.push((col, vr)),
+            VariableType::Real => {
+                r.real_cols.push(col);
+                r.real_vrs.push(vr);
+            }
             VariableType::Integer | VariableType::Enumeration => r.integers.push((col, vr)),
             VariableType::Boolean => r.booleans.push((col, vr)),
             VariableType::String => {
@@ -288,6 +358,7 @@ fn recorder(fmu: &Fmu, names: &[String]) -> Result<Recorder> {
             }
         }
     }
+    r.real_values = vec![0.0; r.real_vrs.len()];
     Ok(r)
 }
 
@@ -316,6 +387,45 @@ pub fn simulate(fmu: &Fmu, options: &SimulationOptions) -> Result<SimulationResu
 /// gives the rows recorded so far with [`StopReason::Failed`] instead of an
 /// error. Failures before the first step are still errors.
 pub fn simulate_partial(fmu: &Fmu, options: &SimulationOptions) -> Result<SimulationResult> {
+    let (mut result, rows) = run(fmu, options, |_| Ok(Vec::new()))?;
+    result.rows = rows;
+    Ok(result)
+}
+
+/// Like [`simulate_partial`], but streams the table as CSV into `writer`
+/// while stepping instead of keeping it ([`SimulationResult::rows`] is
+/// empty): the header once initialization has succeeded (nothing is written
+/// when it fails), then a row per communication point, flushed before the
+/// stepping clock stops, so [`SimulationResult::stepping_time`] includes the
+/// writing. The bytes are those of [`SimulationResult::write_csv_to`].
+/// `target` names the destination in write errors.
+pub fn simulate_partial_csv<W: Write>(
+    fmu: &Fmu,
+    options: &SimulationOptions,
+    writer: W,
+    target: &Path,
+) -> Result<SimulationResult> {
+    let io_error = |source| Error::Io {
+        action: "writing",
+        path: target.to_path_buf(),
+        source,
+    };
+    let (result, _sink) = run(fmu, options, |columns| {
+        Ok(CsvSink {
+            rows: CsvRows::new(writer, columns).map_err(io_error)?,
+            target,
+        })
+    })?;
+    Ok(result)
+}
+
+/// The run behind [`simulate_partial`] and [`simulate_partial_csv`]: the rows
+/// go to the sink `make_sink` creates once initialization has succeeded.
+fn run<S: RowSink>(
+    fmu: &Fmu,
+    options: &SimulationOptions,
+    make_sink: impl FnOnce(&[String]) -> Result<S>,
+) -> Result<(SimulationResult, S)> {
     let md = fmu.model_description();
     let cs = md
         .co_simulation
@@ -343,7 +453,9 @@ pub fn simulate_partial(fmu: &Fmu, options: &SimulationOptions) -> Result<Simula
             .map(|v| v.name.clone())
             .collect(),
     };
-    let rec = recorder(fmu, &names)?;
+    let mut rec = recorder(fmu, &names)?;
+    let mut columns = vec!["time".to_owned()];
+    columns.extend(names);
     let inputs = match &options.input {
         Some(table) => bind_inputs(fmu, table)?,
         None => Vec::new(),
@@ -394,8 +506,11 @@ pub fn simulate_partial(fmu: &Fmu, options: &SimulationOptions) -> Result<Simula
     }
     inst.enter_initialization_mode()?;
     inst.exit_initialization_mode()?;
+    let init_time = wall_start.elapsed();
 
-    let mut rows = vec![rec.row(&mut inst, start)?];
+    let mut sink = make_sink(&columns)?;
+    let stepping_start = Instant::now();
+    sink.push(rec.read(&mut inst, start)?)?;
     let mut t = start;
     let mut steps = 0usize;
     let mut stop_reason = StopReason::Completed;
@@ -416,7 +531,7 @@ pub fn simulate_partial(fmu: &Fmu, options: &SimulationOptions) -> Result<Simula
                 if let Some(lt) = last
                     && lt > t
                 {
-                    rows.push(rec.row(&mut inst, lt)?);
+                    sink.push(rec.read(&mut inst, lt)?)?;
                     t = lt;
                 }
                 stop_reason = StopReason::Discarded {
@@ -454,7 +569,7 @@ pub fn simulate_partial(fmu: &Fmu, options: &SimulationOptions) -> Result<Simula
         }
         t = next;
         steps += 1;
-        rows.push(rec.row(&mut inst, t)?);
+        sink.push(rec.read(&mut inst, t)?)?;
         if let Some(progress) = &options.progress {
             progress(&Progress {
                 time: t,
@@ -465,6 +580,8 @@ pub fn simulate_partial(fmu: &Fmu, options: &SimulationOptions) -> Result<Simula
             });
         }
     }
+    sink.flush()?;
+    let stepping_time = stepping_start.elapsed();
     // After a discard or an error the FMU may refuse to terminate (FMI 2.0
     // allows only fmi2FreeInstance after fmi2Error); that does not change the
     // result.
@@ -488,15 +605,18 @@ pub fn simulate_partial(fmu: &Fmu, options: &SimulationOptions) -> Result<Simula
     drop(inst);
     let wall_time = wall_start.elapsed();
 
-    let mut columns = vec!["time".to_owned()];
-    columns.extend(names);
-    Ok(SimulationResult {
-        columns,
-        rows,
-        stop_reason,
-        start_time: start,
-        end_time: t,
-        steps,
-        wall_time,
-    })
+    Ok((
+        SimulationResult {
+            columns,
+            rows: Vec::new(),
+            stop_reason,
+            start_time: start,
+            end_time: t,
+            steps,
+            wall_time,
+            init_time,
+            stepping_time,
+        },
+        sink,
+    ))
 }

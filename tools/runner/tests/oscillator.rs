@@ -473,7 +473,37 @@ fn cli_runs_the_fmu_and_reports_real_time_factor() {
         .unwrap();
     let stderr = String::from_utf8_lossy(&run.stderr);
     assert!(run.status.success(), "{stderr}");
-    assert!(stderr.contains("real-time factor"), "{stderr}");
+    // The summary: the stepping real-time factor, then each phase's wall time.
+    let number_after = |key: &str| -> f64 {
+        let rest = &stderr[stderr
+            .find(key)
+            .unwrap_or_else(|| panic!("no '{key}' in {stderr}"))
+            + key.len()..];
+        let end = rest
+            .find(|c: char| c != '.' && !c.is_ascii_digit())
+            .unwrap();
+        rest[..end].parse().unwrap()
+    };
+    let rtf = number_after("real-time factor ");
+    let total_rtf = number_after("(stepping; ");
+    let load = number_after("wall time: load ");
+    let init = number_after(", initialization ");
+    let stepping = number_after(", stepping ");
+    let total = number_after(", total ");
+    assert!(
+        stderr.contains(&format!(
+            "fmu-run: 6 steps, t = 0 .. 1 s, real-time factor {rtf:.3} (stepping; "
+        )),
+        "{stderr}"
+    );
+    // Printed to the microsecond: the phases add up to at most the total,
+    // and the stepping factor is simulated time over stepping time.
+    assert!(load + init + stepping <= total + 3e-6, "{stderr}");
+    // rtf = 1 s / stepping time; both are rounded (rtf to 1e-3, the time to
+    // 1e-6 s), which bounds |rtf·stepping − 1|.
+    assert!(rtf >= total_rtf, "{stderr}");
+    let rounding = 0.6e-6 * rtf + 0.6e-3 * stepping;
+    assert!((rtf * stepping - 1.0).abs() <= rounding, "{stderr}");
     let text = std::fs::read_to_string(&out).unwrap();
     let lines: Vec<&str> = text.lines().collect();
     assert_eq!(lines[0], "time,x,k");
