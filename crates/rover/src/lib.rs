@@ -195,6 +195,7 @@
 mod ground;
 mod kin;
 mod model;
+pub mod ode;
 pub mod params;
 mod statics;
 pub mod wall_climb;

@@ -25,21 +25,27 @@
 //! 1 (positive pushing it away from the wall), `λ2`, `λ3` the floor's normal
 //! forces on wheels 2 and 3, `μ1..3` the rolling (friction) forces.
 //!
-//! The derivatives `∂p/∂q`, `q′(θ)`, `q″(θ)` are central finite differences of
-//! the closed-form positions (step 1e-5, error ~1e-10); time integration is
-//! classical RK4 with a fixed step.
+//! The derivatives `∂p/∂q`, `q′(θ)`, `q″(θ)` are in closed form (the body
+//! centres are sums of `e(θ)`, `e(γ+θ)`, `e(φ)`, `e(δ+φ)` terms, see
+//! `manifold`; a unit test checks them against central differences of the
+//! positions). Time integration ([`advance`]): the adaptive Dormand–Prince
+//! 5(4) pair of [`crate::ode`] with step-size control, the lift-off (λ1
+//! turning `≤ 0`) located on its dense output by Illinois regula falsi;
+//! [`simulate`] keeps the classical fixed-step RK4 as a reference.
 //!
 //! Validation (`tests/test_wall_climb.py`, through the FMU): the lift-off at
 //! the seed's 2.73 s (±0.005 s, its rounding); λ1 against the seed's own
 //! closed form of §6.5.1; λ1..3 and μ1..3 along the whole climb against an
 //! independent Newton–Euler solution (whole-system force and moment balance,
 //! the wheel spins and the bogie's moment about its free pivot) for the
-//! seed's and a perturbed vehicle, to ~1e-3 N — the round-off of the finite
-//! differences above. Seed 002's Fig. 18 itself cannot be digitised: the
+//! seed's and a perturbed vehicle, to ~1e-10 N (with the finite differences
+//! the derivatives had before issue 10: ~1e-3 N). Seed 002's Fig. 18 itself cannot be digitised: the
 //! seed is a text extract without the image
 //! (`fmu/wall_climb/data/seed002_fig18.csv` lists what its text states).
 
 use nalgebra::{SMatrix, SVector};
+
+use crate::ode;
 
 /// Parameters of the planar wall climb, seed 002 §6.5.2 names (`l_1`, `l_2`,
 /// `l_3` are HALF link lengths).
@@ -113,6 +119,17 @@ impl WallClimbParams {
 }
 
 type Q7 = SVector<f64, 7>;
+
+/// The configuration at θ on the constraint manifold with the θ-derivatives
+/// of the body centres and of `q` ([`WallClimbParams::manifold`]).
+struct Manifold {
+    q: Q7,
+    p: [[f64; 2]; 9],
+    dp: [[f64; 2]; 9],
+    ddp: [[f64; 2]; 9],
+    dq: Q7,
+    ddq: Q7,
+}
 
 /// One lumped body: mass, rotational inertia, and which angle it turns with.
 struct BodyDef {
@@ -240,41 +257,89 @@ impl WallClimbParams {
         ])
     }
 
+    /// Body positions, their first and second θ-derivatives along the
+    /// constraint manifold, and `q′(θ)`, `q″(θ)`, in closed form.
+    ///
+    /// Every body centre of §6.3 is `(x, y) + a e(θ) + b e(γ+θ) + c e(φ) +
+    /// d e(δ+φ)` with constant `a, b, c, d` (half lengths, [`Self::positions`]);
+    /// on the manifold of §6.5.1 `x = r` and `φ` are constant and
+    /// `y(θ) = r − 2l_1 sin θ + 2l_2 sin(γ+θ) + 2l_3 cos(δ/2)`, so with
+    /// `e′(a) = (−sin a, cos a)`, `e″ = −e`:
+    /// `p′ = (0, y′) + a e′(θ) + b e′(γ+θ)`, `p″ = (0, y″) − a e(θ) − b e(γ+θ)`,
+    /// `y′ = −2l_1 cos θ + 2l_2 cos(γ+θ)`, `y″ = 2l_1 sin θ − 2l_2 sin(γ+θ)`;
+    /// the wheel angles follow the rolling constraints: `u = (y − r)/r`,
+    /// `v = −x_2/r`, `w = −x_3/r` (`x_2`, `x_3` the bogie wheels' centres).
+    fn manifold(&self, th: f64) -> Manifold {
+        let coeff = self.rotating_coefficients();
+        let (s, c) = th.sin_cos();
+        let (sg, cg) = (self.gamma + th).sin_cos();
+        let q = self.q_of(th);
+        let dy = -2.0 * self.l1 * c + 2.0 * self.l2 * cg;
+        let ddy = 2.0 * self.l1 * s - 2.0 * self.l2 * sg;
+        let mut dp = [[0.0; 2]; 9];
+        let mut ddp = [[0.0; 2]; 9];
+        for (k, [a, b, _, _]) in coeff.iter().enumerate() {
+            dp[k] = [-a * s - b * sg, dy + a * c + b * cg];
+            ddp[k] = [-a * c - b * cg, ddy - a * s - b * sg];
+        }
+        let r = self.r;
+        let dq = Q7::from_column_slice(&[0.0, dy, 1.0, 0.0, dy / r, -dp[5][0] / r, -dp[7][0] / r]);
+        let ddq =
+            Q7::from_column_slice(&[0.0, ddy, 0.0, 0.0, ddy / r, -ddp[5][0] / r, -ddp[7][0] / r]);
+        Manifold {
+            q,
+            p: self.positions(&q),
+            dp,
+            ddp,
+            dq,
+            ddq,
+        }
+    }
+
+    /// `[a, b, c, d]` of every body of [`Self::bodies`]: its centre is
+    /// `(x, y) + a e(θ) + b e(γ+θ) + c e(φ) + d e(δ+φ)` (§6.3, as in
+    /// [`Self::positions`]).
+    fn rotating_coefficients(&self) -> [[f64; 4]; 9] {
+        let (l1, l2, l3) = (self.l1, self.l2, self.l3);
+        let bogie = [2.0 * l1, -2.0 * l2];
+        [
+            [0.0, 0.0, 0.0, 0.0],                // wheel 1
+            [l1, 0.0, 0.0, 0.0],                 // link 1
+            [2.0 * l1, 0.0, 0.0, 0.0],           // box
+            [2.0 * l1, -l2, 0.0, 0.0],           // link 2
+            [bogie[0], bogie[1], l3, 0.0],       // link 3
+            [bogie[0], bogie[1], 2.0 * l3, 0.0], // wheel 2
+            [bogie[0], bogie[1], 0.0, l3],       // link 4
+            [bogie[0], bogie[1], 0.0, 2.0 * l3], // wheel 3
+            [bogie[0], bogie[1], 0.0, 0.0],      // bogie pivot
+        ]
+    }
+
     /// Reduced-equation terms at `θ`: effective mass, `½m′`, generalized force.
-    fn reduced(&self, th: f64) -> (f64, f64, f64) {
-        let hd = 1e-5;
-        let (qm, q0, qp) = (self.q_of(th - hd), self.q_of(th), self.q_of(th + hd));
-        let (pm, p0, pp) = (
-            self.positions(&qm),
-            self.positions(&q0),
-            self.positions(&qp),
-        );
-        let dq = (qp - qm) / (2.0 * hd);
-        let ddq = (qp - q0 * 2.0 + qm) / (hd * hd);
+    fn reduced_on(&self, mf: &Manifold) -> (f64, f64, f64) {
         let (mut m, mut half_dm, mut force) = (0.0, 0.0, 0.0);
         for (k, b) in self.bodies().iter().enumerate() {
-            let dp = [
-                (pp[k][0] - pm[k][0]) / (2.0 * hd),
-                (pp[k][1] - pm[k][1]) / (2.0 * hd),
-            ];
-            let ddp = [
-                (pp[k][0] - 2.0 * p0[k][0] + pm[k][0]) / (hd * hd),
-                (pp[k][1] - 2.0 * p0[k][1] + pm[k][1]) / (hd * hd),
-            ];
-            let da = dq[b.angle_index];
-            let dda = ddq[b.angle_index];
+            let (dp, ddp) = (mf.dp[k], mf.ddp[k]);
+            let da = mf.dq[b.angle_index];
+            let dda = mf.ddq[b.angle_index];
             m += b.mass * (dp[0] * dp[0] + dp[1] * dp[1]) + b.inertia * da * da;
             half_dm += b.mass * (dp[0] * ddp[0] + dp[1] * ddp[1]) + b.inertia * da * dda;
             force -= b.mass * self.g * dp[1];
         }
-        force += self.q_drive().dot(&dq);
+        force += self.q_drive().dot(&mf.dq);
         (m, half_dm, force)
+    }
+
+    /// Reduced-equation terms at `θ`: effective mass, `½m′`, generalized force.
+    fn reduced(&self, th: f64) -> (f64, f64, f64) {
+        self.reduced_on(&self.manifold(th))
     }
 
     /// Kinetic plus potential energy at `(θ, θ̇)`, J (potential zero at y = 0).
     pub fn energy(&self, th: f64, th_dot: f64) -> f64 {
-        let (m, _, _) = self.reduced(th);
-        let p = self.positions(&self.q_of(th));
+        let mf = self.manifold(th);
+        let (m, _, _) = self.reduced_on(&mf);
+        let p = mf.p;
         let v: f64 = self
             .bodies()
             .iter()
@@ -295,6 +360,11 @@ impl WallClimbParams {
         self.q_of(th)[1]
     }
 
+    /// λ1 at `(θ, θ̇, θ̈)`: the switching function of the lift-off.
+    pub fn lambda_1(&self, th: f64, th_dot: f64, th_ddot: f64) -> f64 {
+        self.multipliers_on(&self.manifold(th), th_dot, th_ddot)[0]
+    }
+
     /// θ̈ of the reduced equation.
     pub fn theta_ddot(&self, th: f64, th_dot: f64) -> f64 {
         let (m, half_dm, f) = self.reduced(th);
@@ -303,47 +373,50 @@ impl WallClimbParams {
 
     /// The multipliers `[λ1, λ2, λ3, μ1, μ2, μ3]` at `(θ, θ̇)`, N.
     pub fn multipliers(&self, th: f64, th_dot: f64) -> [f64; 6] {
-        let th_dd = self.theta_ddot(th, th_dot);
-        let hd = 1e-5;
-        let (qm, q0, qp) = (self.q_of(th - hd), self.q_of(th), self.q_of(th + hd));
-        let (pm, p0, pp) = (
-            self.positions(&qm),
-            self.positions(&q0),
-            self.positions(&qp),
-        );
-        let dq = (qp - qm) / (2.0 * hd);
-        let ddq = (qp - q0 * 2.0 + qm) / (hd * hd);
-        let q_acc = dq * th_dd + ddq * th_dot * th_dot;
+        let mf = self.manifold(th);
+        let (m, half_dm, f) = self.reduced_on(&mf);
+        self.multipliers_on(&mf, th_dot, (f - half_dm * th_dot * th_dot) / m)
+    }
+
+    /// θ̈ and the multipliers at `(θ, θ̇)` (one evaluation of the geometry).
+    pub fn theta_ddot_and_multipliers(&self, th: f64, th_dot: f64) -> (f64, [f64; 6]) {
+        let mf = self.manifold(th);
+        let (m, half_dm, f) = self.reduced_on(&mf);
+        let th_dd = (f - half_dm * th_dot * th_dot) / m;
+        (th_dd, self.multipliers_on(&mf, th_dot, th_dd))
+    }
+
+    /// The multipliers at `(θ, θ̇, θ̈)`: the seven unreduced equations
+    /// `Cqᵀλ = M q̈ + c − Q` in the least-squares sense. The body
+    /// Jacobians `∂p/∂(x, y, θ, φ)` are `(1, 0)`, `(0, 1)`,
+    /// `a e′(θ) + b e′(γ+θ)`, `c e′(φ) + d e′(δ+φ)` ([`Self::manifold`]).
+    fn multipliers_on(&self, mf: &Manifold, th_dot: f64, th_dd: f64) -> [f64; 6] {
+        let q_acc = mf.dq * th_dd + mf.ddq * th_dot * th_dot;
+        let (th, ph) = (mf.q[2], mf.q[3]);
+        let (s, c) = th.sin_cos();
+        let (sg, cg) = (self.gamma + th).sin_cos();
+        let (sp, cp) = ph.sin_cos();
+        let (sd, cd) = (self.delta + ph).sin_cos();
         // residual r = Σ J_iᵀ(m a_i) + J_aᵀ I α_i − Q_pot − Q_drive
         let mut res = -self.q_drive();
-        let hq = 1e-6;
+        let coeff = self.rotating_coefficients();
         for (k, b) in self.bodies().iter().enumerate() {
-            let dp = [
-                (pp[k][0] - pm[k][0]) / (2.0 * hd),
-                (pp[k][1] - pm[k][1]) / (2.0 * hd),
-            ];
-            let ddp = [
-                (pp[k][0] - 2.0 * p0[k][0] + pm[k][0]) / (hd * hd),
-                (pp[k][1] - 2.0 * p0[k][1] + pm[k][1]) / (hd * hd),
-            ];
+            let (dp, ddp) = (mf.dp[k], mf.ddp[k]);
             let acc = [
                 dp[0] * th_dd + ddp[0] * th_dot * th_dot,
                 dp[1] * th_dd + ddp[1] * th_dot * th_dot,
             ];
             let f = [b.mass * acc[0], b.mass * (acc[1] + self.g)]; // inertial force minus weight
-            for j in 0..4 {
-                let mut a = q0;
-                let mut c = q0;
-                a[j] += hq;
-                c[j] -= hq;
-                let (pa, pc) = (self.positions(&a), self.positions(&c));
-                let jx = (pa[k][0] - pc[k][0]) / (2.0 * hq);
-                let jy = (pa[k][1] - pc[k][1]) / (2.0 * hq);
-                res[j] += jx * f[0] + jy * f[1];
-            }
+            let [ca, cb, cc, cdd] = coeff[k];
+            let j_th = [-ca * s - cb * sg, ca * c + cb * cg];
+            let j_ph = [-cc * sp - cdd * sd, cc * cp + cdd * cd];
+            res[0] += f[0];
+            res[1] += f[1];
+            res[2] += j_th[0] * f[0] + j_th[1] * f[1];
+            res[3] += j_ph[0] * f[0] + j_ph[1] * f[1];
             res[b.angle_index] += b.inertia * q_acc[b.angle_index];
         }
-        let ct = self.constraint_jacobian(&q0).transpose(); // 7×6
+        let ct = self.constraint_jacobian(&mf.q).transpose(); // 7×6
         let ata = ct.transpose() * ct;
         let atb = ct.transpose() * res;
         let lam = ata
@@ -439,4 +512,112 @@ pub fn simulate(p: &WallClimbParams, theta0: f64, dt: f64, t_end: f64) -> WallCl
         lam_prev = lam;
     }
     res
+}
+
+/// Advances the reduced equation `(θ, θ̇)' = (θ̇, θ̈(θ, θ̇))` from `(t0, y0)`
+/// to `t_end` with the adaptive Dormand–Prince 5(4) integrator of
+/// [`crate::ode`], stopping where λ1 turns from `> 0` to `≤ 0` (wheel 1
+/// leaves the wall; located on the dense output): then [`ode::Run::event`]
+/// holds the lift-off time and state.
+pub fn advance(
+    p: &WallClimbParams,
+    t0: f64,
+    y0: [f64; 2],
+    t_end: f64,
+    h_start: Option<f64>,
+    cfg: &ode::Config,
+) -> Result<ode::Run<2>, ode::OdeError> {
+    ode::integrate(
+        |_t, y: &[f64; 2]| [y[1], p.theta_ddot(y[0], y[1])],
+        t0,
+        y0,
+        t_end,
+        h_start,
+        cfg,
+        Some(|_t, y: &[f64; 2], f: &[f64; 2]| p.lambda_1(y[0], y[1], f[1])),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn closed_form_derivatives_match_central_differences_of_the_positions() {
+        let mut p = WallClimbParams::seed_002();
+        p.gamma = 1.7;
+        p.delta = 1.4;
+        for th in [0.5, 0.8, 1.1] {
+            let mf = p.manifold(th);
+            let h = 1e-4;
+            let (qm, q0, qp) = (p.q_of(th - h), p.q_of(th), p.q_of(th + h));
+            let (pm, p0, pp) = (p.positions(&qm), p.positions(&q0), p.positions(&qp));
+            for k in 0..9 {
+                for i in 0..2 {
+                    let d = (pp[k][i] - pm[k][i]) / (2.0 * h);
+                    let dd = (pp[k][i] - 2.0 * p0[k][i] + pm[k][i]) / (h * h);
+                    assert!((mf.dp[k][i] - d).abs() < 1e-7, "p' body {k}");
+                    assert!((mf.ddp[k][i] - dd).abs() < 1e-5, "p'' body {k}");
+                    assert_eq!(mf.p[k][i], p0[k][i]);
+                }
+            }
+            for j in 0..7 {
+                let d = (qp[j] - qm[j]) / (2.0 * h);
+                let dd = (qp[j] - 2.0 * q0[j] + qm[j]) / (h * h);
+                assert!((mf.dq[j] - d).abs() < 1e-7, "q' {j}");
+                assert!((mf.ddq[j] - dd).abs() < 1e-5, "q'' {j}");
+            }
+            // the body Jacobians of multipliers_on against differences in x, y, θ, φ
+            let coeff = p.rotating_coefficients();
+            for (j, e) in [(2usize, 1e-6), (3, 1e-6)] {
+                let (mut a, mut c) = (q0, q0);
+                a[j] += e;
+                c[j] -= e;
+                let (pa, pc) = (p.positions(&a), p.positions(&c));
+                for k in 0..9 {
+                    let [ca, cb, cc, cd] = coeff[k];
+                    let jac = if j == 2 {
+                        [
+                            -ca * th.sin() - cb * (p.gamma + th).sin(),
+                            ca * th.cos() + cb * (p.gamma + th).cos(),
+                        ]
+                    } else {
+                        let ph = q0[3];
+                        [
+                            -cc * ph.sin() - cd * (p.delta + ph).sin(),
+                            cc * ph.cos() + cd * (p.delta + ph).cos(),
+                        ]
+                    };
+                    for i in 0..2 {
+                        assert!((jac[i] - (pa[k][i] - pc[k][i]) / (2.0 * e)).abs() < 1e-8);
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn adaptive_lift_off_equals_fine_fixed_step_rk4_and_the_seed() {
+        let p = WallClimbParams::seed_002();
+        let th0 = p.start_angle().unwrap();
+        let cfg = ode::Config {
+            rtol: 1e-6,
+            atol: 1e-6,
+            h_max: 1.0,
+            max_steps: 10_000,
+        };
+        let run = advance(&p, 0.0, [th0, 0.0], 10.0, None, &cfg).unwrap();
+        let ev = run.event.expect("wheel 1 leaves the wall");
+        let rk4 = simulate(&p, th0, 2.5e-4, 10.0).leave_time.unwrap();
+        println!(
+            "lift-off {:.6} s adaptive ({} evaluations, {} steps, {} rejected), {rk4:.6} s RK4 0.25 ms",
+            ev.t, run.evaluations, run.accepted, run.rejected
+        );
+        assert!((ev.t - rk4).abs() < 1e-4, "{} vs {rk4}", ev.t);
+        assert!((ev.t - 2.7343).abs() < 1e-3 && (ev.t - 2.73).abs() <= 0.005);
+        // the event state is just past the crossing
+        let l1 = p.multipliers(ev.y[0], ev.y[1])[0];
+        assert!(l1 <= 0.0 && l1 > -1e-6, "{l1}");
+        assert!(run.evaluations < 400, "{}", run.evaluations);
+    }
 }

@@ -4,12 +4,16 @@
 //! (seed 002 §6.5.1–6.5.2, [`rover::wall_climb`]): wheel 1 against a vertical
 //! wall, wheels 2 and 3 on the floor, all rolling without slip — six
 //! constraints leave one degree of freedom θ (the angle of link 1). The
-//! reduced Lagrange equation is integrated with classical RK4 at a fixed
-//! internal step; the Lagrange multipliers λ1 (wall force on wheel 1),
-//! λ2, λ3 (floor forces on wheels 2 and 3) and the rolling forces μ1..3 are
-//! outputs. When λ1 turns negative wheel 1 leaves the wall, the constraints
-//! no longer hold and the analysis ends: the step returns fmi2Discard and
-//! `leave_time` holds the interpolated time (seed: 2.73 s).
+//! reduced Lagrange equation is integrated with the adaptive Dormand–Prince
+//! 5(4) method of [`rover::ode`] (tolerances `numerics.rtol`,
+//! `numerics.atol`, steps of at most `integration_step`, clipped to land on
+//! every communication point; the proposed step carries over from one call
+//! to the next and is part of the FMU state); the Lagrange multipliers λ1
+//! (wall force on wheel 1), λ2, λ3 (floor forces on wheels 2 and 3) and the
+//! rolling forces μ1..3 are outputs. When λ1 turns negative wheel 1 leaves
+//! the wall, the constraints no longer hold and the analysis ends: the zero
+//! of λ1 is located on the integrator's dense output, the step returns
+//! fmi2Discard there and `leave_time` holds its time (seed: 2.73 s).
 //!
 //! The wheel torques are inputs (defaults: the seed's T_u = 280 N·m,
 //! T_v = T_w = 50 N·m per wheel pair); every other number of the seed's
@@ -20,7 +24,8 @@ use std::sync::OnceLock;
 use fmi2::{
     Causality::*, Environment, Model, ModelDescription, ModelError, ModelInfo, Values, Variable,
 };
-use rover::wall_climb::WallClimbParams;
+use rover::ode;
+use rover::wall_climb::{self, WallClimbParams};
 use serde::{Deserialize, Serialize};
 
 /// Value references (positions in the table).
@@ -57,14 +62,20 @@ pub mod vr {
     pub const DRIVE_WORK: u32 = 28;
     pub const LEAVE_TIME: u32 = 29;
     pub const ON_WALL: u32 = 30;
+    pub const RTOL: u32 = 31;
+    pub const ATOL: u32 = 32;
 }
 
-/// Smallest RK4 step, s: one call may take at most [`WORK_BUDGET`] steps.
+/// Smallest allowed largest step, s: one call may take at most
+/// [`WORK_BUDGET`] steps.
 const MIN_STEP: f64 = 1e-6;
-/// Largest RK4 step, s: coarser steps do not resolve the climb.
-const MAX_STEP: f64 = 0.01;
-/// RK4 steps one fmi2DoStep may take: about 0.9 s of work (an RK4 step of
-/// the reduced equation with its multipliers costs about 19 us).
+/// Largest allowed largest step, s (the step-size control decides below it).
+const MAX_STEP: f64 = 1.0;
+/// Default largest step, s.
+const DEFAULT_STEP: f64 = 0.1;
+/// Integrator steps (accepted or rejected) one fmi2DoStep may take: well
+/// under 0.1 s of work (a Dormand–Prince step of the reduced equation, six
+/// evaluations of θ̈ and one of λ1, costs about 1 us).
 const WORK_BUDGET: u64 = 50_000;
 
 fn description() -> ModelDescription {
@@ -111,7 +122,7 @@ fn description() -> ModelDescription {
         p(M3, "m_3", "kg", s.m3, MASS, "Mass of one bogie link (same tube)"),
         p(MW, "m_w", "kg", s.mw, MASS, "Mass of one wheel: aluminium ring 2700 * pi (r1^2 - r2^2) * 0.5 m"),
         p(THETA0, "theta_0", "rad", theta0, (0.01, std::f64::consts::FRAC_PI_2), "Initial angle of link 1 (from rest); seed: pi/4").display("deg"),
-        p(DT, "integration_step", "s", 2.5e-4, (MIN_STEP, MAX_STEP), "Fixed RK4 step of the reduced equation: at most 0.01 s to resolve the climb, at least 1e-6 s so that a 10 ms communication step is at most 1e4 RK4 steps (about 0.2 s); one call may take at most 5e4"),
+        p(DT, "integration_step", "s", DEFAULT_STEP, (MIN_STEP, MAX_STEP), "Largest step of the adaptive Dormand-Prince 5(4) integrator of the reduced equation (the step-size control of numerics.rtol/atol picks the step below it; steps are clipped at communication points): at least 1e-6 s, so that a 10 ms communication step is at most 1e4 steps; one call may take at most 5e4"),
         torque(T_U, "torque_u", s.t_u, "Drive torque of the wheel-1 pair T_u (seed: 280 N.m)"),
         torque(T_V, "torque_v", s.t_v, "Drive torque of the wheel-2 pair T_v (seed: 50 N.m)"),
         torque(T_W, "torque_w", s.t_w, "Drive torque of the wheel-3 pair T_w (seed: 50 N.m)"),
@@ -128,6 +139,8 @@ fn description() -> ModelDescription {
         out(DRIVE_WORK, "drive_work", "J", "Work done by the motors since the start (equals the energy gain)"),
         Variable::real(LEAVE_TIME, "leave_time", Output, "s", 0.0).describe("Time at which wheel 1 left the wall (lambda1 crossed zero, interpolated); 0 while on the wall"),
         Variable::boolean(ON_WALL, "on_wall", Output, true).describe("Whether wheel 1 is still against the wall"),
+        p(RTOL, "numerics.rtol", "1", DEFAULT_RTOL, (1e-12, 1e-2), "Relative tolerance of the adaptive integrator (per step, of the larger of |theta|, |theta_dot| at its ends; Hairer-Norsett-Wanner I section II.4)"),
+        p(ATOL, "numerics.atol", "1", DEFAULT_ATOL, (1e-14, 1e-2), "Absolute tolerance of the adaptive integrator, in rad for theta and rad/s for theta_dot"),
     ];
     ModelDescription::new(
         ModelInfo {
@@ -146,13 +159,19 @@ fn description() -> ModelDescription {
     .unwrap_or_else(|e| panic!("wall_climb variable table is invalid: {e}"))
 }
 
+/// Default `numerics.rtol`.
+const DEFAULT_RTOL: f64 = 1e-8;
+/// Default `numerics.atol`, rad and rad/s.
+const DEFAULT_ATOL: f64 = 1e-8;
+
 /// The wall-climb model: the seed's parameters, torques read per step.
 pub struct WallClimb {
     params: WallClimbParams,
-    dt: f64,
+    ode: ode::Config,
 }
 
-/// θ, θ̇, the time, the drive work and the leave time.
+/// θ, θ̇, the time, the drive work, the leave time and the integrator's
+/// proposed next step.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ClimbState {
     time: f64,
@@ -160,6 +179,9 @@ pub struct ClimbState {
     theta_dot: f64,
     drive_work: f64,
     leave_time: Option<f64>,
+    /// Step the integrator proposed at the end of the last call (None: the
+    /// first call picks its starting step).
+    h_next: Option<f64>,
 }
 
 impl WallClimb {
@@ -204,7 +226,13 @@ impl Model for WallClimb {
         };
         // integration_step's range [MIN_STEP, MAX_STEP] is declared and
         // enforced at set time by the FMI layer.
-        Ok(WallClimb { params, dt: r(DT) })
+        let ode = ode::Config {
+            rtol: r(RTOL),
+            atol: r(ATOL),
+            h_max: r(DT),
+            max_steps: WORK_BUDGET,
+        };
+        Ok(WallClimb { params, ode })
     }
 
     fn initial_state(&self, values: &Values, start_time: f64) -> Result<ClimbState, ModelError> {
@@ -223,6 +251,7 @@ impl Model for WallClimb {
             theta_dot: 0.0,
             drive_work: 0.0,
             leave_time: None,
+            h_next: None,
         })
     }
 
@@ -239,44 +268,45 @@ impl Model for WallClimb {
             ));
         }
         let p = self.with_torques(values);
-        let n = fmi2::internal_steps(
+        // the fewest steps the largest step allows, against the budget
+        fmi2::internal_steps(
             &format!("a communication step of {h} s"),
             h,
-            self.dt,
+            self.ode.h_max,
             "integration_step",
             WORK_BUDGET,
-        )? as usize;
-        let dt = h / n as f64;
-        let f = |th: f64, w: f64| (w, p.theta_ddot(th, w));
-        let mut lam_prev = p.multipliers(s.theta, s.theta_dot)[0];
-        for k in 0..n {
-            let (th, w) = (s.theta, s.theta_dot);
-            let k1 = f(th, w);
-            let k2 = f(th + 0.5 * dt * k1.0, w + 0.5 * dt * k1.1);
-            let k3 = f(th + 0.5 * dt * k2.0, w + 0.5 * dt * k2.1);
-            let k4 = f(th + dt * k3.0, w + dt * k3.1);
-            s.theta += dt / 6.0 * (k1.0 + 2.0 * k2.0 + 2.0 * k3.0 + k4.0);
-            s.theta_dot += dt / 6.0 * (k1.1 + 2.0 * k2.1 + 2.0 * k3.1 + k4.1);
-            s.drive_work += p.drive_work(th, s.theta);
-            s.time = time + dt * (k + 1) as f64;
-            if !(s.theta.is_finite() && s.theta_dot.is_finite()) {
-                return Err(ModelError::Discard(format!(
-                    "the wall-climb state became non-finite at t = {} s",
-                    s.time
-                )));
-            }
-            let lam = p.multipliers(s.theta, s.theta_dot)[0];
-            if lam_prev > 0.0 && lam <= 0.0 {
-                let t_leave = s.time - dt * lam / (lam - lam_prev);
-                s.leave_time = Some(t_leave);
-                return Err(ModelError::EndedEarly {
-                    message: format!(
-                        "wheel 1 leaves the wall at t = {t_leave:.4} s (lambda1 crossed zero); seed 002 reports 2.73 s"
-                    ),
-                    time: s.time,
-                });
-            }
-            lam_prev = lam;
+        )?;
+        let theta_start = s.theta;
+        let run = wall_climb::advance(
+            &p,
+            time,
+            [s.theta, s.theta_dot],
+            time + h,
+            s.h_next,
+            &self.ode,
+        )
+        .map_err(|e| match e {
+            ode::OdeError::StepSizeUnderflow { t, h } => ModelError::Discard(format!(
+                "the wall-climb integrator's step fell to {h:e} s at t = {t} s (the state or theta'' became non-finite, e.g. a torque far too large for the vehicle)"
+            )),
+            ode::OdeError::Budget { t, steps } => ModelError::Discard(format!(
+                "a communication step of {h} s needs more than the work budget of {steps} integrator steps per call (reached t = {t} s): loosen numerics.rtol / numerics.atol or make the communication step shorter"
+            )),
+        })?;
+        s.theta = run.y[0];
+        s.theta_dot = run.y[1];
+        s.drive_work += p.drive_work(theta_start, s.theta);
+        s.time = run.t;
+        s.h_next = Some(run.h_next);
+        if let Some(ev) = run.event {
+            s.leave_time = Some(ev.t);
+            return Err(ModelError::EndedEarly {
+                message: format!(
+                    "wheel 1 leaves the wall at t = {:.4} s (lambda1 crossed zero, located on the dense output; this call: {} evaluations of theta'', {} steps, {} rejected); seed 002 reports 2.73 s",
+                    ev.t, run.evaluations, run.accepted, run.rejected
+                ),
+                time: ev.t,
+            });
         }
         Ok(())
     }
