@@ -35,6 +35,7 @@ usage: .venv/bin/python tools/bench/wall_climb_vs_scipy.py [--runs 7]
 from __future__ import annotations
 
 import argparse
+import ctypes
 import math
 import re
 import statistics
@@ -104,8 +105,8 @@ def seed_lambda_1(p: dict, th: float, thd: float, thdd: float) -> float:
         + (a * math.sin(gam + th) + c * math.sin(th)) * thdd
 
 
-def scipy_lift_off(rtol: float = 1e-6, atol: float = 1e-6) -> dict:
-    """One solve_ivp(RK45) from rest at θ0 = π/4 to λ1 = 0: lift-off time, evaluations, wall time."""
+def scipy_lift_off(rtol: float = 1e-6, atol: float = 1e-6, method: str = "RK45") -> dict:
+    """One solve_ivp (RK45 unless told) from rest at θ0 = π/4 to λ1 = 0: lift-off time, evaluations, wall time."""
     p = seed_parameters()
     thdd = reduced_equation(p)
     calls = [0]
@@ -119,10 +120,13 @@ def scipy_lift_off(rtol: float = 1e-6, atol: float = 1e-6) -> dict:
 
     lam1.terminal, lam1.direction = True, -1
     t0 = time.perf_counter()
-    sol = solve_ivp(rhs, (0.0, 10.0), [math.pi / 4, 0.0], method="RK45", rtol=rtol, atol=atol, events=lam1)
+    sol = solve_ivp(rhs, (0.0, 10.0), [math.pi / 4, 0.0], method=method, rtol=rtol, atol=atol, events=lam1)
     wall = time.perf_counter() - t0
     return {"lift_off": float(sol.t_events[0][0]), "evaluations": sol.nfev + calls[0], "nfev": sol.nfev,
             "steps": len(sol.t) - 1, "wall": wall}
+
+
+MESSAGES: list[str] = []
 
 
 class FmuLiftOff:
@@ -138,17 +142,19 @@ class FmuLiftOff:
         self.md = read_model_description(str(FMU))
         self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
         self.start = start or {}
-        self.messages: list[str] = []
+        # fmpy's logger proxy forwards every instance's messages to the last
+        # logger registered: one list for all instances (runs are sequential)
+        self.messages = MESSAGES
 
         def logger(env, name, status, category, message):
-            self.messages.append(message.decode())
+            MESSAGES.append(message.decode())
 
         self._logger = fmi2CallbackLoggerTYPE(logger)
         cb = fmi2CallbackFunctions()
         cb.logger = self._logger
         cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
         cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        addLoggerProxy(cb)
+        addLoggerProxy(ctypes.byref(cb))
         self._cb = cb
         self.s = FMU2Slave(guid=self.md.guid, unzipDirectory=extract(str(FMU)),
                            modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName="bench")
@@ -204,7 +210,7 @@ def main() -> None:
     print(f"wall climb to lift-off, {args.runs} interleaved runs (2-core machine shared with other jobs)")
     print(f"  lift-off: scipy RK45 {sc['lift_off']:.6f} s, FMU (rtol 1e-6) {fl['lift_off']:.6f} s, "
           f"FMU defaults {fd['lift_off']:.6f} s; seed 002: 2.73 s; "
-          f"|FMU - scipy| = {abs(fl['lift_off'] - sc['lift_off']) * 1e3:.4f} ms (must be <= 1 ms)")
+          f"|FMU - scipy| = {abs(fl['lift_off'] - sc['lift_off']):.1e} s (must be <= 1 ms)")
     print(f"  evaluations: scipy {sc['evaluations']} (nfev {sc['nfev']} + event, {sc['steps']} steps); "
           f"FMU (rtol 1e-6) {fl['evaluations']} ({fl['steps']} steps, {fl['rejected']} rejected); "
           f"FMU defaults {fd['evaluations']} ({fd['steps']} steps, {fd['rejected']} rejected)")
