@@ -162,10 +162,25 @@
 //! search (the terrain's height at ~20 points per wheel), the kinematics and
 //! mass matrix, and one contact-law evaluation per wheel.
 //!
-//! MER runs at 2 ms: `examples/robustness.rs` (48 runs of 40 s on split
-//! sinusoids, 1–8 rad/s, with and without steering) has no tip-over with
-//! Pacejka or Coulomb at 2 ms and reuse 10, and the distances agree with
-//! the 1 ms runs to 0.14 m in up to 25 m. Tohoku stays at 1 ms: on the same
+//! **Issue 10** (per-step cost and the MER step): the mass matrix sums the
+//! block of the six chassis columns as one composite rigid body about the
+//! chassis centre (`Σm`, first moment, parallel-axis inertia; Featherstone,
+//! *Rigid Body Dynamics Algorithms*, 2008, §2.13, §6.2) and forms only the
+//! joint columns body by body (checked against the dense `Σ JᵀMJ` in
+//! `model::tests`); the evaluation lives in one scratch buffer per
+//! communication step (no allocation, the cached contact Jacobian read in
+//! place, the joint damping kept as a diagonal), and `outputs` takes the
+//! wheel centres from its own evaluation instead of a second kinematics
+//! pass. Same step: MER Pacejka flat 90 → 104, Tohoku Pacejka flat
+//! 53 → 60 (`examples/rtf.rs`, medians of 5 interleaved runs on the loaded
+//! 2-core machine).
+//!
+//! MER runs at 5 ms (two internal steps per 10 ms call; 2 ms before):
+//! `examples/robustness.rs` (72 runs of 40 s on split sinusoids, of which
+//! 60 place, 0.6–5 rad/s, with and without steering) has no tip-over with
+//! Pacejka or Coulomb at 5 ms and reuse 10, and the distances agree with
+//! the 1 ms runs to 0.42 m (Pacejka; Coulomb 0.19 m; mean 0.02 m) in up to
+//! 25 m (at 2 ms: 0.21 m). 10 ms tips over in 7 of the Pacejka runs. Tohoku stays at 1 ms: on the same
 //! sweep (scaled to its size) its Pacejka runs tip over in 6 of 48 runs
 //! already at 1 ms with a fresh Jacobian (8 with reuse 5, 14 at 2 ms;
 //! Coulomb: 1 at 2 ms). The traced failure (5 mm / 0.5 m split sinusoid,
