@@ -2,8 +2,12 @@
 //! one 10 ms communication step (set the wheel-speed command, fmi2DoStep,
 //! read every Real output) on flat and on bumpy (sinusoidal) terrain, for
 //! each contact model. Real-time factor = 10 ms / (time per iteration).
+//! Group `<rover>_init`: fmi2Instantiate, the start values, setup and
+//! fmi2Enter/ExitInitializationMode (the rover brought to rest on the ground)
+//! and fmi2FreeInstance, per contact model on flat ground.
 
 use std::hint::black_box;
+use std::time::Duration;
 
 use contact_registry::ContactChoice;
 use criterion::{Criterion, criterion_group, criterion_main};
@@ -51,5 +55,33 @@ fn rover(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, rover);
+fn init(c: &mut Criterion) {
+    for id in ["rover_mer", "rover_tohoku"] {
+        let fmu = load(id);
+        let mut group = c.benchmark_group(format!("{id}_init"));
+        group.sample_size(10);
+        group.warm_up_time(Duration::from_millis(500));
+        group.measurement_time(Duration::from_secs(2));
+        for (choice, name, _) in ContactChoice::ALL
+            .iter()
+            .filter(|(c, _, _)| *c != ContactChoice::Plugin)
+        {
+            group.bench_function(format!("flat/{name}/initialize"), |b| {
+                b.iter(|| {
+                    black_box(initialized(
+                        &fmu,
+                        &[
+                            ("contact.model", *choice as i32),
+                            ("terrain.profile", 1),
+                            ("motor.mode", 2),
+                        ],
+                    ))
+                })
+            });
+        }
+        group.finish();
+    }
+}
+
+criterion_group!(benches, rover, init);
 criterion_main!(benches);

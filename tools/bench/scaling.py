@@ -1,0 +1,148 @@
+#!/usr/bin/env python3
+"""Scaling of the rover FMU (issue 10, item 6), MER rover, Pacejka, flat
+ground, 10 ms communication step, wheel-speed command 1 rad/s, every default
+output written to CSV through `fmu-run`:
+
+1. cost linear in simulated time: runs of 10, 20 and 40 s; the stepping wall
+   time per simulated second (from fmu-run's "wall time:" line) should not
+   grow with the length;
+2. N instances on N processes: 1 and 2 fmu-run processes started together
+   (each 20 s simulated); throughput = simulated seconds of all processes /
+   wall time until the last one ends (measured here, process start and
+   initialization included) and from the stepping times alone; on a 2-core
+   machine the ratio should be ~2;
+3. memory per instance: a host process (fmpy) with 1, 2 and 8 instances of
+   rover_mer instantiated and initialized; resident set size (psutil) after
+   the library is loaded and after the instances are initialized; the
+   increment per instance is the slope between 1 and 8.
+
+Runs are interleaved and repeated; medians with min-max are printed.
+
+usage: .venv/bin/python tools/bench/scaling.py [--repeats 5] [--runner PATH] [--fmu PATH]
+"""
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from runner_rtf import PHASES, ROOT, arguments, fmt
+
+
+def command(runner: Path, fmu: Path, stop: float, out: Path) -> list[str]:
+    return [str(runner), str(fmu), "--start", "0", "--stop", str(stop), "--step", "0.01",
+            "--set", "contact.model=pacejka", "--set", "terrain.profile=flat",
+            "--set", "motor.mode=speed", "--set", "cmd.speed.all=1", "--output", str(out)]
+
+
+def stepping_time(stderr: str) -> float:
+    m = PHASES.search(stderr)
+    if not m:
+        raise SystemExit(f"no 'wall time:' line (a current fmu-run is needed):\n{stderr}")
+    return float(m.group(3))
+
+
+def run_batch(runner: Path, fmu: Path, stop: float, n: int, tmp: Path) -> tuple[float, list[float]]:
+    """n processes started together: (wall time of the batch, stepping times)."""
+    t0 = time.perf_counter()
+    procs = [subprocess.Popen(command(runner, fmu, stop, tmp / f"out{i}.csv"),
+                              stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+             for i in range(n)]
+    errs = [p.communicate()[1] for p in procs]
+    wall = time.perf_counter() - t0
+    for p, e in zip(procs, errs):
+        if p.returncode != 0:
+            raise SystemExit(f"fmu-run failed ({p.returncode}):\n{e}")
+    return wall, [stepping_time(e) for e in errs]
+
+
+MEMORY_CHILD = r"""
+import json, sys, psutil
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave
+path, n = sys.argv[1], int(sys.argv[2])
+md = read_model_description(path)
+d = extract(path)
+proc = psutil.Process()
+slaves = []
+rss = {}
+for i in range(n):
+    s = FMU2Slave(guid=md.guid, unzipDirectory=d, modelIdentifier=md.coSimulation.modelIdentifier,
+                  instanceName=f"i{i}")
+    s.instantiate()
+    if i == 0:
+        rss["loaded"] = proc.memory_info().rss
+    s.setupExperiment(startTime=0.0)
+    s.enterInitializationMode()
+    s.exitInitializationMode()
+    slaves.append(s)
+rss["initialized"] = proc.memory_info().rss
+print(json.dumps(rss))
+"""
+
+
+def memory(fmu: Path, n: int) -> dict:
+    p = subprocess.run([sys.executable, "-c", MEMORY_CHILD, str(fmu), str(n)],
+                       capture_output=True, text=True)
+    if p.returncode != 0:
+        raise SystemExit(f"memory probe failed:\n{p.stderr}")
+    return json.loads(p.stdout.strip().splitlines()[-1])
+
+
+def main() -> None:
+    ap = arguments(__doc__)
+    ap.add_argument("--fmu", type=Path, default=ROOT / "target" / "fmu" / "rover_mer.fmu")
+    args = ap.parse_args()
+    lengths = [10.0, 20.0, 40.0]
+    per_second: dict[float, list[float]] = {s: [] for s in lengths}
+    batch: dict[int, list[tuple[float, list[float]]]] = {1: [], 2: []}
+    mem: dict[int, list[dict]] = {1: [], 2: [], 8: []}
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        for rep in range(args.repeats):
+            for stop in lengths:
+                _, (step,) = run_batch(args.runner, args.fmu, stop, 1, tmp)
+                per_second[stop].append(step / stop)
+            for n in (1, 2):
+                batch[n].append(run_batch(args.runner, args.fmu, 20.0, n, tmp))
+            for n in mem:
+                mem[n].append(memory(args.fmu, n))
+            print(f"repeat {rep + 1}/{args.repeats} done", file=sys.stderr)
+
+    print(f"MER rover, Pacejka, flat, 10 ms step, all default outputs to CSV; "
+          f"median (min-max) of {args.repeats} interleaved repeats")
+    print("\n1. Cost against simulated time (fmu-run stepping wall time per simulated second)")
+    for stop in lengths:
+        v = [x * 1e3 for x in per_second[stop]]
+        print(f"   {stop:4.0f} s run: {fmt(v, '.2f')} ms per simulated s")
+    ratio = [a / b for a, b in zip(per_second[40.0], per_second[10.0])]
+    print(f"   40 s / 10 s cost per simulated second: {fmt(ratio, '.2f')} (1 = linear)")
+
+    print("\n2. N processes at once, 20 s simulated each")
+    thr_wall = {n: [n * 20.0 / w for w, _ in batch[n]] for n in batch}
+    thr_step = {n: [sum(20.0 / s for s in steps) for _, steps in batch[n]] for n in batch}
+    for n in batch:
+        print(f"   {n} process{'es' if n > 1 else ''}: {fmt(thr_wall[n], '.0f')} simulated s per wall s "
+              f"(batch wall time); {fmt(thr_step[n], '.0f')} from the stepping times")
+    r_wall = [b / a for a, b in zip(thr_wall[1], thr_wall[2])]
+    r_step = [b / a for a, b in zip(thr_step[1], thr_step[2])]
+    print(f"   throughput ratio 2 : 1 processes: {fmt(r_wall, '.2f')} (batch wall), "
+          f"{fmt(r_step, '.2f')} (stepping); target ~2")
+
+    print("\n3. Memory of a host process (fmpy) with N instances of rover_mer initialized (RSS)")
+    for n in mem:
+        ini = [m["initialized"] / 2**20 for m in mem[n]]
+        print(f"   {n} instance{'s' if n > 1 else ' '}: {fmt(ini, '.1f')} MiB")
+    loaded = [m["loaded"] / 2**20 for m in mem[1]]
+    first = [(m["initialized"] - m["loaded"]) / 2**20 for m in mem[1]]
+    slope = [(b["initialized"] - a["initialized"]) / 7 / 2**10 for a, b in zip(mem[1], mem[8])]
+    print(f"   after loading the library and instantiating one: {fmt(loaded, '.1f')} MiB; "
+          f"initializing it adds {fmt(first, '.2f')} MiB")
+    print(f"   increment per further instance (8 vs 1, / 7): {fmt(slope, '.0f')} KiB")
+
+
+if __name__ == "__main__":
+    main()
