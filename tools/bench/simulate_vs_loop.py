@@ -99,6 +99,53 @@ def simulate(fmu: peers.FmpyRover, contact: str, mode: str) -> tuple[float, floa
     return init, t1 - t0, float(res["chassis.x"][-1])
 
 
+def breakdown(fmu: peers.FmpyRover, repeats: int) -> None:
+    """Where simulate_fmu's extra time goes, each part timed apart (median of
+    ``repeats``): per call, reading (and schema-validating) the model
+    description, unzipping to a temporary directory and deleting it, building
+    the result array; per step, fmpy's Recorder.sample against the loop's
+    getReal + getBoolean of every output, and against the FMU's fmi2GetReal of
+    the Real outputs called through raw ctypes."""
+    import ctypes
+    import shutil
+
+    from fmpy import extract, read_model_description
+    from fmpy.simulation import Recorder
+
+    def med(fn, n=1):
+        xs = []
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            for _ in range(n):
+                fn()
+            xs.append((time.perf_counter() - t0) / n)
+        return statistics.median(xs)
+
+    path = str(fmu.path)
+    print("where simulate_fmu's time goes (each part timed apart):")
+    print(f"  read_model_description, validate=True:  {med(lambda: read_model_description(path, validate=True)) * 1e3:.1f} ms")
+    print(f"  read_model_description, validate=False: {med(lambda: read_model_description(path, validate=False)) * 1e3:.1f} ms")
+    print(f"  extract to a temporary directory + delete it: {med(lambda: shutil.rmtree(extract(path))) * 1e3:.1f} ms")
+    s = fmu.slave({"contact.model": peers.CONTACT["pacejka"], "terrain.profile": 1, "motor.mode": 2})
+    s.doStep(0.0, peers.STEP)
+    md = fmu.md
+    reals = [v.valueReference for v in md.modelVariables if v.causality == "output" and v.type == "Real"]
+    bools = [v.valueReference for v in md.modelVariables if v.causality == "output" and v.type == "Boolean"]
+    n = 1000
+    rec = Recorder(fmu=s, modelDescription=md, variableNames=None, interval=peers.STEP)
+    per = med(lambda: rec.sample(0.0, force=True), n)
+    rec.rows = rec.rows[: n + 1]
+    print(f"  Recorder.sample (every output): {per * 1e6:.0f} us/step; Recorder.result() of {len(rec.rows)} rows: {med(rec.result) * 1e3:.1f} ms")
+    print(f"  the loop's getReal({len(reals)}) + getBoolean({len(bools)}): {med(lambda: (s.getReal(reals), s.getBoolean(bools)), n) * 1e6:.0f} us/step")
+    print(f"  fmpy getReal of 3 outputs: {med(lambda: s.getReal(reals[:3]), n) * 1e6:.0f} us/step")
+    vr = (ctypes.c_uint * len(reals))(*reals)
+    val = (ctypes.c_double * len(reals))()
+    raw = s.dll.fmi2GetReal
+    print(f"  the FMU's fmi2GetReal({len(reals)}) through raw ctypes: {med(lambda: raw(s.component, vr, len(reals), val), n) * 1e6:.0f} us/step")
+    s.terminate()
+    s.freeInstance()
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=5)
@@ -149,6 +196,7 @@ def main() -> int:
                 f"| {peers.summary([x[1] for x in xs], '{:.3f}')} | {peers.STOP / tot:.0f} "
                 f"| {ratio:.2f} | {tot / loop_total:.2f} | {xs[0][2]:.4f} |"
             )
+    breakdown(fmu, args.repeats)
     print(f"target: simulate_fmu within 1.3x of the bare step loop; worst default-case ratio to the loop's stepping: {worst:.2f}")
     print("at the end: " + peers.machine())
     return 0
