@@ -145,6 +145,10 @@ def main() -> int:
                 failed.append((t, c, d_ours, d_mj))
     init = {t: peers.summary([x.init * 1e3 for c in CONTACTS for x in runs[("ours fmpy", t, c)]], "{:.0f}") for t in TERRAINS}
     print(f"ours: initialization (fmi2Instantiate .. fmi2ExitInitializationMode, fmpy) ms: {init}")
+    init_rn = {
+        t: peers.summary([x.init * 1e3 for c in CONTACTS for x in runs[("ours runner", t, c)]], "{:.0f}") for t in TERRAINS
+    }
+    print(f"ours: initialization printed by fmu-run, ms: {init_rn}")
     for t in TERRAINS:
         print(f"MuJoCo {t}: contacts at the end {runs[('mujoco chosen', t, '')][0].extra['ncon']}")
     if failed:
