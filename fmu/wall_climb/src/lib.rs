@@ -73,9 +73,10 @@ const MIN_STEP: f64 = 1e-6;
 const MAX_STEP: f64 = 1.0;
 /// Default largest step, s.
 const DEFAULT_STEP: f64 = 0.1;
-/// Integrator steps (accepted or rejected) one fmi2DoStep may take: well
-/// under 0.1 s of work (a Dormand–Prince step of the reduced equation, six
-/// evaluations of θ̈ and one of λ1, costs about 1 us).
+/// Integrator steps (accepted or rejected) one fmi2DoStep may take: about
+/// 0.15 s of work (a Dormand–Prince step of the reduced equation, six
+/// evaluations of θ̈ and one of λ1, costs about 3 us: a 10 ms step at
+/// `integration_step` = 1 us, 10 000 steps, takes 28 ms).
 const WORK_BUDGET: u64 = 50_000;
 
 fn description() -> ModelDescription {
