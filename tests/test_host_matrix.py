@@ -664,9 +664,6 @@ def test_host_gives_the_reference_outputs(ident, host):
 
 #: FMUs whose outputs legitimately move more than REL_TOL when h moves by ulps, with the reason.
 ULP_SENSITIVITY = {
-    "wall_climb": (5e-6, "lambda_* and mu_* are central second differences of the positions with hd = 1e-5 "
-                         "(crates/rover/src/wall_climb.rs, multipliers): round-off of order 1e-16 in theta comes "
-                         "out of them as ~1e-6 relative; measured 0.9e-6 to 1.1e-6 (lambda_1), theta ~1e-9"),
     "tracked_vehicle": (2e-8, "curvature = yaw rate / forward speed while the vehicle accelerates from rest: the "
                               "quotient of two small numbers amplifies 1 ulp of h to 2.5e-9 (ns grid) and 5.3e-9 "
                               "(h + 1 ulp) relative in the first steps (the worst output). Measured "
