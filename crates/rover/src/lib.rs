@@ -207,6 +207,7 @@
 //! ```
 #![forbid(unsafe_code)]
 
+pub mod equilibrium;
 mod ground;
 mod kin;
 mod model;

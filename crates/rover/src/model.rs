@@ -1039,7 +1039,68 @@ impl Rover {
     }
 
     /// Places the rover at rest on the terrain at `(x, y)` with heading `yaw`
-    /// (rad), all wheels touching and the suspension in static equilibrium.
+    /// (rad), in static equilibrium: the static solve of
+    /// [`crate::equilibrium`] (chassis height, roll, pitch, differential and
+    /// bogie angles such that gravity and the contact normal forces balance,
+    /// the tangential contact forces off; `x`, `y`, `yaw` as given). The
+    /// result has zero velocities, zero controller integrals and time 0.
+    ///
+    /// # Errors
+    /// [`RoverError::InvalidInput`] for a non-finite position or heading;
+    /// [`RoverError::NoEquilibrium`] if the solve finds no equilibrium (see
+    /// [`crate::equilibrium`]); contact-model errors.
+    pub fn initial_state(&self, x: f64, y: f64, yaw: f64) -> Result<RoverState, RoverError> {
+        Ok(self.static_equilibrium(x, y, yaw)?.state)
+    }
+
+    /// [`Rover::initial_state`] with the solver's record (residual,
+    /// iterations, normal forces).
+    ///
+    /// # Errors
+    /// As [`Rover::initial_state`].
+    pub fn static_equilibrium(
+        &self,
+        x: f64,
+        y: f64,
+        yaw: f64,
+    ) -> Result<crate::equilibrium::Equilibrium, RoverError> {
+        check_start(x, y, yaw)?;
+        crate::equilibrium::solve(self, x, y, yaw)
+    }
+
+    /// The static solve's only access to the dynamics: generalized forces at
+    /// `st` at rest (zero velocities) with the tangential contact forces off
+    /// and the contact law seeing the wheel at rest, as in
+    /// [`Rover::settle_dynamically`] (a zero-stiffness pin, so no pin force).
+    pub(crate) fn static_forces(
+        &self,
+        st: &RoverState,
+    ) -> Result<crate::equilibrium::StaticForces, RoverError> {
+        let settle = Settle {
+            target: [st.position[0], st.position[1]],
+            yaw: 0.0,
+            alpha: 0.0,
+            omega: 0.0,
+        };
+        let ev = self.evaluate(st, &RoverInput::default(), Jac::No, Some(&settle))?;
+        let mut depth = [None; 6];
+        let mut normal = [0.0; 6];
+        for (i, cs) in ev.contacts.iter().enumerate() {
+            for c in cs.iter().flatten() {
+                depth[i] = Some(depth[i].map_or(c.ground.depth, |d: f64| d.max(c.ground.depth)));
+                normal[i] += c.out.normal_force;
+            }
+        }
+        Ok(crate::equilibrium::StaticForces {
+            force: std::array::from_fn(|k| ev.force[k]),
+            depth,
+            normal,
+        })
+    }
+
+    /// The former initialization, kept as the reference the static solve is
+    /// tested against (`tests/equilibrium.rs`), not used by
+    /// [`Rover::initial_state`]: places the rover at rest by simulating.
     ///
     /// Procedure: zero suspension angles and roll/pitch, chassis height such
     /// that the highest ground point under a wheel centre is touched; then the
@@ -1050,16 +1111,8 @@ impl Rover {
     /// damping (8 1/s), until every
     /// velocity is below 1e-7 (at most 30 s of simulated time). The result has
     /// zero velocities, zero controller integrals and time 0.
-    pub fn initial_state(&self, x: f64, y: f64, yaw: f64) -> Result<RoverState, RoverError> {
-        for (name, v) in [("x", x), ("y", y), ("yaw", yaw)] {
-            if !v.is_finite() {
-                return Err(RoverError::InvalidInput {
-                    name,
-                    value: v,
-                    rule: "initial position must be finite",
-                });
-            }
-        }
+    pub fn settle_dynamically(&self, x: f64, y: f64, yaw: f64) -> Result<RoverState, RoverError> {
+        check_start(x, y, yaw)?;
         let q = UnitQuaternion::from_euler_angles(0.0, 0.0, yaw);
         let mut st = RoverState {
             time: 0.0,
@@ -1100,6 +1153,20 @@ impl Rover {
         }
         Err(RoverError::NoEquilibrium { x, y })
     }
+}
+
+/// The start position and heading of [`Rover::initial_state`] must be finite.
+fn check_start(x: f64, y: f64, yaw: f64) -> Result<(), RoverError> {
+    for (name, v) in [("x", x), ("y", y), ("yaw", yaw)] {
+        if !v.is_finite() {
+            return Err(RoverError::InvalidInput {
+                name,
+                value: v,
+                rule: "initial position must be finite",
+            });
+        }
+    }
+    Ok(())
 }
 
 fn check_state_finite(s: &RoverState) -> Result<(), RoverError> {
