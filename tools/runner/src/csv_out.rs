@@ -48,14 +48,29 @@ pub fn push_f64(out: &mut Vec<u8>, v: f64) {
         let _ = write!(out, "{v}");
         return;
     }
-    let mut buffer = ryu::Buffer::new();
-    let s = buffer.format_finite(v).as_bytes();
-    let Some(e) = s.iter().position(|&b| b == b'e') else {
-        // Ryū's positional forms: `ddd.0`, `dd.ddd`, `0.000ddd` (with a sign).
-        // Display writes the same but without the `.0` of integers.
-        out.extend_from_slice(s.strip_suffix(b".0").unwrap_or(s));
+    // Ryū writes straight into `out` (at most 24 bytes); its positional forms
+    // `ddd.0`, `dd.ddd`, `0.000ddd` (with a sign) are Display's but for the
+    // `.0` of integers.
+    let start = out.len();
+    out.reserve(24);
+    // SAFETY: `out` has room for 24 more bytes, the most `format64` writes
+    // (its documented contract), and it returns how many it wrote, all
+    // initialized ASCII.
+    unsafe {
+        let written = ryu::raw::format64(v, out.as_mut_ptr().add(start));
+        out.set_len(start + written);
+    }
+    let Some(e) = out[start..].iter().position(|&b| b == b'e') else {
+        if out.ends_with(b".0") {
+            out.truncate(out.len() - 2);
+        }
         return;
     };
+    let mut copy = [0u8; 24];
+    let len = out.len() - start;
+    copy[..len].copy_from_slice(&out[start..]);
+    out.truncate(start);
+    let s = &copy[..len];
     // Ryū's exponential form: `[-]d[.ddd]e[-]NN`, value d.ddd × 10^NN.
     let (mantissa, exponent) = (&s[..e], &s[e + 1..]);
     let (negative, mantissa) = match mantissa.split_first() {
