@@ -97,15 +97,12 @@ const MAX_TORQUE: f64 = 1e5;
 const MAX_WHEEL_SPEED: f64 = 1e3;
 /// Smallest `numerics.max_step`, s (the Tohoku and ED4060 defaults): one
 /// internal step costs up to about 0.2 ms (Bekker-Wong), so a 10 ms
-/// communication step is at most 10 of them (2 ms), and the settling at
-/// initialization (0.5 .. 30 s of simulated time, 500 .. 30 000 steps)
-/// takes at most about 3 s, typically 0.1 .. 1 s.
+/// communication step is at most 10 of them (2 ms). Initialization is a
+/// static solve (`rover::equilibrium`, tens of force evaluations, no time
+/// stepping), independent of the step.
 const MIN_STEP: f64 = 1e-3;
 /// Internal steps one fmi2DoStep may take (about 1 s of work).
 const STEP_BUDGET: u64 = 5_000;
-/// Internal steps the settling at initialization may take: 30 s of
-/// simulated time at the smallest `numerics.max_step`.
-const SETTLE_BUDGET: u64 = 30_000;
 
 /// Every Real rover parameter (seed 000 names for the suspension geometry).
 const PARAMS: &[Field<RoverParams>] = &[
@@ -998,20 +995,14 @@ impl<P: Preset> Model for RoverFmu<P> {
             values.real(L.init + 1),
             values.real(L.init + 2),
         );
-        let max_step = self.rover.params().numerics.max_step;
-        fmi2::internal_steps(
-            "settling the rover at initialization (up to 30 s of simulated time)",
-            30.0,
-            max_step,
-            "numerics.max_step",
-            SETTLE_BUDGET,
-        )
-        .map_err(|e| ModelError::Invalid(e.to_string()))?;
+        // the static solve (rover::equilibrium); whatever stops it is a start
+        // the terrain cannot carry, named by the start position
         let mut state = self.rover.initial_state(x, y, yaw).map_err(|e| match e {
-            RoverError::TippedOver { .. } | RoverError::NonFinite { .. } => {
-                ModelError::Invalid(format!("the rover cannot be placed on the terrain at init.x = {x} m, init.y = {y} m: {e}"))
-            }
-            e => rover_error(e),
+            RoverError::Contact(contact::ContactError::Plugin { .. }) => rover_error(e),
+            e => ModelError::Invalid(format!(
+                "the rover cannot be placed on the terrain at init.x = {x} m, init.y = {y} m, \
+                 init.yaw = {yaw} rad: {e}"
+            )),
         })?;
         let speed = values.real(L.init + 3);
         if speed != 0.0 {
