@@ -178,9 +178,14 @@
 //! MER runs at 5 ms (two internal steps per 10 ms call; 2 ms before):
 //! `examples/robustness.rs` (72 runs of 40 s on split sinusoids, of which
 //! 60 place, 0.6–5 rad/s, with and without steering) has no tip-over with
-//! Pacejka or Coulomb at 5 ms and reuse 10, and the distances agree with
-//! the 1 ms runs to 0.42 m (Pacejka; Coulomb 0.19 m; mean 0.02 m) in up to
-//! 25 m (at 2 ms: 0.21 m). 10 ms tips over in 7 of the Pacejka runs. Tohoku stays at 1 ms: on the same
+//! Pacejka or Coulomb at 5 ms and reuse 10; the distances driven agree with
+//! the 1 ms runs to 0.027 m on average (Coulomb 0.013 m), at most 0.66 m of
+//! 19 m in the fastest run on 6 cm / 0.5 m waves (Coulomb at most 0.12 m;
+//! at 2 ms: mean 0.006 m, at most 0.21 m). At 5 ms that run is sensitive to
+//! rounding: the same run differs by 1.1 m between two builds whose mass
+//! matrices differ only in summation order (at 1 ms by 0.03 m), so its
+//! 0.66 m is trajectory sensitivity more than step error. 10 ms tips over in
+//! 7 of the Pacejka runs. Tohoku stays at 1 ms: on the same
 //! sweep (scaled to its size) its Pacejka runs tip over in 6 of 48 runs
 //! already at 1 ms with a fresh Jacobian (8 with reuse 5, 14 at 2 ms;
 //! Coulomb: 1 at 2 ms). The traced failure (5 mm / 0.5 m split sinusoid,
