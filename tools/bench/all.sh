@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# Every benchmark of issue 10 in one run, each printing its targets next to the
+# measured value and the peer's (MuJoCo, scipy, numpy, the old figures):
+#   bash tools/bench/all.sh            # after `bash tools/demo.sh` (FMUs built, .venv ready)
+# Writes the printed tables to out/bench/<name>.txt as well. Benchmarks, not
+# tests: timings depend on the machine and its load (the first line of each
+# file says what the load average was).
+set -euo pipefail
+ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
+cd "$ROOT"
+PY=.venv/bin/python
+OUT=out/bench
+mkdir -p "$OUT"
+cargo build --release --quiet -p fmu-runner
+run() {
+  local name=$1; shift
+  echo "== $name: $*"
+  { echo "# $(date -u +%FT%TZ), load average $(cut -d' ' -f1-3 /proc/loadavg), $(nproc) cores: $*"; "$@"; } 2>&1 | tee "$OUT/$name.txt"
+}
+run contact_eval cargo bench --quiet -p contact-registry
+run wong_reece_numpy $PY tools/bench/wong_reece_numpy.py
+run runner_rtf $PY tools/bench/runner_rtf.py --repeats 5
+run rover_vs_mujoco $PY tools/bench/rover_vs_mujoco.py --repeats 5
+run simulate_vs_loop $PY tools/bench/simulate_vs_loop.py --repeats 5
+run wall_climb_vs_scipy $PY tools/bench/wall_climb_vs_scipy.py --runs 7
+run scaling $PY tools/bench/scaling.py --repeats 5
+echo "tables in $OUT/"
