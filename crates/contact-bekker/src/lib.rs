@@ -197,6 +197,7 @@ use contact::{ContactError, ContactInput, ContactModel, ContactOutput, Soil, Soi
 use serde::{Deserialize, Serialize};
 
 mod closed_form;
+mod fastmath;
 
 pub use closed_form::{
     bekker_compaction_resistance, bekker_plate_sinkage, bekker_pressure, bekker_static_sinkage,
@@ -218,7 +219,7 @@ pub const MIN_QUADRATURE_ORDER: usize = 2;
 /// Largest accepted `quadrature_order` (points per sub-interval).
 pub const MAX_QUADRATURE_ORDER: usize = 64;
 /// Default `quadrature_order`, chosen by the convergence study in the crate docs.
-pub const DEFAULT_QUADRATURE_ORDER: usize = 12;
+pub const DEFAULT_QUADRATURE_ORDER: usize = 8;
 
 /// Largest accepted slip-sinkage coefficient `n1`: with `|s| ≤ 1` the
 /// exponent grows by at most 2, which keeps `n0 + n1` inside the range of
@@ -392,17 +393,181 @@ struct Kinematics {
 #[derive(Debug, Clone)]
 pub struct BekkerWong {
     params: BekkerWongParams,
-    rule: GaussLegendre,
+    /// Nodes and weights of the substituted rule on `u ∈ [0, 1]` (crate docs,
+    /// "Quadrature"): `u²` and `2u·w/2`.
+    graded: Vec<(f64, f64)>,
+    /// Plain Gauss–Legendre nodes and weights on `[0, 1]`, for the pieces of
+    /// a split arc that touch no stress edge.
+    plain: Vec<(f64, f64)>,
     tan_phi: f64,
     lateral_k: f64,
+}
+
+/// Everything one stress evaluation needs, fixed for one sinkage.
+#[derive(Debug, Clone, Copy)]
+struct Arc {
+    r: f64,
+    theta_f: f64,
+    sin_f: f64,
+    cos_f: f64,
+    theta_m: f64,
+    theta_r: f64,
+    /// `k·rⁿ`.
+    k_rn: f64,
+    n: f64,
+    cohesion: f64,
+    tan_phi: f64,
+    kx: f64,
+    ky: f64,
+    rho: f64,
+    lateral_ratio: f64,
+}
+
+/// One batch of quadrature nodes: angle, its sine and cosine, the normal
+/// stress there and the weight (including the arc length).
+struct Nodes {
+    theta: [f64; fastmath::BATCH],
+    sin: [f64; fastmath::BATCH],
+    cos: [f64; fastmath::BATCH],
+    sigma: [f64; fastmath::BATCH],
+    w: [f64; fastmath::BATCH],
+}
+
+impl Nodes {
+    fn new() -> Self {
+        Nodes {
+            theta: [0.0; fastmath::BATCH],
+            sin: [0.0; fastmath::BATCH],
+            cos: [0.0; fastmath::BATCH],
+            sigma: [0.0; fastmath::BATCH],
+            w: [0.0; fastmath::BATCH],
+        }
+    }
+
+    /// Sines and cosines of the first `len` angles.
+    #[inline(always)]
+    fn trig(&mut self, len: usize) {
+        for i in 0..len {
+            (self.sin[i], self.cos[i]) = fastmath::sin_cos(self.theta[i]);
+        }
+    }
+}
+
+impl Arc {
+    /// Normal stresses at the local depths `r(cos θ − cos θf)` given the
+    /// cosines (the front law; the rear law passes its equivalent angles').
+    #[inline(always)]
+    fn sigmas(&self, cos: &[f64], sigma: &mut [f64]) {
+        if self.n == 1.0 {
+            for (s, c) in sigma.iter_mut().zip(cos) {
+                *s = self.k_rn * (c - self.cos_f).max(0.0);
+            }
+        } else {
+            for (s, c) in sigma.iter_mut().zip(cos) {
+                *s = self.k_rn * fastmath::pow(c - self.cos_f, self.n);
+            }
+        }
+    }
+
+    /// Adds the weighted stresses at the nodes `theta` (sines, cosines,
+    /// normal stresses, weights alongside) to the six integrals ∫σcos,
+    /// ∫σsin, ∫τcos, ∫τsin, ∫τ, ∫τy.
+    #[inline(always)]
+    fn add(&self, acc: &mut [f64; 6], node: &Nodes, len: usize) {
+        let mut sum = [0.0_f64; 6];
+        let (inv_kx, inv_ky) = (1.0 / self.kx, 1.0 / self.ky);
+        let lateral = self.lateral_ratio > 0.0;
+        for i in 0..len {
+            let (theta, sin_t, cos_t, sigma, w) = (
+                node.theta[i],
+                node.sin[i],
+                node.cos[i],
+                node.sigma[i],
+                node.w[i],
+            );
+            let strength = self.cohesion + sigma * self.tan_phi;
+            let j = self.r * ((self.theta_f - theta) - self.rho * (self.sin_f - sin_t));
+            let tau = (strength * (1.0 - fastmath::exp(-j.abs() * inv_kx))).copysign(j);
+            let tau_y = if lateral {
+                let jy = self.r * self.lateral_ratio * (self.theta_f - theta);
+                strength * (1.0 - fastmath::exp(-jy * inv_ky))
+            } else {
+                0.0
+            };
+            let ws = w * sigma;
+            let wt = w * tau;
+            sum[0] += ws * cos_t;
+            sum[1] += ws * sin_t;
+            sum[2] += wt * cos_t;
+            sum[3] += wt * sin_t;
+            sum[4] += wt;
+            sum[5] += w * tau_y;
+        }
+        for (a, s) in acc.iter_mut().zip(sum) {
+            *a += s;
+        }
+    }
+
+    /// The angle in `(−θr, θf)` where the shear displacement `j` changes
+    /// sign, if any. Only a braked wheel (`ρ > 1`) sunk past
+    /// `θc = acos(1/ρ)` has one: `j(θf) = 0` and `j′ = r(ρ cos θ − 1)`, so `j`
+    /// falls from `θc` to `θf` (positive just behind the entry) and rises on
+    /// `(−θc, θc)`; the root is on that rising branch. There `τ` has a jump
+    /// in its second derivative (`1 − e^(−|j|/K)` with the sign of `j`)
+    /// inside a layer of width `K/|j′|`, which the quadrature must not
+    /// straddle. Bisection safeguarded Newton to 1e-12 rad.
+    fn shear_sign_change(&self) -> Option<f64> {
+        if self.rho <= 1.0 {
+            return None;
+        }
+        let theta_c = (1.0 / self.rho).acos();
+        if self.theta_f <= theta_c {
+            return None;
+        }
+        let g = |t: f64| (self.theta_f - t) - self.rho * (self.sin_f - t.sin());
+        let mut lo = (-theta_c).max(-self.theta_r);
+        let mut hi = theta_c;
+        if g(lo) >= 0.0 {
+            return None;
+        }
+        let mut t = 0.5 * (lo + hi);
+        for _ in 0..60 {
+            let (s, c) = t.sin_cos();
+            let gt = (self.theta_f - t) - self.rho * (self.sin_f - s);
+            if gt < 0.0 {
+                lo = t;
+            } else {
+                hi = t;
+            }
+            let slope = self.rho * c - 1.0;
+            let newton = t - gt / slope;
+            let next = if slope > 0.0 && newton > lo && newton < hi {
+                newton
+            } else {
+                0.5 * (lo + hi)
+            };
+            if (next - t).abs() <= 1e-12 || hi - lo <= 1e-12 {
+                return Some(next);
+            }
+            t = next;
+        }
+        Some(0.5 * (lo + hi))
+    }
 }
 
 impl BekkerWong {
     /// Builds the model; refuses non-physical parameters.
     pub fn new(params: BekkerWongParams) -> Result<Self, ParamError> {
         params.validate()?;
+        let rule = GaussLegendre::new(params.quadrature_order);
+        let unit = rule
+            .nodes
+            .iter()
+            .zip(&rule.weights)
+            .map(|(x, w)| (0.5 * (x + 1.0), 0.5 * w));
         Ok(BekkerWong {
-            rule: GaussLegendre::new(params.quadrature_order),
+            graded: unit.clone().map(|(u, w)| (u * u, 2.0 * u * w)).collect(),
+            plain: unit.collect(),
             tan_phi: params.soil.friction_angle.tan(),
             lateral_k: params
                 .lateral_shear_modulus
@@ -416,68 +581,108 @@ impl BekkerWong {
         &self.params
     }
 
-    /// Stress resultants at sinkage `z` (0 < z ≤ r).
+    /// Stress resultants at sinkage `z` (0 < z ≤ r), by the graded rule of
+    /// the crate docs ("Quadrature").
     fn resultants(&self, z: f64, r: f64, b: f64, k: f64, kin: Kinematics) -> Resultants {
         let soil = &self.params.soil;
         let n = kin.exponent;
         let cos_f = (1.0 - z / r).clamp(-1.0, 1.0);
         let theta_f = cos_f.acos();
-        let sin_f = theta_f.sin();
         let theta_r = soil.rear_angle_ratio * theta_f;
         let factor = (soil.a0 + soil.a1 * kin.slip.max(0.0)).clamp(0.0, 1.0);
-        let theta_m = factor * theta_f;
-        let k_rn = k * r.powf(n);
-        let c = soil.cohesion;
-        let kx = soil.shear_modulus;
-        let ky = self.lateral_k;
-        let rho = kin.travel_ratio;
-        let lateral_ratio = kin.lateral_ratio;
-        let unit_power = n == 1.0;
-
-        // ∫σcos, ∫σsin, ∫τcos, ∫τsin, ∫τ, ∫τy
-        let mut acc = [0.0_f64; 6];
-        let mut arc = |lo: f64, hi: f64, rear: bool| {
-            if hi <= lo {
-                return;
-            }
-            let half = 0.5 * (hi - lo);
-            let mid = 0.5 * (hi + lo);
-            let span_rear = theta_m + theta_r;
-            for (x, w) in self.rule.nodes.iter().zip(&self.rule.weights) {
-                let theta = mid + half * x;
-                let (sin_t, cos_t) = theta.sin_cos();
-                let depth_cos = if rear {
-                    let theta_e = theta_f - (theta + theta_r) / span_rear * (theta_f - theta_m);
-                    theta_e.cos() - cos_f
-                } else {
-                    cos_t - cos_f
-                };
-                let base = depth_cos.max(0.0);
-                let sigma = if unit_power {
-                    k_rn * base
-                } else {
-                    k_rn * base.powf(n)
-                };
-                let strength = c + sigma * self.tan_phi;
-                let j = r * ((theta_f - theta) - rho * (sin_f - sin_t));
-                let tau = (strength * (1.0 - (-j.abs() / kx).exp())).copysign(j);
-                let tau_y = if lateral_ratio > 0.0 {
-                    let jy = r * lateral_ratio * (theta_f - theta);
-                    strength * (1.0 - (-jy / ky).exp())
-                } else {
-                    0.0
-                };
-                let wh = w * half;
-                acc[0] += wh * sigma * cos_t;
-                acc[1] += wh * sigma * sin_t;
-                acc[2] += wh * tau * cos_t;
-                acc[3] += wh * tau * sin_t;
-                acc[4] += wh * tau;
-                acc[5] += wh * tau_y;
-            }
+        let arc = Arc {
+            r,
+            theta_f,
+            sin_f: theta_f.sin(),
+            cos_f,
+            theta_m: factor * theta_f,
+            theta_r,
+            k_rn: k * r.powf(n),
+            n,
+            cohesion: soil.cohesion,
+            tan_phi: self.tan_phi,
+            kx: soil.shear_modulus,
+            ky: self.lateral_k,
+            rho: kin.travel_ratio,
+            lateral_ratio: kin.lateral_ratio,
         };
-        arc(-theta_r, theta_m, true);
-        arc(theta_m, theta_f, false);
+        let theta_m = arc.theta_m;
+        let front = theta_f - theta_m;
+        let rear = theta_m + theta_r;
+        let mut acc = [0.0_f64; 6];
+        let split = arc
+            .shear_sign_change()
+            .filter(|t| (-theta_r < *t && *t < theta_m) || (theta_m < *t && *t < theta_f));
+        let mut nodes = Nodes::new();
+        match split {
+            None => {
+                // θ = θf − (θf − θm)u² in front, θ = −θr + (θm + θr)u² behind:
+                // the same u gives the rear node's equivalent angle equal to
+                // the front node's angle, so one σ serves both.
+                for chunk in self.graded.chunks(fastmath::BATCH / 2) {
+                    let m = chunk.len();
+                    for (i, &(s, w)) in chunk.iter().enumerate() {
+                        nodes.theta[i] = theta_f - front * s;
+                        nodes.w[i] = front * w;
+                        nodes.theta[m + i] = rear * s - theta_r;
+                        nodes.w[m + i] = rear * w;
+                    }
+                    nodes.trig(2 * m);
+                    let (head, tail) = nodes.sigma.split_at_mut(m);
+                    arc.sigmas(&nodes.cos[..m], head);
+                    tail[..m].copy_from_slice(head);
+                    arc.add(&mut acc, &nodes, 2 * m);
+                }
+            }
+            Some(t0) => {
+                // graded towards the stress edge, plain on the pieces that
+                // end at the sign change and θm
+                let mut piece = |lo: f64, hi: f64, rear: bool, graded_at_lo: Option<bool>| {
+                    let len = hi - lo;
+                    if len <= 0.0 {
+                        return;
+                    }
+                    let rule = if graded_at_lo.is_some() {
+                        &self.graded
+                    } else {
+                        &self.plain
+                    };
+                    for chunk in rule.chunks(fastmath::BATCH) {
+                        let m = chunk.len();
+                        for (i, &(s, w)) in chunk.iter().enumerate() {
+                            nodes.theta[i] = match graded_at_lo {
+                                Some(false) => hi - len * s,
+                                _ => lo + len * s,
+                            };
+                            nodes.w[i] = len * w;
+                        }
+                        nodes.trig(m);
+                        if rear {
+                            // σ at the equivalent angles
+                            let span = theta_m + theta_r;
+                            let mut cos_e = [0.0; fastmath::BATCH];
+                            for (c, t) in cos_e.iter_mut().zip(&nodes.theta[..m]) {
+                                let theta_e = theta_f - (t + theta_r) / span * (theta_f - theta_m);
+                                *c = fastmath::sin_cos(theta_e).1;
+                            }
+                            arc.sigmas(&cos_e[..m], &mut nodes.sigma[..m]);
+                        } else {
+                            arc.sigmas(&nodes.cos[..m], &mut nodes.sigma[..m]);
+                        }
+                        arc.add(&mut acc, &nodes, m);
+                    }
+                };
+                if t0 < theta_m {
+                    piece(-theta_r, t0, true, Some(true));
+                    piece(t0, theta_m, true, None);
+                    piece(theta_m, theta_f, false, Some(false));
+                } else {
+                    piece(-theta_r, theta_m, true, Some(true));
+                    piece(theta_m, t0, false, None);
+                    piece(t0, theta_f, false, Some(false));
+                }
+            }
+        }
         let rb = r * b;
         Resultants {
             normal: rb * (acc[0] + acc[3]),
@@ -489,8 +694,103 @@ impl BekkerWong {
         }
     }
 
-    /// Sinkage carrying `load` (N), by Brent's method on `(0, r]`.
+    /// Sinkage carrying `load` (N) and the resultants there.
+    ///
+    /// `W(z)` is close to a power law `z^(n+½)` (Bekker's closed form), so
+    /// the search runs on `x = ln z` for `F(x) = ln W − ln load`, nearly
+    /// linear: a first step from 1.25× Bekker's closed-form sinkage with the
+    /// power-law slope `n + ½`, then secant steps (superlinear, Brent 1973
+    /// ch. 3 on the secant method) kept inside the bracket found so far
+    /// (bisection otherwise). Typically 3–4 stress integrals. Anything
+    /// unusual (a non-positive `W`, no convergence in 16 steps) falls back to
+    /// Brent's method on `z ∈ (0, r]` ([`Self::equilibrium_sinkage_brent`]).
+    /// Stops when `|W − load| ≤ 1e-10·load`.
     fn equilibrium_sinkage(
+        &self,
+        load: f64,
+        r: f64,
+        b: f64,
+        k: f64,
+        kin: Kinematics,
+    ) -> Result<(f64, Resultants), ContactError> {
+        let eval = |z: f64| self.resultants(z, r, b, k, kin);
+        let ftol = 1e-10 * load;
+        let n = kin.exponent;
+        let z_bekker =
+            (3.0 * load / ((3.0 - n) * b * k * (2.0 * r).sqrt())).powf(2.0 / (2.0 * n + 1.0));
+        let z_guess = (1.25 * z_bekker).min(r);
+        let x_max = r.ln();
+        let target = load.ln();
+        if z_guess.is_finite() && z_guess > 0.0 {
+            let mut x0 = z_guess.ln();
+            let res0 = eval(z_guess);
+            if (res0.normal - load).abs() <= ftol {
+                return Ok((z_guess, res0));
+            }
+            if res0.normal > 0.0 {
+                let mut f0 = res0.normal.ln() - target;
+                // bracket on x: F(lo) < 0 < F(hi)
+                let (mut lo, mut hi) = (f64::NEG_INFINITY, x_max);
+                if f0 < 0.0 {
+                    lo = x0;
+                } else {
+                    hi = x0;
+                }
+                let mut x1 = (x0 - f0 / (n + 0.5)).min(x_max);
+                for _ in 0..16 {
+                    if !(x1 > lo && x1 <= hi) {
+                        break;
+                    }
+                    let z1 = x1.exp().min(r);
+                    let res1 = eval(z1);
+                    if (res1.normal - load).abs() <= ftol {
+                        return Ok((z1, res1));
+                    }
+                    if res1.normal <= 0.0 || res1.normal.is_nan() {
+                        break;
+                    }
+                    let f1 = res1.normal.ln() - target;
+                    if f1 < 0.0 {
+                        if x1 >= x_max {
+                            return Err(self.no_equilibrium(load, r, res1.normal));
+                        }
+                        lo = x1;
+                    } else {
+                        hi = x1;
+                    }
+                    let secant = x1 - f1 * (x1 - x0) / (f1 - f0);
+                    let next = if secant.is_finite() && secant > lo && secant < hi {
+                        secant
+                    } else if lo.is_finite() {
+                        0.5 * (lo + hi)
+                    } else {
+                        x1 - f1 / (n + 0.5)
+                    };
+                    if (next - x1).abs() <= 1e-13 {
+                        return Ok((z1, res1));
+                    }
+                    (x0, f0, x1) = (x1, f1, next.min(x_max));
+                }
+            }
+        }
+        let z = self.equilibrium_sinkage_brent(load, r, b, k, kin)?;
+        Ok((z, eval(z)))
+    }
+
+    fn no_equilibrium(&self, load: f64, r: f64, carried: f64) -> ContactError {
+        ContactError::NoEquilibrium {
+            load,
+            detail: format!(
+                "even a sinkage equal to the wheel radius ({r} m) carries only {carried:.6e} N"
+            ),
+        }
+    }
+
+    /// The fall-back sinkage search: Brent's method on `(0, r]` (the vertical
+    /// force balance `W(z) = load` is bracketed by `W(0) = 0` and `W(r)`; a
+    /// narrower first bracket around 1.25× Bekker's closed-form sinkage saves
+    /// a few iterations).
+    fn equilibrium_sinkage_brent(
         &self,
         load: f64,
         r: f64,
@@ -499,12 +799,7 @@ impl BekkerWong {
         kin: Kinematics,
     ) -> Result<f64, ContactError> {
         let f = |z: f64| self.resultants(z, r, b, k, kin).normal - load;
-        let no_equilibrium = |carried: f64| ContactError::NoEquilibrium {
-            load,
-            detail: format!(
-                "even a sinkage equal to the wheel radius ({r} m) carries only {carried:.6e} N"
-            ),
-        };
+        let no_equilibrium = |carried: f64| self.no_equilibrium(load, r, carried);
         // Narrow first bracket around Bekker's closed-form sinkage scaled by
         // 1.25 (the Wong–Reece wheel sinks ≈ 1.2–1.35× deeper, see the crate
         // docs); it only speeds the search, the fall-backs keep it robust.
@@ -708,21 +1003,22 @@ impl BekkerWong {
             },
         };
 
-        let (z, damping_force) = match input.support {
+        let (z, res, damping_force) = match input.support {
             Support::Penetration { depth, rate } => {
                 if depth <= 0.0 {
                     return Ok(ContactOutput::NONE);
                 }
-                (depth.min(r), self.params.damping * rate)
+                (depth.min(r), None, self.params.damping * rate)
             }
             Support::Load(load) => {
                 if load == 0.0 {
                     return Ok(ContactOutput::NONE);
                 }
-                (self.equilibrium_sinkage(load, r, b, k, kin)?, 0.0)
+                let (z, res) = self.equilibrium_sinkage(load, r, b, k, kin)?;
+                (z, Some(res), 0.0)
             }
         };
-        let res = self.resultants(z, r, b, k, kin);
+        let res = res.unwrap_or_else(|| self.resultants(z, r, b, k, kin));
         let normal = res.normal + damping_force;
         let out = if normal <= 0.0 {
             ContactOutput {

@@ -766,7 +766,13 @@ mod slip_sinkage {
     /// the option existed (commit 2b35352, printed by a throw-away example that
     /// compiled that commit's `lib.rs` next to this one): normal force,
     /// drawbar pull, lateral force, torque, sinkage for r = 0.25 m,
-    /// b = 0.125 m on dry sand, LETE sand and Toyoura sand.
+    /// b = 0.125 m on dry sand, LETE sand and Toyoura sand. That model
+    /// integrated with 12-point Gauss–Legendre per region, whose own error is
+    /// up to 1.4e-5 of the normal force on LETE sand (n 0.79; crate docs,
+    /// convergence table); the graded rule that replaced it (issue 10) is
+    /// within 1e-6 of the fine reference, so the two now agree to 3e-5, not
+    /// bit for bit. With `n1 = 0` the soil's `n` is used untouched (the code
+    /// takes it without arithmetic), which this comparison also covers.
     const CASES: [(f64, f64, f64, Support); 6] = [
         (0.4, 0.07, 0.0, Support::Load(150.0)),
         (0.4, 0.02, 0.01, Support::Load(80.0)),
@@ -814,7 +820,7 @@ mod slip_sinkage {
     ];
 
     #[test]
-    fn zero_slip_sinkage_is_bit_identical_to_the_pre_option_model() {
+    fn zero_slip_sinkage_matches_the_pre_option_model() {
         let soils = [
             BekkerWongParams::DRY_SAND,
             soil::by_key("lete_sand").unwrap().soil,
@@ -840,9 +846,17 @@ mod slip_sinkage {
                     o.lateral_force,
                     o.resistance_torque,
                     o.sinkage,
-                ]
-                .map(f64::to_bits);
-                assert_eq!(got, GOLDEN[k], "case {k}");
+                ];
+                // forces to 3e-5 of the normal force, sinkage to 3e-5 of itself
+                let scale = got[0];
+                for (i, (g, want)) in got.iter().zip(GOLDEN[k]).enumerate() {
+                    let want = f64::from_bits(want);
+                    let tol = 3e-5 * if i == 4 { want.abs() } else { scale };
+                    assert!(
+                        (g - want).abs() <= tol,
+                        "case {k} component {i}: {g} vs {want}"
+                    );
+                }
                 k += 1;
             }
         }
@@ -899,5 +913,157 @@ mod slip_sinkage {
             );
             last = z;
         }
+    }
+}
+
+mod fine_reference {
+    //! The graded quadrature against an independent fine integration of the
+    //! Wong–Reece stresses written out again from the equations of the crate
+    //! docs: tanh-sinh (double-exponential) quadrature (Takahasi & Mori
+    //! 1974, Publ. RIMS 9: 721–741) of each stress region, step 1/64 on
+    //! t ∈ [−4, 4], exact at the endpoint singularities; each region split
+    //! where the shear displacement changes sign (root by bisection).
+    use super::*;
+
+    /// (W, DP, T, |Fy|) by tanh-sinh, with the C library's functions.
+    fn reference(soil: &Soil, r: f64, b: f64, z: f64, slip: f64, lat: f64) -> [f64; 4] {
+        let k = soil.kc / b + soil.kphi;
+        let tf = (1.0 - z / r).acos();
+        let tr = soil.rear_angle_ratio * tf;
+        let tm = (soil.a0 + soil.a1 * slip.max(0.0)).clamp(0.0, 1.0) * tf;
+        let rho = if slip >= 0.0 {
+            1.0 - slip
+        } else {
+            1.0 / (1.0 + slip)
+        };
+        let tphi = soil.friction_angle.tan();
+        let j = |t: f64| r * ((tf - t) - rho * (tf.sin() - t.sin()));
+        let f = |t: f64, rear: bool| -> [f64; 4] {
+            let te = if rear {
+                tf - (t + tr) / (tm + tr) * (tf - tm)
+            } else {
+                t
+            };
+            let sigma = k * r.powf(soil.n) * (te.cos() - tf.cos()).max(0.0).powf(soil.n);
+            let st = soil.cohesion + sigma * tphi;
+            let jt = j(t);
+            let tau = (st * (1.0 - (-jt.abs() / soil.shear_modulus).exp())).copysign(jt);
+            let ty = st * (1.0 - (-(r * lat * (tf - t)) / soil.shear_modulus).exp());
+            [
+                sigma * t.cos() + tau * t.sin(),
+                tau * t.cos() - sigma * t.sin(),
+                tau,
+                ty,
+            ]
+        };
+        let mut breaks = vec![(-tr, true), (tm, false), (tf, false)];
+        let n = 4000;
+        for i in 0..n {
+            let (a, c) = (
+                -tr + (tf + tr) * i as f64 / n as f64,
+                -tr + (tf + tr) * (i + 1) as f64 / n as f64,
+            );
+            if j(a) * j(c) < 0.0 {
+                let (mut lo, mut hi) = (a, c);
+                for _ in 0..100 {
+                    let m = 0.5 * (lo + hi);
+                    if j(m) * j(lo) > 0.0 { lo = m } else { hi = m }
+                }
+                breaks.push((0.5 * (lo + hi), false));
+            }
+        }
+        breaks.sort_by(|x, y| x.0.total_cmp(&y.0));
+        let mut out = [0.0; 4];
+        for w in breaks.windows(2) {
+            let (a, c) = (w[0].0, w[1].0);
+            if c <= a {
+                continue;
+            }
+            let rear = c <= tm;
+            let half = 0.5 * (c - a);
+            let h = 1.0 / 64.0;
+            for i in -256..=256 {
+                let t = i as f64 * h;
+                let u = std::f64::consts::FRAC_PI_2 * t.sinh();
+                // distance from the nearer end, without cancellation
+                let d = 2.0 / (1.0 + (2.0 * u.abs()).exp());
+                let theta = if u < 0.0 { a + half * d } else { c - half * d };
+                let wgt = h * std::f64::consts::FRAC_PI_2 * t.cosh() / u.cosh().powi(2) * half;
+                if d <= 0.0 || !wgt.is_finite() {
+                    continue;
+                }
+                let v = f(theta, rear);
+                for q in 0..4 {
+                    out[q] += wgt * v[q];
+                }
+            }
+        }
+        [
+            r * b * out[0],
+            r * b * out[1],
+            r * r * b * out[2],
+            r * b * out[3],
+        ]
+    }
+
+    /// Every library soil, slips −0.5…0.8, sinkages 2–20 % of the radius,
+    /// two wheel sizes, with and without side slip: the default graded rule
+    /// is within 1e-4 of W (forces, T/r) of the reference — the tolerance
+    /// the crate docs claim (found: 1.0e-5, heavy clay WES 25 %, braking).
+    #[test]
+    fn default_quadrature_is_within_1e_4_of_a_fine_reference() {
+        let mut worst = (0.0_f64, String::new());
+        for named in soil::library() {
+            let s = named.soil;
+            let m = model(s);
+            for (r, b) in [(0.25, 0.125), (0.13, 0.16)] {
+                for zr in [0.02, 0.08, 0.2] {
+                    for slip in [-0.5, -0.2, 0.0, 0.3, 0.8] {
+                        for lat in [0.0, 0.2] {
+                            let z = zr * r;
+                            let (r_omega, v) = if slip >= 0.0 {
+                                (0.1, 0.1 * (1.0 - slip))
+                            } else {
+                                (0.1 * (1.0 + slip), 0.1)
+                            };
+                            let out = m
+                                .evaluate(&ContactInput {
+                                    radius: r,
+                                    width: b,
+                                    omega: r_omega / r,
+                                    v_x: v,
+                                    v_y: -lat * r_omega,
+                                    support: Support::Penetration {
+                                        depth: z,
+                                        rate: 0.0,
+                                    },
+                                })
+                                .unwrap();
+                            let want = reference(&s, r, b, z, slip, lat);
+                            let got = [
+                                out.normal_force,
+                                out.longitudinal_force,
+                                out.resistance_torque,
+                                out.lateral_force,
+                            ];
+                            for q in 0..4 {
+                                let scale = if q == 2 { r * want[0] } else { want[0] };
+                                let e = (got[q] - want[q]).abs() / scale;
+                                if e > worst.0 {
+                                    worst = (
+                                        e,
+                                        format!(
+                                            "{} r {r} z {z} s {slip} lat {lat} component {q}",
+                                            named.key
+                                        ),
+                                    );
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        assert!(worst.0 < 1e-4, "{worst:?}");
     }
 }
