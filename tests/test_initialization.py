@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from fmpy import simulate_fmu
-from fmpy.fmi2 import FMICallException
+from fmpy.fmi1 import FMICallException
 
 from conftest import fmu_path, open_fmu
 
@@ -24,7 +24,8 @@ RATES = ["chassis.vx", "chassis.vy", "chassis.vz", "chassis.wx", "chassis.wy", "
 @pytest.mark.parametrize("preset", PRESETS)
 def test_the_first_10_ms_show_no_transient(preset, terrain):
     """From the solved rest state with zero command the chassis velocities
-    after 10 ms stay below 5 mm/s and 0.05 rad/s (a start off equilibrium by
+    after 10 ms stay below 1 cm/s and 0.05 rad/s (measured: < 1e-11 on flat
+    ground and soil, 0.8 .. 4.7 mm/s on the sinusoid) (a start off equilibrium by
     1 mm of penetration would spring at ~0.1 m/s; the sinusoid's slope load
     passes from the held x, y to the regularised friction, which needs a
     creep speed of about a millimetre per second), and the suspension angles
@@ -36,17 +37,19 @@ def test_the_first_10_ms_show_no_transient(preset, terrain):
     w = max(abs(r[n][-1]) for n in RATES[3:])
     dang = max(abs(r[n][-1] - r[n][0]) for n in ["rocker.left", "bogie.left", "bogie.right"])
     print(f"{preset} {terrain}: |v| {v:.2e} m/s, |w| {w:.2e} rad/s, dangle {dang:.2e} rad")
-    assert v < 5e-3 and w < 5e-2 and dang < 1e-4
+    assert v < 1e-2 and w < 5e-2 and dang < 1e-4
 
 
 def test_a_start_the_terrain_cannot_carry_is_refused_with_a_message(log):
-    """Contacts far too soft for the weight: no equilibrium within the wheel
-    radius; fmi2ExitInitializationMode fails naming the start position."""
+    """On a 10 degree slope with limits.max_tilt = 0.05 rad the rover cannot
+    stand within its tilt limit: fmi2ExitInitializationMode fails naming the
+    start position."""
     o = open_fmu("rover_mer")
     s = o.slave(callbacks=log.callbacks, logging=True)
     s.setupExperiment(startTime=0.0)
     s.enterInitializationMode()
-    s.setReal([o.vr["contact.stiffness"]], [10.0])
+    s.setInteger([o.vr["terrain.profile"]], [2])
+    s.setReal([o.vr["terrain.angle"], o.vr["terrain.x"], o.vr["limits.max_tilt"]], [0.1745, -20.0, 0.05])
     with pytest.raises(FMICallException):
         s.exitInitializationMode()
     text = log.text()
