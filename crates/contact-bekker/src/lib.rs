@@ -89,9 +89,9 @@
 //!   standard Wong–Reece model has no slip-sinkage: its sinkage changes with
 //!   slip only through `θm` and the shear stresses. `|s|` is the seed-000
 //!   slip of the evaluated direction of travel (braking slips count as their
-//!   magnitude). `n1 = 0` takes `n` untouched: every result is bit-identical
-//!   to the model without the option (test
-//!   `zero_slip_sinkage_is_bit_identical_to_the_pre_option_model`).
+//!   magnitude). `n1 = 0` takes `n` untouched: the results equal the model
+//!   without the option (test `zero_slip_sinkage_matches_the_pre_option_model`,
+//!   to 3e-5 since the quadrature changed in issue 10).
 //!
 //! # External validation
 //! `tests/test_wheel_validation.py` compares the model, through the wheel_rig
@@ -111,9 +111,10 @@
 //! * [`Support::Load`]: the sinkage that carries the load is found by Brent's
 //!   method on `z ∈ (0, r]` (the vertical force balance `W(z) = load` is
 //!   bracketed by `W(0) = 0` and `W(r)`; a narrower first bracket around
-//!   1.25× Bekker's closed-form sinkage saves a few iterations); if even
-//!   `z = r` does not carry it, [`ContactError::NoEquilibrium`]. About 8–9
-//!   stress integrals per call (≈ 11 µs at the default order).
+//!   1.25× Bekker's closed-form sinkage saves a few iterations) — now the
+//!   fall-back of a secant search on `ln z` (3–4 stress integrals, see
+//!   `equilibrium_sinkage`); if even `z = r` does not carry it,
+//!   [`ContactError::NoEquilibrium`].
 //!
 //! # Direction of travel
 //! The steady-state Wong–Reece distribution presumes a wheel advancing into
@@ -135,36 +136,52 @@
 //! resistance, a runaway.)
 //!
 //! # Quadrature and its convergence study
-//! The integrand has a kink at `θm` (the stress peak) and, for `n < 1`, an
-//! infinite slope at the contact edges (`σ ∝ (θf − θ)ⁿ`). Each of
-//! `[−θr, θm]` and `[θm, θf]` is integrated with its own `N`-point
-//! Gauss–Legendre rule (`quadrature_order = N`, so `2N` stress evaluations).
-//! Study (`cargo run --release -p contact-bekker --example convergence_study`):
-//! wheel r = 0.25 m, b = 0.125 m, sinkage 0.02 m (θf = 0.403 rad), slip 0.3,
-//! slip angle 0. Relative change of each force when going from N to 2N
-//! (largest of |ΔW|/W, |ΔDP|/W, |ΔT|/(rW)):
+//! The integrand has a kink at `θm` (the stress peak) and, for `n ≠ 1`, an
+//! algebraic edge singularity `σ ∝ (θf − θ)ⁿ` at the entry and
+//! `σ ∝ (θ + θr)ⁿ` at the exit, which limits plain Gauss–Legendre to
+//! algebraic convergence `N^(−2(1+n))` (the rule used before issue 10,
+//! 12 points per region). Each region is now integrated in a graded
+//! variable that clusters the nodes at its stress edge (a polynomial
+//! change of variable, Davis & Rabinowitz, *Methods of Numerical
+//! Integration*, §2.12): `θ = θf − (θf − θm)u²` in front,
+//! `θ = −θr + (θm + θr)u²` behind, `N`-point Gauss–Legendre on `u ∈ [0, 1]`
+//! (`quadrature_order = N`). The edge term becomes `u^(2n+1)`, smooth
+//! enough for `N^(−4(1+n))`, and the shear terms stay polynomial in `u`.
+//! The rear law maps `θ` to its equivalent angle
+//! `θe = θf − (θ + θr)/(θm + θr)·(θf − θm)`, which for the same `u` is the
+//! front node's angle, so one normal stress serves both regions: `N` stress
+//! and `2N` shear evaluations. A braked wheel sunk past `acos(1/ρ)` has a
+//! shear displacement that changes sign inside the arc (a jump of `τ''` in
+//! a layer of width `K/|j′|`); the region holding the sign change is split
+//! there (Newton–bisection root) and its other part integrated by plain
+//! Gauss–Legendre. The elementary functions are series evaluations over
+//! batches of nodes (module `fastmath`).
 //!
-//! | N | dry sand (n 1.1) | LETE sand (n 0.79) | lunar nominal (n 1.0) | sandy loam LLL 15 % (n 0.7) | heavy clay WES 25 % (n 0.13) |
-//! |---|---|---|---|---|---|
-//! | 4 | 1.1e-4 | 4.2e-4 | 5.7e-8 | 6.9e-4 | 1.6e-3 |
-//! | 6 | 2.2e-5 | 1.1e-4 | 8.3e-13 | 2.0e-4 | 7.2e-4 |
-//! | 8 | 7.1e-6 | 4.3e-5 | 4.3e-16 | 7.9e-5 | 4.0e-4 |
-//! | **12** | 1.4e-6 | 1.1e-5 | 5.8e-16 | 2.1e-5 | 1.7e-4 |
-//! | 16 | 4.3e-7 | 4.0e-6 | 7.2e-16 | 8.3e-6 | 9.0e-5 |
-//! | 24 | 8.2e-8 | 9.6e-7 | 2.9e-16 | 2.2e-6 | 3.7e-5 |
-//! | 32 | 2.5e-8 | 3.5e-7 | 1.0e-15 | 8.3e-7 | 2.0e-5 |
+//! Convergence (`cargo run --release -p contact-bekker --example
+//! convergence_study`): wheel r = 0.25 m, b = 0.125 m, sinkage 0.02 m
+//! (θf = 0.403 rad), slip 0.3, slip angle 0. Relative change of each force
+//! when going from N to 2N (largest of |ΔW|/W, |ΔDP|/W, |ΔT|/(rW)); the
+//! old Gauss–Legendre figures at N = 12 are in the last row:
 //!
-//! For `n = 1` the integrand is analytic on each sub-arc and the rule
-//! converges exponentially; for other `n` the edge behaviour `(θf − θ)ⁿ`
-//! limits Gauss–Legendre to algebraic convergence, error ≈ N^(−2(1+n)).
-//! The default `N = 12` (24 stress evaluations, ≈ 1.4 µs) keeps the change
-//! below 1e-4 for every library soil with `n ≥ 0.7` (the sands, loams,
-//! regoliths and snow; the test `forces_converge_when_the_quadrature_order_doubles`
-//! checks it over slips −0.3…0.8, sinkages 0.01–0.05 m and side slip). The
-//! low-`n` soils (WES clays, LLL 22 % loam, n 0.11–0.2) reach 1e-4 at
-//! N = 16 (heavy clay 25 % and 40 %, lean clay 32 %, loam 22 % measured:
-//! ≤ 9.6e-5); at N = 12 their change is ≤ 1.8e-4, small against the scatter
-//! of the soil data — raise `quadrature_order` for them if it matters.
+//! | N | sandy loam LLL 22 % (n 0.2) | heavy clay WES 40 % (n 0.11) | lean clay WES 32 % (n 0.15) | dry sand (n 1.1) | LETE sand (n 0.79) | lunar nominal (n 1.0) | sandy loam LLL 15 % (n 0.7) | heavy clay WES 25 % (n 0.13) |
+//! |---|---|---|---|---|---|---|---|---|
+//! | 4 | 1.3e-4 | 1.5e-4 | 1.5e-4 | 1.6e-5 | 3.1e-5 | 5.9e-6 | 3.9e-5 | 1.5e-4 |
+//! | 6 | 2.1e-5 | 2.5e-5 | 2.5e-5 | 1.9e-7 | 1.1e-6 | 6.5e-9 | 1.6e-6 | 2.4e-5 |
+//! | **8** | 5.7e-6 | 7.6e-6 | 7.2e-6 | 1.9e-8 | 1.5e-7 | 4.5e-12 | 2.5e-7 | 7.1e-6 |
+//! | 12 | 8.9e-7 | 1.4e-6 | 1.2e-6 | 6.8e-10 | 9.2e-9 | 7.2e-16 | 1.7e-8 | 1.2e-6 |
+//! | 16 | 2.3e-7 | 3.9e-7 | 3.4e-7 | 6.5e-11 | 1.2e-9 | 4.3e-16 | 2.6e-9 | 3.5e-7 |
+//! | 24 | 3.5e-8 | 6.8e-8 | 5.4e-8 | 2.3e-12 | 7.2e-11 | 2.9e-16 | 1.7e-10 | 5.9e-8 |
+//! | 32 | 9.0e-9 | 1.9e-8 | 1.5e-8 | 2.1e-13 | 9.5e-12 | 7.2e-16 | 2.5e-11 | 1.6e-8 |
+//! | old Gauss–Legendre, 12 | — | — | — | 1.4e-6 | 1.1e-5 | 5.8e-16 | 2.1e-5 | 1.7e-4 |
+//!
+//! The default `N = 8` keeps every library soil (the low-`n` clays
+//! included) within 1e-4 of an independent fine reference (tanh-sinh;
+//! test `fine_reference::default_quadrature_is_within_1e_4_of_a_fine_reference`:
+//! 16 soils, slips −0.5…0.8, sinkages 2–20 % of r, two wheel sizes, side
+//! slip; found ≤ 1.0e-5); `forces_converge_when_the_quadrature_order_doubles`
+//! checks N against 2N. Outside that grid (strong braking with sinkage past
+//! half the radius) the error can reach ~1e-4; raise `quadrature_order`
+//! there.
 //!
 //! # Cross-check against Bekker's closed form
 //! `cargo run --release -p contact-bekker --example rc_ratio`: r = 0.25 m,
