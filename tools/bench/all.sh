@@ -18,7 +18,6 @@ run() {
   { echo "# $(date -u +%FT%TZ), load average $(cut -d' ' -f1-3 /proc/loadavg), $(nproc) cores: $*"; "$@"; } 2>&1 | tee "$OUT/$name.txt"
 }
 run contact_eval cargo bench --quiet -p contact-registry
-run wong_reece_numpy $PY tools/bench/wong_reece_numpy.py
 run runner_rtf $PY tools/bench/runner_rtf.py --repeats 5
 run rover_vs_mujoco $PY tools/bench/rover_vs_mujoco.py --repeats 5
 run simulate_vs_loop $PY tools/bench/simulate_vs_loop.py --repeats 5

@@ -212,8 +212,9 @@ fn the_residual_is_below_its_tolerance_and_stays_so_at_rest() {
         if locked {
             p.differential = Differential::Locked;
         }
-        // locked rockers: flat ground (on the sinusoid the locked Tohoku
-        // start is refused, see the crate's open items)
+        // locked rockers: flat ground (on the 3 cm sinusoid the locked
+        // Tohoku start is refused, as the former settling refused it too:
+        // `settle_dynamically` ends in NoEquilibrium there as well)
         let terrain = if locked {
             Profile::flat(0.0).unwrap()
         } else {
