@@ -713,7 +713,7 @@ fn build_description<P: Preset>() -> ModelDescription {
             "init.x",
             "m",
             (-1e3, 1e3),
-            "Initial x of the chassis centre of mass; the rover is settled on the terrain at initialization",
+            "Initial x of the chassis centre of mass; the rover is placed at rest on the terrain at initialization (static equilibrium, solved)",
         ),
         (
             "init.y",
@@ -731,7 +731,7 @@ fn build_description<P: Preset>() -> ModelDescription {
             "init.speed",
             "m/s",
             (-MAX_SPEED, MAX_SPEED),
-            "Initial forward speed: after settling at rest, the chassis is given this speed along its heading and every wheel the matching rolling spin rate",
+            "Initial forward speed: from the static equilibrium at rest, the chassis is given this speed along its heading and every wheel the matching rolling spin rate",
         ),
     ] {
         let v = Variable::real(n(&vars), name, Parameter, unit, 0.0)

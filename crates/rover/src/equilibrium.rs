@@ -295,10 +295,12 @@ where
 }
 
 /// Penetration at which the contact law at rest carries `load`, m.
-fn depth_for_load(rover: &Rover, load: f64) -> Option<f64> {
+fn depth_for_load(rover: &Rover, load: f64) -> Result<Option<f64>, RoverError> {
     let p = rover.params();
     let radius = p.geometry.wheel_radius;
-    let fn_at = |depth: f64| {
+    // a contact law that fails (a plugin's error, a non-finite output) is
+    // that error, with its message, not "no equilibrium"
+    let fn_at = |depth: f64| -> Result<f64, RoverError> {
         let ci = ContactInput {
             radius,
             width: p.geometry.wheel_width,
@@ -307,21 +309,18 @@ fn depth_for_load(rover: &Rover, load: f64) -> Option<f64> {
             v_y: 0.0,
             support: Support::Penetration { depth, rate: 0.0 },
         };
-        rover
-            .contact_model()
-            .evaluate(&ci)
-            .ok()
-            .map(|o| o.normal_force)
-            .filter(|v| v.is_finite())
+        let model = rover.contact_model();
+        let out = model.evaluate(&ci)?.check_finite(model.name())?;
+        Ok(out.normal_force)
     };
     if load <= 0.0 {
-        return Some(0.0);
+        return Ok(Some(0.0));
     }
     let mut hi = (load / p.contact.stiffness).clamp(1e-9 * radius, radius);
     let mut lo = 0.0;
     while fn_at(hi)? < load {
         if hi >= radius {
-            return None;
+            return Ok(None);
         }
         lo = hi;
         hi = (2.0 * hi).min(radius);
@@ -337,7 +336,7 @@ fn depth_for_load(rover: &Rover, load: f64) -> Option<f64> {
             break;
         }
     }
-    Some(0.5 * (lo + hi))
+    Ok(Some(0.5 * (lo + hi)))
 }
 
 /// The static solve of the module docs.
@@ -375,7 +374,7 @@ pub(crate) fn solve(rover: &Rover, x: f64, y: f64, yaw: f64) -> Result<Equilibri
     let mut target = [0.0; 6];
     for i in 0..6 {
         // a wheel cannot carry its load within the wheel radius: too soft
-        target[i] = depth_for_load(rover, split[i % 3].max(0.0)).ok_or_else(|| pb.fail())?;
+        target[i] = depth_for_load(rover, split[i % 3].max(0.0))?.ok_or_else(|| pb.fail())?;
     }
     let d_scale = target
         .iter()

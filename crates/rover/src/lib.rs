@@ -282,7 +282,7 @@ pub enum RoverError {
     /// The contact model failed.
     #[error(transparent)]
     Contact(#[from] contact::ContactError),
-    /// The initial placement did not settle.
+    /// No static equilibrium was found for the initial placement.
     #[error("no static equilibrium found for the rover placed at x = {x} m, y = {y} m")]
     NoEquilibrium {
         /// Requested x, m.
