@@ -129,6 +129,10 @@ def scipy_lift_off(rtol: float = 1e-6, atol: float = 1e-6, method: str = "RK45")
 MESSAGES: list[str] = []
 
 
+#: logger thunks handed to fmpy's process-wide logger proxy (see FmuLiftOff)
+_THUNKS_KEPT_ALIVE: list = []
+
+
 class FmuLiftOff:
     """The wall_climb FMU through fmpy: one instance, reset between runs."""
 
@@ -150,12 +154,18 @@ class FmuLiftOff:
             MESSAGES.append(message.decode())
 
         self._logger = fmi2CallbackLoggerTYPE(logger)
+        # fmpy's C logger proxy keeps ONE process-wide pointer to the last
+        # Python logger: a thunk freed with this object would leave it
+        # dangling, and the next FMU that logs in this process (any test
+        # after this one) would crash in fmpy's logMessage. Keep it alive.
+        _THUNKS_KEPT_ALIVE.append(self._logger)
         cb = fmi2CallbackFunctions()
         cb.logger = self._logger
         cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
         cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
         addLoggerProxy(ctypes.byref(cb))
         self._cb = cb
+        _THUNKS_KEPT_ALIVE.append(cb)
         self.s = FMU2Slave(guid=self.md.guid, unzipDirectory=extract(str(FMU)),
                            modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName="bench")
         self.s.instantiate(callbacks=cb)

@@ -88,7 +88,19 @@
 //! drift is 0.59 % with reuse 5 against 0.56 % with a fresh Jacobian, the
 //! 1 ms / 0.83 ms step difference of the bump run 2.6e-5 m against 2.4e-5 m.
 //!
-//! **Settling** ([`Rover::initial_state`]) forms a fresh Jacobian at every
+//! **Initialization** ([`Rover::initial_state`]) is a static solve, not a
+//! simulation (module [`equilibrium`]): damped Newton on the generalized-force
+//! rows of the chassis height, roll, pitch, δ (0 when locked) and the two
+//! bogie angles at rest, `x`, `y`, yaw as given, gravity and the contact
+//! normal forces with the tangential forces off — seed 000's quasi-static
+//! force and moment balance in 3D, each wheel at the penetration (on soil:
+//! the sinkage) where its contact law carries its load. It costs 17 to 45
+//! force evaluations (0.5–7 ms in an FMU). The former dynamic settling is
+//! kept as [`Rover::settle_dynamically`], the reference of
+//! `tests/equilibrium.rs` (agreement < 1e-10 m, < 5e-9 rad on flat, sinusoid
+//! and slope).
+//!
+//! **Settling** ([`Rover::settle_dynamically`]) forms a fresh Jacobian at every
 //! step and, since the tangential forces are switched off there, passes the
 //! contact model zero tangential velocity and spin (only the normal rate):
 //! a model whose normal stress depends on the slip (Bekker–Wong: the angle of
