@@ -187,7 +187,12 @@
 //! 53 → 60 (`examples/rtf.rs`, medians of 5 interleaved runs on the loaded
 //! 2-core machine).
 //!
-//! MER runs at 5 ms (two internal steps per 10 ms call; 2 ms before):
+//! MER stays at 2 ms. 5 ms (two internal steps per 10 ms call, 2.5× faster)
+//! was tried and is not the default: the dynamic rover over seed 000's 7 cm
+//! rock then differs from the quasi-static analysis by 12 mrad in contact
+//! angle and 3.3 mrad in roll (`tests/test_quasi_static.py` asserts 6 and
+//! 3 mrad, met at 2 ms); set `numerics.max_step = 0.005` for speed at that
+//! accuracy. For the robustness of 5 ms,
 //! `examples/robustness.rs` (72 runs of 40 s on split sinusoids, of which
 //! 60 place, 0.6–5 rad/s, with and without steering) has no tip-over with
 //! Pacejka or Coulomb at 5 ms and reuse 10; the distances driven agree with
