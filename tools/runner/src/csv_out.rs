@@ -48,18 +48,11 @@ pub fn push_f64(out: &mut Vec<u8>, v: f64) {
         let _ = write!(out, "{v}");
         return;
     }
-    // Ryū writes straight into `out` (at most 24 bytes); its positional forms
-    // `ddd.0`, `dd.ddd`, `0.000ddd` (with a sign) are Display's but for the
-    // `.0` of integers.
+    // Ryū's shortest digits (safe API: a 24-byte stack buffer, copied); its
+    // positional forms `ddd.0`, `dd.ddd`, `0.000ddd` (with a sign) are
+    // Display's but for the `.0` of integers.
     let start = out.len();
-    out.reserve(24);
-    // SAFETY: `out` has room for 24 more bytes, the most `format64` writes
-    // (its documented contract), and it returns how many it wrote, all
-    // initialized ASCII.
-    unsafe {
-        let written = ryu::raw::format64(v, out.as_mut_ptr().add(start));
-        out.set_len(start + written);
-    }
+    out.extend_from_slice(ryu::Buffer::new().format_finite(v).as_bytes());
     let Some(e) = out[start..].iter().position(|&b| b == b'e') else {
         if out.ends_with(b".0") {
             out.truncate(out.len() - 2);
