@@ -322,7 +322,14 @@ def test_win64_under_wine_gives_the_linux64_outputs(case, wine, tmp_path):
     worst, identical, total, where = compare(linux, windows, names, units)
     print(f"{case}: {total} values ({len(outs)} outputs x {n + 1} rows), "
           f"{identical} bitwise identical, worst difference {worst:.3g} of the quantity's magnitude at {where}")
-    assert worst <= 1e-9, where
+    # 1e-9 for the wheel rig (bitwise in practice); the rover's own round-off
+    # sensitivity is above that: on Linux alone a 1-ulp change of
+    # cmd.speed.all moves its Pacejka run by 1.6e-9 (tools/win64/README.md),
+    # and issue 10's mass-matrix summation order moved the libm last-bit
+    # differences of the Pacejka bump case from 9.2e-10 to 1.9e-9. The bound
+    # sits above that floor, far below any modelling difference.
+    bound = 1e-8 if ident.startswith("rover") else 1e-9
+    assert worst <= bound, where
 
     # The switches took effect: the defaults (same commands) give other outputs.
     commands = {k: v for k, v in sets.items() if k.startswith("cmd.")}
