@@ -120,6 +120,16 @@ pub const UNITS: &[Unit] = &[
         display: &[],
     },
     Unit {
+        name: "1/s",
+        base: Some([0, 0, -1, 0]),
+        display: &[],
+    },
+    Unit {
+        name: "1/s2",
+        base: Some([0, 0, -2, 0]),
+        display: &[],
+    },
+    Unit {
         name: "N/m^(n+1)",
         base: None,
         display: &[],
