@@ -1,0 +1,484 @@
+//! The rover controller: the laws of this crate composed per mode.
+//!
+//! Sampled-data controller: [`Controller::step`] reads the measurements at
+//! `t`, evaluates the law with the reference at `t` and stores the command;
+//! the FMU outputs it for the next interval (one communication step of
+//! computation delay, the same whatever the co-simulation master does).
+//!
+//! * [`Mode::Position`]: seed 000's double PID ("Control law"):
+//!   `e = x_ref − x`, `u = PID₁(e)`, `ε = v_ref − v + u`, `T = PID₂(ε)`,
+//!   `(x_ref, v_ref)` the [`crate::trapezoid`] move along world `x`, `v` the
+//!   world `x` speed. `PID₂` saturates at the traction the wheels' torque
+//!   limits can give and integrates conditionally ([`crate::pid`]); `PID₁`
+//!   holds its integral while `PID₂` is saturated the same way (cascade
+//!   anti-windup). `T` goes to the wheels by [`crate::allocate`].
+//! * [`Mode::WheelSpeed`]: each wheel's torque is `PI(ω* − ω_i)` within its
+//!   torque limit (seed 004 EXP-1: all wheels commanded to a constant speed).
+//! * [`Mode::Waypoints`]: pure pursuit on the waypoint polyline → curvature
+//!   → corner steering ([`crate::steering`]); the speed along the heading is
+//!   tracked by `PID₂` towards `v_ref = min(v_goal, a t, √(2 a s_rem))`
+//!   (`s_rem` the arc length left), stopping at the last waypoint.
+//!
+//! In every mode the slip of each wheel is estimated ([`crate::slip`]), the
+//! task-feasibility flag computed from the traction demand (the unsaturated
+//! `PID₂` output, or `Σ τ_i/r` of the unsaturated wheel PIs) and, with
+//! traction control on, each wheel's torque limit scaled by
+//! [`crate::traction_factor`].
+
+use serde::{Deserialize, Serialize};
+
+use crate::allocation::{allocate, saturate};
+use crate::pid::{Gains, Pid, PidState};
+use crate::reference::{trapezoid, trapezoid_duration};
+use crate::slip::{feasible, slip_ratio, traction_available, traction_factor, wheel_travel_speeds};
+use crate::steering::{Path, SteerGeometry, pursuit_curvature};
+
+/// Wheel names in the order of every per-wheel array.
+pub const WHEELS: [&str; 6] = [
+    "left_front",
+    "left_middle",
+    "left_rear",
+    "right_front",
+    "right_middle",
+    "right_rear",
+];
+/// Steered corner wheels, in the order of [`Output::steer`].
+pub const STEERED: [&str; 4] = ["left_front", "left_rear", "right_front", "right_rear"];
+/// Index in [`WHEELS`] of each [`STEERED`] wheel.
+pub const STEERED_INDEX: [usize; 4] = [0, 2, 3, 5];
+
+/// A configuration value outside what the controller can use.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{name} = {value} is not allowed: {rule}")]
+pub struct ConfigError {
+    /// The setting (named as the FMU variable).
+    pub name: String,
+    /// Its value.
+    pub value: String,
+    /// The rule it breaks.
+    pub rule: String,
+}
+
+fn bad(name: &str, value: impl std::fmt::Display, rule: &str) -> ConfigError {
+    ConfigError {
+        name: name.into(),
+        value: value.to_string(),
+        rule: rule.into(),
+    }
+}
+
+/// What the controller does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Mode {
+    /// Seed 000 trapezoid move along x with the double PID.
+    Position,
+    /// Constant wheel speed with a PI per wheel.
+    WheelSpeed,
+    /// Path following on waypoints.
+    Waypoints,
+}
+
+/// The vehicle facts the controller needs (SI).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Vehicle {
+    /// Wheel radius r, m.
+    pub wheel_radius: f64,
+    /// Lateral distance between left and right wheel centres B, m.
+    pub track_width: f64,
+    /// Wheel-centre x of the front, middle and rear axles relative to the
+    /// chassis reference point (the pose the rover reports), m.
+    pub axle_x: [f64; 3],
+    /// Motor torque limit τ_sat, N·m.
+    pub torque_limit: f64,
+}
+
+/// The goal.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Goal {
+    /// Position mode: move distance along x, m.
+    pub distance: f64,
+    /// Position mode: x at the start of the move, m.
+    pub start_x: f64,
+    /// Top speed (position and waypoints modes), m/s.
+    pub speed: f64,
+    /// Acceleration of the reference (position and waypoints modes), m/s².
+    pub accel: f64,
+    /// Wheel-speed mode: commanded spin rate, rad/s.
+    pub wheel_speed: f64,
+    /// Waypoints mode: the course, world x/y, m.
+    pub waypoints: Vec<[f64; 2]>,
+    /// Distance to the goal under which it counts as reached, m.
+    pub tolerance: f64,
+}
+
+/// Everything the controller is configured with.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Config {
+    /// What it does.
+    pub mode: Mode,
+    /// The vehicle.
+    pub vehicle: Vehicle,
+    /// The goal.
+    pub goal: Goal,
+    /// Position loop gains (PID₁).
+    pub position: Gains,
+    /// Velocity loop gains (PID₂), N per m/s.
+    pub velocity: Gains,
+    /// Wheel-speed PI gains, N·m per rad/s.
+    pub wheel: Gains,
+    /// Traction control on/off.
+    pub traction_control: bool,
+    /// Critical slip magnitude s_c ∈ (0, 1).
+    pub critical_slip: f64,
+    /// Peak traction coefficient μ_max for the feasibility check.
+    pub peak_friction: f64,
+    /// Slip is 0 when both speeds are below this, m/s.
+    pub slip_min_speed: f64,
+    /// Pure-pursuit look-ahead distance, m.
+    pub lookahead: f64,
+    /// Largest corner steering angle, rad.
+    pub max_steer: f64,
+}
+
+/// The measurements (the rover's outputs), SI, world frame unless noted.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Measurement {
+    /// Chassis x, m.
+    pub x: f64,
+    /// Chassis y, m.
+    pub y: f64,
+    /// Yaw, rad.
+    pub yaw: f64,
+    /// Roll, rad (not used by the present laws).
+    pub roll: f64,
+    /// Pitch, rad (the wheels' travel speed along a slope is the horizontal
+    /// speed over cos pitch).
+    pub pitch: f64,
+    /// Velocity x, m/s.
+    pub vx: f64,
+    /// Velocity y, m/s.
+    pub vy: f64,
+    /// Yaw rate (chassis z), rad/s.
+    pub wz: f64,
+    /// Wheel spin rates, rad/s.
+    pub spin_rate: [f64; 6],
+    /// Wheel normal forces, N.
+    pub normal_force: [f64; 6],
+    /// Wheel contact angles, rad.
+    pub contact_angle: [f64; 6],
+}
+
+/// What the controller outputs.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct Output {
+    /// Wheel torque commands, N·m.
+    pub torque: [f64; 6],
+    /// Corner steering commands ([`STEERED`] order), rad.
+    pub steer: [f64; 4],
+    /// Position reference (mode-dependent, see the FMU docs), m.
+    pub x_ref: f64,
+    /// Speed reference, m/s.
+    pub v_ref: f64,
+    /// Position error (mode-dependent), m.
+    pub position_error: f64,
+    /// Traction demanded (unsaturated), N.
+    pub traction_demand: f64,
+    /// Traction available, N.
+    pub traction_available: f64,
+    /// `|demand| ≤ available`.
+    pub feasible: bool,
+    /// Estimated slip per wheel (seed 004 sign).
+    pub slip: [f64; 6],
+    /// Traction control has reduced the wheel's torque limit.
+    pub traction_limited: [bool; 6],
+    /// Cross-track error to the path, m (waypoints mode).
+    pub path_error: f64,
+    /// The goal is reached.
+    pub goal_reached: bool,
+    /// Commanded curvature, 1/m.
+    pub curvature: f64,
+}
+
+/// The controller's memory.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct State {
+    /// Start time, s.
+    pub t0: f64,
+    /// PID₁.
+    pub position: PidState,
+    /// PID₂.
+    pub velocity: PidState,
+    /// Wheel PIs.
+    pub wheel: [PidState; 6],
+    /// Sign of PID₂'s saturation on the last step (−1, 0, +1).
+    pub velocity_saturation: f64,
+    /// Path segment the vehicle is on.
+    pub segment: usize,
+    /// The goal was reached (latched).
+    pub reached: bool,
+    /// The last output.
+    pub output: Output,
+}
+
+/// A configured controller.
+#[derive(Debug, Clone)]
+pub struct Controller {
+    config: Config,
+    path: Option<Path>,
+    steer_geometry: SteerGeometry,
+    /// Wheel positions relative to the middle axle centre.
+    wheel_pos: [[f64; 2]; 6],
+}
+
+fn positive(name: &str, x: f64) -> Result<(), ConfigError> {
+    if x > 0.0 && x.is_finite() {
+        Ok(())
+    } else {
+        Err(bad(name, x, "must be > 0"))
+    }
+}
+
+impl Controller {
+    /// Checks the configuration.
+    pub fn new(config: Config) -> Result<Controller, ConfigError> {
+        let v = &config.vehicle;
+        positive("wheel radius", v.wheel_radius)?;
+        positive("track width", v.track_width)?;
+        positive("torque limit", v.torque_limit)?;
+        let [f, m, r] = v.axle_x;
+        if !(f > m && m > r) {
+            return Err(bad(
+                "axle x",
+                format!("[{f}, {m}, {r}]"),
+                "front > middle > rear",
+            ));
+        }
+        positive("goal.speed", config.goal.speed)?;
+        positive("goal.accel", config.goal.accel)?;
+        positive("goal.tolerance", config.goal.tolerance)?;
+        positive("path.lookahead", config.lookahead)?;
+        if !(config.critical_slip > 0.0 && config.critical_slip < 1.0) {
+            return Err(bad(
+                "traction.critical_slip",
+                config.critical_slip,
+                "must be in (0, 1)",
+            ));
+        }
+        if !(config.max_steer > 0.0 && config.max_steer < std::f64::consts::FRAC_PI_2) {
+            return Err(bad(
+                "steer.max_angle",
+                config.max_steer,
+                "must be in (0, pi/2)",
+            ));
+        }
+        let path = if config.mode == Mode::Waypoints {
+            let n = config.goal.waypoints.len();
+            if n < 2 {
+                return Err(bad(
+                    "goal.waypoint_count",
+                    n,
+                    "controller.mode = waypoints needs a course of at least 2 waypoints",
+                ));
+            }
+            Some(Path::new(config.goal.waypoints.clone()).ok_or_else(|| {
+                bad(
+                    "goal.waypoint",
+                    format!("{:?}", config.goal.waypoints),
+                    "consecutive waypoints must differ",
+                )
+            })?)
+        } else {
+            None
+        };
+        let steer_geometry = SteerGeometry {
+            front: f - m,
+            rear: m - r,
+            track: v.track_width,
+        };
+        let half = 0.5 * v.track_width;
+        let wheel_pos = std::array::from_fn(|i| {
+            let y = if i < 3 { half } else { -half };
+            [v.axle_x[i % 3] - m, y]
+        });
+        Ok(Controller {
+            config,
+            path,
+            steer_geometry,
+            wheel_pos,
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &Config {
+        &self.config
+    }
+
+    /// The state at `t0`. The output holds no command yet (zero torques and
+    /// steering): the first command is computed by the first [`step`]
+    /// from the measurements at `t0`, so that no output depends directly on
+    /// an input (no algebraic loop with the rover). The references are
+    /// those at `t0` and the task counts as feasible.
+    ///
+    /// [`step`]: Controller::step
+    pub fn initial_state(&self, t0: f64) -> State {
+        let g = &self.config.goal;
+        let output = match self.config.mode {
+            Mode::Position => Output {
+                position_error: 0.0,
+                ..Output::default()
+            },
+            Mode::WheelSpeed => Output {
+                v_ref: g.wheel_speed * self.config.vehicle.wheel_radius,
+                ..Output::default()
+            },
+            Mode::Waypoints => {
+                let length = self.path.as_ref().map_or(0.0, Path::length);
+                Output {
+                    x_ref: length,
+                    position_error: length,
+                    ..Output::default()
+                }
+            }
+        };
+        State {
+            t0,
+            output: Output {
+                feasible: true,
+                ..output
+            },
+            ..State::default()
+        }
+    }
+
+    /// Evaluates the law on the measurement at `t` with step `h ≥ 0` (the
+    /// integrals advance by `h`) and stores the command in `s.output`.
+    pub fn step(&self, s: &mut State, m: &Measurement, t: f64, h: f64) {
+        let c = &self.config;
+        let r = c.vehicle.wheel_radius;
+        let tau_sat = c.vehicle.torque_limit;
+        let (sy, cy) = m.yaw.sin_cos();
+        // horizontal velocity along and across the heading
+        let v_fwd = cy * m.vx + sy * m.vy;
+        let v_lat = -sy * m.vx + cy * m.vy;
+        let incline = m.pitch.cos().max(0.1);
+        // slip estimate with the steering that is applied now
+        let mut steer6 = [0.0; 6];
+        for (k, &i) in STEERED_INDEX.iter().enumerate() {
+            steer6[i] = s.output.steer[k];
+        }
+        let v_wheel = wheel_travel_speeds(v_fwd / incline, v_lat, m.wz, &self.wheel_pos, &steer6);
+        let slip: [f64; 6] =
+            std::array::from_fn(|i| slip_ratio(v_wheel[i], r * m.spin_rate[i], c.slip_min_speed));
+        let factor: [f64; 6] = std::array::from_fn(|i| {
+            if c.traction_control {
+                traction_factor(slip[i], c.critical_slip)
+            } else {
+                1.0
+            }
+        });
+        let limits = factor.map(|f| f * tau_sat);
+        let alpha = m.contact_angle;
+        let available = traction_available(c.peak_friction, &m.normal_force, tau_sat, r, &alpha);
+        let mut out = Output {
+            slip,
+            traction_limited: factor.map(|f| f < 1.0),
+            traction_available: available,
+            ..Output::default()
+        };
+        let tau_of_traction = |s: &mut State, e: f64| {
+            // PID2 within the traction the limited wheels can give
+            let t_max: f64 = (0..6)
+                .map(|i| limits[i] / r * alpha[i].cos().max(0.0))
+                .sum();
+            let pid = Pid {
+                gains: c.velocity,
+                limit: t_max,
+            };
+            let o = pid.update(&mut s.velocity, e, h, false);
+            s.velocity_saturation = if o.saturated {
+                o.unsaturated.signum()
+            } else {
+                0.0
+            };
+            (o, saturate(&allocate(o.output, r, &alpha), &limits))
+        };
+        let elapsed = t - s.t0;
+        match c.mode {
+            Mode::Position => {
+                let g = &c.goal;
+                let (x_ref, v_ref) = trapezoid(elapsed, g.distance, g.speed, g.accel);
+                let x = m.x - g.start_x;
+                let e = x_ref - x;
+                let outer = Pid {
+                    gains: c.position,
+                    limit: f64::INFINITY,
+                };
+                let hold = s.velocity_saturation * e * c.position.ki > 0.0;
+                let u = outer.update(&mut s.position, e, h, hold).output;
+                let (o, tau) = tau_of_traction(s, v_ref - m.vx + u);
+                out.torque = tau;
+                out.x_ref = x_ref;
+                out.v_ref = v_ref;
+                out.position_error = e;
+                out.traction_demand = o.unsaturated;
+                s.reached |= elapsed >= trapezoid_duration(g.distance, g.speed, g.accel)
+                    && (g.distance - x).abs() <= g.tolerance;
+            }
+            Mode::WheelSpeed => {
+                let w = c.goal.wheel_speed;
+                let mut demand = 0.0;
+                for (i, &limit) in limits.iter().enumerate() {
+                    let pid = Pid {
+                        gains: c.wheel,
+                        limit,
+                    };
+                    let o = pid.update(&mut s.wheel[i], w - m.spin_rate[i], h, false);
+                    out.torque[i] = o.output;
+                    demand += o.unsaturated / r;
+                }
+                out.v_ref = w * r;
+                out.traction_demand = demand;
+            }
+            Mode::Waypoints => {
+                let path = self.path.as_ref().expect("waypoints mode has a path");
+                let g = &c.goal;
+                let mid = self.config.vehicle.axle_x[1];
+                let p = [m.x + mid * cy, m.y + mid * sy];
+                let q = path.project(p, s.segment);
+                s.segment = q.segment;
+                let end = path.end();
+                let to_end = (end[0] - p[0]).hypot(end[1] - p[1]);
+                let remaining = (path.length() - q.arc).max(0.0);
+                s.reached |= to_end <= g.tolerance;
+                let (v_ref, kappa) = if s.reached {
+                    (0.0, 0.0)
+                } else {
+                    let v = g
+                        .speed
+                        .min(g.accel * elapsed.max(0.0))
+                        .min((2.0 * g.accel * remaining.max(to_end)).sqrt());
+                    let goal_point = if remaining < c.lookahead {
+                        end
+                    } else {
+                        path.point_at(q.arc + c.lookahead)
+                    };
+                    let k_max = self.steer_geometry.max_curvature(c.max_steer);
+                    let k = pursuit_curvature(p[0], p[1], m.yaw, goal_point).clamp(-k_max, k_max);
+                    (v, k)
+                };
+                let (o, tau) = tau_of_traction(s, v_ref - v_fwd);
+                out.torque = tau;
+                out.steer = self.steer_geometry.corner_angles(kappa);
+                out.curvature = kappa;
+                out.x_ref = path.length();
+                out.v_ref = v_ref;
+                out.position_error = remaining;
+                out.path_error = q.distance;
+                out.traction_demand = o.unsaturated;
+            }
+        }
+        out.goal_reached = s.reached;
+        out.feasible = feasible(out.traction_demand, available);
+        s.output = out;
+    }
+}

@@ -1,0 +1,159 @@
+//! Slip estimator, task-feasibility check and slip-based traction control.
+//!
+//! **Slip** (seed 004, Yoshida et al., eq. 1; seed 000 "Slip estimator" is
+//! the same ratio with the opposite sign): with the wheel's travel speed
+//! `v_x` and its circumferential speed `v_w = r ω`,
+//! `s = (v_x − v_w) / v_x` when `v_x > v_w` (braking, `s > 0`) and
+//! `s = (v_x − v_w) / v_w` when `v_x < v_w` (accelerating/driving, `s < 0`,
+//! `s = −1` spinning in place). Backwards (both speeds negative) the same
+//! ratio of magnitudes with the same sign rule; opposite signs give `±1`.
+//! Below `min_speed` for both speeds the slip is 0 (standing still).
+//!
+//! **Feasibility** (seed 000: "Slip estimator checks for task feasibility";
+//! the traction available from the wheels is `T_i = μ(σ_i) N_i`, bounded by
+//! the magic formula's peak `D`): the rule here is
+//! `|T_demand| ≤ T_avail = min(μ_max Σ N_i, Σ (τ_sat / r) cos α_i)`, the
+//! smaller of the friction limit of the measured normal forces and the motor
+//! limit (seed 000 `|r T_i| ≤ τ_sat`); `μ_max` is a parameter (the peak `D`
+//! of the terrain's magic formula when it is known).
+//!
+//! **Traction control** (seed 004's stated future work: a traction control
+//! law "to avoid critical trap or stack"). The law is OURS, not taken from a
+//! publication: a wheel whose estimated slip is beyond the critical value
+//! while driving (`s < −s_c`) gets its torque limit scaled by
+//! `f = (1 + s) / (1 − s_c)` (1 at `s = −s_c`, 0 at `s = −1`): a wheel that
+//! spins in place gets no torque, so it cannot dig itself in; as it stops
+//! spinning its slip falls and the torque returns. Braking slip is not
+//! limited.
+
+/// Seed 004 eq. 1 slip of a wheel with travel speed `v_x` and
+/// circumferential speed `v_w` (m/s); 0 when both are below `min_speed`.
+pub fn slip_ratio(v_x: f64, v_w: f64, min_speed: f64) -> f64 {
+    let m = v_x.abs().max(v_w.abs());
+    if m < min_speed {
+        return 0.0;
+    }
+    if v_x * v_w < 0.0 {
+        // rolling one way, travelling the other
+        return if v_w.abs() >= v_x.abs() { -1.0 } else { 1.0 };
+    }
+    // same sign (or one of them zero): ratio of magnitudes
+    let (vx, vw) = (v_x.abs(), v_w.abs());
+    ((vx - vw) / m).clamp(-1.0, 1.0)
+}
+
+/// Travel speed of each wheel centre along its heading, m/s, for the
+/// vehicle's forward and lateral speeds at the reference point (the middle
+/// axle), yaw rate `wz` (rad/s), wheel positions `pos[i] = [x_i, y_i]`
+/// relative to that point and steering angles `steer[i]` (rad): rigid-body
+/// velocity `v + ω × p` projected on the wheel heading
+/// `(cos δ_i, sin δ_i)`.
+pub fn wheel_travel_speeds(
+    v_forward: f64,
+    v_lateral: f64,
+    wz: f64,
+    pos: &[[f64; 2]; 6],
+    steer: &[f64; 6],
+) -> [f64; 6] {
+    std::array::from_fn(|i| {
+        let vx = v_forward - wz * pos[i][1];
+        let vy = v_lateral + wz * pos[i][0];
+        vx * steer[i].cos() + vy * steer[i].sin()
+    })
+}
+
+/// Traction available from the wheels, N (see the module documentation).
+pub fn traction_available(
+    mu_max: f64,
+    normal_force: &[f64; 6],
+    torque_limit: f64,
+    r: f64,
+    alpha: &[f64; 6],
+) -> f64 {
+    let friction: f64 = mu_max * normal_force.iter().map(|n| n.max(0.0)).sum::<f64>();
+    let motors: f64 = alpha
+        .iter()
+        .map(|a| torque_limit / r * a.cos().max(0.0))
+        .sum();
+    friction.min(motors)
+}
+
+/// Whether the task is feasible: `|T_demand| ≤ T_avail`.
+pub fn feasible(traction_demand: f64, traction_available: f64) -> bool {
+    traction_demand.abs() <= traction_available
+}
+
+/// Traction-control factor on a wheel's torque limit for slip `s` and
+/// critical slip `s_c ∈ (0, 1)`, in `[0, 1]` (see the module documentation).
+pub fn traction_factor(s: f64, critical: f64) -> f64 {
+    if s >= -critical {
+        1.0
+    } else {
+        ((1.0 + s) / (1.0 - critical)).clamp(0.0, 1.0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn slip_follows_seed_004_eq_1() {
+        // driving: the wheel turns faster than it travels -> negative
+        assert_relative_eq!(slip_ratio(0.2, 0.25, 1e-3), (0.2 - 0.25) / 0.25);
+        // braking: positive
+        assert_relative_eq!(slip_ratio(0.25, 0.2, 1e-3), (0.25 - 0.2) / 0.25);
+        // spinning in place (EXP-1 stall): -1
+        assert_eq!(slip_ratio(0.0, 0.3, 1e-3), -1.0);
+        // locked wheel sliding: +1
+        assert_eq!(slip_ratio(0.3, 0.0, 1e-3), 1.0);
+        // pure rolling and standing still: 0
+        assert_eq!(slip_ratio(0.3, 0.3, 1e-3), 0.0);
+        assert_eq!(slip_ratio(1e-4, 5e-4, 1e-3), 0.0);
+        // backwards driving is driving
+        assert_relative_eq!(slip_ratio(-0.2, -0.25, 1e-3), (0.2 - 0.25) / 0.25);
+        assert_eq!(slip_ratio(-0.1, 0.3, 1e-3), -1.0);
+    }
+
+    #[test]
+    fn wheel_speeds_of_a_turning_body_are_the_rigid_body_field() {
+        // yaw rate 0.5 rad/s, forward 1 m/s: left wheels (y = +0.6) slower
+        let pos = [
+            [0.7, 0.6],
+            [0.0, 0.6],
+            [-0.7, 0.6],
+            [0.7, -0.6],
+            [0.0, -0.6],
+            [-0.7, -0.6],
+        ];
+        let v = wheel_travel_speeds(1.0, 0.0, 0.5, &pos, &[0.0; 6]);
+        assert_relative_eq!(v[1], 1.0 - 0.5 * 0.6, max_relative = 1e-12);
+        assert_relative_eq!(v[4], 1.0 + 0.5 * 0.6, max_relative = 1e-12);
+        // a corner wheel steered along its velocity sees its full speed
+        let (vx, vy): (f64, f64) = (1.0 - 0.5 * 0.6, 0.5 * 0.7);
+        let mut steer = [0.0; 6];
+        steer[0] = vy.atan2(vx);
+        let v = wheel_travel_speeds(1.0, 0.0, 0.5, &pos, &steer);
+        assert_relative_eq!(v[0], vx.hypot(vy), max_relative = 1e-12);
+    }
+
+    #[test]
+    fn feasibility_is_the_smaller_of_friction_and_motor_limits() {
+        let n = [100.0; 6];
+        // friction 0.5 * 600 = 300 N; motors 6 * 40 / 0.125 = 1920 N
+        assert_relative_eq!(traction_available(0.5, &n, 40.0, 0.125, &[0.0; 6]), 300.0);
+        assert_relative_eq!(traction_available(5.0, &n, 40.0, 0.125, &[0.0; 6]), 1920.0);
+        assert!(feasible(299.0, 300.0) && feasible(-300.0, 300.0));
+        assert!(!feasible(300.1, 300.0));
+    }
+
+    #[test]
+    fn traction_factor_is_one_below_the_critical_slip_and_zero_spinning() {
+        assert_eq!(traction_factor(-0.1, 0.3), 1.0);
+        assert_eq!(traction_factor(0.8, 0.3), 1.0);
+        assert_eq!(traction_factor(-0.3, 0.3), 1.0);
+        assert_relative_eq!(traction_factor(-0.65, 0.3), 0.35 / 0.7);
+        assert_eq!(traction_factor(-1.0, 0.3), 0.0);
+    }
+}
