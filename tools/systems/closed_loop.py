@@ -392,9 +392,13 @@ class MasterError(RuntimeError):
 
 
 def _split(system: System, outputs: list[str]) -> list[tuple[Component, ms.Variable]]:
-    """'<instance>.<variable>' -> (component, variable); any variable of the FMU can be recorded."""
+    """'<instance>.<variable>' -> (component, variable) to read; any variable of the FMU can be recorded.
+
+    A connected input is read as its source output: after the transfer at t_k that is the value the input
+    holds from t_k on (libcosim's observer reads inputs before the transfer, one step behind)."""
     out = []
     names = [c.name for c in system.components]
+    source = {(k.end, k.end_var): (k.start, k.start_var) for k in system.connections}
     for key in outputs:
         inst, _, var = key.partition(".")
         if inst not in names:
@@ -402,6 +406,8 @@ def _split(system: System, outputs: list[str]) -> list[tuple[Component, ms.Varia
         comp = system.component(inst)
         if var not in comp.model.variables:
             raise KeyError(f"output {key!r}: {comp.model.path.name} has no variable {var!r}")
+        inst, var = source.get((inst, var), (inst, var))
+        comp = system.component(inst)
         out.append((comp, comp.model.variables[var]))
     return out
 

@@ -1,0 +1,240 @@
+"""The rover + controller closed loop on three masters: fmpy, libcosim, ecos.
+
+The system (rover_mer + rover_controller, seed 000's position move on flat
+ground) is written by tools/systems/closed_loop.py, never by hand, and run on
+
+- ``fmpy``          our Jacobi master on fmpy's FMU2Slave (fmpy.ssp.simulate_ssp
+                    starts every connected input at 0.0 and ignores the SSD's
+                    parameter bindings: tools/systems/README.md),
+- ``libcosim``      libcosimpy from the .ssp archive,
+- ``libcosim_osp``  libcosimpy from the OSP system structure,
+- ``ecos``          ecospy from the .ssp archive.
+
+All three are Jacobi masters (every FMU steps from the inputs of the previous
+communication point, then every connection transfers) that settle the
+connected values in initialization mode first. ecos steps on the same time
+grid as our fmpy master (t_k = t0 + k h, each step h), so the two must give
+the same trajectory bit for bit; libcosim counts time in integer nanoseconds
+and steps by t[k+1] - t[k] of that clock, which is h give or take a few ulps:
+its trajectory is the fmpy master's on that grid bit for bit, and within
+TRAJECTORY_TOL of the constant-grid one (the rover's response to ulps of h, fed
+through the loop; measured 9.1e-14 m on chassis.x). The run (STOP_TIME = 20 s)
+covers seed 000's 5 m move: the trapezoid ends at 5/0.3 + 0.3/0.2 = 18.2 s. Connected
+inputs are recorded as their source outputs (closed_loop.run), so the rover's
+cmd.torque.* are the controller's commands as the rover holds them.
+"""
+from __future__ import annotations
+
+import shutil
+import sys
+import xml.etree.ElementTree as ET
+import zipfile
+
+import numpy as np
+import pytest
+
+from conftest import ROOT, fmu_path
+
+sys.path.insert(0, str(ROOT / "tools" / "systems"))
+import closed_loop as cl  # noqa: E402  (tools/systems is not a package)
+import make_systems as ms  # noqa: E402
+
+WHEELS = ["left_front", "left_middle", "left_rear", "right_front", "right_middle", "right_rear"]
+STEERED = ["left_front", "left_rear", "right_front", "right_rear"]
+#: the shared contract (/tmp/team11 common.md, README "Closed loop"): what the controller reads of the rover
+CONTRACT_MEASUREMENTS = (["chassis.x", "chassis.y", "chassis.yaw", "chassis.roll", "chassis.pitch", "chassis.vx",
+                          "chassis.vy", "chassis.wz"]
+                         + [f"wheel.{w}.{q}" for w in WHEELS for q in ("spin_rate", "normal_force", "contact_angle")])
+#: ... and what it commands
+CONTRACT_COMMANDS = [f"cmd.torque.{w}" for w in WHEELS] + [f"cmd.steer.{w}" for w in STEERED]
+
+STEP = 0.01
+STOP_TIME = 20.0
+#: max |difference| of chassis.x between libcosim and the fmpy master (m), see the module docstring
+TRAJECTORY_TOL = 1e-9
+
+TRAJECTORY = ["rover.chassis.x", "rover.chassis.vx", "rover.chassis.yaw", "controller.ctl.x_ref",
+              "controller.ctl.v_ref", "controller.ctl.traction_demand", "controller.ctl.goal_reached"] + [f"rover.cmd.torque.{w}" for w in WHEELS]
+MASTERS = ["fmpy", "libcosim", "libcosim_osp", "ecos"]
+
+
+@pytest.fixture(scope="module")
+def fmus(tmp_path_factory):
+    """Copies of the two FMUs (a rebuild of target/fmu mid-test cannot pull them away)."""
+    d = tmp_path_factory.mktemp("closed-loop-fmus")
+    out = {}
+    for ident in ("rover_mer", "rover_controller"):
+        out[ident] = d / f"{ident}.fmu"
+        shutil.copyfile(fmu_path(ident), out[ident])
+    return out
+
+
+@pytest.fixture(scope="module")
+def move(fmus, tmp_path_factory):
+    """Seed 000's move on flat ground (the controller's defaults: position mode), written once."""
+    return cl.write_closed_loop(tmp_path_factory.mktemp("move"), fmus["rover_mer"], fmus["rover_controller"],
+                                rover_params={}, controller_params={"controller.mode": 0, "goal.distance": 5.0},
+                                stop_time=STOP_TIME, step_size=STEP)
+
+
+@pytest.fixture(scope="module")
+def runs(move):
+    return {m: cl.run(m, move, TRAJECTORY) for m in MASTERS}
+
+
+def test_written_files_validate_and_connect_by_the_contract(move, fmus):
+    """SSD + SSVs valid against the SSP 1.0 schemas; the connections are the contract's list (written out here,
+    independently of the writer's name matching), the same in the SSD and the OSP file."""
+    from fmpy.ssp.ssd import read_ssd
+
+    assert len(cl.validate(move)) == 5  # 3 documents well formed, the SSP schema-valid, the OSP well formed
+    ssd = read_ssd(str(move["ssp"]), validate=True)
+    assert sorted(e.name for e in ssd.system.elements) == ["controller", "rover"]
+    expected = ({("rover", n, "controller", n) for n in CONTRACT_MEASUREMENTS}
+                | {("controller", n, "rover", n) for n in CONTRACT_COMMANDS})
+    root = ET.parse(move["ssd"]).getroot()
+    d = "{%s}" % ms.SSD_NS
+    in_ssd = {(k.get("startElement"), k.get("startConnector"), k.get("endElement"), k.get("endConnector"))
+              for k in root.iter(f"{d}Connection")}
+    assert in_ssd == expected
+    osp = ET.parse(move["osp"]).getroot()
+    n = "{%s}" % ms.OSP_NS
+    in_osp = set()
+    for vc in osp.iter(f"{n}VariableConnection"):
+        (a, b) = vc
+        in_osp.add((a.get("simulator"), a.get("name"), b.get("simulator"), b.get("name")))
+    assert in_osp == expected
+    with zipfile.ZipFile(move["ssp"]) as z:
+        assert sorted(z.namelist()) == sorted(["SystemStructure.ssd", "resources/rover.ssv", "resources/controller.ssv",
+                                               "resources/rover_mer.fmu", "resources/rover_controller.fmu"])
+        assert z.read("resources/rover_controller.fmu") == fmus["rover_controller"].read_bytes()
+        rover_ssv = ET.fromstring(z.read("resources/rover.ssv"))
+    v = "{%s}" % ms.SSV_NS
+    (mode,) = [p for p in rover_ssv.iter(f"{v}Parameter") if p.get("name") == "motor.mode"]
+    assert mode[0].tag == f"{v}Integer" and mode[0].get("value") == "1"  # torque mode, set by the writer
+
+
+def test_the_loop_moves_the_rover(runs):
+    """The comparison below is between trajectories that do something: the controller drives the rover
+    through seed 000's 5 m move (goal.distance) and stops it there on every master."""
+    for m, r in runs.items():
+        assert r["time"][-1] == pytest.approx(STOP_TIME, abs=1e-9) and len(r["time"]) == round(STOP_TIME / STEP), m
+        assert np.max(np.abs(r["rover.cmd.torque.left_front"])) > 0.1, m
+        assert abs(r["rover.chassis.x"][-1] - 5.0) < 0.1, m
+        assert r["controller.ctl.goal_reached"][-1], m
+
+
+def test_ecos_gives_the_fmpy_masters_trajectory_bit_for_bit(runs):
+    for key in TRAJECTORY:
+        assert np.array_equal(runs["ecos"][key], runs["fmpy"][key]), key
+
+
+def test_libcosim_differs_by_its_nanosecond_clock_only(runs, move):
+    """libcosim (from the .ssp and from the OSP file) is the fmpy master on libcosim's clock bit for bit,
+    and within TRAJECTORY_TOL of the fmpy master on t0 + k h."""
+    on_ns = cl.run("fmpy", move, TRAJECTORY, grid="ns")
+    for m in ("libcosim", "libcosim_osp"):
+        for key in ["time", *TRAJECTORY]:
+            assert np.array_equal(runs[m][key], on_ns[key]), (m, key)
+    dx = float(np.max(np.abs(runs["libcosim"]["rover.chassis.x"] - runs["fmpy"]["rover.chassis.x"])))
+    print(f"libcosim vs fmpy master: max |dx| = {dx:.2e} m over {STOP_TIME} s")
+    assert dx <= TRAJECTORY_TOL
+
+
+NON_DEFAULT_ROVER = {"contact.model": 4, "soil.name": 14}  # Bekker–Wong on lunar_nominal (defaults: 2, 16)
+NON_DEFAULT_CONTROLLER = {"goal.distance": 2.0, "goal.speed": 0.2, "traction.enabled": True}
+
+
+def test_non_default_values_reach_the_fmus_on_every_master(fmus, tmp_path):
+    """A rover switch (contact model, soil), the rover's torque mode and non-default controller parameters
+    (a Real, a Boolean) read back from the FMUs after the first step on every master."""
+    paths = cl.write_closed_loop(tmp_path, fmus["rover_mer"], fmus["rover_controller"], rover_params=NON_DEFAULT_ROVER,
+                                 controller_params=NON_DEFAULT_CONTROLLER, stop_time=0.05, step_size=STEP)
+    model = {"rover": ms.read_model(fmus["rover_mer"]), "controller": ms.read_model(fmus["rover_controller"])}
+    written = {f"rover.{k}": v for k, v in {**NON_DEFAULT_ROVER, "motor.mode": 1}.items()}
+    written |= {f"controller.{k}": v for k, v in NON_DEFAULT_CONTROLLER.items()}
+    for key, value in written.items():
+        inst, _, name = key.partition(".")
+        assert ms.typed_value(model[inst].variables[name], value) != ms.typed_value(
+            model[inst].variables[name], _start(model[inst].variables[name])), f"{key} = {value!r} is its default"
+    for m in MASTERS:
+        r = cl.run(m, paths, list(written))
+        for key, value in written.items():
+            assert r[key][0] == value, f"{m}: {key} reads {r[key][0]!r}, the system file holds {value!r}"
+
+
+def _start(v: ms.Variable):
+    return {"Real": float, "Integer": int}.get(v.type, lambda s: s in ("true", "1"))(v.start)
+
+
+def test_writer_refuses_what_does_not_fit(fmus, tmp_path):
+    def write(**kw):
+        args = dict(rover_params={}, controller_params={}, stop_time=1.0, step_size=STEP) | kw
+        cl.write_closed_loop(tmp_path, fmus["rover_mer"], fmus["rover_controller"], **args)
+
+    bad = [
+        (dict(rover_params={"motor.mode": 2}), "rover.motor.mode = 2: the closed loop commands torques"),
+        (dict(rover_params={"cmd.torque.left_front": 1.0}), "rover.cmd.torque.left_front is an input driven by a connection"),
+        (dict(rover_params={"soil.name": 99}), "soil.name = 99 is outside the allowed range [0.0, 16.0]"),
+        (dict(controller_params={"no.such": 1.0}), "no variable named 'no.such'"),
+        (dict(controller_params={"ctl.x_ref": 1.0}), "controller.ctl.x_ref has causality 'output'"),
+        (dict(step_size=0.0), "step_size = 0.0 must be finite and > 0"),
+        (dict(stop_time=-1.0), "stop_time = -1.0 must be > start_time = 0.0"),
+    ]
+    for kw, message in bad:
+        with pytest.raises(ms.ExperimentError) as e:
+            write(**kw)
+        assert message in str(e.value), (kw, str(e.value))
+    with pytest.raises(ms.ExperimentError, match="controller .*wheel_rig.fmu.* inputs with no rover output"):
+        cl.write_closed_loop(tmp_path, fmus["rover_mer"], fmu_path("wheel_rig"), rover_params={}, controller_params={},
+                             stop_time=1.0, step_size=STEP)
+
+
+def test_why_not_fmpy_ssp_simulate_ssp(tmp_path):
+    """fmpy 0.3.32's simulate_ssp starts every connected input at 0.0: its first step ignores what the
+    driving FMU outputs after initialization. Shown on a system whose driver outputs a non-zero value from the
+    start (the wheel rig's drive torque into the rover's cmd.torque.all; the rover's applied torque is its
+    output wheel.<id>.motor_torque): 0.0 N·m in simulate_ssp's first step, the rig's torque on our masters.
+    If fmpy ever fixes this, this test fails and simulate_ssp can be the fmpy master."""
+    from fmpy.ssp.simulation import simulate_ssp
+    from fmpy.ssp.ssd import Parameter, ParameterSet, read_ssd
+
+    rover, rig = ms.read_model(fmu_path("rover_mer")), ms.read_model(fmu_path("wheel_rig"))
+    comps = [cl.Component("rover", rover, cl.checked_values(rover, {"motor.mode": 1}, "rover", {"cmd.torque.all"})),
+             cl.Component("rig", rig, cl.checked_values(rig, {"rig.drive_mode": 2, "cmd.carriage_speed": 0.3}, "rig",
+                                                        {"cmd.omega"}))]
+    conns = [cl.Connection("rig", "drive_torque", "rover", "cmd.torque.all"),
+             cl.Connection("rover", "wheel.left_front.spin_rate", "rig", "cmd.omega")]
+    paths = cl.write_system(tmp_path, comps, conns, start_time=0.0, stop_time=0.03, step_size=STEP)
+    cl.validate(paths)
+    # simulate_ssp applies only its parameter_set argument (names prefixed by the component), not the bindings
+    bound = ParameterSet(name="bound")
+    for comp in read_ssd(str(paths["ssp"]), validate=True).system.elements:
+        for p in comp.parameterBindings[0].parameterValues[0].parameters:
+            q = Parameter(name=f"{comp.name}.{p.name}")
+            q.type, q.value = p.type, p.value
+            bound.parameters.append(q)
+    fmpy_ssp = simulate_ssp(str(paths["ssp"]), start_time=0.0, stop_time=0.03, step_size=STEP, parameter_set=bound)
+    key = "rover.wheel.left_front.motor_torque"
+    ours = {m: cl.run(m, paths, [key, "rig.drive_torque"]) for m in ("fmpy", "libcosim", "ecos")}
+    rig_torque = ours["fmpy"]["rig.drive_torque"][0]
+    assert abs(rig_torque) > 1.0 and np.all(ours["fmpy"]["rig.drive_torque"] == rig_torque)  # constant here
+    for m, r in ours.items():
+        assert r[key][0] == pytest.approx(rig_torque, rel=1e-12), m
+    assert fmpy_ssp[key][0] == 0.0 and fmpy_ssp[key][1] == pytest.approx(rig_torque, rel=1e-12)
+
+
+def test_component_order_does_not_matter(move, tmp_path):
+    """Jacobi masters: the system written with the controller listed first gives the same trajectory bit for
+    bit on every master (a Gauss–Seidel master would feed the first FMU's new outputs to the second)."""
+    system = cl.read_system(move["ssp"], tmp_path)
+    short = 1.0
+    reordered = cl.write_system(tmp_path / "reordered", system.components[::-1], system.connections,
+                                start_time=0.0, stop_time=short, step_size=STEP)
+    ordered = cl.write_system(tmp_path / "ordered", system.components, system.connections,
+                              start_time=0.0, stop_time=short, step_size=STEP)
+    assert ET.parse(reordered["ssd"]).getroot().find(".//{%s}Component" % ms.SSD_NS).get("name") == "controller"
+    for m in ("fmpy", "libcosim", "ecos"):
+        a, b = cl.run(m, ordered, TRAJECTORY), cl.run(m, reordered, TRAJECTORY)
+        for key in TRAJECTORY:
+            assert np.array_equal(a[key], b[key]), (m, key)
