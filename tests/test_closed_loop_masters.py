@@ -238,3 +238,18 @@ def test_component_order_does_not_matter(move, tmp_path):
         a, b = cl.run(m, ordered, TRAJECTORY), cl.run(m, reordered, TRAJECTORY)
         for key in TRAJECTORY:
             assert np.array_equal(a[key], b[key]), (m, key)
+
+
+def test_command_line_writes_runs_and_refuses(fmus, tmp_path):
+    import subprocess
+
+    script = ROOT / "tools" / "systems" / "closed_loop.py"
+    base = [sys.executable, str(script), str(fmus["rover_mer"]), str(fmus["rover_controller"]), "--step-size", "0.01"]
+    r = subprocess.run(base + ["-o", str(tmp_path / "ok"), "--stop-time", "0.1", "--controller", "traction.enabled=true",
+                               "--run", "ecos", "--print", "controller.traction.enabled"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert (tmp_path / "ok" / "closed_loop.ssp").is_file() and (tmp_path / "ok" / "osp" / "OspSystemStructure.xml").is_file()
+    assert "ecos: t = 0.1 s: controller.traction.enabled = True" in r.stdout
+    r = subprocess.run(base + ["-o", str(tmp_path / "bad"), "--stop-time", "1", "--controller", "goal.speed=99"],
+                       capture_output=True, text=True)
+    assert r.returncode == 2 and "controller.goal.speed = 99 is outside the allowed range [0.001, 10.0]" in r.stderr

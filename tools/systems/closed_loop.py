@@ -99,7 +99,10 @@ def checked_values(model: ms.ModelInfo, values: dict[str, Any], owner: str, conn
         if name in connected:
             raise ExperimentError(f"{owner}.{name} is an input driven by a connection; it cannot also be held at "
                                   f"{value!r}")
-        out[name] = ms.typed_value(v, value)
+        try:
+            out[name] = ms.typed_value(v, value)
+        except ExperimentError as e:
+            raise ExperimentError(f"{owner}.{e}") from None
     return out
 
 
@@ -652,7 +655,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"checked: {line}", file=sys.stderr)
     for master in args.run:
         r = run(master, paths, args.show)
-        print(f"{master}: t = {r['time'][-1]:.6g} s: " + ", ".join(f"{k} = {r[k][-1]!r}" for k in args.show))
+        print(f"{master}: t = {r['time'][-1]:.6g} s: " + ", ".join(f"{k} = {r[k][-1].item()!r}" for k in args.show))
     return 0
 
 
