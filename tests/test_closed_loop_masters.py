@@ -167,6 +167,20 @@ def _start(v: ms.Variable):
     return {"Real": float, "Integer": int}.get(v.type, lambda s: s in ("true", "1"))(v.start)
 
 
+def test_switches_by_item_name_and_the_rovers_own_preset(fmus, tmp_path):
+    """A switch may be given by its item name (the file holds its number); the controller's vehicle.preset
+    defaults to the rover's own vehicle (rover_tohoku -> tohoku), so its geometry and tau_sat are the rover's."""
+    paths = cl.write_closed_loop(tmp_path / "mer", fmus["rover_mer"], fmus["rover_controller"],
+                                 rover_params={"contact.model": "bekker_wong", "soil.name": "lunar_nominal"},
+                                 controller_params={"controller.mode": "position"}, stop_time=1.0, step_size=STEP)
+    system = cl.read_system(paths["ssp"], tmp_path)
+    assert system.component("rover").values == {"motor.mode": 1, "contact.model": 4, "soil.name": 14}
+    assert system.component("controller").values == {"vehicle.preset": 1, "controller.mode": 0}
+    tohoku = cl.write_closed_loop(tmp_path / "tohoku", fmu_path("rover_tohoku"), fmus["rover_controller"],
+                                  rover_params={}, controller_params={}, stop_time=1.0, step_size=STEP)
+    assert cl.read_system(tohoku["ssp"], tmp_path / "tohoku").component("controller").values == {"vehicle.preset": 2}
+
+
 def test_writer_refuses_what_does_not_fit(fmus, tmp_path):
     def write(**kw):
         args = dict(rover_params={}, controller_params={}, stop_time=1.0, step_size=STEP) | kw
@@ -180,6 +194,9 @@ def test_writer_refuses_what_does_not_fit(fmus, tmp_path):
         (dict(controller_params={"ctl.x_ref": 1.0}), "controller.ctl.x_ref has causality 'output'"),
         (dict(step_size=0.0), "step_size = 0.0 must be finite and > 0"),
         (dict(stop_time=-1.0), "stop_time = -1.0 must be > start_time = 0.0"),
+        (dict(rover_params={"contact.model": "bekker"}), "rover.contact.model = 'bekker': not an item, allowed"),
+        (dict(controller_params={"vehicle.preset": "tohoku"}),
+         "controller.vehicle.preset = 2 (tohoku) is another vehicle than rover (rover_mer); allowed mer = 1 or custom = 4"),
     ]
     for kw, message in bad:
         with pytest.raises(ms.ExperimentError) as e:

@@ -280,6 +280,37 @@ def write_system(out_dir: str | Path, components: list[Component], connections: 
     return paths
 
 
+def _rover_preset(rover_model: ms.ModelInfo, controller_model: ms.ModelInfo) -> tuple[ms.Variable, str] | None:
+    """The controller's vehicle.preset switch and the item named after the rover (rover_mer -> "mer"), if both exist."""
+    preset = controller_model.variables.get("vehicle.preset")
+    if preset is None or not preset.items:
+        return None
+    name = rover_model.model_identifier.removeprefix("rover_")
+    return (preset, name) if name in preset.items else None
+
+
+def _preset_for(rover_model: ms.ModelInfo, controller_model: ms.ModelInfo) -> dict[str, int]:
+    """vehicle.preset = the rover's own preset (the controller's geometry and tau_sat are then the rover's)."""
+    found = _rover_preset(rover_model, controller_model)
+    return {"vehicle.preset": found[0].items[found[1]]} if found else {}
+
+
+def _check_preset(rover: str, rover_model: ms.ModelInfo, controller: str, controller_model: ms.ModelInfo,
+                  values: dict[str, Any]) -> None:
+    """A preset given for another vehicle than the rover is refused (custom is allowed: explicit geometry)."""
+    found = _rover_preset(rover_model, controller_model)
+    if found is None:
+        return
+    preset, own = found
+    allowed = {preset.items[own], preset.items.get("custom")}
+    if values["vehicle.preset"] not in allowed:
+        names = {v: k for k, v in preset.items.items()}
+        raise ExperimentError(f"{controller}.vehicle.preset = {values['vehicle.preset']} "
+                              f"({names.get(values['vehicle.preset'])}) is another vehicle than {rover} "
+                              f"({rover_model.model_identifier}); allowed {own} = {preset.items[own]}"
+                              + (f" or custom = {preset.items['custom']}" if "custom" in preset.items else ""))
+
+
 def write_closed_loop(out_dir, rover_fmu, controller_fmu, *, rover_params: dict, controller_params: dict,
                       start_time: float = 0.0, stop_time: float, step_size: float,
                       names: tuple[str, str] = ("rover", "controller")) -> dict[str, Path]:
@@ -288,25 +319,28 @@ def write_closed_loop(out_dir, rover_fmu, controller_fmu, *, rover_params: dict,
     (osp/OspSystemStructure.xml, the FMUs beside it).
 
     rover_params / controller_params: values by variable name for parameters and unconnected inputs
-    (checked against each modelDescription.xml). The rover gets motor.mode = 1 (torque); another
-    motor.mode is refused. Connections by the shared-name rule (module docstring)."""
+    (checked against each modelDescription.xml; a switch by number or item name). The rover gets
+    motor.mode = torque (1); another motor.mode is refused. The controller's vehicle.preset defaults to the
+    rover's own (rover_tohoku -> tohoku); a preset of another vehicle is refused (custom is allowed).
+    Connections by the shared-name rule (module docstring)."""
     rover_name, controller_name = names
     rover_model, controller_model = ms.read_model(rover_fmu), ms.read_model(controller_fmu)
     conns = shared_name_connections(rover_name, rover_model, controller_name, controller_model)
-    if "motor.mode" not in rover_model.variables:
+    mode = rover_model.variables.get("motor.mode")
+    if mode is None:
         raise ExperimentError(f"{rover_model.path.name} has no motor.mode: not a rover with a torque mode")
-    given = rover_params.get("motor.mode", ROVER_TORQUE_MODE)
-    if given != ROVER_TORQUE_MODE:
-        raise ExperimentError(f"{rover_name}.motor.mode = {given!r}: the closed loop commands torques, it needs "
-                              f"motor.mode = {ROVER_TORQUE_MODE} (torque)")
-    rover_values = {"motor.mode": ROVER_TORQUE_MODE, **rover_params}
-    components = [
-        Component(rover_name, rover_model, checked_values(rover_model, rover_values, rover_name,
-                                                          {k.end_var for k in conns if k.end == rover_name})),
-        Component(controller_name, controller_model,
-                  checked_values(controller_model, controller_params, controller_name,
-                                 {k.end_var for k in conns if k.end == controller_name})),
-    ]
+    torque = mode.items.get("torque", ROVER_TORQUE_MODE)
+    rover_values = checked_values(rover_model, {"motor.mode": torque, **rover_params}, rover_name,
+                                  {k.end_var for k in conns if k.end == rover_name})
+    if rover_values["motor.mode"] != torque:
+        raise ExperimentError(f"{rover_name}.motor.mode = {rover_params['motor.mode']!r}: the closed loop commands "
+                              f"torques, it needs motor.mode = {torque} (torque)")
+    controller_values = checked_values(controller_model, {**_preset_for(rover_model, controller_model),
+                                                          **controller_params}, controller_name,
+                                       {k.end_var for k in conns if k.end == controller_name})
+    _check_preset(rover_name, rover_model, controller_name, controller_model, controller_values)
+    components = [Component(rover_name, rover_model, rover_values),
+                  Component(controller_name, controller_model, controller_values)]
     return write_system(out_dir, components, conns, start_time=float(start_time), stop_time=float(stop_time),
                         step_size=float(step_size))
 

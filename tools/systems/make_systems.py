@@ -16,7 +16,8 @@ The experiment spec (JSON)::
     }
 
 Every name is checked against the FMU's modelDescription.xml (causality,
-type, declared min/max, Enumeration items; an Enumeration accepts its item
+type, declared min/max, Enumeration items; an Enumeration, or an Integer
+switch whose items our FMI layer lists in a SimpleType, accepts its item
 name or number); a bad value is refused with a message naming the variable,
 the value and what is allowed. Values are written in their FMI type (Real as
 the shortest decimal that reads back to the same double).
@@ -53,6 +54,9 @@ OSP_NS = "http://opensimulationplatform.com/MSMI/OSPSystemStructure"
 
 #: FMI 2.0 types the generator writes, in the element names SSP and OSP use.
 TYPES = ("Real", "Integer", "Enumeration", "Boolean", "String")
+#: how our FMI layer (crates/fmi2, xml.rs) names the Integer switches a SimpleType's items belong to:
+#: "<what it is>. Item names of the Integer switch contact.model[, other.switch]"
+SWITCH_MARKER = "Item names of the Integer switch "
 
 
 class ExperimentError(ValueError):
@@ -71,7 +75,7 @@ class Variable:
     min: float | None = None
     max: float | None = None
     unit: str = ""
-    items: dict[str, int] = field(default_factory=dict)  # Enumeration: item name -> value
+    items: dict[str, int] = field(default_factory=dict)  # Enumeration or Integer switch: item name -> value
 
 
 @dataclass
@@ -105,10 +109,15 @@ def read_model(fmu: str | Path) -> ModelInfo:
     if cs is None:
         raise ExperimentError(f"{fmu}: not a Co-Simulation FMU (no <CoSimulation> element)")
     enums: dict[str, dict[str, int]] = {}
+    switch_items: dict[str, dict[str, int]] = {}  # Integer switch -> its items (our FMI layer's convention)
     for st in root.iterfind("TypeDefinitions/SimpleType"):
         e = st.find("Enumeration")
         if e is not None:
             enums[st.get("name")] = {i.get("name"): int(i.get("value")) for i in e.iterfind("Item")}
+            _, marker, users = (st.get("description") or "").rpartition(SWITCH_MARKER)
+            if marker:
+                for user in users.split(", "):
+                    switch_items[user.strip()] = enums[st.get("name")]
     variables: dict[str, Variable] = {}
     for sv in root.iterfind("ModelVariables/ScalarVariable"):
         t = next(c for c in sv if c.tag in TYPES)
@@ -124,6 +133,8 @@ def read_model(fmu: str | Path) -> ModelInfo:
         )
         if v.type == "Enumeration":
             v.items = enums.get(t.get("declaredType"), {})
+        elif v.type == "Integer":
+            v.items = switch_items.get(v.name, {})
         variables[v.name] = v
     return ModelInfo(fmu, cs.get("modelIdentifier"), root.get("guid"), variables)
 
@@ -160,7 +171,7 @@ def typed_value(v: Variable, value: Any) -> Any:
             raise ExperimentError(f"{v.name} = {value!r} is outside the allowed range {_range_text(v)}")
         return x
     if v.type in ("Integer", "Enumeration"):
-        if v.type == "Enumeration" and isinstance(value, str):
+        if v.items and isinstance(value, str):
             if value not in v.items:
                 raise ExperimentError(f"{v.name} = {value!r}: not an item, allowed {v.items}")
             return v.items[value]
