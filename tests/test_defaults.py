@@ -194,6 +194,54 @@ def rover_quasi_static(path):
     assert np.all(res["feasible"])
 
 
+def rover_controller(path):
+    """The controller alone on its default experiment (seed 000's 5 m move at
+    0.3 m/s, 0.2 m/s², MER preset), fed a measured chassis.x: ctl.x_ref is the
+    trapezoid closed form one communication step late (the FMU's sampled-data
+    timing); with the rover measured stuck at x = 0 the six torques saturate at
+    the motor limit read from models/rover/mer.toml; measured on the reference
+    (perfect tracking) the goal is reached and the torques stay far below it."""
+    import tomllib
+
+    md = read_model_description(str(path))
+    de = md.defaultExperiment
+    start, stop, h = float(de.startTime), float(de.stopTime), float(de.stepSize)
+    tau_sat = tomllib.loads((ROOT / "models" / "rover" / "mer.toml").read_text())["motor"]["torque_limit"]
+    d, v, a = 5.0, 0.3, 0.2
+    t_acc, t_end = v / a, 2 * v / a + (d - v * v / a) / v
+
+    def x_ref(t):
+        t = np.clip(t, 0.0, None)
+        return np.where(t < t_acc, 0.5 * a * t**2, np.where(t < t_end - t_acc, 0.5 * v * t_acc + v * (t - t_acc),
+                        np.where(t < t_end, d - 0.5 * a * (t_end - t) ** 2, d)))
+
+    assert t_end < stop, "the default experiment holds the whole move"
+    wheels = ["left_front", "left_middle", "left_rear", "right_front", "right_middle", "right_rear"]
+    outs = ["ctl.x_ref", "ctl.goal_reached"] + [f"cmd.torque.{w}" for w in wheels] + \
+        [f"cmd.steer.{w}" for w in ("left_front", "left_rear", "right_front", "right_rear")]
+    t = np.arange(start, stop + h / 2, h)
+    for tracking in (False, True):
+        sig = np.zeros(len(t), dtype=[("time", np.float64), ("chassis.x", np.float64), ("chassis.vx", np.float64)])
+        sig["time"] = t
+        if tracking:
+            sig["chassis.x"] = x_ref(t)
+            sig["chassis.vx"] = np.gradient(x_ref(t), t)
+        res = simulate_fmu(str(path), start_time=start, stop_time=stop, output_interval=h, input=sig, output=outs)
+        late = res["time"] >= h - 1e-12
+        assert res["ctl.x_ref"][late] == pytest.approx(x_ref(res["time"][late] - h), abs=1e-12)
+        tau = np.array([res[f"cmd.torque.{w}"] for w in wheels])
+        assert np.all(tau == tau[0]), "flat ground: the equal split"
+        assert np.all(np.abs(tau) <= tau_sat)
+        for w in ("left_front", "left_rear", "right_front", "right_rear"):
+            assert np.all(res[f"cmd.steer.{w}"] == 0.0), "position mode does not steer"
+        print(f"rover_controller (tracking={tracking}): x_ref(T) {res['ctl.x_ref'][-1]:.4f} m, "
+              f"max torque {tau.max():.3f} N m (tau_sat {tau_sat}), goal reached {bool(res['ctl.goal_reached'][-1])}")
+        if tracking:
+            assert res["ctl.goal_reached"][-1] and np.max(np.abs(tau)) < 0.1 * tau_sat
+        else:
+            assert not res["ctl.goal_reached"][-1] and np.all(tau[:, -1] == tau_sat)
+
+
 EXPECTATIONS = {
     "rover_tohoku": rover,
     "rover_ed4060": rover,
@@ -203,6 +251,7 @@ EXPECTATIONS = {
     "tracked_vehicle": tracked_vehicle,
     "wall_climb": wall_climb,
     "rover_quasi_static": rover_quasi_static,
+    "rover_controller": rover_controller,
 }
 
 

@@ -11,8 +11,9 @@
 //! Hägglund, *Advanced PID Control*, ISA 2006, §3.5 "Integrator windup":
 //! the integral is not updated on a step where the output with the updated
 //! integral would be saturated and the error has the sign that drives it
-//! further into saturation. The integral then stays at the value it had when
-//! the output reached the limit.
+//! further into saturation; on the step that reaches the limit it advances
+//! only to the value that puts the output exactly on the limit. The integral
+//! then stays there until the error reverses.
 
 use serde::{Deserialize, Serialize};
 
@@ -74,6 +75,12 @@ impl Pid {
         let integrated = !hold && !winds_up;
         if integrated {
             s.integral = candidate;
+        } else if !hold && winds_up {
+            // integrate only up to the value that puts the output on the limit
+            let on_limit = (u_candidate.signum() * self.limit - kp * e - kd * derivative) / ki;
+            if (on_limit - s.integral) * ki * e > 0.0 {
+                s.integral = on_limit;
+            }
         }
         s.last_error = Some(e);
         let unsaturated = kp * e + ki * s.integral + kd * derivative;
@@ -160,9 +167,14 @@ mod tests {
                 held += 1;
             }
         }
-        // without anti-windup the integral would be 10 after 10 s
-        assert!(s.integral <= 1.0 + e * h + 1e-12, "integral {}", s.integral);
-        assert!(s.integral >= 1.0 - e * h - 1e-12, "integral {}", s.integral);
+        // without anti-windup the integral would be 10 after 10 s; it stops
+        // where Kp e + Ki I = limit: I = 1
+        assert_relative_eq!(s.integral, 1.0, max_relative = 1e-12);
+        assert_relative_eq!(
+            pid.update(&mut s, e, h, false).output,
+            2.0,
+            max_relative = 1e-12
+        );
         assert!(held > 900);
         // and the output leaves saturation as soon as the error reverses
         let u = pid.update(&mut s, -0.5, h, false);

@@ -66,7 +66,7 @@ pub mod vr {
     pub const GOAL_WHEEL_SPEED: u32 = GOAL_DISTANCE + 4;
     pub const GOAL_TOLERANCE: u32 = GOAL_DISTANCE + 5;
     pub const WAYPOINT_COUNT: u32 = GOAL_DISTANCE + 6;
-    /// `goal.waypoint.<k>.x` at `WAYPOINTS + 2k`, `.y` at `+ 2k + 1`.
+    /// `goal.waypoint[k].x` at `WAYPOINTS + 2k`, `.y` at `+ 2k + 1`.
     pub const WAYPOINTS: u32 = WAYPOINT_COUNT + 1;
     /// pid.position.{kp,ki,kd}, pid.velocity.{kp,ki,kd}, pid.wheel.{kp,ki}.
     pub const GAINS: u32 = WAYPOINTS + 2 * MAX_WAYPOINTS as u32;
@@ -295,7 +295,7 @@ fn description() -> ModelDescription {
     let mut vars: Vec<Variable> = Vec::new();
     let n = |vars: &Vec<Variable>| vars.len() as ValueRef;
     vars.push(Variable::enumeration(n(&vars), "controller.mode", Parameter, "ControllerMode", 0)
-        .describe("position: seed 000 double-PID trapezoid move of goal.distance along x; wheel_speed: every wheel to goal.wheel_speed with a PI on its spin rate (seed 004 EXP-1); waypoints: pure pursuit on goal.waypoint.* with Ackermann corner steering"));
+        .describe("position: seed 000 double-PID trapezoid move of goal.distance along x; wheel_speed: every wheel to goal.wheel_speed with a PI on its spin rate (seed 004 EXP-1); waypoints: pure pursuit on goal.waypoint[k].x/y with Ackermann corner steering"));
     vars.push(Variable::enumeration(n(&vars), "vehicle.preset", Parameter, "VehiclePreset", 1)
         .describe("Vehicle facts (wheel radius, track, axle positions, motor torque limit) from models/rover/<preset>.toml; custom: from the vehicle.* parameters and pid.torque_limit"));
     for (name, unit, range, desc, get) in CUSTOM {
@@ -364,13 +364,13 @@ fn description() -> ModelDescription {
         );
     }
     vars.push(Variable::integer(n(&vars), "goal.waypoint_count", Parameter, 0).int_range(0, MAX_WAYPOINTS as i32)
-        .describe("Waypoints mode: number of waypoints of the course (at least 2; goal.waypoint.0 .. goal.waypoint.<count-1>)"));
+        .describe("Waypoints mode: number of waypoints of the course (at least 2; goal.waypoint[0] .. goal.waypoint[count-1])"));
     for k in 0..MAX_WAYPOINTS {
         for axis in ["x", "y"] {
             vars.push(
                 Variable::real(
                     n(&vars),
-                    leak(format!("goal.waypoint.{k}.{axis}")),
+                    leak(format!("goal.waypoint[{k}].{axis}")),
                     Parameter,
                     "m",
                     0.0,
@@ -386,17 +386,17 @@ fn description() -> ModelDescription {
     for (name, unit, start, max, desc) in [
         (
             "pid.position.kp",
-            "1",
+            "1/s",
             1.0,
             1e3,
-            "Position loop PID1 proportional gain, in 1/s (m/s of speed correction per m of position error; the unit attribute is 1 until the units table has 1/s) (seed 000 Kp1; product demo value)",
+            "Position loop PID1 proportional gain: m/s of speed correction per m of position error (seed 000 Kp1; product demo value)",
         ),
         (
             "pid.position.ki",
-            "1",
+            "1/s2",
             0.05,
             1e3,
-            "Position loop PID1 integral gain, in 1/s2 (the unit attribute is 1 until the units table has 1/s2) (seed 000 Ki1)",
+            "Position loop PID1 integral gain (seed 000 Ki1; product demo value)",
         ),
         (
             "pid.position.kd",
@@ -842,7 +842,7 @@ mod tests {
             "cmd.steer.right_rear",
             "ctl.slip.left_front",
             "ctl.traction_limited.right_rear",
-            "goal.waypoint.15.y",
+            "goal.waypoint[15].y",
             "vehicle.used.torque_limit",
         ] {
             assert!(d.by_name(name).is_some(), "{name}");
