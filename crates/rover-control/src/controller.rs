@@ -482,3 +482,114 @@ impl Controller {
         s.output = out;
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn config(mode: Mode) -> Config {
+        Config {
+            mode,
+            vehicle: Vehicle {
+                wheel_radius: 0.125,
+                track_width: 1.2,
+                axle_x: [0.7, 0.0, -0.7],
+                torque_limit: 40.0,
+            },
+            goal: Goal {
+                distance: 5.0,
+                start_x: 0.0,
+                speed: 0.3,
+                accel: 0.2,
+                wheel_speed: 2.0,
+                waypoints: vec![[0.0, 0.0], [4.0, 0.0]],
+                tolerance: 0.05,
+            },
+            position: Gains {
+                kp: 1.0,
+                ki: 0.05,
+                kd: 0.0,
+            },
+            velocity: Gains {
+                kp: 400.0,
+                ki: 100.0,
+                kd: 0.0,
+            },
+            wheel: Gains {
+                kp: 2.0,
+                ki: 10.0,
+                kd: 0.0,
+            },
+            traction_control: false,
+            critical_slip: 0.3,
+            peak_friction: 0.5,
+            slip_min_speed: 0.01,
+            lookahead: 1.0,
+            max_steer: 0.6,
+        }
+    }
+
+    #[test]
+    fn the_outer_integral_is_held_while_the_velocity_loop_is_saturated() {
+        let c = Controller::new(config(Mode::Position)).unwrap();
+        let mut s = c.initial_state(0.0);
+        // stuck 10 m behind: PID2 asks > 400 * 10 N and saturates at
+        // 6 * 40 / 0.125 = 1920 N from the first step on
+        let m = Measurement {
+            x: -10.0,
+            ..Measurement::default()
+        };
+        for k in 0..200 {
+            c.step(&mut s, &m, k as f64 * 0.01, 0.01);
+        }
+        assert_eq!(s.output.torque, [40.0; 6]);
+        assert_eq!(s.velocity_saturation, 1.0);
+        let held = s.position.integral;
+        c.step(&mut s, &m, 2.0, 0.01);
+        assert_eq!(s.position.integral, held);
+        // only the first step integrated (PID2 was not yet saturated): e h = 10 * 0.01
+        assert!((held - 0.1).abs() < 1e-15, "{held}");
+    }
+
+    #[test]
+    fn waypoints_goal_is_latched_and_the_rover_braked_to_rest() {
+        let c = Controller::new(config(Mode::Waypoints)).unwrap();
+        let mut s = c.initial_state(0.0);
+        assert_eq!(s.output.x_ref, 4.0);
+        let near = Measurement {
+            x: 3.97,
+            vx: 0.1,
+            ..Measurement::default()
+        };
+        c.step(&mut s, &near, 10.0, 0.01);
+        assert!(s.output.goal_reached);
+        assert_eq!((s.output.v_ref, s.output.curvature), (0.0, 0.0));
+        assert!(s.output.torque.iter().all(|t| *t < 0.0), "braking");
+        // latched even if it rolls away again
+        let away = Measurement {
+            x: 3.5,
+            ..Measurement::default()
+        };
+        c.step(&mut s, &away, 10.01, 0.01);
+        assert!(s.output.goal_reached);
+    }
+
+    #[test]
+    fn wheel_speed_mode_reference_and_configuration_errors() {
+        let c = Controller::new(config(Mode::WheelSpeed)).unwrap();
+        assert_eq!(c.initial_state(0.0).output.v_ref, 2.0 * 0.125);
+        let mut bad = config(Mode::Waypoints);
+        bad.goal.waypoints.truncate(1);
+        let e = Controller::new(bad).unwrap_err();
+        assert_eq!(e.name, "goal.waypoint_count");
+        let mut bad = config(Mode::Position);
+        bad.critical_slip = 1.0;
+        assert_eq!(
+            Controller::new(bad).unwrap_err().name,
+            "traction.critical_slip"
+        );
+        let mut bad = config(Mode::Waypoints);
+        bad.goal.waypoints = vec![[1.0, 1.0], [1.0, 1.0]];
+        assert!(Controller::new(bad).unwrap_err().rule.contains("differ"));
+    }
+}
