@@ -122,6 +122,9 @@ def test_the_loop_moves_the_rover(runs):
         assert np.max(np.abs(r["rover.cmd.torque.left_front"])) > 0.1, m
         assert abs(r["rover.chassis.x"][-1] - 5.0) < 0.1, m
         assert r["controller.ctl.goal_reached"][-1], m
+        x = r["rover.chassis.x"]
+        print(f"{m}: x({STOP_TIME:g} s) = {x[-1]:.4f} m, overshoot {x.max() - 5.0:.3f} m, goal reached at "
+              f"{r['time'][np.argmax(r['controller.ctl.goal_reached'])]:.2f} s (model output)")
 
 
 def test_ecos_gives_the_fmpy_masters_trajectory_bit_for_bit(runs):
