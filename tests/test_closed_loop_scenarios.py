@@ -159,3 +159,192 @@ def test_exp2_bekker_dry_sand_yaw_rate_below_the_kinematic_bound_and_in_the_band
     # the faster side drives harder in both models
     assert p["rover_slip"]["right_front"] > p["rover_slip"]["left_front"]
     assert p["skid_slip"]["fr"] > p["skid_slip"]["fl"]
+
+
+# ---------------------------------------------------------------------------
+# The closed loops (rover_mer + rover_controller through tools/systems/closed_loop.py)
+# ---------------------------------------------------------------------------
+
+CONTROLLER = str(fmu_path("rover_controller"))
+
+
+def trapezoid_end(distance: float, v_max: float, accel: float) -> float:
+    """Duration of the trapezoidal move (closed form; triangular when short)."""
+    t_acc = v_max / accel
+    if accel * t_acc**2 > distance:
+        return 2 * math.sqrt(distance / accel)
+    return 2 * t_acc + (distance - accel * t_acc**2) / v_max
+
+
+# a. Seed 000's move, as printed by the demo (model output, fmpy; asserted at
+# the printed rounding, 0.1 mm, so the README figures cannot go stale).
+MOVE_FIGURES = {"flat": (-5.9, 73.1), "rough": (-11.0, -11.0)}  # final error, overshoot (mm)
+
+
+@pytest.mark.parametrize("terrain", ["flat", "rough"])
+def test_a_seed000_position_move_reaches_the_goal_on_flat_and_rough_ground(terrain, tmp_path, validation):
+    """The 5 m trapezoid move (0.3 m/s, 0.2 m/s^2) closed around the MER
+    rover: the reference ends at the closed-form distance and time, the
+    final error (from the rover's chassis x) is within 15 mm (the 25 s run
+    ends 6.8 s after the move's end, the position PI still closing the
+    gap), the controller's own position error is the same number, the
+    feasibility flag stays true: the largest traction demand is below
+    mu_max m g cos(7 deg) (7 deg: the steepest slope of the profile), and
+    final error and overshoot are the printed figures."""
+    p = scl.position_move(tmp_path, ROVER, CONTROLLER, terrain)
+    r = p["run"]
+    t = r["time"]
+    move = scl.MOVE
+    t_end = trapezoid_end(move["goal.distance"], move["goal.speed"], move["goal.accel"])
+    # the output recorded after the step to t is the controller's command of t - h (no feedthrough)
+    after = t - (t[1] - t[0]) >= t_end + 1e-9
+    assert np.allclose(r["controller.ctl.x_ref"][after], move["goal.distance"], rtol=0, atol=1e-12)
+    assert abs(r["controller.ctl.x_ref"][np.argmax(t > t_end - 1.0)] - move["goal.distance"]) > 1e-3, "still moving 1 s earlier"
+    err, over = p["final_error"], p["overshoot"]
+    # the controller sees the rover's x of one exchange earlier (no feedthrough)
+    assert -float(r["controller.ctl.position_error"][-1]) == pytest.approx(
+        float(r["rover.chassis.x"][-2]) - p["goal"], abs=1e-9)
+    print(f"move, {terrain}: final error {1000 * err:+.1f} mm, overshoot {1000 * over:+.1f} mm")
+    assert abs(err) < 0.015
+    geo = scl.skid_geometry(ROVER)
+    weight = geo["vehicle.mass"] * geo["vehicle.gravity"]
+    mu = 0.5  # traction.peak_friction, the controller's default
+    assert np.all(r["controller.ctl.feasible"])
+    assert np.max(np.abs(r["controller.ctl.traction_demand"])) < mu * weight * math.cos(math.radians(7.0))
+    validation.record(
+        id=f"seed000-move-{terrain}",
+        scenario=f"seed 000 double-PID 5 m move (0.3 m/s, 0.2 m/s²), rover_controller + MER rover, {terrain} "
+                 f"{'(Pacejka)' if terrain == 'flat' else '(DEM profile, crater, Pacejka)'}, fmpy, 25 s",
+        quantity="final position error; overshoot", seed="tracks the reference (values not given)",
+        ours=f"{1000 * err:+.1f} mm; {1000 * over:+.1f} mm", tolerance="error within ±15 mm; both ±0.05 mm of the printed figure")
+    assert 1000 * err == pytest.approx(MOVE_FIGURES[terrain][0], abs=0.05 + 1e-9)
+    assert 1000 * over == pytest.approx(MOVE_FIGURES[terrain][1], abs=0.05 + 1e-9)
+
+
+def test_a_feasibility_flag_drops_where_the_demand_exceeds_mu_max_m_g_and_changes_no_command(tmp_path):
+    """With and without the flag: the flat move with the controller told
+    mu_max = 0.05 (scl.FLAG_CASE). The flag is a status output, so the run
+    is the seed move to the bit; on flat ground sum N = m g (the rover's
+    weight, closed form), so the flag must be false exactly where |T| >
+    0.05 m g (the acceleration and braking phases), apart from samples
+    within 1e-6 of the threshold. Shortened to the first 20 s (both phases)."""
+    base = scl.position_move(tmp_path / "base", ROVER, CONTROLLER, "flat", stop=20.0)
+    flag = scl.position_move(tmp_path / "flag", ROVER, CONTROLLER, "flat", stop=20.0, controller_params=scl.FLAG_CASE)
+    assert np.array_equal(base["run"]["rover.chassis.x"], flag["run"]["rover.chassis.x"])
+    assert np.all(base["run"]["controller.ctl.feasible"])
+    geo = scl.skid_geometry(ROVER)
+    limit = scl.FLAG_CASE["traction.peak_friction"] * geo["vehicle.mass"] * geo["vehicle.gravity"]
+    demand = np.abs(flag["run"]["controller.ctl.traction_demand"])
+    feasible = flag["run"]["controller.ctl.feasible"]
+    clear = np.abs(demand - limit) > 1e-6 * limit
+    assert np.array_equal(feasible[clear], demand[clear] <= limit)
+    t = flag["run"]["time"]
+    print(f"flag false for {flag['infeasible_time']:.2f} s: from {t[~feasible][0]:.2f} s to {t[~feasible][-1]:.2f} s")
+    assert (~feasible[t < 3.0]).any() and (~feasible[(t > 16.0) & (t < 20.0)]).any(), "accelerating and braking"
+
+
+# b. seed 004 EXP-1 on soft soil
+def test_b_exp1_traction_control_stops_where_the_soil_does_and_spends_less(tmp_path, validation):
+    """Traction control off: the rover stalls with every wheel's slip -> -1
+    (seed 004: body stops, wheels turn). On: it does not climb further - the
+    stall inclination stays within 1 deg of atan(DP/W at slip 1) of the
+    wheel rig on dry sand under the rover's mean wheel load (the most any
+    slip gives on this soil: DP/W rises with slip, tests/test_soft_soil.py)
+    - its mean slip over the last 5 s stays above the uncontrolled one, and
+    it spends less drive energy. Measured: the same stall (0.980 vs 0.978 m);
+    the controlled wheels chatter between the reduced torque limit and
+    free spinning (the law acts on the slip of a stalled wheel one exchange late)."""
+    import test_soft_soil as soft
+
+    off = scl.slope_climb(tmp_path, ROVER, CONTROLLER, False)
+    on = scl.slope_climb(tmp_path, ROVER, CONTROLLER, True)
+    geo = scl.skid_geometry(ROVER)
+    dpw, _ = soft.wheel_at_slip_1("dry_sand", geo["vehicle.wheel_radius"], geo["vehicle.wheel_width"],
+                                  geo["vehicle.mass"] * geo["vehicle.gravity"] / 6)
+    rate, start = scl.EXP1_ROVER["terrain.rate"], scl.EXP1_ROVER["terrain.x"]
+    incl = {k: rate * (p["x_final"] - start) for k, p in (("off", off), ("on", on))}
+    t = off["run"]["time"]
+    last = t > t[-1] - 5.0
+    mean_slip = {k: float(np.mean([p["run"][f"rover.wheel.{w}.slip_ratio_drive_negative"][last] for w in scl.WHEELS]))
+                 for k, p in (("off", off), ("on", on))}
+    print(f"EXP-1 closed loop, dry sand: stall {math.degrees(incl['off']):.2f} deg (off), {math.degrees(incl['on']):.2f} deg (on), "
+          f"rig atan(DP/W at slip 1) {math.degrees(math.atan(dpw)):.2f} deg; mean slip over the last 5 s "
+          f"{mean_slip['off']:.3f} / {mean_slip['on']:.3f}; drive energy {off['drive_energy']:.0f} / {on['drive_energy']:.0f} J; "
+          f"traction-limited {on['limited_time']:.1f} s")
+    assert abs(off["v_final"]) < 2e-3, "stalled"
+    for w in scl.WHEELS:
+        assert off["slip_final"][w] < -0.95, "slip -> -1 without traction control (seed 004)"
+        assert off["run"][f"rover.wheel.{w}.spin_rate"][-1] > 1.9, "the wheels keep turning"
+    assert off["limited_time"] == 0.0 and on["limited_time"] > 0.0
+    for k in ("off", "on"):
+        assert incl[k] == pytest.approx(math.atan(dpw), abs=math.radians(1.0)), k
+    assert mean_slip["on"] > mean_slip["off"]
+    assert on["drive_energy"] < off["drive_energy"]
+    validation.record(
+        id="seed004-exp1-closed-loop-traction-control-dry-sand",
+        scenario="seed 004 EXP-1 increasing slope (0.25 rad/m), MER rover + rover_controller wheel_speed 2 rad/s, "
+                 "Bekker-Wong dry sand, traction control off / on (s_c 0.3), fmpy, 20 s",
+        quantity="stall inclination off / on vs atan(DP/W at slip 1) of the wheel rig",
+        seed="stalls with s = -1; traction control is future work",
+        ours=f"{math.degrees(incl['off']):.1f}° / {math.degrees(incl['on']):.1f}° vs {math.degrees(math.atan(dpw)):.1f}°",
+        tolerance="±1° each; off: every slip < -0.95")
+
+
+# c. the waypoint course on the slope
+def check_course(p: dict, master: str) -> None:
+    """The course's claims, on any master: the goal is reached; until then
+    the chassis stays within 0.16 m of the course (measured 0.147 m at the
+    corners) and the controller's path error (middle axle) agrees with the
+    chassis' distance computed here to 1 cm; the rover stops within
+    goal.tolerance + v^2/(2a) of the last waypoint (it brakes at goal.accel
+    from goal.speed once within the tolerance: 0.275 m; measured 0.203 m);
+    steering is zero on the straight first leg; the potential-energy gain is
+    m g tan(10 deg) (x_end - x_slope) to 2 % (closed form, the rover's
+    weight) and the drive energy exceeds the gain of potential and kinetic
+    energy (the contacts and joints dissipate)."""
+    r = p["run"]
+    t, reached = r["time"], r["controller.ctl.goal_reached"]
+    assert reached.any(), f"{master}: goal not reached"
+    before = t < t[np.argmax(reached)]
+    e = scl.cross_track(r["rover.chassis.x"], r["rover.chassis.y"])
+    assert e[before].max() < 0.16, master
+    assert np.max(np.abs(np.abs(r["controller.ctl.path_error"][before]) - e[before])) < 0.01, master
+    move = scl.MOVE
+    assert p["end_distance"] < 0.05 + move["goal.speed"] ** 2 / (2 * move["goal.accel"]), master
+    first_leg = r["rover.chassis.x"] < scl.COURSE[1][0] - 1.5  # before the pure-pursuit look-ahead reaches the corner
+    for w in scl.STEERED:
+        assert np.all(np.abs(r[f"controller.cmd.steer.{w}"][first_leg]) < 1e-12), (master, w)
+        assert np.max(np.abs(r[f"controller.cmd.steer.{w}"])) > math.radians(10.0), (master, w)
+    geo = scl.skid_geometry(ROVER)
+    slope = scl.COURSE_ROVER
+    rise = math.tan(slope["terrain.angle"]) * (float(r["rover.chassis.x"][-1]) - slope["terrain.x"])
+    gain_pot = float(r["rover.energy.potential"][-1] - r["rover.energy.potential"][0])
+    assert gain_pot == pytest.approx(geo["vehicle.mass"] * geo["vehicle.gravity"] * rise, rel=0.02), master
+    assert p["drive_energy"] > p["energy_gain"] > 0, master
+
+
+def test_c_waypoint_course_on_a_slope_with_corner_steering(tmp_path, validation):
+    p = scl.waypoint_course(tmp_path, ROVER, CONTROLLER)
+    print(f"course (fmpy): path error max {100 * p['path_error_max']:.1f} cm, RMS {100 * p['path_error_rms']:.1f} cm, "
+          f"goal at {p['goal_time']:.2f} s, stop {100 * p['end_distance']:.1f} cm past, drive energy {p['drive_energy']:.0f} J, "
+          f"potential + kinetic gain {p['energy_gain']:.0f} J")
+    check_course(p, "fmpy")
+    validation.record(
+        id="closed-loop-waypoint-course-slope",
+        scenario="waypoint course (0,0)-(3,0)-(5,2)-(5,4.5) m on a 10° slope, MER rover + rover_controller "
+                 "pure pursuit + Ackermann corner steering, Pacejka, fmpy, 32 s",
+        quantity="largest distance to the course before the goal; stop past the last waypoint; drive energy vs energy gain",
+        seed="— (model output; stop bound: goal.tolerance + v²/2a)",
+        ours=f"{100 * p['path_error_max']:.1f} cm; {100 * p['end_distance']:.1f} cm; {p['drive_energy']:.0f} J vs {p['energy_gain']:.0f} J",
+        tolerance="< 16 cm; < 27.5 cm; drive > gain, potential gain = m g Δz ±2 %")
+
+
+@pytest.mark.parametrize("master", ["libcosim", "ecos"])
+def test_c_waypoint_course_on_libcosim_and_ecos(tmp_path, master):
+    """The same course on the other two masters (the same SSP): the same
+    claims hold (the trajectories agreeing between masters is
+    tests/test_closed_loop_masters.py's subject)."""
+    p = scl.waypoint_course(tmp_path, ROVER, CONTROLLER, master=master)
+    print(f"course ({master}): path error max {100 * p['path_error_max']:.2f} cm, stop {100 * p['end_distance']:.2f} cm past, "
+          f"drive energy {p['drive_energy']:.1f} J")
+    check_course(p, master)

@@ -21,12 +21,13 @@ functions plot them and write CSVs.
 from __future__ import annotations
 
 import math
+import sys
 from pathlib import Path
 
 import numpy as np
 from fmpy import read_model_description, simulate_fmu
 
-from common import fmu, plt, save, scenario, write_csv
+from common import ROOT, fmu, plt, save, scenario, write_csv
 
 WHEELS = ["left_front", "left_middle", "left_rear", "right_front", "right_middle", "right_rear"]
 SKID_WHEELS = ["fl", "fr", "rl", "rr"]
@@ -163,3 +164,279 @@ def closed_loop_skid_steer(out: Path) -> None:
                "skid_slip_left", "skid_slip_right"], rows)
     write_csv(out / "closed_loop_skid_steer_history.csv",
               ["contact", "left_rad_s", "right_rad_s", "time", "rover_yaw_rate", "skid_steer_yaw_rate"], hist)
+
+
+# ---------------------------------------------------------------------------
+# The closed loops: rover + rover_controller, systems written by
+# tools/systems/closed_loop.py and run by its run(master, ...)
+# ---------------------------------------------------------------------------
+
+def _closed_loop_module():
+    sys.path.insert(0, str(ROOT / "tools" / "systems"))
+    import closed_loop  # noqa: E402  (tools/systems is not a package)
+
+    return closed_loop
+
+
+def closed_loop(work: Path, rover: str, controller: str, *, rover_params: dict, controller_params: dict,
+                stop: float, rover_outputs: list[str], controller_outputs: list[str], step: float = 0.01,
+                master: str = "fmpy") -> dict[str, np.ndarray]:
+    """Writes the rover + controller system in `work` (SSP + OSP, by
+    tools/systems/closed_loop.py) and runs it on `master`; returns
+    {"time", "rover.<name>", "controller.<name>"} after each step."""
+    cl = _closed_loop_module()
+    paths = cl.write_closed_loop(work, rover, controller, rover_params=rover_params, controller_params=controller_params,
+                                 stop_time=stop, step_size=step)
+    return cl.run(master, paths, [f"rover.{n}" for n in rover_outputs] + [f"controller.{n}" for n in controller_outputs])
+
+
+# ---- a. seed 000: the 5 m position move, flat and rough ----------------------
+
+MOVE = {"goal.distance": 5.0, "goal.speed": 0.3, "goal.accel": 0.2}  # seed 000's move, as the Python demo ran it
+ROUGH_START = 6.0  # m along the profile: the move crosses the first crater (down ~0.19 m, slopes to ~7 deg)
+
+
+def rough_profile(work: Path) -> Path:
+    """Seed 000's rough-terrain profile as scenario_terrain.py builds it: the
+    synthetic crater field DEM, Gaussian pre-filter sigma = 2 px, the line
+    y = 25 m (tools/terrain/dem_profile.py)."""
+    sys.path.insert(0, str(ROOT / "tools" / "terrain"))
+    import dem_profile  # noqa: E402
+
+    pixel, sigma = 0.25, 2.0
+    dem = dem_profile.synthetic_crater_field(pixel=pixel)
+    s, z, up, lo = dem_profile.profile(dem, pixel, sigma, (2.0, 25.0), (48.0, 25.0))
+    path = Path(work) / "rough_profile.csv"
+    dem_profile.write(path, s, z, up, lo, f"# synthetic crater field, sigma = {sigma} px\n")
+    return path
+
+
+MOVE_ROVER_OUT = ["chassis.x", "chassis.z", "chassis.vx", "chassis.pitch", "drive_power"] + [
+    f"wheel.{w}.{q}" for w in WHEELS for q in ("motor_torque", "slip_ratio_drive_negative", "normal_force")]
+MOVE_CTL_OUT = ["ctl.x_ref", "ctl.v_ref", "ctl.position_error", "ctl.traction_demand", "ctl.traction_available",
+                "ctl.feasible"] + [
+    f"ctl.slip.{w}" for w in WHEELS]
+
+
+def position_move(work: Path, rover: str, controller: str, terrain: str, *, stop: float = 25.0,
+                  controller_params: dict | None = None, master: str = "fmpy") -> dict:
+    """Seed 000's double-PID 5 m move (controller.mode = position) closed
+    around the rover on `terrain` ("flat" or "rough"). Returns the run and
+    the figures: final position error x_end - (x_0 + d) and overshoot
+    max(x) - (x_0 + d) (m, from the rover's chassis.x), the time the
+    feasibility flag was false."""
+    work = Path(work)
+    work.mkdir(parents=True, exist_ok=True)
+    x0 = 0.0 if terrain == "flat" else ROUGH_START
+    rover_params = {"contact.model": PACEJKA}
+    if terrain == "rough":
+        rover_params.update({"terrain.profile": 8, "terrain.csv": str(rough_profile(work)), "init.x": x0})
+    ctl = {"controller.mode": 0, **MOVE, "goal.start_x": x0, **(controller_params or {})}
+    r = closed_loop(work / f"move_{terrain}", rover, controller, rover_params=rover_params, controller_params=ctl,
+                    stop=stop, rover_outputs=MOVE_ROVER_OUT, controller_outputs=MOVE_CTL_OUT, master=master)
+    x, goal = r["rover.chassis.x"], x0 + ctl["goal.distance"]
+    t = r["time"]
+    h = float(t[1] - t[0])
+    return {"run": r, "x0": x0, "goal": goal, "final_error": float(x[-1] - goal), "overshoot": float(np.max(x) - goal),
+            "infeasible_time": float(h * np.count_nonzero(~r["controller.ctl.feasible"])),
+            "drive_energy": float(np.sum(r["rover.drive_power"]) * h)}
+
+
+# The feasibility flag (ctl.feasible) is a status output: the controller does
+# not act on it. The seed's move is feasible throughout on both terrains; the
+# flag's case runs the flat move again with the controller told that the
+# ground gives at most mu_max = 0.05 (traction.peak_friction), so that the
+# accelerations ask more than mu_max * m * g and the flag must drop there.
+FLAG_CASE = {"traction.peak_friction": 0.05}
+
+
+@scenario
+def closed_loop_position_move(out: Path) -> None:
+    """Seed 000: the 5 m double-PID move of the rover_controller FMU around the MER-class rover, flat and on the rough profile, and the feasibility flag (fmpy)."""
+    rover, controller = fmu("rover_mer"), fmu("rover_controller")
+    fig, ax = plt.subplots(4, 1, figsize=(10, 11), sharex=True)
+    rows = []
+    cases = [("flat", "flat", None), ("rough", "rough", None), ("flat, mu_max 0.05", "flat", FLAG_CASE)]
+    for label, terrain, params in cases:
+        p = position_move(out / "closed_loop_systems" / label.replace(" ", "_").replace(",", ""), rover, controller, terrain,
+                          controller_params=params)
+        r, t = p["run"], p["run"]["time"]
+        if params is None:
+            ax[0].plot(t, r["rover.chassis.x"] - p["x0"], label=f"x - x0, {label}")
+            ax[1].plot(t, r["rover.chassis.vx"], label=f"v, {label}")
+            ax[2].plot(t, r["controller.ctl.traction_demand"], label=f"traction demand, {label}")
+        ax[3].step(t, r["controller.ctl.feasible"].astype(float), where="post", label=label)
+        rows.append([label, p["final_error"], p["overshoot"], p["infeasible_time"], p["drive_energy"]])
+        print(f"  {label}: final position error {1000 * p['final_error']:+.1f} mm, overshoot {1000 * p['overshoot']:+.1f} mm, "
+              f"infeasible {p['infeasible_time']:.2f} s, drive energy {p['drive_energy']:.1f} J")
+        write_csv(out / f"closed_loop_move_{label.replace(' ', '_').replace(',', '')}.csv", list(r),
+                  np.column_stack([r[k].astype(float) for k in r]).tolist())
+    ax[0].plot(t, r["controller.ctl.x_ref"], "k--", label="reference (from the start)")
+    ax[1].plot(t, r["controller.ctl.v_ref"], "k--", label="reference")
+    geo = skid_geometry(rover)
+    limit = FLAG_CASE["traction.peak_friction"] * geo["vehicle.mass"] * geo["vehicle.gravity"]
+    ax[2].axhline(limit, color="gray", ls=":", label="mu_max m g, mu_max = 0.05 (the flag's case)")
+    ax[2].axhline(-limit, color="gray", ls=":")
+    ax[0].set(ylabel="position from the start (m)", title="Seed 000 double-PID move, rover_controller FMU + MER-class rover (fmpy)")
+    ax[1].set(ylabel="velocity (m/s)")
+    ax[2].set(ylabel="traction demand (N)")
+    ax[3].set(ylabel="ctl.feasible", xlabel="time (s)", ylim=(-0.1, 1.1))
+    for a in ax:
+        a.grid(alpha=0.3)
+        a.legend(fontsize=8)
+    save(fig, out / "closed_loop_position_move.png")
+    write_csv(out / "closed_loop_position_move.csv", ["case", "final_error_m", "overshoot_m", "infeasible_s", "drive_energy_J"], rows)
+
+
+# ---- b. seed 004 EXP-1 on soft soil, traction control off and on -------------
+
+# The increasing slope and soil of tests/test_soft_soil.py's MER case (flat to
+# 0.5 m, then 0.25 rad more inclination per metre), Bekker-Wong on dry sand
+# (seed 004's field); the wheels commanded at 2 rad/s by the controller's
+# wheel-speed mode (its inner PI gives the torques).
+EXP1_ROVER = {"terrain.profile": 7, "terrain.x": 0.5, "terrain.rate": 0.25, "terrain.max_angle": 1.0,
+              "contact.model": BEKKER, "soil.name": 1}
+EXP1_WHEEL_SPEED = 2.0
+EXP1_ROVER_OUT = ["chassis.x", "chassis.vx", "drive_power"] + [
+    f"wheel.{w}.{q}" for w in WHEELS for q in ("slip_ratio_drive_negative", "spin_rate", "motor_torque", "sinkage")]
+EXP1_CTL_OUT = [f"ctl.slip.{w}" for w in WHEELS] + [f"ctl.traction_limited.{w}" for w in WHEELS] + ["ctl.feasible"]
+
+
+def slope_climb(work: Path, rover: str, controller: str, traction: bool, *, stop: float = 20.0,
+                controller_params: dict | None = None, master: str = "fmpy") -> dict:
+    """Seed 004 EXP-1 in closed loop: the controller's wheel-speed mode at
+    EXP1_WHEEL_SPEED, traction control off or on. Returns the run and the
+    figures: how far the rover got (chassis x), its final speed, the final
+    slips (the rover's own, seed 004 convention), the time any wheel was
+    traction-limited."""
+    work = Path(work)
+    ctl = {"controller.mode": 1, "goal.wheel_speed": EXP1_WHEEL_SPEED, "traction.enabled": traction,
+           **(controller_params or {})}
+    r = closed_loop(work / f"exp1_traction_{'on' if traction else 'off'}", rover, controller, rover_params=EXP1_ROVER,
+                    controller_params=ctl, stop=stop, rover_outputs=EXP1_ROVER_OUT, controller_outputs=EXP1_CTL_OUT,
+                    master=master)
+    t = r["time"]
+    h = float(t[1] - t[0])
+    limited = np.any([r[f"controller.ctl.traction_limited.{w}"] for w in WHEELS], axis=0)
+    return {"run": r, "x_final": float(r["rover.chassis.x"][-1]), "v_final": float(r["rover.chassis.vx"][-1]),
+            "slip_final": {w: float(r[f"rover.wheel.{w}.slip_ratio_drive_negative"][-1]) for w in WHEELS},
+            "limited_time": float(h * np.count_nonzero(limited)),
+            "drive_energy": float(np.sum(r["rover.drive_power"]) * h)}
+
+
+@scenario
+def closed_loop_traction_control(out: Path) -> None:
+    """Seed 004 EXP-1 on soft soil (MER-class, Bekker-Wong dry sand, increasing slope): the controller's traction control off and on (fmpy)."""
+    rover, controller = fmu("rover_mer"), fmu("rover_controller")
+    fig, ax = plt.subplots(4, 1, figsize=(10, 11), sharex=True)
+    rows = []
+    for traction in (False, True):
+        p = slope_climb(out / "closed_loop_systems", rover, controller, traction)
+        r, t = p["run"], p["run"]["time"]
+        label = f"traction control {'on' if traction else 'off'}"
+        ax[0].plot(t, r["rover.chassis.x"], label=label)
+        ax[1].plot(t, r["rover.wheel.left_middle.slip_ratio_drive_negative"], label=f"{label}: rover's slip, left middle")
+        ax[1].plot(t, r["controller.ctl.slip.left_middle"], ":", color=ax[1].lines[-1].get_color(), label=f"{label}: estimate")
+        ax[2].plot(t, r["rover.wheel.left_middle.motor_torque"], label=label)
+        ax[3].plot(t, 1000 * r["rover.wheel.left_middle.sinkage"], label=label)
+        rows.append([label, p["x_final"], p["v_final"], p["slip_final"]["left_middle"], p["limited_time"], p["drive_energy"]])
+        print(f"  {label}: reached x = {p['x_final']:.3f} m (inclination there {math.degrees(0.25 * (p['x_final'] - 0.5)):.1f} deg), "
+              f"final speed {1000 * p['v_final']:.1f} mm/s, final slips "
+              f"{[round(v, 3) for v in p['slip_final'].values()]}, traction-limited {p['limited_time']:.1f} s, "
+              f"drive energy {p['drive_energy']:.0f} J")
+        write_csv(out / f"closed_loop_exp1_{'on' if traction else 'off'}.csv", list(r),
+                  np.column_stack([r[k].astype(float) for k in r]).tolist())
+    ax[0].set(ylabel="chassis x (m)", title="Seed 004 EXP-1 in closed loop: MER-class rover, dry sand, increasing slope, wheels at 2 rad/s")
+    ax[1].set(ylabel="slip (seed 004: -1 spinning)")
+    ax[2].set(ylabel="motor torque, left middle (N m)")
+    ax[3].set(ylabel="sinkage, left middle (mm)", xlabel="time (s)")
+    for a in ax:
+        a.grid(alpha=0.3)
+        a.legend(fontsize=8)
+    save(fig, out / "closed_loop_traction_control.png")
+    write_csv(out / "closed_loop_traction_control.csv",
+              ["case", "x_final_m", "v_final_m_s", "slip_final_left_middle", "traction_limited_s", "drive_energy_J"], rows)
+
+
+# ---- c. a waypoint course on a slope, corner steering ------------------------
+
+# A 10 deg slope rising along +x from x = 1 m; the course climbs straight up,
+# turns left by 45 deg twice and ends across the slope.
+COURSE = [(0.0, 0.0), (3.0, 0.0), (5.0, 2.0), (5.0, 4.5)]
+COURSE_ROVER = {"terrain.profile": 2, "terrain.x": 1.0, "terrain.angle": math.radians(10.0), "contact.model": PACEJKA}
+COURSE_ROVER_OUT = ["chassis.x", "chassis.y", "chassis.z", "chassis.yaw", "chassis.vx", "chassis.vy", "drive_power",
+                    "energy.kinetic", "energy.potential"] + [f"wheel.{w}.motor_torque" for w in WHEELS]
+STEERED = ["left_front", "left_rear", "right_front", "right_rear"]
+COURSE_CTL_OUT = ["ctl.path_error", "ctl.goal_reached", "ctl.curvature"] + [f"cmd.steer.{w}" for w in STEERED]
+
+
+def course_params(course=COURSE) -> dict:
+    p = {"controller.mode": 2, "goal.waypoint_count": len(course)}
+    for k, (x, y) in enumerate(course):
+        p[f"goal.waypoint[{k}].x"], p[f"goal.waypoint[{k}].y"] = x, y
+    return p
+
+
+def cross_track(x: np.ndarray, y: np.ndarray, course=COURSE) -> np.ndarray:
+    """Distance of each point (x, y) to the polyline through the course (m)."""
+    pts = np.asarray(course, float)
+    best = np.full(len(x), np.inf)
+    for a, b in zip(pts[:-1], pts[1:]):
+        d = b - a
+        u = np.clip(((x - a[0]) * d[0] + (y - a[1]) * d[1]) / float(d @ d), 0.0, 1.0)
+        best = np.minimum(best, np.hypot(x - a[0] - u * d[0], y - a[1] - u * d[1]))
+    return best
+
+
+def waypoint_course(work: Path, rover: str, controller: str, *, stop: float = 32.0, controller_params: dict | None = None,
+                    master: str = "fmpy") -> dict:
+    """The COURSE on the slope with the controller's path following
+    (controller.mode = waypoints). Returns the run and the figures: the
+    chassis' distance to the course (max, RMS; from the rover's x, y), the
+    controller's own path error, the distance from the last waypoint at the
+    end, whether and when the goal was reached, the drive energy (the
+    integral of the rover's drive power) and the gain of potential and
+    kinetic energy."""
+    ctl = {**course_params(), **MOVE, **(controller_params or {})}
+    ctl.pop("goal.distance")
+    r = closed_loop(Path(work) / "course", rover, controller, rover_params=COURSE_ROVER, controller_params=ctl, stop=stop,
+                    rover_outputs=COURSE_ROVER_OUT, controller_outputs=COURSE_CTL_OUT, master=master)
+    t = r["time"]
+    h = float(t[1] - t[0])
+    e = cross_track(r["rover.chassis.x"], r["rover.chassis.y"])
+    reached = r["controller.ctl.goal_reached"]
+    return {"run": r, "path_error_max": float(e.max()), "path_error_rms": float(np.sqrt(np.mean(e ** 2))),
+            "ctl_path_error_max": float(np.max(np.abs(r["controller.ctl.path_error"]))),
+            "end_distance": float(math.hypot(r["rover.chassis.x"][-1] - COURSE[-1][0], r["rover.chassis.y"][-1] - COURSE[-1][1])),
+            "goal_time": float(t[np.argmax(reached)]) if reached.any() else math.nan,
+            "drive_energy": float(np.sum(r["rover.drive_power"]) * h),
+            "energy_gain": float(r["rover.energy.potential"][-1] + r["rover.energy.kinetic"][-1]
+                                 - r["rover.energy.potential"][0] - r["rover.energy.kinetic"][0])}
+
+
+@scenario
+def closed_loop_waypoints(out: Path) -> None:
+    """A waypoint course on a 10 deg slope with corner (Ackermann) steering: path error and energy (fmpy)."""
+    rover, controller = fmu("rover_mer"), fmu("rover_controller")
+    p = waypoint_course(out / "closed_loop_systems", rover, controller)
+    r, t = p["run"], p["run"]["time"]
+    fig, ax = plt.subplots(1, 3, figsize=(17, 5))
+    c = np.asarray(COURSE)
+    ax[0].plot(c[:, 0], c[:, 1], "ko--", label="waypoints")
+    ax[0].plot(r["rover.chassis.x"], r["rover.chassis.y"], label="chassis centre of mass")
+    ax[0].axvline(COURSE_ROVER["terrain.x"], color="gray", ls=":", label="slope starts (10 deg, rising along +x)")
+    ax[0].set(xlabel="x (m)", ylabel="y (m)", title="Waypoint course on a slope", aspect="equal")
+    ax[1].plot(t, 100 * cross_track(r["rover.chassis.x"], r["rover.chassis.y"]), label="chassis distance to the course")
+    ax[1].plot(t, 100 * r["controller.ctl.path_error"], ":", label="controller's ctl.path_error")
+    ax[1].set(xlabel="time (s)", ylabel="path error (cm)")
+    for w in STEERED:
+        ax[2].plot(t, np.degrees(r[f"controller.cmd.steer.{w}"]), label=w)
+    ax[2].set(xlabel="time (s)", ylabel="steering angle (deg)", title="Corner steering (seed 003 eq. 1)")
+    for a in ax:
+        a.grid(alpha=0.3)
+        a.legend(fontsize=8)
+    save(fig, out / "closed_loop_waypoints.png")
+    write_csv(out / "closed_loop_waypoints.csv", list(r), np.column_stack([r[k].astype(float) for k in r]).tolist())
+    print(f"  path error max {100 * p['path_error_max']:.1f} cm, RMS {100 * p['path_error_rms']:.1f} cm; goal reached at "
+          f"{p['goal_time']:.1f} s, {100 * p['end_distance']:.1f} cm from the last waypoint at the end; drive energy "
+          f"{p['drive_energy']:.0f} J for {p['energy_gain']:.0f} J of potential + kinetic energy")
