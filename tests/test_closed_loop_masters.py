@@ -273,3 +273,25 @@ def test_command_line_writes_runs_and_refuses(fmus, tmp_path):
     r = subprocess.run(base + ["-o", str(tmp_path / "bad"), "--stop-time", "1", "--controller", "goal.speed=99"],
                        capture_output=True, text=True)
     assert r.returncode == 2 and "controller.goal.speed = 99 is outside the allowed range [0.001, 10.0]" in r.stderr
+
+
+def test_steering_reaches_the_rover_and_every_master_agrees(fmus, tmp_path):
+    """A waypoint course (the controller's path mode, corner steering): the four steering commands reach the
+    rover and turn it, and the masters agree as on the straight move (ecos = fmpy bit for bit, libcosim within
+    TRAJECTORY_TOL). Waypoints use FMI array names (goal.waypoint[k].x), which every master sets."""
+    ctl = {"controller.mode": "waypoints", "goal.waypoint_count": 3, "goal.waypoint[1].x": 2.0,
+           "goal.waypoint[1].y": 0.5, "goal.waypoint[2].x": 4.0, "goal.waypoint[2].y": 1.5}
+    paths = cl.write_closed_loop(tmp_path, fmus["rover_mer"], fmus["rover_controller"], rover_params={},
+                                 controller_params=ctl, stop_time=4.0, step_size=STEP)
+    keys = ["rover.chassis.x", "rover.chassis.y", "rover.chassis.yaw", "controller.goal.waypoint[2].y"] + [
+        f"rover.cmd.steer.{w}" for w in STEERED]
+    r = {m: cl.run(m, paths, keys) for m in ("fmpy", "libcosim", "ecos")}
+    for m in r:
+        assert r[m]["controller.goal.waypoint[2].y"][0] == 1.5, m
+    assert r["fmpy"]["rover.chassis.y"][-1] > 0.1 and r["fmpy"]["rover.chassis.yaw"][-1] > 0.05
+    for w in STEERED:
+        assert np.max(np.abs(r["fmpy"][f"rover.cmd.steer.{w}"])) > 0.01, w
+    for key in keys:
+        assert np.array_equal(r["ecos"][key], r["fmpy"][key]), key
+    for key in ("rover.chassis.x", "rover.chassis.y"):
+        assert np.max(np.abs(r["libcosim"][key] - r["fmpy"][key])) <= TRAJECTORY_TOL, key
