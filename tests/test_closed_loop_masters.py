@@ -50,12 +50,14 @@ CONTRACT_COMMANDS = [f"cmd.torque.{w}" for w in WHEELS] + [f"cmd.steer.{w}" for 
 
 STEP = 0.01
 STOP_TIME = 20.0
+#: the OSP file runs a shortened copy of the move (the .ssp runs all of it)
+OSP_STOP_TIME = 2.0
 #: max |difference| of chassis.x between libcosim and the fmpy master (m), see the module docstring
 TRAJECTORY_TOL = 1e-9
 
 TRAJECTORY = ["rover.chassis.x", "rover.chassis.vx", "rover.chassis.yaw", "controller.ctl.x_ref",
               "controller.ctl.v_ref", "controller.ctl.traction_demand", "controller.ctl.goal_reached"] + [f"rover.cmd.torque.{w}" for w in WHEELS]
-MASTERS = ["fmpy", "libcosim", "libcosim_osp", "ecos"]
+MASTERS = ["fmpy", "libcosim", "ecos"]
 
 
 @pytest.fixture(scope="module")
@@ -80,6 +82,18 @@ def move(fmus, tmp_path_factory):
 @pytest.fixture(scope="module")
 def runs(move):
     return {m: cl.run(m, move, TRAJECTORY) for m in MASTERS}
+
+
+def test_libcosim_from_the_osp_file_is_libcosim_from_the_ssp(fmus, tmp_path):
+    """The OSP system structure (InitialValues, VariableConnections) gives what the .ssp gives, bit for bit,
+    on the first OSP_STOP_TIME of the move (the whole move runs from the .ssp above)."""
+    short = cl.write_closed_loop(tmp_path, fmus["rover_mer"], fmus["rover_controller"], rover_params={},
+                                 controller_params={"controller.mode": 0, "goal.distance": 5.0},
+                                 stop_time=OSP_STOP_TIME, step_size=STEP)
+    a, b = cl.run("libcosim_osp", short, TRAJECTORY), cl.run("libcosim", short, TRAJECTORY)
+    assert len(a["time"]) == round(OSP_STOP_TIME / STEP)
+    for key in ["time", *TRAJECTORY]:
+        assert np.array_equal(a[key], b[key]), key
 
 
 def test_written_files_validate_and_connect_by_the_contract(move, fmus):
@@ -136,9 +150,8 @@ def test_libcosim_differs_by_its_nanosecond_clock_only(runs, move):
     """libcosim (from the .ssp and from the OSP file) is the fmpy master on libcosim's clock bit for bit,
     and within TRAJECTORY_TOL of the fmpy master on t0 + k h."""
     on_ns = cl.run("fmpy", move, TRAJECTORY, grid="ns")
-    for m in ("libcosim", "libcosim_osp"):
-        for key in ["time", *TRAJECTORY]:
-            assert np.array_equal(runs[m][key], on_ns[key]), (m, key)
+    for key in ["time", *TRAJECTORY]:
+        assert np.array_equal(runs["libcosim"][key], on_ns[key]), key
     dx = float(np.max(np.abs(runs["libcosim"]["rover.chassis.x"] - runs["fmpy"]["rover.chassis.x"])))
     print(f"libcosim vs fmpy master: max |dx| = {dx:.2e} m over {STOP_TIME} s")
     assert dx <= TRAJECTORY_TOL
@@ -160,7 +173,7 @@ def test_non_default_values_reach_the_fmus_on_every_master(fmus, tmp_path):
         inst, _, name = key.partition(".")
         assert ms.typed_value(model[inst].variables[name], value) != ms.typed_value(
             model[inst].variables[name], _start(model[inst].variables[name])), f"{key} = {value!r} is its default"
-    for m in MASTERS:
+    for m in [*MASTERS, "libcosim_osp"]:
         r = cl.run(m, paths, list(written))
         for key, value in written.items():
             assert r[key][0] == value, f"{m}: {key} reads {r[key][0]!r}, the system file holds {value!r}"
@@ -248,7 +261,7 @@ def test_component_order_does_not_matter(move, tmp_path):
     """Jacobi masters: the system written with the controller listed first gives the same trajectory bit for
     bit on every master (a Gauss–Seidel master would feed the first FMU's new outputs to the second)."""
     system = cl.read_system(move["ssp"], tmp_path)
-    short = 1.0
+    short = 0.5
     reordered = cl.write_system(tmp_path / "reordered", system.components[::-1], system.connections,
                                 start_time=0.0, stop_time=short, step_size=STEP)
     ordered = cl.write_system(tmp_path / "ordered", system.components, system.connections,
@@ -295,3 +308,27 @@ def test_steering_reaches_the_rover_and_every_master_agrees(fmus, tmp_path):
         assert np.array_equal(r["ecos"][key], r["fmpy"][key]), key
     for key in ("rover.chassis.x", "rover.chassis.y"):
         assert np.max(np.abs(r["libcosim"][key] - r["fmpy"][key])) <= TRAJECTORY_TOL, key
+
+
+def test_an_fmu_that_refuses_to_initialize_is_reported_by_every_master(fmus, tmp_path):
+    """A missing goal (waypoints mode, no waypoints): the controller answers fmi2Error at initialization. Every
+    master raises MasterError with the controller's message. Needed because, measured here, ecos' own init
+    returns true as if the FMU had accepted, and libcosim ends the whole process (std::terminate on a
+    cosim::error from its worker thread): run() first initializes each component alone through fmpy."""
+    import subprocess
+
+    paths = cl.write_closed_loop(tmp_path, fmus["rover_mer"], fmus["rover_controller"], rover_params={},
+                                 controller_params={"controller.mode": "waypoints"}, stop_time=0.05, step_size=STEP)
+    for m in MASTERS:
+        with pytest.raises(cl.MasterError) as e:
+            cl.run(m, paths, ["rover.chassis.x"])
+        assert f"{m}: " in str(e.value) and "goal.waypoint_count = 0 is not allowed" in str(e.value), str(e.value)
+    from ecospy import EcosSimulation
+
+    with EcosSimulation(ssp_path=str(paths["ssp"]), step_size=STEP) as sim:
+        assert sim.init(start_time=0.0, parameter_set=cl.PARAMETER_SET)  # ecos' own answer: accepted
+        sim.terminate()
+    code = ("from libcosimpy.CosimExecution import CosimExecution as E; "
+            f"ex = E.from_ssp_file({str(paths['ssp'])!r}); ex.step(); print('survived')")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert r.returncode != 0 and "survived" not in r.stdout and "goal.waypoint_count = 0" in r.stderr

@@ -40,6 +40,7 @@ algorithms do). See ``run`` for what each master needs.
 from __future__ import annotations
 
 import argparse
+import ctypes
 import math
 import shutil
 import sys
@@ -458,21 +459,100 @@ def _result(times: list[float], outputs: list[str], rows: list[list[Any]], wante
     return res
 
 
-def _run_fmpy(system: System, outputs: list[str], workdir: Path, grid: str = "constant") -> dict[str, np.ndarray]:
-    from fmpy import extract
+#: what the FMUs run by our fmpy master logged (status, instance, message), newest last
+FMU_LOG: list[tuple[int, str, str]] = []
+_CALLBACKS = None  # one fmi2CallbackFunctions for the process, kept alive (fmpy's logger proxy points at it)
+
+
+def _callbacks():
+    """fmi2 callbacks whose logger records into FMU_LOG (fmpy's C proxy formats the variadic message)."""
+    global _CALLBACKS
+    if _CALLBACKS is None:
+        from fmpy import calloc, free
+        from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
+                               fmi2CallbackLoggerTYPE)
+        from fmpy.logging import addLoggerProxy
+
+        def logger(env, name, status, category, message):
+            FMU_LOG.append((status, name.decode(errors="replace"), message.decode(errors="replace")))
+
+        cb = fmi2CallbackFunctions()
+        cb.logger = fmi2CallbackLoggerTYPE(logger)
+        cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        _CALLBACKS = (cb, cb.logger, cb.allocateMemory, cb.freeMemory)
+        addLoggerProxy(ctypes.byref(cb))
+    return _CALLBACKS[0]
+
+
+def _fmu_errors(instance: str) -> str:
+    """The error messages (status >= fmi2Error) an instance logged, or a pointer to its log."""
+    errs = [m for st, name, m in FMU_LOG if st >= 3 and name == instance]
+    return "; ".join(errs) if errs else "(no error message logged)"
+
+
+def _slaves(system: System, workdir: Path):
+    """One instantiated fmpy FMU2Slave per component, its value references by name."""
+    from fmpy import extract, read_model_description
     from fmpy.fmi2 import FMU2Slave
 
-    wanted = _split(system, outputs)
     slaves, vrs = {}, {}
     for comp in system.components:
         unzip = extract(str(comp.model.path), unzipdir=tempfile.mkdtemp(prefix=f"fmpy-{comp.name}-", dir=workdir))
-        from fmpy import read_model_description
-
         md = read_model_description(str(comp.model.path))
         s = FMU2Slave(guid=md.guid, unzipDirectory=unzip, modelIdentifier=md.coSimulation.modelIdentifier,
                       instanceName=comp.name)
-        s.instantiate()
+        s.instantiate(callbacks=_callbacks())
         slaves[comp.name], vrs[comp.name] = s, {x.name: x.valueReference for x in md.modelVariables}
+    return slaves, vrs
+
+
+def _free(slaves) -> None:
+    for s in slaves.values():
+        try:
+            s.terminate()
+        except Exception:  # noqa: BLE001 - an FMU in error refuses fmi2Terminate; it is freed all the same
+            pass
+        s.freeInstance()
+
+
+def _preflight(master: str, system: System, workdir: Path) -> None:
+    """Initializes each component alone (its values, no connections) through fmpy and raises MasterError with
+    the FMU's message if it refuses: libcosim aborts the whole process on an FMU error at initialization
+    (std::terminate from its worker thread) and ecos carries on as if the FMU had accepted."""
+    slaves, vrs = _slaves(system, workdir)
+    try:
+        for comp in system.components:
+            s, n = slaves[comp.name], len(FMU_LOG)
+            try:
+                s.setupExperiment(startTime=system.start_time, stopTime=system.stop_time)
+                for name, value in comp.values.items():
+                    _set(s, vrs[comp.name][name], comp.model.variables[name], value)
+                s.enterInitializationMode()
+                s.exitInitializationMode()
+            except Exception:  # noqa: BLE001 - fmpy raises FMICallException; the FMU's message is in FMU_LOG
+                del FMU_LOG[:n]
+                raise MasterError(f"{master}: {comp.name} ({comp.model.path.name}) refuses to initialize: "
+                                  f"{_fmu_errors(comp.name)}") from None
+    finally:
+        _free(slaves)
+
+
+def _set(s, vr: int, v: ms.Variable, value) -> None:
+    if v.type == "Real":
+        s.setReal([vr], [value])
+    elif v.type in ("Integer", "Enumeration"):
+        s.setInteger([vr], [value])
+    elif v.type == "Boolean":
+        s.setBoolean([vr], [value])
+    else:
+        s.setString([vr], [value])
+
+
+def _run_fmpy(system: System, outputs: list[str], workdir: Path, grid: str = "constant") -> dict[str, np.ndarray]:
+    wanted = _split(system, outputs)
+    FMU_LOG.clear()
+    slaves, vrs = _slaves(system, workdir)
 
     def get(inst, v):
         s, r = slaves[inst], [vrs[inst][v.name]]
@@ -485,15 +565,7 @@ def _run_fmpy(system: System, outputs: list[str], workdir: Path, grid: str = "co
         return s.getString(r)[0].decode()
 
     def put(inst, v, value):
-        s, r = slaves[inst], [vrs[inst][v.name]]
-        if v.type == "Real":
-            s.setReal(r, [value])
-        elif v.type in ("Integer", "Enumeration"):
-            s.setInteger(r, [value])
-        elif v.type == "Boolean":
-            s.setBoolean(r, [value])
-        else:
-            s.setString(r, [value])
+        _set(slaves[inst], vrs[inst][v.name], v, value)
 
     conns = [(k, system.component(k.start).model.variables[k.start_var], system.component(k.end).model.variables[k.end_var])
              for k in system.connections]
@@ -509,22 +581,31 @@ def _run_fmpy(system: System, outputs: list[str], workdir: Path, grid: str = "co
         last[:] = vals
         return changed
 
+    def failed(what: str) -> MasterError:
+        logged = "; ".join(f"{name}: {m}" for st, name, m in FMU_LOG if st >= 3) or "(no error message logged)"
+        return MasterError(f"fmpy: {what} failed: {logged}")
+
     try:
-        for comp in system.components:
-            s = slaves[comp.name]
-            s.setupExperiment(startTime=system.start_time, stopTime=system.stop_time)
-            for name, value in comp.values.items():
-                put(comp.name, comp.model.variables[name], value)
-            s.enterInitializationMode()
-        # the outputs of initialization mode to the inputs until nothing changes (a chain of n
-        # feed-through connections needs n passes), as libcosim and ecos do before exitInitializationMode
-        for _ in range(INIT_ITERATIONS):
-            if not transfer():
-                break
-        else:
-            raise MasterError(f"fmpy: the connected values did not settle in {INIT_ITERATIONS} initialization passes")
-        for comp in system.components:
-            slaves[comp.name].exitInitializationMode()
+        try:
+            for comp in system.components:
+                s = slaves[comp.name]
+                s.setupExperiment(startTime=system.start_time, stopTime=system.stop_time)
+                for name, value in comp.values.items():
+                    put(comp.name, comp.model.variables[name], value)
+                s.enterInitializationMode()
+            # the outputs of initialization mode to the inputs until nothing changes (a chain of n
+            # feed-through connections needs n passes), as libcosim and ecos do before exitInitializationMode
+            for _ in range(INIT_ITERATIONS):
+                if not transfer():
+                    break
+            else:
+                raise MasterError(f"fmpy: the connected values did not settle in {INIT_ITERATIONS} initialization passes")
+            for comp in system.components:
+                slaves[comp.name].exitInitializationMode()
+        except MasterError:
+            raise
+        except Exception:  # noqa: BLE001 - fmpy raises FMICallException; the FMU's message is in FMU_LOG
+            raise failed("initialization") from None
         h, t0 = system.step_size, system.start_time
         h_ns, t0_ns = round(h * 1e9), round(t0 * 1e9)
         times, rows = [], []
@@ -534,18 +615,16 @@ def _run_fmpy(system: System, outputs: list[str], workdir: Path, grid: str = "co
                 dt = t_next - t
             else:
                 t, t_next, dt = t0 + k * h, t0 + (k + 1) * h, h
-            for comp in system.components:
-                slaves[comp.name].doStep(t, dt)
-            transfer()
+            try:
+                for comp in system.components:
+                    slaves[comp.name].doStep(t, dt)
+                transfer()
+            except Exception:  # noqa: BLE001 - as above
+                raise failed(f"the step from t = {t!r} s") from None
             times.append(t_next)
             rows.append([get(c.name, v) for c, v in wanted])
     finally:
-        for s in slaves.values():
-            try:
-                s.terminate()
-                s.freeInstance()
-            except Exception:  # noqa: BLE001 - a failed FMU may refuse terminate; the run already reports it
-                pass
+        _free(slaves)
     return _result(times, outputs, rows, wanted)
 
 
@@ -625,6 +704,8 @@ def run(master: str, paths: dict[str, Path], outputs: list[str], *, grid: str = 
             raise ValueError(f"grid = {grid!r}: 'constant', or 'ns' with master 'fmpy'")
         if master == "fmpy":
             return _run_fmpy(system, outputs, workdir, grid)
+        if master != "fmpy":
+            _preflight(master, system, workdir)
         if master == "libcosim":
             return _run_libcosim(system, outputs, Path(paths["ssp"]), None)
         if master == "libcosim_osp":
