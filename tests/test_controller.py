@@ -14,7 +14,8 @@ measurements, against closed forms computed here (never from its outputs):
   negative when driving) and the feasibility flag flipping where the rule
   |T| <= min(mu_max sum N, sum tau_sat cos(alpha) / r) says;
 * traction control: the torque limit scaled by (1 + s)/(1 - s_c) below
-  s = -s_c (our law);
+  s = -s_c, through a first-order lag, and in wheel-speed mode the setpoint
+  limited to the spin rate of slip -s_c (our law);
 * the vehicle presets read from models/rover/*.toml (level-pose wheel x
   computed here from the file's geometry);
 * bad inputs (NaN measurement, out-of-range values, a missing course) refused
@@ -259,27 +260,42 @@ def test_wheel_speed_pi_step_response_and_traction_control(ctl):
         np.testing.assert_allclose(run.torques(), kp * 2.0 + ki * (k + 1) * H * 2.0, rtol=1e-12)
     run.close()
     # traction control: tau_sat = 1 N m, s_c = 0.3, a goal of 50 rad/s that
-    # saturates every wheel PI. (a) body at rest, wheels spinning: s = -1, no
-    # torque. (b) body at v = r * 1 rad/s = 0.1 m/s, wheels rolling (s = 0)
-    # but the right rear at v / (1 - 0.65): s = -0.65, limit (1 - 0.65)/0.7 = 0.5
+    # saturates every wheel PI. (a) body at rest, wheels spinning: s = -1,
+    # target factor 0. (b) body at v = r * 1 rad/s = 0.1 m/s, wheels rolling
+    # (s = 0) but the right rear at v / (1 - 0.65): s = -0.65, target
+    # (1 - 0.65)/0.7 = 0.5. The factor follows its target through the lag:
+    # after n steps f = f* + (1 - f*) exp(-n h / T_tc)
     r = GEOMETRY["vehicle.wheel_radius"]
     cases = [(0.0, {w: 1.0 for w in WHEELS}),
              (0.1, {**{w: 1.0 for w in WHEELS}, "right_rear": 0.1 / (1 - 0.65) / r})]
     for enabled in (False, True):
         for vx, spin in cases:
-            run = Run(ctl, {**p, "goal.wheel_speed": 50.0, "pid.torque_limit": 1.0,
-                            "traction.enabled": enabled, "traction.critical_slip": 0.3})
-            run.step({"chassis.vx": vx, **{f"wheel.{w}.spin_rate": x for w, x in spin.items()}})
+            t_tc, n = 0.2, 40
+            run = Run(ctl, {**p, "goal.wheel_speed": 50.0, "pid.torque_limit": 1.0, "traction.enabled": enabled,
+                            "traction.critical_slip": 0.3, "traction.time_constant": t_tc})
+            for _ in range(n):
+                run.step({"chassis.vx": vx, **{f"wheel.{w}.spin_rate": x for w, x in spin.items()}})
             tau = dict(zip(WHEELS, run.torques()))
             limited = dict(zip(WHEELS, run.boolean(*[f"ctl.traction_limited.{w}" for w in WHEELS])))
+            lag = math.exp(-n * H / t_tc)
             if not enabled:
                 assert all(x == 1.0 for x in tau.values()) and not any(limited.values())
             elif vx == 0.0:
-                assert all(x == 0.0 for x in tau.values()) and all(limited.values())
+                # the setpoint limit (below) is max(0, slip.min_speed)/(r (1 - s_c))
+                # = 0.14 rad/s < 1: the PIs brake, within the lagged limit
+                assert all(x == pytest.approx(-lag, rel=1e-9) for x in tau.values()) and all(limited.values())
             else:
-                assert tau["right_rear"] == pytest.approx(0.5, rel=1e-12) and limited["right_rear"]
+                # right rear above its setpoint limit 0.1/(r 0.7) = 1.43 rad/s: brakes
+                assert tau["right_rear"] == pytest.approx(-(0.5 + 0.5 * lag), rel=1e-9) and limited["right_rear"]
                 assert all(tau[w] == 1.0 and not limited[w] for w in WHEELS[:5])
             run.close()
+    # the setpoint limit alone: v = 0.1 m/s, wheels at 1 rad/s, tau_sat large:
+    # setpoint v / (r (1 - s_c)), first-step torque kp e + ki h e
+    run = Run(ctl, {**p, "goal.wheel_speed": 50.0, "traction.enabled": True, "traction.critical_slip": 0.3})
+    run.step({"chassis.vx": 0.1, **{f"wheel.{w}.spin_rate": 1.0 for w in WHEELS}})
+    e = 0.1 / (r * 0.7) - 1.0
+    np.testing.assert_allclose(run.torques(), kp * e + ki * H * e, rtol=1e-12)
+    run.close()
 
 
 def level_pose_axles(path):

@@ -14,6 +14,10 @@
 //!   anti-windup). `T` goes to the wheels by [`crate::allocate`].
 //! * [`Mode::WheelSpeed`]: each wheel's torque is `PI(ω* − ω_i)` within its
 //!   torque limit (seed 004 EXP-1: all wheels commanded to a constant speed).
+//!   With traction control on, the setpoint is also limited to
+//!   `|ω*| ≤ max(|v_x,i|, v_min) / (r (1 − s_c))`, the spin rate at which the
+//!   wheel's slip is `−s_c` (slip regulation; `v_min = slip.min_speed` lets
+//!   the rover start from rest).
 //! * [`Mode::Waypoints`]: pure pursuit on the waypoint polyline → curvature
 //!   → corner steering ([`crate::steering`]); the speed along the heading is
 //!   tracked by `PID₂` towards `v_ref = min(v_goal, a t, √(2 a s_rem))`
@@ -22,8 +26,11 @@
 //! In every mode the slip of each wheel is estimated ([`crate::slip`]), the
 //! task-feasibility flag computed from the traction demand (the unsaturated
 //! `PID₂` output, or `Σ τ_i/r` of the unsaturated wheel PIs) and, with
-//! traction control on, each wheel's torque limit scaled by
-//! [`crate::traction_factor`].
+//! traction control on, each wheel's torque limit scaled by a factor that
+//! follows [`crate::traction_factor`] through a first-order lag of time
+//! constant `T_tc` (`f_(k+1) = f* + (f_k − f*) e^(−h/T_tc)`): without the lag
+//! the torque cut and the wheel's fast spin-down make a relay-like limit
+//! cycle (seen on Bekker–Wong soil in a closed loop with the MER rover).
 
 use serde::{Deserialize, Serialize};
 
@@ -130,6 +137,8 @@ pub struct Config {
     pub traction_control: bool,
     /// Critical slip magnitude s_c ∈ (0, 1).
     pub critical_slip: f64,
+    /// Time constant of the traction-control factor's first-order lag, s.
+    pub traction_time_constant: f64,
     /// Peak traction coefficient μ_max for the feasibility check.
     pub peak_friction: f64,
     /// Slip is 0 when both speeds are below this, m/s.
@@ -210,6 +219,8 @@ pub struct State {
     pub velocity: PidState,
     /// Wheel PIs.
     pub wheel: [PidState; 6],
+    /// Traction-control factor of each wheel's torque limit (1: no limit).
+    pub traction_factor: [f64; 6],
     /// Sign of PID₂'s saturation on the last step (−1, 0, +1).
     pub velocity_saturation: f64,
     /// Path segment the vehicle is on.
@@ -257,6 +268,7 @@ impl Controller {
         positive("goal.accel", config.goal.accel)?;
         positive("goal.tolerance", config.goal.tolerance)?;
         positive("path.lookahead", config.lookahead)?;
+        positive("traction.time_constant", config.traction_time_constant)?;
         if !(config.critical_slip > 0.0 && config.critical_slip < 1.0) {
             return Err(bad(
                 "traction.critical_slip",
@@ -342,6 +354,7 @@ impl Controller {
         };
         State {
             t0,
+            traction_factor: [1.0; 6],
             output: Output {
                 feasible: true,
                 ..output
@@ -369,13 +382,18 @@ impl Controller {
         let v_wheel = wheel_travel_speeds(v_fwd / incline, v_lat, m.wz, &self.wheel_pos, &steer6);
         let slip: [f64; 6] =
             std::array::from_fn(|i| slip_ratio(v_wheel[i], r * m.spin_rate[i], c.slip_min_speed));
-        let factor: [f64; 6] = std::array::from_fn(|i| {
-            if c.traction_control {
+        // traction control: the factor follows its target through a
+        // first-order lag (exact discretization of f' = (f* - f)/T_tc)
+        let decay = (-h / c.traction_time_constant).exp();
+        for (i, f) in s.traction_factor.iter_mut().enumerate() {
+            let target = if c.traction_control {
                 traction_factor(slip[i], c.critical_slip)
             } else {
                 1.0
-            }
-        });
+            };
+            *f = target + (*f - target) * decay;
+        }
+        let factor = s.traction_factor;
         let limits = factor.map(|f| f * tau_sat);
         let alpha = m.contact_angle;
         let available = traction_available(c.peak_friction, &m.normal_force, tau_sat, r, &alpha);
@@ -432,7 +450,16 @@ impl Controller {
                         gains: c.wheel,
                         limit,
                     };
-                    let o = pid.update(&mut s.wheel[i], w - m.spin_rate[i], h, false);
+                    // traction control: no faster than the spin rate that
+                    // gives the slip -s_c at the wheel's travel speed
+                    let set = if c.traction_control {
+                        let w_max =
+                            v_wheel[i].abs().max(c.slip_min_speed) / (r * (1.0 - c.critical_slip));
+                        w.clamp(-w_max, w_max)
+                    } else {
+                        w
+                    };
+                    let o = pid.update(&mut s.wheel[i], set - m.spin_rate[i], h, false);
                     out.torque[i] = o.output;
                     demand += o.unsaturated / r;
                 }
@@ -522,6 +549,7 @@ mod tests {
             },
             traction_control: false,
             critical_slip: 0.3,
+            traction_time_constant: 0.2,
             peak_friction: 0.5,
             slip_min_speed: 0.01,
             lookahead: 1.0,

@@ -72,10 +72,11 @@ pub mod vr {
     pub const GAINS: u32 = WAYPOINTS + 2 * MAX_WAYPOINTS as u32;
     pub const TRACTION_ENABLED: u32 = GAINS + 8;
     pub const CRITICAL_SLIP: u32 = TRACTION_ENABLED + 1;
-    pub const PEAK_FRICTION: u32 = TRACTION_ENABLED + 2;
-    pub const SLIP_MIN_SPEED: u32 = TRACTION_ENABLED + 3;
-    pub const LOOKAHEAD: u32 = TRACTION_ENABLED + 4;
-    pub const MAX_STEER: u32 = TRACTION_ENABLED + 5;
+    pub const TRACTION_TIME_CONSTANT: u32 = TRACTION_ENABLED + 2;
+    pub const PEAK_FRICTION: u32 = TRACTION_ENABLED + 3;
+    pub const SLIP_MIN_SPEED: u32 = TRACTION_ENABLED + 4;
+    pub const LOOKAHEAD: u32 = TRACTION_ENABLED + 5;
+    pub const MAX_STEER: u32 = TRACTION_ENABLED + 6;
     /// `vehicle.used.*` (same order as CUSTOM).
     pub const USED: u32 = MAX_STEER + 1;
     /// chassis.{x,y,yaw,roll,pitch,vx,vy,wz}.
@@ -448,7 +449,7 @@ fn description() -> ModelDescription {
         );
     }
     vars.push(Variable::boolean(n(&vars), "traction.enabled", Parameter, false)
-        .describe("Slip-based traction control (seed 004 future work; the law is ours): a wheel driving with slip below -traction.critical_slip gets its torque limit scaled by (1 + s)/(1 - s_c)"));
+        .describe("Slip-based traction control (seed 004 future work; the law is ours): a wheel driving with slip below -traction.critical_slip gets its torque limit scaled by (1 + s)/(1 - s_c), through a first-order lag of traction.time_constant; in wheel_speed mode each wheel's setpoint is also limited to the spin rate giving slip -s_c, max(|v_wheel|, slip.min_speed)/(r (1 - s_c))"));
     for (name, unit, start, range, desc) in [
         (
             "traction.critical_slip",
@@ -456,6 +457,13 @@ fn description() -> ModelDescription {
             0.3,
             (0.01, 0.99),
             "Critical slip magnitude s_c of the traction control (seed 004 convention: the limit acts below s = -s_c); chosen, not from a seed",
+        ),
+        (
+            "traction.time_constant",
+            "s",
+            0.2,
+            (1e-3, 100.0),
+            "Time constant of the first-order lag through which each wheel's traction-control factor follows (1 + s)/(1 - s_c); chosen, not from a seed",
         ),
         (
             "traction.peak_friction",
@@ -689,6 +697,7 @@ fn config(values: &Values) -> Config {
         },
         traction_control: values.boolean(vr::TRACTION_ENABLED),
         critical_slip: values.real(vr::CRITICAL_SLIP),
+        traction_time_constant: values.real(vr::TRACTION_TIME_CONSTANT),
         peak_friction: values.real(vr::PEAK_FRICTION),
         slip_min_speed: values.real(vr::SLIP_MIN_SPEED),
         lookahead: values.real(vr::LOOKAHEAD),
