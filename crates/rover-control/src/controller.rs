@@ -54,6 +54,10 @@ pub const STEERED: [&str; 4] = ["left_front", "left_rear", "right_front", "right
 /// Index in [`WHEELS`] of each [`STEERED`] wheel.
 pub const STEERED_INDEX: [usize; 4] = [0, 2, 3, 5];
 
+/// A wheel counts as traction-limited while its torque-limit factor is below
+/// this (the lagged factor returns to 1 only asymptotically).
+pub const LIMITED: f64 = 0.999;
+
 /// A configuration value outside what the controller can use.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{name} = {value} is not allowed: {rule}")]
@@ -198,7 +202,8 @@ pub struct Output {
     pub feasible: bool,
     /// Estimated slip per wheel (seed 004 sign).
     pub slip: [f64; 6],
-    /// Traction control has reduced the wheel's torque limit.
+    /// Traction control has reduced the wheel's torque limit (factor below
+    /// [`LIMITED`]).
     pub traction_limited: [bool; 6],
     /// Cross-track error to the path, m (waypoints mode).
     pub path_error: f64,
@@ -399,7 +404,7 @@ impl Controller {
         let available = traction_available(c.peak_friction, &m.normal_force, tau_sat, r, &alpha);
         let mut out = Output {
             slip,
-            traction_limited: factor.map(|f| f < 1.0),
+            traction_limited: factor.map(|f| f < LIMITED),
             traction_available: available,
             ..Output::default()
         };

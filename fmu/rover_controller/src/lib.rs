@@ -559,7 +559,7 @@ fn description() -> ModelDescription {
         .describe("The goal is reached (latched): position mode within goal.tolerance of goal.distance after the move's duration; waypoints mode within goal.tolerance of the last waypoint; never in wheel_speed mode"));
     for w in WHEELS {
         vars.push(Variable::boolean(n(&vars), leak(format!("ctl.traction_limited.{w}")), Output, false)
-            .describe(leak(format!("Traction control has reduced the torque limit of the {w} wheel (its slip is below -traction.critical_slip)"))));
+            .describe(leak(format!("Traction control has reduced the torque limit of the {w} wheel: its factor is below {} (it was or is driving with slip below -traction.critical_slip)", rover_control::controller::LIMITED))));
     }
     assert_eq!(n(&vars), vr::LEN);
     let enums = vec![
