@@ -244,50 +244,77 @@ def test_a_feasibility_flag_drops_where_the_demand_exceeds_mu_max_m_g_and_change
 
 
 # b. seed 004 EXP-1 on soft soil
-def test_b_exp1_traction_control_stops_where_the_soil_does_and_spends_less(tmp_path, validation):
-    """Traction control off: the rover stalls with every wheel's slip -> -1
-    (seed 004: body stops, wheels turn). On: it does not climb further - the
-    stall inclination stays within 1 deg of atan(DP/W at slip 1) of the
-    wheel rig on dry sand under the rover's mean wheel load (the most any
-    slip gives on this soil: DP/W rises with slip, tests/test_soft_soil.py)
-    - its mean slip over the last 5 s stays above the uncontrolled one, and
-    it spends less drive energy. Measured: the same stall (0.980 vs 0.978 m);
-    the controlled wheels chatter between the reduced torque limit and
-    free spinning (the law acts on the slip of a stalled wheel one exchange late)."""
-    import test_soft_soil as soft
+def rig_dpw(soil: str, slip: float, radius: float, width: float, load: float) -> float:
+    """The wheel rig FMU's drawbar-pull coefficient at a driving slip (its
+    drive-positive convention: the magnitude of seed 004's slip)."""
+    from fmpy import read_model_description, simulate_fmu
 
+    rig = str(fmu_path("wheel_rig"))
+    soils = {i.name: int(i.value) for i in next(t for t in read_model_description(rig).typeDefinitions if t.name == "Soil").items}
+    r = simulate_fmu(rig, stop_time=0.01, output_interval=0.01, output=["drawbar_pull_coefficient"], start_values={
+        "contact.model": scl.BEKKER, "soil.name": soils[soil], "rig.radius": radius, "rig.width": width, "rig.load": load,
+        "cmd.slip": slip, "cmd.reference_speed": 2.0 * radius})
+    return float(r["drawbar_pull_coefficient"][-1])
+
+
+def test_b_exp1_traction_control_stops_before_digging_in_where_the_critical_slip_runs_out(tmp_path, validation):
+    """Seed 004 EXP-1 in closed loop, MER rover on LETE sand, wheels at
+    2 rad/s (controller wheel_speed mode), 20 s.
+
+    Off: the seed's stall - body stopped (< 5 mm/s), every wheel spinning
+    with slip < -0.95 - on the inclination atan(DP/W at slip 1) of the wheel
+    rig under the mean wheel load, +-1 deg (tests/test_soft_soil.py's rule).
+    On (s_c = 0.3): the climb stops being a climb no later than where the
+    drawbar pull at the critical slip runs out - its speed falls below
+    2 cm/s below the inclination atan(DP/W at slip s_c) of the rig (measured
+    2.0 deg vs 4.5 deg: the wheel setpoint follows the body speed, so once
+    the slope asks more slip than s_c the speed collapses to the floor
+    before the static limit) - and it creeps on at the controller's setpoint
+    floor slip.min_speed / (r (1 - s_c)) (every wheel's spin within 3 % of
+    it), its slip held above -0.5 for the last 5 s: it does not dig in, and
+    it is far slower (model output: 8 mm/s). Less drive energy."""
     off = scl.slope_climb(tmp_path, ROVER, CONTROLLER, False)
     on = scl.slope_climb(tmp_path, ROVER, CONTROLLER, True)
     geo = scl.skid_geometry(ROVER)
-    dpw, _ = soft.wheel_at_slip_1("dry_sand", geo["vehicle.wheel_radius"], geo["vehicle.wheel_width"],
-                                  geo["vehicle.mass"] * geo["vehicle.gravity"] / 6)
+    r_w, load = geo["vehicle.wheel_radius"], geo["vehicle.mass"] * geo["vehicle.gravity"] / 6
+    s_c, floor = 0.3, 0.01  # traction.critical_slip, slip.min_speed: the controller's defaults
+    dpw_1 = rig_dpw("lete_sand", 1.0, r_w, geo["vehicle.wheel_width"], load)
+    dpw_c = rig_dpw("lete_sand", s_c, r_w, geo["vehicle.wheel_width"], load)
     rate, start = scl.EXP1_ROVER["terrain.rate"], scl.EXP1_ROVER["terrain.x"]
-    incl = {k: rate * (p["x_final"] - start) for k, p in (("off", off), ("on", on))}
-    t = off["run"]["time"]
+    t = on["run"]["time"]
+    x_on, v_on = on["run"]["rover.chassis.x"], on["run"]["rover.chassis.vx"]
+    slowed = np.nonzero((t > 5.0) & (v_on < 0.02))[0]
+    assert slowed.size, "the controlled rover slows down on the slope"
+    incl_on = rate * (float(x_on[slowed[0]]) - start)
+    incl_off = rate * (off["x_final"] - start)
     last = t > t[-1] - 5.0
-    mean_slip = {k: float(np.mean([p["run"][f"rover.wheel.{w}.slip_ratio_drive_negative"][last] for w in scl.WHEELS]))
-                 for k, p in (("off", off), ("on", on))}
-    print(f"EXP-1 closed loop, dry sand: stall {math.degrees(incl['off']):.2f} deg (off), {math.degrees(incl['on']):.2f} deg (on), "
-          f"rig atan(DP/W at slip 1) {math.degrees(math.atan(dpw)):.2f} deg; mean slip over the last 5 s "
-          f"{mean_slip['off']:.3f} / {mean_slip['on']:.3f}; drive energy {off['drive_energy']:.0f} / {on['drive_energy']:.0f} J; "
-          f"traction-limited {on['limited_time']:.1f} s")
-    assert abs(off["v_final"]) < 2e-3, "stalled"
+    slip_on = min(float(np.min(on["run"][f"rover.wheel.{w}.slip_ratio_drive_negative"][last])) for w in scl.WHEELS)
+    spin_on = [float(on["run"][f"rover.wheel.{w}.spin_rate"][-1]) for w in scl.WHEELS]
+    print(f"EXP-1 closed loop, LETE sand: off stalls on {math.degrees(incl_off):.2f} deg (rig atan(DP/W at slip 1) "
+          f"{math.degrees(math.atan(dpw_1)):.2f} deg); on slows on {math.degrees(incl_on):.2f} deg (rig atan(DP/W at "
+          f"slip {s_c}) {math.degrees(math.atan(dpw_c)):.2f} deg), creeps at {1000 * float(v_on[-1]):.1f} mm/s, wheels "
+          f"{np.round(spin_on, 4)} rad/s (floor {floor / (r_w * (1 - s_c)):.4f}), lowest slip of the last 5 s {slip_on:.3f}; "
+          f"drive energy {off['drive_energy']:.0f} / {on['drive_energy']:.0f} J")
+    assert abs(off["v_final"]) < 5e-3, "stalled"
     for w in scl.WHEELS:
         assert off["slip_final"][w] < -0.95, "slip -> -1 without traction control (seed 004)"
         assert off["run"][f"rover.wheel.{w}.spin_rate"][-1] > 1.9, "the wheels keep turning"
-    assert off["limited_time"] == 0.0 and on["limited_time"] > 0.0
-    for k in ("off", "on"):
-        assert incl[k] == pytest.approx(math.atan(dpw), abs=math.radians(1.0)), k
-    assert mean_slip["on"] > mean_slip["off"]
+    assert incl_off == pytest.approx(math.atan(dpw_1), abs=math.radians(1.0))
+    assert 0.0 < incl_on < math.atan(dpw_c)
+    assert incl_on < incl_off - math.radians(1.0), "stops before the uncontrolled stall"
+    assert slip_on > -0.5
+    for w in spin_on:
+        assert w == pytest.approx(floor / (r_w * (1 - s_c)), rel=0.03)
     assert on["drive_energy"] < off["drive_energy"]
     validation.record(
-        id="seed004-exp1-closed-loop-traction-control-dry-sand",
+        id="seed004-exp1-closed-loop-traction-control-lete-sand",
         scenario="seed 004 EXP-1 increasing slope (0.25 rad/m), MER rover + rover_controller wheel_speed 2 rad/s, "
-                 "Bekker-Wong dry sand, traction control off / on (s_c 0.3), fmpy, 20 s",
-        quantity="stall inclination off / on vs atan(DP/W at slip 1) of the wheel rig",
+                 "Bekker-Wong LETE sand, traction control off / on (s_c 0.3), fmpy, 20 s",
+        quantity="off: stall inclination vs atan(DP/W at slip 1); on: where it slows to a creep vs atan(DP/W at slip s_c) (wheel rig)",
         seed="stalls with s = -1; traction control is future work",
-        ours=f"{math.degrees(incl['off']):.1f}° / {math.degrees(incl['on']):.1f}° vs {math.degrees(math.atan(dpw)):.1f}°",
-        tolerance="±1° each; off: every slip < -0.95")
+        ours=f"{math.degrees(incl_off):.1f}° vs {math.degrees(math.atan(dpw_1)):.1f}°; "
+             f"{math.degrees(incl_on):.1f}° vs {math.degrees(math.atan(dpw_c)):.1f}°",
+        tolerance="off ±1°, every slip < -0.95; on: below the bound, slip > -0.5, creep at the setpoint floor ±3 %")
 
 
 # c. the waypoint course on the slope

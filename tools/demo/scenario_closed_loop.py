@@ -5,7 +5,8 @@ a. seed 000: the 5 m position move of the double-PID controller FMU
    (rover_controller) closed around the MER-class rover, on flat ground and
    on seed 000's rough profile (the Gaussian-filtered DEM profile of
    tools/terrain/dem_profile.py, as scenario_terrain.py builds it);
-b. seed 004 EXP-1 on soft soil, the controller's traction control off and on;
+b. seed 004 EXP-1 on soft soil (LETE sand), the controller's traction control
+   off and on;
 c. a waypoint course on a slope with corner (Ackermann) steering;
 d. seed 004 EXP-2: skid steering of the rover alone (speed mode, left and
    right wheels at different speeds, no steering) next to the skid_steer
@@ -290,12 +291,15 @@ def closed_loop_position_move(out: Path) -> None:
 
 # ---- b. seed 004 EXP-1 on soft soil, traction control off and on -------------
 
-# The increasing slope and soil of tests/test_soft_soil.py's MER case (flat to
-# 0.5 m, then 0.25 rad more inclination per metre), Bekker-Wong on dry sand
-# (seed 004's field); the wheels commanded at 2 rad/s by the controller's
-# wheel-speed mode (its inner PI gives the torques).
+# The increasing slope of tests/test_soft_soil.py's MER case (flat to 0.5 m,
+# then 0.25 rad more inclination per metre), Bekker-Wong on LETE sand; the
+# wheels commanded at 2 rad/s by the controller's wheel-speed mode (its inner
+# PI gives the torques). Not dry sand (seed 004's field): there the MER wheel
+# pulls nothing below slip ~0.35 (DP/W -0.015 at 0.3, README table), so
+# traction control at s_c = 0.3 only creeps at its setpoint floor (8 mm/s,
+# measured) and never reaches the slope in a demo-length run.
 EXP1_ROVER = {"terrain.profile": 7, "terrain.x": 0.5, "terrain.rate": 0.25, "terrain.max_angle": 1.0,
-              "contact.model": BEKKER, "soil.name": 1}
+              "contact.model": BEKKER, "soil.name": 12}
 EXP1_WHEEL_SPEED = 2.0
 EXP1_ROVER_OUT = ["chassis.x", "chassis.vx", "drive_power"] + [
     f"wheel.{w}.{q}" for w in WHEELS for q in ("slip_ratio_drive_negative", "spin_rate", "motor_torque", "sinkage")]
@@ -326,7 +330,7 @@ def slope_climb(work: Path, rover: str, controller: str, traction: bool, *, stop
 
 @scenario
 def closed_loop_traction_control(out: Path) -> None:
-    """Seed 004 EXP-1 on soft soil (MER-class, Bekker-Wong dry sand, increasing slope): the controller's traction control off and on (fmpy)."""
+    """Seed 004 EXP-1 on soft soil (MER-class, Bekker-Wong LETE sand, increasing slope): the controller's traction control off and on (fmpy)."""
     rover, controller = fmu("rover_mer"), fmu("rover_controller")
     fig, ax = plt.subplots(4, 1, figsize=(10, 11), sharex=True)
     rows = []
@@ -346,7 +350,7 @@ def closed_loop_traction_control(out: Path) -> None:
               f"drive energy {p['drive_energy']:.0f} J")
         write_csv(out / f"closed_loop_exp1_{'on' if traction else 'off'}.csv", list(r),
                   np.column_stack([r[k].astype(float) for k in r]).tolist())
-    ax[0].set(ylabel="chassis x (m)", title="Seed 004 EXP-1 in closed loop: MER-class rover, dry sand, increasing slope, wheels at 2 rad/s")
+    ax[0].set(ylabel="chassis x (m)", title="Seed 004 EXP-1 in closed loop: MER-class rover, LETE sand, increasing slope, wheels at 2 rad/s")
     ax[1].set(ylabel="slip (seed 004: -1 spinning)")
     ax[2].set(ylabel="motor torque, left middle (N m)")
     ax[3].set(ylabel="sinkage, left middle (mm)", xlabel="time (s)")
@@ -440,3 +444,37 @@ def closed_loop_waypoints(out: Path) -> None:
     print(f"  path error max {100 * p['path_error_max']:.1f} cm, RMS {100 * p['path_error_rms']:.1f} cm; goal reached at "
           f"{p['goal_time']:.1f} s, {100 * p['end_distance']:.1f} cm from the last waypoint at the end; drive energy "
           f"{p['drive_energy']:.0f} J for {p['energy_gain']:.0f} J of potential + kinetic energy")
+
+
+# ---- the scenario figures on each master -----------------------------------
+
+MASTERS = ("fmpy", "libcosim", "ecos")
+
+
+@scenario
+def closed_loop_masters(out: Path) -> None:
+    """Scenarios a-c on fmpy, libcosim and ecos (the same SSP): their figures side by side (README table)."""
+    rover, controller = fmu("rover_mer"), fmu("rover_controller")
+    rows = []
+    for master in MASTERS:
+        work = out / "closed_loop_systems" / master
+        for terrain in ("flat", "rough"):
+            p = position_move(work, rover, controller, terrain, master=master)
+            rows.append([master, f"a. 5 m move, {terrain}", "final error / overshoot (mm)",
+                         f"{1000 * p['final_error']:+.1f} / {1000 * p['overshoot']:+.1f}"])
+        for traction in (False, True):
+            p = slope_climb(work, rover, controller, traction, master=master)
+            rows.append([master, f"b. EXP-1 LETE sand, traction control {'on' if traction else 'off'}",
+                         "stall x (m) / mean final slip / drive energy (J)",
+                         f"{p['x_final']:.3f} / {np.mean(list(p['slip_final'].values())):+.3f} / {p['drive_energy']:.0f}"])
+        p = waypoint_course(work, rover, controller, master=master)
+        rows.append([master, "c. waypoint course, 10 deg slope", "max path error (cm) / stop past goal (cm) / drive energy (J)",
+                     f"{100 * p['path_error_max']:.1f} / {100 * p['end_distance']:.1f} / {p['drive_energy']:.0f}"])
+    write_csv(out / "closed_loop_masters.csv", ["master", "scenario", "figures", "value"], rows)
+    scenarios = list(dict.fromkeys(r[1] for r in rows))
+    print("  | scenario | figures | " + " | ".join(MASTERS) + " |")
+    print("  |---|---|" + "---|" * len(MASTERS))
+    for s in scenarios:
+        vals = {r[0]: r[3] for r in rows if r[1] == s}
+        fig = next(r[2] for r in rows if r[1] == s)
+        print(f"  | {s} | {fig} | " + " | ".join(vals[m] for m in MASTERS) + " |")
