@@ -465,7 +465,7 @@ def closed_loop_masters(out: Path) -> None:
         for traction in (False, True):
             p = slope_climb(work, rover, controller, traction, master=master)
             rows.append([master, f"b. EXP-1 LETE sand, traction control {'on' if traction else 'off'}",
-                         "stall x (m) / mean final slip / drive energy (J)",
+                         "x at 20 s (m) / mean final slip / drive energy (J)",
                          f"{p['x_final']:.3f} / {np.mean(list(p['slip_final'].values())):+.3f} / {p['drive_energy']:.0f}"])
         p = waypoint_course(work, rover, controller, master=master)
         rows.append([master, "c. waypoint course, 10 deg slope", "max path error (cm) / stop past goal (cm) / drive energy (J)",
