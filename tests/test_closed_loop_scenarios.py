@@ -181,6 +181,17 @@ def trapezoid_end(distance: float, v_max: float, accel: float) -> float:
 MOVE_FIGURES = {"flat": (-5.9, 73.1), "rough": (-11.0, -11.0)}  # final error, overshoot (mm)
 
 
+_MOVES: dict[str, dict] = {}
+
+
+def seed_move(terrain: str, tmp_path) -> dict:
+    """The seed's move on `terrain` (25 s, fmpy), run once per session: the
+    flag test compares with the flat one."""
+    if terrain not in _MOVES:
+        _MOVES[terrain] = scl.position_move(tmp_path, ROVER, CONTROLLER, terrain)
+    return _MOVES[terrain]
+
+
 @pytest.mark.parametrize("terrain", ["flat", "rough"])
 def test_a_seed000_position_move_reaches_the_goal_on_flat_and_rough_ground(terrain, tmp_path, validation):
     """The 5 m trapezoid move (0.3 m/s, 0.2 m/s^2) closed around the MER
@@ -191,7 +202,7 @@ def test_a_seed000_position_move_reaches_the_goal_on_flat_and_rough_ground(terra
     feasibility flag stays true: the largest traction demand is below
     mu_max m g cos(7 deg) (7 deg: the steepest slope of the profile), and
     final error and overshoot are the printed figures."""
-    p = scl.position_move(tmp_path, ROVER, CONTROLLER, terrain)
+    p = seed_move(terrain, tmp_path)
     r = p["run"]
     t = r["time"]
     move = scl.MOVE
@@ -227,9 +238,9 @@ def test_a_feasibility_flag_drops_where_the_demand_exceeds_mu_max_m_g_and_change
     is the seed move to the bit; on flat ground sum N = m g (the rover's
     weight, closed form), so the flag must be false exactly where |T| >
     0.05 m g (the acceleration and braking phases), apart from samples
-    within 1e-6 of the threshold. Shortened to the first 20 s (both phases)."""
-    base = scl.position_move(tmp_path / "base", ROVER, CONTROLLER, "flat", stop=20.0)
-    flag = scl.position_move(tmp_path / "flag", ROVER, CONTROLLER, "flat", stop=20.0, controller_params=scl.FLAG_CASE)
+    within 1e-6 of the threshold."""
+    base = seed_move("flat", tmp_path / "base")
+    flag = scl.position_move(tmp_path / "flag", ROVER, CONTROLLER, "flat", controller_params=scl.FLAG_CASE)
     assert np.array_equal(base["run"]["rover.chassis.x"], flag["run"]["rover.chassis.x"])
     assert np.all(base["run"]["controller.ctl.feasible"])
     geo = scl.skid_geometry(ROVER)
