@@ -20,9 +20,6 @@
 //!   by its series (A&S 4.1.27) to the 21st power (truncation < 1e-17);
 //!   arguments below 1e-300 are taken as 1e-300.
 
-/// Number of nodes handled per batch (stack arrays of this length).
-pub(crate) const BATCH: usize = 16;
-
 const SIN: [f64; 10] = [
     1.0,
     -1.0 / 6.0,
@@ -71,6 +68,27 @@ const LN2_LO: f64 = f64::from_bits(0x3dea_39ef_3579_3c76);
 /// 1.5·2⁵²: adding and subtracting it rounds a double of magnitude < 2⁵¹ to
 /// an integer (round half to even).
 const ROUND: f64 = 6_755_399_441_055_744.0;
+/// The bit pattern of [`ROUND`]; `ROUND + k` has the pattern `ROUND_BITS + k`
+/// for `|k| < 2⁵¹`.
+const ROUND_BITS: u64 = 0x4338_0000_0000_0000;
+/// `2⁵²` and its bit pattern: `from_bits(TWO52_BITS | m) = 2⁵² + m` for an
+/// integer `m < 2⁵²`.
+const TWO52: f64 = 4_503_599_627_370_496.0;
+const TWO52_BITS: u64 = 0x4330_0000_0000_0000;
+/// `1/(2k + 1)`, k = 0..=10: the atanh series `Σ t^(2k)/(2k + 1)`.
+const ATANH: [f64; 11] = [
+    1.0,
+    1.0 / 3.0,
+    1.0 / 5.0,
+    1.0 / 7.0,
+    1.0 / 9.0,
+    1.0 / 11.0,
+    1.0 / 13.0,
+    1.0 / 15.0,
+    1.0 / 17.0,
+    1.0 / 19.0,
+    1.0 / 21.0,
+];
 
 #[inline(always)]
 fn horner(x: f64, c: &[f64]) -> f64 {
@@ -85,32 +103,39 @@ pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
 }
 
 /// `e^x` for `x ≤ 700`.
+///
+/// Only float and 64-bit integer additions, multiplications and shifts (no
+/// float–integer conversion instruction, which SSE2 lacks for 64-bit
+/// integers), so loops of it vectorise: `k` is read from the low bits of
+/// `x·log₂e + 1.5·2⁵²`, whose bit pattern is `ROUND_BITS + k`.
 #[inline(always)]
 pub(crate) fn exp(x: f64) -> f64 {
     let x = x.max(-708.0);
-    let k = (x * std::f64::consts::LOG2_E + ROUND) - ROUND;
+    let shifted = x * std::f64::consts::LOG2_E + ROUND;
+    let k = shifted - ROUND;
     let r = (x - k * LN2_HI) - k * LN2_LO;
-    horner(r, &EXP) * f64::from_bits(((k as i64 + 1023) as u64) << 52)
+    // (k + 1023) << 52 is 2^k; the shift drops the bits above the exponent
+    let scale = f64::from_bits(shifted.to_bits().wrapping_sub(ROUND_BITS - 1023) << 52);
+    horner(r, &EXP) * scale
 }
 
 /// `ln x` for `x > 0` (`x < 1e-300` taken as 1e-300).
+///
+/// Vectorisable like [`exp`]: the exponent field becomes a float by
+/// placing it in the mantissa of `2⁵²` and subtracting `2⁵²`.
 #[inline(always)]
 pub(crate) fn ln(x: f64) -> f64 {
     let x = x.max(1e-300);
     let bits = x.to_bits();
-    let e = ((bits >> 52) & 0x7ff) as i64 - 1023;
+    let e = f64::from_bits(TWO52_BITS | (bits >> 52)) - (TWO52 + 1023.0);
     let m = f64::from_bits((bits & 0x000f_ffff_ffff_ffff) | 0x3ff0_0000_0000_0000);
     let big = m > std::f64::consts::SQRT_2;
     let m = if big { 0.5 * m } else { m };
-    let ef = (e + i64::from(big)) as f64;
+    let ef = if big { e + 1.0 } else { e };
     let t = (m - 1.0) / (m + 1.0);
     let t2 = t * t;
     // atanh t = t(1 + t²/3 + t⁴/5 + … + t²⁰/21)
-    let mut p = 1.0 / 21.0;
-    for k in (0..10).rev() {
-        p = p * t2 + 1.0 / (2 * k + 1) as f64;
-    }
-    ef * LN2_HI + (2.0 * t * p + ef * LN2_LO)
+    ef * LN2_HI + (2.0 * t * horner(t2, &ATANH) + ef * LN2_LO)
 }
 
 /// `x^n = e^(n ln x)` for `x > 0`, `0` for `x ≤ 0`.

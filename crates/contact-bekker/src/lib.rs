@@ -154,8 +154,14 @@
 //! shear displacement that changes sign inside the arc (a jump of `τ''` in
 //! a layer of width `K/|j′|`); the region holding the sign change is split
 //! there (Newton–bisection root) and its other part integrated by plain
-//! Gauss–Legendre. The elementary functions are series evaluations over
-//! batches of nodes (module `fastmath`).
+//! Gauss–Legendre. The elementary functions are series evaluations
+//! (module `fastmath`), written without float–integer conversions so that
+//! loops of them vectorise on the baseline x86-64 (SSE2); the stress kernel
+//! runs over blocks of two node pairs (front and rear node of the same `u`)
+//! with one partial sum per block lane, so no loop carries a dependency
+//! between nodes. With `N = 6` one evaluation under a given penetration
+//! is ≈ 2 500 instructions (valgrind, the MER-class wheel of the
+//! `eval_cost` example; 4 650 with the former batches and `N = 8`).
 //!
 //! Convergence (`cargo run --release -p contact-bekker --example
 //! convergence_study`): wheel r = 0.25 m, b = 0.125 m, sinkage 0.02 m
@@ -166,22 +172,36 @@
 //! | N | sandy loam LLL 22 % (n 0.2) | heavy clay WES 40 % (n 0.11) | lean clay WES 32 % (n 0.15) | dry sand (n 1.1) | LETE sand (n 0.79) | lunar nominal (n 1.0) | sandy loam LLL 15 % (n 0.7) | heavy clay WES 25 % (n 0.13) |
 //! |---|---|---|---|---|---|---|---|---|
 //! | 4 | 1.3e-4 | 1.5e-4 | 1.5e-4 | 1.6e-5 | 3.1e-5 | 5.9e-6 | 3.9e-5 | 1.5e-4 |
-//! | 6 | 2.1e-5 | 2.5e-5 | 2.5e-5 | 1.9e-7 | 1.1e-6 | 6.5e-9 | 1.6e-6 | 2.4e-5 |
-//! | **8** | 5.7e-6 | 7.6e-6 | 7.2e-6 | 1.9e-8 | 1.5e-7 | 4.5e-12 | 2.5e-7 | 7.1e-6 |
+//! | **6** | 2.1e-5 | 2.5e-5 | 2.5e-5 | 1.9e-7 | 1.1e-6 | 6.5e-9 | 1.6e-6 | 2.4e-5 |
+//! | 8 | 5.7e-6 | 7.6e-6 | 7.2e-6 | 1.9e-8 | 1.5e-7 | 4.5e-12 | 2.5e-7 | 7.1e-6 |
 //! | 12 | 8.9e-7 | 1.4e-6 | 1.2e-6 | 6.8e-10 | 9.2e-9 | 7.2e-16 | 1.7e-8 | 1.2e-6 |
 //! | 16 | 2.3e-7 | 3.9e-7 | 3.4e-7 | 6.5e-11 | 1.2e-9 | 4.3e-16 | 2.6e-9 | 3.5e-7 |
 //! | 24 | 3.5e-8 | 6.8e-8 | 5.4e-8 | 2.3e-12 | 7.2e-11 | 2.9e-16 | 1.7e-10 | 5.9e-8 |
 //! | 32 | 9.0e-9 | 1.9e-8 | 1.5e-8 | 2.1e-13 | 9.5e-12 | 7.2e-16 | 2.5e-11 | 1.6e-8 |
 //! | old Gauss–Legendre, 12 | — | — | — | 1.4e-6 | 1.1e-5 | 5.8e-16 | 2.1e-5 | 1.7e-4 |
 //!
-//! The default `N = 8` keeps every library soil (the low-`n` clays
-//! included) within 1e-4 of an independent fine reference (tanh-sinh;
-//! test `fine_reference::default_quadrature_is_within_1e_4_of_a_fine_reference`:
+//! The default `N = 6` (since issue 10; it was 8) keeps every library soil
+//! (the low-`n` clays included) within 1e-4 of an independent fine
+//! reference (tanh-sinh; test
+//! `fine_reference::default_quadrature_is_within_1e_4_of_a_fine_reference`:
 //! 16 soils, slips −0.5…0.8, sinkages 2–20 % of r, two wheel sizes, side
-//! slip; found ≤ 1.0e-5); `forces_converge_when_the_quadrature_order_doubles`
-//! checks N against 2N. Outside that grid (strong braking with sinkage past
-//! half the radius) the error can reach ~1e-4; raise `quadrature_order`
-//! there.
+//! slip). The worst case of that grid against the reference, by `N`:
+//!
+//! | N | 4 | 5 | **6** | 7 | 8 |
+//! |---|---|---|---|---|---|
+//! | driving and free rolling (s ≥ 0) | 2.9e-4 | 7.4e-5 | 2.9e-5 | 1.5e-5 | 8.6e-6 |
+//! | braking (s = −0.2, −0.5) | 8.7e-4 | 1.1e-4 | 3.8e-5 | 1.8e-5 | 1.0e-5 |
+//!
+//! (the worst cases are the WES heavy clays, n = 0.11–0.13, and the
+//! braked wheel's split arc). `N = 5` misses 1e-4 when braking, so 6 is the
+//! smallest order that meets the tolerance with a margin (2.6×);
+//! `forces_converge_when_the_quadrature_order_doubles` checks N against 2N,
+//! and `tests/test_bench_wong_reece.py` checks the wheel_rig FMU against
+//! the independent numpy integration of `tools/bench/wong_reece_vs_numpy.py`.
+//! Grading by `u³` or `u⁴` instead of `u²` was tried: better from N = 8 on,
+//! worse at N ≤ 6 (1.1e-4 and 4.8e-4 at N = 6). Outside that grid (strong
+//! braking with sinkage past half the radius) the error can exceed 1e-4;
+//! raise `quadrature_order` there.
 //!
 //! # Cross-check against Bekker's closed form
 //! `cargo run --release -p contact-bekker --example rc_ratio`: r = 0.25 m,
@@ -235,8 +255,10 @@ pub const LEADING_EDGE_SPIN_WEIGHT: f64 = 0.05;
 pub const MIN_QUADRATURE_ORDER: usize = 2;
 /// Largest accepted `quadrature_order` (points per sub-interval).
 pub const MAX_QUADRATURE_ORDER: usize = 64;
-/// Default `quadrature_order`, chosen by the convergence study in the crate docs.
-pub const DEFAULT_QUADRATURE_ORDER: usize = 8;
+/// Default `quadrature_order`: the smallest order within 1e-4 of the fine
+/// reference on every library soil, by the convergence study in the crate
+/// docs ("Quadrature and its convergence study").
+pub const DEFAULT_QUADRATURE_ORDER: usize = 6;
 
 /// Largest accepted slip-sinkage coefficient `n1`: with `|s| ≤ 1` the
 /// exponent grows by at most 2, which keeps `n0 + n1` inside the range of
@@ -410,12 +432,16 @@ struct Kinematics {
 #[derive(Debug, Clone)]
 pub struct BekkerWong {
     params: BekkerWongParams,
-    /// Nodes and weights of the substituted rule on `u ∈ [0, 1]` (crate docs,
-    /// "Quadrature"): `u²` and `2u·w/2`.
-    graded: Vec<(f64, f64)>,
-    /// Plain Gauss–Legendre nodes and weights on `[0, 1]`, for the pieces of
-    /// a split arc that touch no stress edge.
-    plain: Vec<(f64, f64)>,
+    /// The substituted rule on `u ∈ [0, 1]` (crate docs, "Quadrature"),
+    /// nodes `u²` and weights `2u·w/2`, in blocks of [`PAIRS`] (the last
+    /// block padded with zero weights).
+    graded: Vec<Block>,
+    /// Plain Gauss–Legendre nodes and weights on `[0, 1]` in blocks of
+    /// [`NODES`], for the pieces of a split arc that touch no stress edge.
+    plain: Vec<WideBlock>,
+    /// The graded rule in blocks of [`NODES`], for the split arc's pieces
+    /// at a stress edge.
+    graded_wide: Vec<WideBlock>,
     tan_phi: f64,
     lateral_k: f64,
 }
@@ -440,41 +466,50 @@ struct Arc {
     lateral_ratio: f64,
 }
 
-/// One batch of quadrature nodes: angle, its sine and cosine, the normal
-/// stress there and the weight (including the arc length).
-struct Nodes {
-    theta: [f64; fastmath::BATCH],
-    sin: [f64; fastmath::BATCH],
-    cos: [f64; fastmath::BATCH],
-    sigma: [f64; fastmath::BATCH],
-    w: [f64; fastmath::BATCH],
+/// Node pairs (front node, rear node) per block of the no-split kernel.
+const PAIRS: usize = 2;
+/// Nodes per block of the stress kernel.
+const NODES: usize = 2 * PAIRS;
+
+/// Nodes `s` and weights `w` of [`PAIRS`] node pairs on `[0, 1]`.
+#[derive(Debug, Clone, Copy)]
+struct Block {
+    s: [f64; PAIRS],
+    w: [f64; PAIRS],
 }
 
-impl Nodes {
-    fn new() -> Self {
-        Nodes {
-            theta: [0.0; fastmath::BATCH],
-            sin: [0.0; fastmath::BATCH],
-            cos: [0.0; fastmath::BATCH],
-            sigma: [0.0; fastmath::BATCH],
-            w: [0.0; fastmath::BATCH],
-        }
-    }
-
-    /// Sines and cosines of the first `len` angles.
-    #[inline(always)]
-    fn trig(&mut self, len: usize) {
-        for i in 0..len {
-            (self.sin[i], self.cos[i]) = fastmath::sin_cos(self.theta[i]);
-        }
-    }
+/// Nodes `s` and weights `w` of [`NODES`] nodes on `[0, 1]`.
+#[derive(Debug, Clone, Copy)]
+struct WideBlock {
+    s: [f64; NODES],
+    w: [f64; NODES],
 }
+
+/// Splits a rule on `[0, 1]` into blocks of `L` nodes, the last one padded
+/// with weight-0 nodes at `s = ½` (finite stresses, no contribution).
+fn blocks<const L: usize>(rule: &[(f64, f64)]) -> Vec<([f64; L], [f64; L])> {
+    rule.chunks(L)
+        .map(|c| {
+            let (mut s, mut w) = ([0.5; L], [0.0; L]);
+            for (i, &(si, wi)) in c.iter().enumerate() {
+                (s[i], w[i]) = (si, wi);
+            }
+            (s, w)
+        })
+        .collect()
+}
+
+/// Six per-lane running sums (∫σcos, ∫σsin, ∫τcos, ∫τsin, ∫τ, ∫τy): one
+/// partial sum per node position of a block, so the loops carry no
+/// dependency between lanes and vectorise; added up once at the end.
+type Sums = [[f64; NODES]; 6];
 
 impl Arc {
     /// Normal stresses at the local depths `r(cos θ − cos θf)` given the
     /// cosines (the front law; the rear law passes its equivalent angles').
     #[inline(always)]
-    fn sigmas(&self, cos: &[f64], sigma: &mut [f64]) {
+    fn sigmas<const L: usize>(&self, cos: &[f64; L]) -> [f64; L] {
+        let mut sigma = [0.0; L];
         if self.n == 1.0 {
             for (s, c) in sigma.iter_mut().zip(cos) {
                 *s = self.k_rn * (c - self.cos_f).max(0.0);
@@ -484,44 +519,121 @@ impl Arc {
                 *s = self.k_rn * fastmath::pow(c - self.cos_f, self.n);
             }
         }
+        sigma
     }
 
     /// Adds the weighted stresses at the nodes `theta` (sines, cosines,
-    /// normal stresses, weights alongside) to the six integrals ∫σcos,
-    /// ∫σsin, ∫τcos, ∫τsin, ∫τ, ∫τy.
+    /// normal stresses, weights alongside) to the lanes of the six
+    /// integrals; `LATERAL` selects the side-shear term.
     #[inline(always)]
-    fn add(&self, acc: &mut [f64; 6], node: &Nodes, len: usize) {
-        let mut sum = [0.0_f64; 6];
+    #[allow(clippy::too_many_arguments)]
+    fn add<const LATERAL: bool>(
+        &self,
+        sums: &mut Sums,
+        theta: &[f64; NODES],
+        sin: &[f64; NODES],
+        cos: &[f64; NODES],
+        sigma: &[f64; NODES],
+        w: &[f64; NODES],
+    ) {
         let (inv_kx, inv_ky) = (1.0 / self.kx, 1.0 / self.ky);
-        let lateral = self.lateral_ratio > 0.0;
-        for i in 0..len {
-            let (theta, sin_t, cos_t, sigma, w) = (
-                node.theta[i],
-                node.sin[i],
-                node.cos[i],
-                node.sigma[i],
-                node.w[i],
-            );
-            let strength = self.cohesion + sigma * self.tan_phi;
-            let j = self.r * ((self.theta_f - theta) - self.rho * (self.sin_f - sin_t));
+        let jy_rate = self.r * self.lateral_ratio * inv_ky;
+        for i in 0..NODES {
+            let strength = self.cohesion + sigma[i] * self.tan_phi;
+            let arc = self.theta_f - theta[i];
+            let j = self.r * (arc - self.rho * (self.sin_f - sin[i]));
             let tau = (strength * (1.0 - fastmath::exp(-j.abs() * inv_kx))).copysign(j);
-            let tau_y = if lateral {
-                let jy = self.r * self.lateral_ratio * (self.theta_f - theta);
-                strength * (1.0 - fastmath::exp(-jy * inv_ky))
-            } else {
-                0.0
-            };
-            let ws = w * sigma;
-            let wt = w * tau;
-            sum[0] += ws * cos_t;
-            sum[1] += ws * sin_t;
-            sum[2] += wt * cos_t;
-            sum[3] += wt * sin_t;
-            sum[4] += wt;
-            sum[5] += w * tau_y;
+            let ws = w[i] * sigma[i];
+            let wt = w[i] * tau;
+            sums[0][i] += ws * cos[i];
+            sums[1][i] += ws * sin[i];
+            sums[2][i] += wt * cos[i];
+            sums[3][i] += wt * sin[i];
+            sums[4][i] += wt;
+            if LATERAL {
+                sums[5][i] += w[i] * strength * (1.0 - fastmath::exp(-arc * jy_rate));
+            }
         }
-        for (a, s) in acc.iter_mut().zip(sum) {
-            *a += s;
+    }
+
+    /// The no-split arc: `θ = θf − (θf − θm)u²` in front,
+    /// `θ = −θr + (θm + θr)u²` behind; the same `u` gives the rear node's
+    /// equivalent angle equal to the front node's angle, so one σ serves
+    /// both.
+    #[inline(always)]
+    fn graded<const LATERAL: bool>(&self, rule: &[Block], sums: &mut Sums) {
+        let front = self.theta_f - self.theta_m;
+        let rear = self.theta_m + self.theta_r;
+        for blk in rule {
+            let (mut theta, mut w) = ([0.0; NODES], [0.0; NODES]);
+            for i in 0..PAIRS {
+                theta[i] = self.theta_f - front * blk.s[i];
+                w[i] = front * blk.w[i];
+                theta[PAIRS + i] = rear * blk.s[i] - self.theta_r;
+                w[PAIRS + i] = rear * blk.w[i];
+            }
+            let (mut sin, mut cos) = ([0.0; NODES], [0.0; NODES]);
+            for i in 0..NODES {
+                (sin[i], cos[i]) = fastmath::sin_cos(theta[i]);
+            }
+            let mut cos_front = [0.0; PAIRS];
+            cos_front.copy_from_slice(&cos[..PAIRS]);
+            let half = self.sigmas(&cos_front);
+            let mut sigma = [0.0; NODES];
+            sigma[..PAIRS].copy_from_slice(&half);
+            sigma[PAIRS..].copy_from_slice(&half);
+            self.add::<LATERAL>(sums, &theta, &sin, &cos, &sigma, &w);
+        }
+    }
+
+    /// One piece `[lo, hi]` of a split arc by `rule` (graded towards `lo`
+    /// or `hi` by the caller's choice of rule and direction); `rear` takes
+    /// the rear law's normal stress at the equivalent angles.
+    #[inline(always)]
+    fn piece(
+        &self,
+        rule: &[WideBlock],
+        lo: f64,
+        hi: f64,
+        from_hi: bool,
+        rear: bool,
+        sums: &mut Sums,
+    ) {
+        let len = hi - lo;
+        if len <= 0.0 {
+            return;
+        }
+        let span = self.theta_m + self.theta_r;
+        for blk in rule {
+            let (mut theta, mut w) = ([0.0; NODES], [0.0; NODES]);
+            for i in 0..NODES {
+                theta[i] = if from_hi {
+                    hi - len * blk.s[i]
+                } else {
+                    lo + len * blk.s[i]
+                };
+                w[i] = len * blk.w[i];
+            }
+            let (mut sin, mut cos) = ([0.0; NODES], [0.0; NODES]);
+            for i in 0..NODES {
+                (sin[i], cos[i]) = fastmath::sin_cos(theta[i]);
+            }
+            let sigma = if rear {
+                let mut cos_e = [0.0; NODES];
+                for (c, t) in cos_e.iter_mut().zip(&theta) {
+                    let theta_e =
+                        self.theta_f - (t + self.theta_r) / span * (self.theta_f - self.theta_m);
+                    *c = fastmath::sin_cos(theta_e).1;
+                }
+                self.sigmas(&cos_e)
+            } else {
+                self.sigmas(&cos)
+            };
+            if self.lateral_ratio > 0.0 {
+                self.add::<true>(sums, &theta, &sin, &cos, &sigma, &w);
+            } else {
+                self.add::<false>(sums, &theta, &sin, &cos, &sigma, &w);
+            }
         }
     }
 
@@ -582,9 +694,21 @@ impl BekkerWong {
             .iter()
             .zip(&rule.weights)
             .map(|(x, w)| (0.5 * (x + 1.0), 0.5 * w));
+        let graded: Vec<(f64, f64)> = unit.clone().map(|(u, w)| (u * u, 2.0 * u * w)).collect();
+        let plain: Vec<(f64, f64)> = unit.collect();
         Ok(BekkerWong {
-            graded: unit.clone().map(|(u, w)| (u * u, 2.0 * u * w)).collect(),
-            plain: unit.collect(),
+            graded: blocks::<PAIRS>(&graded)
+                .into_iter()
+                .map(|(s, w)| Block { s, w })
+                .collect(),
+            graded_wide: blocks::<NODES>(&graded)
+                .into_iter()
+                .map(|(s, w)| WideBlock { s, w })
+                .collect(),
+            plain: blocks::<NODES>(&plain)
+                .into_iter()
+                .map(|(s, w)| WideBlock { s, w })
+                .collect(),
             tan_phi: params.soil.friction_angle.tan(),
             lateral_k: params
                 .lateral_shear_modulus
@@ -610,11 +734,12 @@ impl BekkerWong {
         let arc = Arc {
             r,
             theta_f,
-            sin_f: theta_f.sin(),
+            // sin θf = √(1 − cos²θf) = √((z/r)(2 − z/r)), no cancellation
+            sin_f: ((1.0 - cos_f) * (1.0 + cos_f)).max(0.0).sqrt(),
             cos_f,
             theta_m: factor * theta_f,
             theta_r,
-            k_rn: k * r.powf(n),
+            k_rn: k * fastmath::pow(r, n),
             n,
             cohesion: soil.cohesion,
             tan_phi: self.tan_phi,
@@ -624,82 +749,29 @@ impl BekkerWong {
             lateral_ratio: kin.lateral_ratio,
         };
         let theta_m = arc.theta_m;
-        let front = theta_f - theta_m;
-        let rear = theta_m + theta_r;
-        let mut acc = [0.0_f64; 6];
+        let mut sums: Sums = [[0.0; NODES]; 6];
         let split = arc
             .shear_sign_change()
             .filter(|t| (-theta_r < *t && *t < theta_m) || (theta_m < *t && *t < theta_f));
-        let mut nodes = Nodes::new();
         match split {
-            None => {
-                // θ = θf − (θf − θm)u² in front, θ = −θr + (θm + θr)u² behind:
-                // the same u gives the rear node's equivalent angle equal to
-                // the front node's angle, so one σ serves both.
-                for chunk in self.graded.chunks(fastmath::BATCH / 2) {
-                    let m = chunk.len();
-                    for (i, &(s, w)) in chunk.iter().enumerate() {
-                        nodes.theta[i] = theta_f - front * s;
-                        nodes.w[i] = front * w;
-                        nodes.theta[m + i] = rear * s - theta_r;
-                        nodes.w[m + i] = rear * w;
-                    }
-                    nodes.trig(2 * m);
-                    let (head, tail) = nodes.sigma.split_at_mut(m);
-                    arc.sigmas(&nodes.cos[..m], head);
-                    tail[..m].copy_from_slice(head);
-                    arc.add(&mut acc, &nodes, 2 * m);
-                }
-            }
+            None if arc.lateral_ratio > 0.0 => arc.graded::<true>(&self.graded, &mut sums),
+            None => arc.graded::<false>(&self.graded, &mut sums),
             Some(t0) => {
                 // graded towards the stress edge, plain on the pieces that
                 // end at the sign change and θm
-                let mut piece = |lo: f64, hi: f64, rear: bool, graded_at_lo: Option<bool>| {
-                    let len = hi - lo;
-                    if len <= 0.0 {
-                        return;
-                    }
-                    let rule = if graded_at_lo.is_some() {
-                        &self.graded
-                    } else {
-                        &self.plain
-                    };
-                    for chunk in rule.chunks(fastmath::BATCH) {
-                        let m = chunk.len();
-                        for (i, &(s, w)) in chunk.iter().enumerate() {
-                            nodes.theta[i] = match graded_at_lo {
-                                Some(false) => hi - len * s,
-                                _ => lo + len * s,
-                            };
-                            nodes.w[i] = len * w;
-                        }
-                        nodes.trig(m);
-                        if rear {
-                            // σ at the equivalent angles
-                            let span = theta_m + theta_r;
-                            let mut cos_e = [0.0; fastmath::BATCH];
-                            for (c, t) in cos_e.iter_mut().zip(&nodes.theta[..m]) {
-                                let theta_e = theta_f - (t + theta_r) / span * (theta_f - theta_m);
-                                *c = fastmath::sin_cos(theta_e).1;
-                            }
-                            arc.sigmas(&cos_e[..m], &mut nodes.sigma[..m]);
-                        } else {
-                            arc.sigmas(&nodes.cos[..m], &mut nodes.sigma[..m]);
-                        }
-                        arc.add(&mut acc, &nodes, m);
-                    }
-                };
+                let (g, p) = (&self.graded_wide, &self.plain);
                 if t0 < theta_m {
-                    piece(-theta_r, t0, true, Some(true));
-                    piece(t0, theta_m, true, None);
-                    piece(theta_m, theta_f, false, Some(false));
+                    arc.piece(g, -theta_r, t0, false, true, &mut sums);
+                    arc.piece(p, t0, theta_m, false, true, &mut sums);
+                    arc.piece(g, theta_m, theta_f, true, false, &mut sums);
                 } else {
-                    piece(-theta_r, theta_m, true, Some(true));
-                    piece(theta_m, t0, false, None);
-                    piece(t0, theta_f, false, Some(false));
+                    arc.piece(g, -theta_r, theta_m, false, true, &mut sums);
+                    arc.piece(p, theta_m, t0, false, false, &mut sums);
+                    arc.piece(g, t0, theta_f, true, false, &mut sums);
                 }
             }
         }
+        let acc = sums.map(|lanes| lanes.iter().sum::<f64>());
         let rb = r * b;
         Resultants {
             normal: rb * (acc[0] + acc[3]),

@@ -1009,7 +1009,8 @@ mod fine_reference {
     /// Every library soil, slips −0.5…0.8, sinkages 2–20 % of the radius,
     /// two wheel sizes, with and without side slip: the default graded rule
     /// is within 1e-4 of W (forces, T/r) of the reference — the tolerance
-    /// the crate docs claim (found: 1.0e-5, heavy clay WES 25 %, braking).
+    /// the crate docs claim (found at N = 6: 3.8e-5, heavy clay WES 25 %,
+    /// braking at s = −0.5, sinkage 0.2 r).
     #[test]
     fn default_quadrature_is_within_1e_4_of_a_fine_reference() {
         let mut worst = (0.0_f64, String::new());
