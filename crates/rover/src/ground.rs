@@ -14,7 +14,10 @@
 //! Fig. 11), giving the seed-000 contact angle `α = atan2(−n·ĥ, n_z)`: zero on
 //! flat ground, positive while climbing, negative while descending.
 //!
-//! The distance is sampled at 17 points over `[−r, r]`. Every sampled local
+//! On a terrain that reports itself a horizontal plane
+//! (`Terrain::flat_height`) the closest point is straight below the centre
+//! and is taken directly (the sampled search converges to it; a test checks
+//! the two agree). Otherwise the distance is sampled at 17 points over `[−r, r]`. Every sampled local
 //! minimum on a smooth stretch is refined by two parabolic-interpolation
 //! steps (golden-section search at the ends of the section). Every sample
 //! interval across which the ground is steeper than 45° is a *face* (wall,
@@ -96,6 +99,30 @@ pub(crate) fn find_contacts(
     } else {
         h /= hn;
     }
+    let (cand, n_cand) = match terrain.flat_height() {
+        // a horizontal plane: the closest point of the section is straight
+        // below the centre, the one candidate (what the sampled search
+        // converges to there, to rounding)
+        Some(height) => {
+            let mut cand = [(0.0, 0.0); SAMPLES * 2];
+            cand[0] = (0.0, height - c.z);
+            (cand, 1)
+        }
+        None => section_candidates(terrain, c, &h, radius),
+    };
+    keep_contacts(terrain, c, &h, radius, &cand[..n_cand])
+}
+
+/// Candidate closest points `(s, z − c_z)` of the section through `c` along
+/// the horizontal heading `h` (see the module docs): refined local minima of
+/// the sampled distance and faces.
+fn section_candidates(
+    terrain: &dyn Terrain,
+    c: &V3,
+    h: &V3,
+    radius: f64,
+) -> ([(f64, f64); SAMPLES * 2], usize) {
+    let h = *h;
     let ds = 2.0 * radius / (SAMPLES - 1) as f64;
     let s_of = |k: usize| -radius + ds * k as f64;
     let mut z = [0.0; SAMPLES];
@@ -172,10 +199,23 @@ pub(crate) fn find_contacts(
             n_cand += 1;
         }
     }
+    (cand, n_cand)
+}
+
+/// The contacts among the candidates `(s, z − c_z)`: closer than `radius`,
+/// near-duplicates merged, at most the two deepest, deepest first.
+fn keep_contacts(
+    terrain: &dyn Terrain,
+    c: &V3,
+    h: &V3,
+    radius: f64,
+    cand: &[(f64, f64)],
+) -> ([Option<GroundContact>; 2], usize) {
+    let h = *h;
     let r2 = radius * radius;
     let mut found: [Option<GroundContact>; 2] = [None, None];
     let mut n_found = 0;
-    for &(s, zr) in cand.iter().take(n_cand) {
+    for &(s, zr) in cand {
         let f = s * s + zr * zr;
         if f >= r2 {
             continue;
@@ -246,6 +286,43 @@ mod tests {
         assert!((g.depth - 0.001).abs() < 1e-9, "{g:?}");
         assert!((g.normal - V3::z()).norm() < 1e-5);
         assert!((g.point - V3::new(0.3, 0.1, 0.0)).norm() < 1e-6);
+    }
+
+    /// The flat-ground fast path against the sampled search it replaces
+    /// (run on the same plane): same contact point, normal and depth, for
+    /// centres above, touching and below the surface and any heading.
+    #[test]
+    fn the_flat_fast_path_agrees_with_the_sampled_search() {
+        let t = Profile::flat(0.3).unwrap();
+        assert_eq!(t.flat_height(), Some(0.3));
+        let r = 0.25;
+        let mut compared = 0;
+        for (cz, heading) in [
+            (0.549, V3::x()),
+            (0.5499, V3::new(0.6, -0.8, 0.0)),
+            (0.45, V3::new(-1.0, 0.2, 0.3)),
+            (0.31, V3::new(0.0, 1.0, -0.5)),
+            (0.56, V3::x()),
+        ] {
+            let c = V3::new(1.7, -0.4, cz);
+            let (fast, n_fast) = find_contacts(&t, &c, &heading, r);
+            let h = V3::new(heading.x, heading.y, 0.0).normalize();
+            let (cand, n_cand) = section_candidates(&t, &c, &h, r);
+            let (slow, n_slow) = keep_contacts(&t, &c, &h, r, &cand[..n_cand]);
+            assert_eq!(n_fast, n_slow, "centre height {cz}");
+            for (a, b) in fast.iter().zip(&slow).take(n_fast) {
+                let (a, b) = (a.unwrap(), b.unwrap());
+                assert!((a.point - b.point).norm() < 1e-12, "{a:?} {b:?}");
+                assert!((a.normal - b.normal).norm() < 1e-12, "{a:?} {b:?}");
+                assert!((a.depth - b.depth).abs() < 1e-12, "{a:?} {b:?}");
+                assert!((a.heading - b.heading).norm() < 1e-15);
+                compared += 1;
+            }
+        }
+        assert_eq!(
+            compared, 4,
+            "the 0.56 m centre is off the ground, the others touch"
+        );
     }
 
     #[test]

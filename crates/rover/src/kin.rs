@@ -146,6 +146,13 @@ pub(crate) struct BodyJac {
 }
 
 impl BodyJac {
+    const ZERO: BodyJac = BodyJac {
+        idx: [0; 10],
+        lin: [V3::new(0.0, 0.0, 0.0); 10],
+        ang: [V3::new(0.0, 0.0, 0.0); 10],
+        n: 0,
+    };
+
     fn base(r: V3) -> BodyJac {
         let mut j = BodyJac {
             idx: [0; 10],
@@ -204,6 +211,19 @@ pub(crate) struct BodyState {
     pub alpha0: V3,
 }
 
+impl BodyState {
+    /// A placeholder (all zero), overwritten by [`bodies_into`].
+    pub const ZERO: BodyState = BodyState {
+        r: V3::new(0.0, 0.0, 0.0),
+        mass: 0.0,
+        inertia: Matrix3::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+        jac: BodyJac::ZERO,
+        a0: V3::new(0.0, 0.0, 0.0),
+        omega: V3::new(0.0, 0.0, 0.0),
+        alpha0: V3::new(0.0, 0.0, 0.0),
+    };
+}
+
 /// Per-wheel geometry in the current configuration (chassis frame).
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct WheelFrame {
@@ -215,6 +235,16 @@ pub(crate) struct WheelFrame {
     pub forward: V3,
     /// Index of the wheel's body in the body list.
     pub body: usize,
+}
+
+impl WheelFrame {
+    /// A placeholder, overwritten by [`bodies_into`].
+    pub const ZERO: WheelFrame = WheelFrame {
+        centre: V3::new(0.0, 0.0, 0.0),
+        axle: V3::new(0.0, 0.0, 0.0),
+        forward: V3::new(0.0, 0.0, 0.0),
+        body: 0,
+    };
 }
 
 /// Joint coordinates: differential, bogies, steering of the 6 wheels.
@@ -237,6 +267,21 @@ pub(crate) fn bodies(
     geo: &Geom,
     cfg: &Config,
 ) -> ([BodyState; 11], [WheelFrame; 6]) {
+    let mut list = [BodyState::ZERO; 11];
+    let mut wheels = [WheelFrame::ZERO; 6];
+    bodies_into(p, geo, cfg, &mut list, &mut wheels);
+    (list, wheels)
+}
+
+/// [`bodies`] written into `list` and `wheels` (every element overwritten;
+/// the integrator's scratch space, so that no 8 kB array is moved per step).
+pub(crate) fn bodies_into(
+    p: &RoverParams,
+    geo: &Geom,
+    cfg: &Config,
+    list: &mut [BodyState; 11],
+    wheels: &mut [WheelFrame; 6],
+) {
     let u = cfg.u;
     let v_c = V3::new(u[0], u[1], u[2]);
     let w_b = V3::new(u[3], u[4], u[5]);
@@ -269,19 +314,10 @@ pub(crate) fn bodies(
         zero,
         zero,
     );
-    let mut list = [chassis; 11];
-    let wf0 = WheelFrame {
-        centre: zero,
-        axle: ey,
-        forward: V3::x(),
-        body: 0,
-    };
-    let mut wheels = [wf0; 6];
-    let wheel_inertia = diag([
-        p.wheel.transverse_inertia,
-        p.wheel.spin_inertia,
-        p.wheel.transverse_inertia,
-    ]);
+    list[0] = chassis;
+    // the wheel is axisymmetric: diag(It, Is, It) = It 1 + (Is − It) e_y e_yᵀ
+    // in its own axes, so about any axle direction a it is It 1 + (Is − It) a aᵀ
+    let (i_t, i_s) = (p.wheel.transverse_inertia, p.wheel.spin_inertia);
     for side in 0..2 {
         let s = side_sign(side);
         let sg = &geo.sides[side];
@@ -342,7 +378,8 @@ pub(crate) fn bodies(
             let forward = rw * V3::x();
             let spin = u[I_SPIN + i];
             jac.push(I_SPIN + i, zero, axle);
-            let inertia = rw * wheel_inertia * rw.transpose();
+            let inertia =
+                Matrix3::from_diagonal_element(i_t) + axle * axle.transpose() * (i_s - i_t);
             let omega_rel = om_c + axle * spin;
             let alpha_rel0 = om_c.cross(&axle) * spin;
             list[wheel_body(i)] = finish(
@@ -363,7 +400,6 @@ pub(crate) fn bodies(
             };
         }
     }
-    (list, wheels)
 }
 
 #[cfg(test)]

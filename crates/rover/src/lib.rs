@@ -88,6 +88,12 @@
 //! drift is 0.59 % with reuse 5 against 0.56 % with a fresh Jacobian, the
 //! 1 ms / 0.83 ms step difference of the bump run 2.6e-5 m against 2.4e-5 m.
 //!
+//! **Linear solve.** The step's 15×15 system is solved by eliminating the
+//! six spin unknowns first (a wheel's spin row couples only to its own
+//! body's coordinates, so the spin–spin block is diagonal) and an LU of the
+//! 9×9 Schur complement; it falls back to the full LU if that structure is
+//! ever absent (a unit test compares the two to 1e-10).
+//!
 //! **Initialization** ([`Rover::initial_state`]) is a static solve, not a
 //! simulation (module [`equilibrium`]): damped Newton on the generalized-force
 //! rows of the chassis height, roll, pitch, δ (0 when locked) and the two

@@ -10,7 +10,7 @@ use terrain::Terrain;
 
 use crate::RoverError;
 use crate::ground::{GroundContact, find_contacts};
-use crate::kin::{self, Config, Geom, I_BOGIE, I_DELTA, I_SPIN, NDOF, V3};
+use crate::kin::{self, BodyState, Config, Geom, I_BOGIE, I_DELTA, I_SPIN, NDOF, V3, WheelFrame};
 use crate::params::{Differential, DriveMode, RoverParams};
 
 type MatN = SMatrix<f64, NDOF, NDOF>;
@@ -230,6 +230,9 @@ struct Evaluation {
     rotation: Matrix3<f64>,
     /// Wheel centres, chassis frame (from the same body kinematics).
     wheel_centre: [V3; 6],
+    /// Scratch: the bodies and wheel frames of the kinematics.
+    bodies: [BodyState; 11],
+    wheels: [WheelFrame; 6],
 }
 
 impl Evaluation {
@@ -251,6 +254,8 @@ impl Evaluation {
             motor_saturated: [false; 6],
             rotation: Matrix3::zeros(),
             wheel_centre: [V3::zeros(); 6],
+            bodies: [BodyState::ZERO; 11],
+            wheels: [WheelFrame::ZERO; 6],
         }
     }
 }
@@ -416,6 +421,65 @@ impl Rover {
     }
 }
 
+/// Number of body (non-spin) coordinates: chassis, differential, bogies.
+const NBODY: usize = I_SPIN;
+
+/// Solves the iteration matrix's system `A x = b` by block elimination of
+/// the six spin unknowns: a spin row couples only to its own wheel body's
+/// coordinates (its mass-matrix row is the wheel's spin-axis inertia times
+/// the wheel Jacobian, and the motor, joint damping and contact derivatives
+/// of a wheel's spin touch only that wheel), so the spin–spin block `D` is
+/// diagonal and `x_b` solves the 9×9 Schur complement
+/// `(A_bb − A_bs D⁻¹ A_sb) x_b = b_b − A_bs D⁻¹ b_s` (LU with partial
+/// pivoting), then `x_s = D⁻¹ (b_s − A_sb x_b)` (Golub & Van Loan, *Matrix
+/// Computations*, 4th ed., §3.2.10, block LU). If the spin block is not
+/// diagonal or a pivot `D_ii` is not a normal number, the full 15×15 LU
+/// solves it. `None`: singular.
+fn solve_iteration(a: &MatN, b: &VecN) -> Option<VecN> {
+    let mut d_inv = [0.0; NDOF - NBODY];
+    for i in 0..NDOF - NBODY {
+        for j in 0..NDOF - NBODY {
+            if i != j && a[(NBODY + i, NBODY + j)] != 0.0 {
+                return a.lu().solve(b);
+            }
+        }
+        let d = a[(NBODY + i, NBODY + i)];
+        if !d.is_normal() {
+            return a.lu().solve(b);
+        }
+        d_inv[i] = 1.0 / d;
+    }
+    let mut s = SMatrix::<f64, NBODY, NBODY>::from_fn(|r, c| a[(r, c)]);
+    let mut rhs = SVector::<f64, NBODY>::from_fn(|r, _| b[r]);
+    for (i, di) in d_inv.iter().enumerate() {
+        let k = NBODY + i;
+        // column k of A_bs times D⁻¹, and row k of A_sb
+        for r in 0..NBODY {
+            let l = a[(r, k)] * di;
+            if l != 0.0 {
+                for c in 0..NBODY {
+                    s[(r, c)] -= l * a[(k, c)];
+                }
+                rhs[r] -= l * b[k];
+            }
+        }
+    }
+    let xb = s.lu().solve(&rhs)?;
+    let mut x = VecN::zeros();
+    for r in 0..NBODY {
+        x[r] = xb[r];
+    }
+    for (i, di) in d_inv.iter().enumerate() {
+        let k = NBODY + i;
+        let mut v = b[k];
+        for c in 0..NBODY {
+            v -= a[(k, c)] * xb[c];
+        }
+        x[k] = v * di;
+    }
+    Some(x)
+}
+
 fn quat(o: &[f64; 4]) -> UnitQuaternion<f64> {
     UnitQuaternion::new_normalize(Quaternion::new(o[0], o[1], o[2], o[3]))
 }
@@ -538,7 +602,8 @@ impl Rover {
             steer,
             u,
         };
-        let (bodies, wheels) = kin::bodies(p, &self.geo, &cfg);
+        kin::bodies_into(p, &self.geo, &cfg, &mut ev.bodies, &mut ev.wheels);
+        let (bodies, wheels) = (&ev.bodies, &ev.wheels);
         let q = quat(&st.orientation);
         let rot = *q.to_rotation_matrix().matrix();
         let rot_t = rot.transpose();
@@ -547,12 +612,13 @@ impl Rover {
 
         // upper triangle (a body's Jacobian columns are in increasing index
         // order), mirrored below
-        let mut upper = [[0.0; NDOF]; NDOF];
+        let upper = &mut ev.mass;
+        upper.fill(0.0);
         let mut f = [0.0; NDOF];
         let mut m_total = 0.0;
         let mut first_moment = V3::zeros();
         let mut rot_inertia = Matrix3::zeros();
-        for b in &bodies {
+        for b in bodies {
             let j = &b.jac;
             let im = b.inertia;
             let r = b.r;
@@ -568,12 +634,11 @@ impl Rover {
                 // against the chassis columns: e_k·(m l) and (e_k×r)·(m l) + e_k·(I a)
                 let rot_col = r.cross(&lin_a) + ang_a;
                 for k in 0..3 {
-                    upper[k][ia] += lin_a[k];
-                    upper[3 + k][ia] += rot_col[k];
+                    upper[(k, ia)] += lin_a[k];
+                    upper[(3 + k, ia)] += rot_col[k];
                 }
-                let row = &mut upper[ia];
                 for c in a..j.n {
-                    row[j.idx[c]] += lin_a.dot(&j.lin[c]) + ang_a.dot(&j.ang[c]);
+                    upper[(ia, j.idx[c])] += lin_a.dot(&j.lin[c]) + ang_a.dot(&j.ang[c]);
                 }
             }
             // gravity minus velocity-product inertial forces
@@ -585,15 +650,21 @@ impl Rover {
         let c = first_moment;
         let cross_cols = [[0.0, -c.z, c.y], [c.z, 0.0, -c.x], [-c.y, c.x, 0.0]];
         for k in 0..3 {
-            upper[k][k] = m_total;
+            upper[(k, k)] = m_total;
             for jc in 0..3 {
-                upper[k][3 + jc] = cross_cols[jc][k];
+                upper[(k, 3 + jc)] = cross_cols[jc][k];
                 if jc >= k {
-                    upper[3 + k][3 + jc] = rot_inertia[(k, jc)];
+                    upper[(3 + k, 3 + jc)] = rot_inertia[(k, jc)];
                 }
             }
         }
-        let mass = MatN::from_fn(|r, c| if r <= c { upper[r][c] } else { upper[c][r] });
+        // mirror the upper triangle below
+        for c in 0..NDOF {
+            for r in c + 1..NDOF {
+                upper[(r, c)] = upper[(c, r)];
+            }
+        }
+        let mass = &ev.mass;
         let mut damping = VecN::zeros();
         // joint damping
         let d = &p.damping;
@@ -636,7 +707,8 @@ impl Rover {
         // contacts: forces first (every contact), then, if the Jacobian is to
         // be formed at this state, its finite differences
         let radius = p.geometry.wheel_radius;
-        let mut contacts: [[Option<EvalContact>; 2]; 6] = [[None; 2]; 6];
+        let contacts = &mut ev.contacts;
+        *contacts = [[None; 2]; 6];
         let mut pending: [Option<PendingJac>; 12] = [None; 12];
         let mut pattern = 0u32;
         let mut normal_force = [0.0; 12];
@@ -759,14 +831,12 @@ impl Rover {
             }
         }
         ev.body_mass_centre = std::array::from_fn(|k| (bodies[k].mass, bodies[k].r));
-        ev.mass = mass;
         ev.force = VecN::from_column_slice(&f);
         ev.damping = damping;
         ev.refreshed = refreshed;
         ev.pattern = pattern;
         ev.normal_force = normal_force;
         ev.speed = speed;
-        ev.contacts = contacts;
         ev.motor = motor;
         ev.motor_saturated = motor_saturated;
         ev.rotation = rot;
@@ -801,16 +871,26 @@ impl Rover {
         };
         // A = M − h (D + C) − h² K, D the diagonal joint and motor damping
         let h2 = h * h;
-        let mut a = MatN::from_fn(|r, c| {
-            let i = c * NDOF + r;
-            let d = if r == c { ev.damping[r] } else { 0.0 };
-            ev.mass[(r, c)] - (d + c_damp[i]) * h - c_stiff[i] * h2
-        });
+        // (column-major slices zipped: no per-element index arithmetic)
+        let mut a = MatN::zeros();
+        for (((ai, mi), ci), ki) in a
+            .as_mut_slice()
+            .iter_mut()
+            .zip(ev.mass.as_slice())
+            .zip(c_damp)
+            .zip(c_stiff)
+        {
+            *ai = mi - ci * h - ki * h2;
+        }
+        for r in 0..NDOF {
+            let i = r * NDOF + r;
+            a[(r, r)] = ev.mass[(r, r)] - (ev.damping[r] + c_damp[i]) * h - c_stiff[i] * h2;
+        }
         // b = h (f + h K u)
         let mut ku = VecN::zeros();
-        for (c, uc) in u.iter().enumerate() {
-            for (r, kr) in ku.iter_mut().enumerate() {
-                *kr += c_stiff[c * NDOF + r] * uc;
+        for (col, uc) in c_stiff.chunks_exact(NDOF).zip(u.iter()) {
+            for (kr, kc) in ku.iter_mut().zip(col) {
+                *kr += kc * uc;
             }
         }
         let mut b = (ev.force + ku * h) * h;
@@ -829,7 +909,7 @@ impl Rover {
             a[(I_DELTA, I_DELTA)] = 1.0;
             b[I_DELTA] = -u[I_DELTA];
         }
-        let du = a.lu().solve(&b).ok_or(RoverError::NonFinite {
+        let du = solve_iteration(&a, &b).ok_or(RoverError::NonFinite {
             time: st.time,
             what: "singular iteration matrix".into(),
         })?;
@@ -1202,20 +1282,78 @@ fn check_state_finite(s: &RoverState) -> Result<(), RoverError> {
 mod tests {
     use super::*;
 
+    /// The MER rover of `models/rover/mer.toml`.
+    fn mer(contact: Box<dyn ContactModel>, ground: terrain::Profile) -> Rover {
+        let text = include_str!("../../../models/rover/mer.toml");
+        let p = RoverParams::from_toml_str(text).unwrap();
+        Rover::new(p, contact, Box::new(ground)).unwrap()
+    }
+
+    /// The block elimination of the spin unknowns against nalgebra's full
+    /// 15×15 LU, on the iteration matrix of a moving MER rover on the ground
+    /// (fresh contact Jacobian): the spin block is diagonal (so the block
+    /// path is the one taken) and both solutions agree to 1e-10.
+    #[test]
+    fn the_block_solve_of_the_iteration_matrix_matches_the_full_lu() {
+        let contact = contact_pacejka::Pacejka::new(contact_pacejka::PacejkaParams::default());
+        let rover = mer(
+            Box::new(contact.unwrap()),
+            terrain::Profile::sinusoid(0.05, 1.0).unwrap(),
+        );
+        // (a pose where the static solve loads all six wheels)
+        let mut st = rover.initial_state(0.0, 0.0, 0.0).unwrap();
+        // rolling forward with some slip, a slow yaw
+        st.velocity[0] = 0.05;
+        st.velocity[5] = 0.01;
+        for (k, w) in st.velocity[I_SPIN..].iter_mut().enumerate() {
+            *w = 0.3 + 0.05 * k as f64;
+        }
+        let input = RoverInput {
+            wheel: [2.0, 1.5, 2.5, 1.0, 2.0, 3.0],
+            steering: [0.0; 4],
+        };
+        let ev = rover.evaluate(&st, &input, Jac::Fresh, None).unwrap();
+        assert!(
+            ev.refreshed && ev.pattern.count_ones() >= 6,
+            "{:b} {:?}",
+            ev.pattern,
+            ev.normal_force
+        );
+        let h = 2e-3;
+        let a = MatN::from_fn(|r, c| {
+            let d = if r == c { ev.damping[r] } else { 0.0 };
+            ev.mass[(r, c)] - (d + ev.contact_damping[(r, c)]) * h - ev.stiffness[(r, c)] * h * h
+        });
+        for i in NBODY..NDOF {
+            assert!(a[(i, i)] > 0.0);
+            for j in NBODY..NDOF {
+                assert!(i == j || a[(i, j)] == 0.0, "A[{i},{j}] = {}", a[(i, j)]);
+            }
+            // and the spin rows do couple to the body coordinates
+            assert!((0..NBODY).any(|c| a[(i, c)] != 0.0));
+        }
+        let b = VecN::from_fn(|r, _| (r as f64 * 0.7).sin() * 10.0);
+        let block = solve_iteration(&a, &b).unwrap();
+        let full = a.lu().solve(&b).unwrap();
+        let err = (block - full).amax();
+        assert!(
+            err <= 1e-10 * full.amax(),
+            "max |Δx| = {err:e} of {}",
+            full.amax()
+        );
+    }
+
     /// The composite-body assembly of `M` against the definition
     /// `Σ_k J_kᵀ diag(m_k 1, I_k) J_k` summed densely over every body's full
     /// Jacobian, in a pose with every joint deflected and the wheels steered.
     #[test]
     fn the_mass_matrix_is_the_sum_of_the_body_jacobian_products() {
-        let text = include_str!("../../../models/rover/mer.toml");
-        let p = RoverParams::from_toml_str(text).unwrap();
         let contact = contact_coulomb::Coulomb::new(contact_coulomb::CoulombParams::default());
-        let rover = Rover::new(
-            p.clone(),
+        let rover = mer(
             Box::new(contact.unwrap()),
-            Box::new(terrain::Profile::flat(-10.0).unwrap()),
-        )
-        .unwrap();
+            terrain::Profile::flat(-10.0).unwrap(),
+        );
+        let p = rover.params().clone();
         let input = RoverInput {
             wheel: [0.0; 6],
             steering: [0.3, -0.2, 0.1, 0.4],

@@ -57,6 +57,13 @@ pub trait Terrain: Send + Sync + Debug {
         let (gx, gy) = self.gradient(x, y);
         normal_from_gradient(gx, gy)
     }
+
+    /// `Some(h)` if the ground is the horizontal plane `z = h` everywhere,
+    /// so that a contact search may skip sampling (a fast path only: `None`,
+    /// the default, is always correct and means "not known to be flat").
+    fn flat_height(&self) -> Option<f64> {
+        None
+    }
 }
 
 /// Outward unit normal `(−g_x, −g_y, 1)/√(1 + g_x² + g_y²)` of a height field

@@ -426,4 +426,15 @@ impl Terrain for Profile {
     fn gradient(&self, x: f64, y: f64) -> (f64, f64) {
         (self.eval(x, y).1, 0.0)
     }
+
+    fn flat_height(&self) -> Option<f64> {
+        match self {
+            Profile::Flat { height } => Some(*height),
+            Profile::Split { left, right } => match (left.flat_height(), right.flat_height()) {
+                (Some(a), Some(b)) if a == b => Some(a),
+                _ => None,
+            },
+            _ => None,
+        }
+    }
 }

@@ -191,3 +191,31 @@ fn height_fast_path_agrees_with_the_slope_evaluation() {
         }
     }
 }
+
+/// `flat_height` (the contact search's fast path) claims a plane only where
+/// the height and gradient say so: flat ground and a split of two equal flat
+/// sides; every other profile, and unequal flat sides, answer `None`.
+#[test]
+fn flat_height_is_claimed_only_by_horizontal_planes() {
+    let flat = Profile::flat(-0.2).unwrap();
+    let split_equal = Profile::split(flat.clone(), Profile::flat(-0.2).unwrap()).unwrap();
+    for t in [&flat, &split_equal] {
+        assert_eq!(t.flat_height(), Some(-0.2));
+        for k in 0..50 {
+            let (x, y) = (k as f64 * 0.37 - 9.0, k as f64 * 0.11 - 2.5);
+            assert_eq!(t.height(x, y), -0.2);
+            assert_eq!(t.gradient(x, y), (0.0, 0.0));
+            assert_eq!(fd_slope(t, x, y), 0.0);
+        }
+    }
+    let not_flat = [
+        Profile::split(flat.clone(), Profile::flat(0.1).unwrap()).unwrap(),
+        Profile::sinusoid(0.02, 0.3).unwrap(),
+        Profile::slope(0.1, 1.0).unwrap(),
+        Profile::step(0.07, 1.0).unwrap(),
+        Profile::bump(0.07, 0.5, 1.0).unwrap(),
+    ];
+    for t in &not_flat {
+        assert_eq!(t.flat_height(), None, "{t:?}");
+    }
+}
