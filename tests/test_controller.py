@@ -95,7 +95,8 @@ class Run:
 
 
 def custom(**extra):
-    return {"vehicle.preset": CUSTOM, **GEOMETRY, **extra}
+    # absolute moves (goal.start_x = 0), so that a measured x is the error
+    return {"vehicle.preset": CUSTOM, **GEOMETRY, "goal.relative": False, **extra}
 
 
 def test_double_pid_step_response_is_the_discrete_closed_form(ctl):
@@ -192,6 +193,16 @@ def test_ackermann_angles_follow_seed_003_eq_1_for_the_pursuit_curvature(ctl):
             want = [-f_out, r_out, -f_in, r_in]
         got = run.real(*[f"cmd.steer.{w}" for w in STEERED])
         np.testing.assert_allclose(got, want, rtol=1e-12)
+        # independent of eq. 1: every steered wheel's axle line passes
+        # through the turn centre O = (middle axle x, sign R), i.e. its
+        # heading (cos d, sin d) is perpendicular to the line from the wheel
+        # to O (wheel positions from the custom geometry, x from the middle axle)
+        wheel_xy = {"left_front": (lf, B / 2), "left_rear": (-lr, B / 2),
+                    "right_front": (lf, -B / 2), "right_rear": (-lr, -B / 2)}
+        for w, d in zip(STEERED, got):
+            x, y = wheel_xy[w]
+            ox, oy = 0.0 - x, sign * R - y
+            assert abs(math.cos(d) * ox + math.sin(d) * oy) < 1e-12 * math.hypot(ox, oy), w
         run.close()
     # a straight course gives zero steering
     p = custom(**{"controller.mode": WAYPOINTS, "goal.waypoint_count": 2, "goal.waypoint[1].x": 10.0})
@@ -281,20 +292,32 @@ def test_wheel_speed_pi_step_response_and_traction_control(ctl):
             if not enabled:
                 assert all(x == 1.0 for x in tau.values()) and not any(limited.values())
             elif vx == 0.0:
-                # the setpoint limit (below) is max(0, slip.min_speed)/(r (1 - s_c))
-                # = 0.14 rad/s < 1: the PIs brake, within the lagged limit
+                # spinning (s = -1): the setpoint stays at 0 (below), so the
+                # PIs brake, within the lagged limit
                 assert all(x == pytest.approx(-lag, rel=1e-9) for x in tau.values()) and all(limited.values())
             else:
-                # right rear above its setpoint limit 0.1/(r 0.7) = 1.43 rad/s: brakes
+                # the setpoint has ramped from 0 to n h a / r = 0.8 rad/s < 1
+                # (below): every PI brakes; the right rear (setpoint 0) at its
+                # lagged limit, the others within their full limit
                 assert tau["right_rear"] == pytest.approx(-(0.5 + 0.5 * lag), rel=1e-9) and limited["right_rear"]
-                assert all(tau[w] == 1.0 and not limited[w] for w in WHEELS[:5])
+                assert all(-1.0 <= tau[w] < 0.0 and not limited[w] for w in WHEELS[:5]), (tau, limited)
             run.close()
-    # the setpoint limit alone: v = 0.1 m/s, wheels at 1 rad/s, tau_sat large:
-    # setpoint v / (r (1 - s_c)), first-step torque kp e + ki h e
-    run = Run(ctl, {**p, "goal.wheel_speed": 50.0, "traction.enabled": True, "traction.critical_slip": 0.3})
-    run.step({"chassis.vx": 0.1, **{f"wheel.{w}.spin_rate": 1.0 for w in WHEELS}})
-    e = 0.1 / (r * 0.7) - 1.0
-    np.testing.assert_allclose(run.torques(), kp * e + ki * H * e, rtol=1e-12)
+    # the setpoint rule alone (ours): tau_sat large, goal.accel a = 0.2 m/s2,
+    # s_c = 0.3. The setpoint magnitude starts at 0 and moves at
+    # (a / r) clamp((s + s_c) / s_c, -1, 1): left wheels rolling (s = 0): +a/r;
+    # right front at s = -0.15: +a/(2r); right middle spinning (s = -1): stays
+    # at 0; right rear at s = -0.45: falls, stays at 0.
+    a, n, vx = 0.2, 30, 0.1
+    spin = {**{w: vx / r for w in WHEELS[:3]}, "right_front": vx / (1 - 0.15) / r, "right_middle": 5.0,
+            "right_rear": vx / (1 - 0.45) / r}
+    rate = {**{w: a / r for w in WHEELS[:3]}, "right_front": 0.5 * a / r, "right_middle": 0.0, "right_rear": 0.0}
+    run = Run(ctl, {**p, "goal.wheel_speed": 50.0, "goal.accel": a, "traction.enabled": True,
+                    "traction.critical_slip": 0.3, "traction.time_constant": 1e-3})
+    for k in range(1, n + 1):
+        run.step({"chassis.vx": vx, **{f"wheel.{w}.spin_rate": x for w, x in spin.items()}})
+    for w, tau in zip(WHEELS, run.torques()):
+        e = [rate[w] * j * H - spin[w] for j in range(1, n + 1)]
+        assert tau == pytest.approx(kp * e[-1] + ki * H * sum(e), rel=1e-9), w
     run.close()
 
 
@@ -362,3 +385,114 @@ def test_bad_inputs_are_refused_naming_the_variable(ctl):
         s.setReal([ctl.vr["traction.critical_slip"]], [1.5])
     assert "traction.critical_slip" in log.last(), log.text()
     s.freeInstance()
+
+
+def test_feasibility_uses_the_slip_estimate_with_a_hold_time(ctl):
+    # our rule: infeasible once the wheels on the ground have had a mean
+    # estimated slip below -s_c (0.3) with the body slower than |v_ref| for
+    # feasibility.hold_time; the force rule alone passes here (mu_max large)
+    hold, r, w_goal = 0.3, GEOMETRY["vehicle.wheel_radius"], 2.0
+    p = custom(**{"controller.mode": WHEEL_SPEED, "goal.wheel_speed": w_goal, "feasibility.hold_time": hold,
+                  "traction.peak_friction": 5.0})
+    loads = {f"wheel.{w}.normal_force": 100.0 for w in WHEELS}
+    run = Run(ctl, p)
+    # a spinning wheel set: body at rest, wheels at the goal speed (slip -1)
+    flags = []
+    for _ in range(60):
+        run.step({**loads, **{f"wheel.{w}.spin_rate": w_goal for w in WHEELS}})
+        flags.append(run.boolean("ctl.feasible")[0])
+    first = flags.index(False)
+    assert first + 1 in (round(hold / H), round(hold / H) + 1), first   # after the hold time (+- rounding)
+    assert all(flags[:first]) and not any(flags[first:])
+    # rolling at the reference speed r w: slip 0 -> feasible at once
+    run.step({"chassis.vx": w_goal * r})
+    assert run.boolean("ctl.feasible") == [True]
+    run.close()
+    # slipping at -0.2 (above -s_c) with the body slower than r w: feasible
+    run = Run(ctl, p)
+    for _ in range(60):
+        run.step({**loads, "chassis.vx": 0.8 * w_goal * r, **{f"wheel.{w}.spin_rate": w_goal for w in WHEELS}})
+        assert run.real("ctl.slip.left_front")[0] == pytest.approx(-0.2, rel=1e-12)
+        assert run.boolean("ctl.feasible") == [True]
+    run.close()
+
+
+def test_slip_estimate_holds_below_min_speed_and_uses_the_contact_angle(ctl):
+    r = GEOMETRY["vehicle.wheel_radius"]
+    run = Run(ctl, custom(**{"slip.min_speed": 1e-3}))
+    # creeping: v = 4 mm/s, r w = 6 mm/s -> s = (4 - 6) / 6
+    run.step({"chassis.vx": 0.004, **{f"wheel.{w}.spin_rate": 0.006 / r for w in WHEELS}})
+    np.testing.assert_allclose(run.real(*[f"ctl.slip.{w}" for w in WHEELS]), -2 / 6, rtol=1e-12)
+    # both speeds below 1 mm/s: the last estimate is held (not snapped to 0)
+    run.step({"chassis.vx": 0.0004, **{f"wheel.{w}.spin_rate": 0.0005 / r for w in WHEELS}})
+    np.testing.assert_allclose(run.real(*[f"ctl.slip.{w}" for w in WHEELS]), -2 / 6, rtol=1e-12)
+    # a wheel on the ground on a 20 deg contact angle travels at v / cos(20 deg)
+    a = math.radians(20.0)
+    run.step({"chassis.vx": 0.2, "wheel.left_front.normal_force": 50.0, "wheel.left_front.contact_angle": a,
+              **{f"wheel.{w}.spin_rate": 0.25 / r for w in WHEELS}})
+    v = 0.2 / math.cos(a)
+    assert run.real("ctl.slip.left_front")[0] == pytest.approx((v - 0.25) / max(v, 0.25), rel=1e-12)
+    assert run.real("ctl.slip.left_middle")[0] == pytest.approx((0.2 - 0.25) / 0.25, rel=1e-12)
+    run.close()
+
+
+def test_moves_start_where_the_rover_is_unless_absolute(ctl):
+    # default goal.relative: a rover at x = 6 m starts the 5 m move there (no
+    # reverse command); absolute with goal.start_x = 0 it is 6 m past x_ref
+    p = {"vehicle.preset": CUSTOM, **GEOMETRY}
+    run = Run(ctl, p)
+    for _ in range(10):
+        run.step({"chassis.x": 6.0})
+    x_ref = run.real("ctl.x_ref")[0]
+    assert run.real("ctl.position_error")[0] == pytest.approx(x_ref, abs=1e-12)
+    assert np.all(run.torques() > 0.0)
+    run.close()
+    run = Run(ctl, {**p, "goal.relative": False, "goal.start_x": 0.0})
+    run.step({"chassis.x": 6.0})
+    assert run.real("ctl.position_error")[0] == pytest.approx(-6.0, abs=1e-12)
+    assert np.all(run.torques() < 0.0)
+    run.close()
+    # absolute move from goal.start_x = 6: the same as the relative one
+    run = Run(ctl, {**p, "goal.relative": False, "goal.start_x": 6.0})
+    for _ in range(10):
+        run.step({"chassis.x": 6.0})
+    assert run.real("ctl.position_error")[0] == pytest.approx(x_ref, abs=1e-12)
+    run.close()
+
+
+def test_backwards_moves_and_the_derivative_terms(ctl):
+    # goal.distance = -2 m: x_ref(t) = -a t^2 / 2 in the acceleration phase
+    # (trapezoid closed form); the rover held at its start: e = x_ref
+    kp1, kd1, kp2, kd2, a = 1.0, 0.5, 400.0, 20.0, 0.2
+    r = GEOMETRY["vehicle.wheel_radius"]
+    p = custom(**{"goal.distance": -2.0, "goal.accel": a, "pid.position.kp": kp1, "pid.position.ki": 0.0,
+                  "pid.position.kd": kd1, "pid.velocity.kp": kp2, "pid.velocity.ki": 0.0, "pid.velocity.kd": kd2})
+    run = Run(ctl, p)
+    eps_last = e_last = None
+    for k in range(20):
+        t = k * H
+        run.step({})
+        x_ref, v_ref = -0.5 * a * t * t, -a * t
+        e = x_ref
+        u = kp1 * e + (kd1 * (e - e_last) / H if e_last is not None else 0.0)
+        eps = v_ref + u
+        T = kp2 * eps + (kd2 * (eps - eps_last) / H if eps_last is not None else 0.0)
+        assert run.real("ctl.x_ref")[0] == pytest.approx(x_ref, abs=1e-15)
+        np.testing.assert_allclose(run.torques(), T * r / 6, rtol=1e-9, atol=1e-12)
+        if k > 0:
+            assert np.all(run.torques() < 0.0), "backwards"
+        e_last, eps_last = e, eps
+    run.close()
+
+
+def test_per_side_wheel_speed_goals_and_backwards_wheel_speed(ctl):
+    # P-only first step (zero step h is not allowed by fmpy, so ki = 0):
+    # torque = kp (w_side - w_measured); left = w - d/2, right = w + d/2
+    kp = 2.0
+    for w_goal, diff in ((2.0, 2.0), (0.0, 4.0), (-1.5, 0.0)):
+        run = Run(ctl, custom(**{"controller.mode": WHEEL_SPEED, "goal.wheel_speed": w_goal,
+                                 "goal.wheel_speed_difference": diff, "pid.wheel.kp": kp, "pid.wheel.ki": 0.0}))
+        run.step({})
+        want = [kp * (w_goal - diff / 2)] * 3 + [kp * (w_goal + diff / 2)] * 3
+        np.testing.assert_allclose(run.torques(), want, rtol=1e-12)
+        run.close()

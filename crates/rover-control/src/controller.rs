@@ -12,20 +12,34 @@
 //!   limits can give and integrates conditionally ([`crate::pid`]); `PID₁`
 //!   holds its integral while `PID₂` is saturated the same way (cascade
 //!   anti-windup). `T` goes to the wheels by [`crate::allocate`].
+//!   The seed's law is 2-D (`e, u, ε, T` have x and z components, seed 000
+//!   "Control law" and "Force analysis"); only the x loop is built here: the
+//!   rover FMU takes wheel torques only, and a z traction `T_z` (the
+//!   `Σ (τ_i/r) sin α_i` row of the force balance) is not commanded or
+//!   allocated. `goal.relative` (default) starts the move at the chassis x
+//!   measured at the first step; otherwise at `goal.start_x`.
 //! * [`Mode::WheelSpeed`]: each wheel's torque is `PI(ω* − ω_i)` within its
-//!   torque limit (seed 004 EXP-1: all wheels commanded to a constant speed).
-//!   With traction control on, the setpoint is also limited to
-//!   `|ω*| ≤ max(|v_x,i|, v_min) / (r (1 − s_c))`, the spin rate at which the
-//!   wheel's slip is `−s_c` (slip regulation; `v_min = slip.min_speed` lets
-//!   the rover start from rest).
+//!   torque limit (seed 004 EXP-1: all wheels commanded to a constant speed;
+//!   `goal.wheel_speed_difference` Δ gives the left side `ω* − Δ/2` and the
+//!   right side `ω* + Δ/2`, skid steering as in seed 004 EXP-2). With
+//!   traction control on, each wheel's setpoint magnitude `w_i` is a state
+//!   that moves towards `|ω*|` at the rate
+//!   `ẇ_i = (a / r) clamp((s_i + s_c) / s_c, −1, 1)` (`a = goal.accel`),
+//!   kept in `[0, |ω*|]`: it rises while the wheel slips less than `s_c` and
+//!   falls while it slips more, whatever the body speed (an integral slip
+//!   regulator; OUR law). It starts at 0 (a ramp from rest).
 //! * [`Mode::Waypoints`]: pure pursuit on the waypoint polyline → curvature
 //!   → corner steering ([`crate::steering`]); the speed along the heading is
 //!   tracked by `PID₂` towards `v_ref = min(v_goal, a t, √(2 a s_rem))`
 //!   (`s_rem` the arc length left), stopping at the last waypoint.
 //!
 //! In every mode the slip of each wheel is estimated ([`crate::slip`]), the
-//! task-feasibility flag computed from the traction demand (the unsaturated
-//! `PID₂` output, or `Σ τ_i/r` of the unsaturated wheel PIs) and, with
+//! task-feasibility flag computed (OUR rule, seed 000 says only "Slip
+//! estimator checks for task feasibility"): the task is infeasible while
+//! the force rule fails (`|T_demand| > T_avail`, with `T_demand` the
+//! unsaturated `PID₂` output, or `Σ τ_i/r` of the unsaturated wheel PIs), or
+//! once the driven wheels on the ground (normal force > 0) have had a mean estimated slip below `−s_c` with the body's forward
+//! speed below `|v_ref|` for at least `feasibility.hold_time`; and, with
 //! traction control on, each wheel's torque limit scaled by a factor that
 //! follows [`crate::traction_factor`] through a first-order lag of time
 //! constant `T_tc` (`f_(k+1) = f* + (f_k − f*) e^(−h/T_tc)`): without the lag
@@ -108,14 +122,18 @@ pub struct Vehicle {
 pub struct Goal {
     /// Position mode: move distance along x, m.
     pub distance: f64,
-    /// Position mode: x at the start of the move, m.
+    /// Position mode: x at the start of the move, m (with `relative` off).
     pub start_x: f64,
+    /// Position mode: the move starts at the x measured at the first step.
+    pub relative: bool,
     /// Top speed (position and waypoints modes), m/s.
     pub speed: f64,
     /// Acceleration of the reference (position and waypoints modes), m/s².
     pub accel: f64,
-    /// Wheel-speed mode: commanded spin rate, rad/s.
+    /// Wheel-speed mode: commanded spin rate, rad/s (mean of the sides).
     pub wheel_speed: f64,
+    /// Wheel-speed mode: right minus left spin rate, rad/s.
+    pub wheel_speed_difference: f64,
     /// Waypoints mode: the course, world x/y, m.
     pub waypoints: Vec<[f64; 2]>,
     /// Distance to the goal under which it counts as reached, m.
@@ -145,7 +163,11 @@ pub struct Config {
     pub traction_time_constant: f64,
     /// Peak traction coefficient μ_max for the feasibility check.
     pub peak_friction: f64,
-    /// Slip is 0 when both speeds are below this, m/s.
+    /// How long the driven wheels must spin (slip below `−s_c`, body slower
+    /// than its reference) before the task counts as infeasible, s.
+    pub feasibility_hold_time: f64,
+    /// Below this speed (both speeds) the slip estimate holds its last
+    /// value, m/s.
     pub slip_min_speed: f64,
     /// Pure-pursuit look-ahead distance, m.
     pub lookahead: f64,
@@ -232,6 +254,15 @@ pub struct State {
     pub segment: usize,
     /// The goal was reached (latched).
     pub reached: bool,
+    /// The first step has been taken (`start_x` latched).
+    pub started: bool,
+    /// x at the start of the move (position mode), m.
+    pub start_x: f64,
+    /// How long the driven wheels have been spinning, s.
+    pub spin_time: f64,
+    /// Wheel-speed mode with traction control: setpoint magnitude of each
+    /// wheel, rad/s.
+    pub wheel_setpoint: [f64; 6],
     /// The last output.
     pub output: Output,
 }
@@ -274,6 +305,13 @@ impl Controller {
         positive("goal.tolerance", config.goal.tolerance)?;
         positive("path.lookahead", config.lookahead)?;
         positive("traction.time_constant", config.traction_time_constant)?;
+        if !(config.feasibility_hold_time >= 0.0 && config.feasibility_hold_time.is_finite()) {
+            return Err(bad(
+                "feasibility.hold_time",
+                config.feasibility_hold_time,
+                "must be >= 0",
+            ));
+        }
         if !(config.critical_slip > 0.0 && config.critical_slip < 1.0) {
             return Err(bad(
                 "traction.critical_slip",
@@ -359,6 +397,7 @@ impl Controller {
         };
         State {
             t0,
+            start_x: g.start_x,
             traction_factor: [1.0; 6],
             output: Output {
                 feasible: true,
@@ -378,15 +417,33 @@ impl Controller {
         // horizontal velocity along and across the heading
         let v_fwd = cy * m.vx + sy * m.vy;
         let v_lat = -sy * m.vx + cy * m.vy;
-        let incline = m.pitch.cos().max(0.1);
-        // slip estimate with the steering that is applied now
+        if !s.started {
+            s.started = true;
+            if c.goal.relative {
+                s.start_x = m.x;
+            }
+        }
+        // slip estimate with the steering that is applied now: the
+        // horizontal rigid-body speed at each wheel along its heading, over
+        // the cosine of the wheel's own contact angle (the wheel centre
+        // travels along the ground under it; the chassis pitch when the
+        // wheel is off the ground)
         let mut steer6 = [0.0; 6];
         for (k, &i) in STEERED_INDEX.iter().enumerate() {
             steer6[i] = s.output.steer[k];
         }
-        let v_wheel = wheel_travel_speeds(v_fwd / incline, v_lat, m.wz, &self.wheel_pos, &steer6);
-        let slip: [f64; 6] =
-            std::array::from_fn(|i| slip_ratio(v_wheel[i], r * m.spin_rate[i], c.slip_min_speed));
+        let horizontal = wheel_travel_speeds(v_fwd, v_lat, m.wz, &self.wheel_pos, &steer6);
+        let v_wheel: [f64; 6] = std::array::from_fn(|i| {
+            let slope = if m.normal_force[i] > 0.0 {
+                m.contact_angle[i]
+            } else {
+                m.pitch
+            };
+            horizontal[i] / slope.cos().max(0.1)
+        });
+        let slip: [f64; 6] = std::array::from_fn(|i| {
+            slip_ratio(v_wheel[i], r * m.spin_rate[i], c.slip_min_speed).unwrap_or(s.output.slip[i])
+        });
         // traction control: the factor follows its target through a
         // first-order lag (exact discretization of f' = (f* - f)/T_tc)
         let decay = (-h / c.traction_time_constant).exp();
@@ -430,7 +487,7 @@ impl Controller {
             Mode::Position => {
                 let g = &c.goal;
                 let (x_ref, v_ref) = trapezoid(elapsed, g.distance, g.speed, g.accel);
-                let x = m.x - g.start_x;
+                let x = m.x - s.start_x;
                 let e = x_ref - x;
                 let outer = Pid {
                     gains: c.position,
@@ -448,19 +505,24 @@ impl Controller {
                     && (g.distance - x).abs() <= g.tolerance;
             }
             Mode::WheelSpeed => {
-                let w = c.goal.wheel_speed;
+                let g = &c.goal;
                 let mut demand = 0.0;
                 for (i, &limit) in limits.iter().enumerate() {
                     let pid = Pid {
                         gains: c.wheel,
                         limit,
                     };
-                    // traction control: no faster than the spin rate that
-                    // gives the slip -s_c at the wheel's travel speed
+                    let half = 0.5 * g.wheel_speed_difference;
+                    let w = g.wheel_speed + if i < 3 { -half } else { half };
+                    // traction control: the setpoint magnitude rises while
+                    // the wheel slips less than s_c and falls while it slips
+                    // more (integral slip regulator, ours)
                     let set = if c.traction_control {
-                        let w_max =
-                            v_wheel[i].abs().max(c.slip_min_speed) / (r * (1.0 - c.critical_slip));
-                        w.clamp(-w_max, w_max)
+                        let rate = g.accel / r
+                            * ((slip[i] + c.critical_slip) / c.critical_slip).clamp(-1.0, 1.0);
+                        let ws = &mut s.wheel_setpoint[i];
+                        *ws = (*ws + rate * h).clamp(0.0, w.abs());
+                        ws.copysign(w)
                     } else {
                         w
                     };
@@ -468,7 +530,7 @@ impl Controller {
                     out.torque[i] = o.output;
                     demand += o.unsaturated / r;
                 }
-                out.v_ref = w * r;
+                out.v_ref = g.wheel_speed * r;
                 out.traction_demand = demand;
             }
             Mode::Waypoints => {
@@ -510,7 +572,17 @@ impl Controller {
             }
         }
         out.goal_reached = s.reached;
-        out.feasible = feasible(out.traction_demand, available);
+        // slip part of the feasibility rule: the wheels on the ground (all
+        // six are driven) spin (mean slip below -s_c) and the body is slower
+        // than its reference
+        let driven: Vec<usize> = (0..6).filter(|&i| m.normal_force[i] > 0.0).collect();
+        let spinning = !driven.is_empty()
+            && driven.iter().map(|&i| slip[i]).sum::<f64>() / (driven.len() as f64)
+                < -c.critical_slip
+            && v_fwd.abs() < out.v_ref.abs();
+        s.spin_time = if spinning { s.spin_time + h } else { 0.0 };
+        out.feasible = feasible(out.traction_demand, available)
+            && !(spinning && s.spin_time >= c.feasibility_hold_time);
         s.output = out;
     }
 }
@@ -531,9 +603,11 @@ mod tests {
             goal: Goal {
                 distance: 5.0,
                 start_x: 0.0,
+                relative: false,
                 speed: 0.3,
                 accel: 0.2,
                 wheel_speed: 2.0,
+                wheel_speed_difference: 0.0,
                 waypoints: vec![[0.0, 0.0], [4.0, 0.0]],
                 tolerance: 0.05,
             },
@@ -556,6 +630,7 @@ mod tests {
             critical_slip: 0.3,
             traction_time_constant: 0.2,
             peak_friction: 0.5,
+            feasibility_hold_time: 1.0,
             slip_min_speed: 0.01,
             lookahead: 1.0,
             max_steer: 0.6,
@@ -624,5 +699,112 @@ mod tests {
         let mut bad = config(Mode::Waypoints);
         bad.goal.waypoints = vec![[1.0, 1.0], [1.0, 1.0]];
         assert!(Controller::new(bad).unwrap_err().rule.contains("differ"));
+    }
+
+    #[test]
+    fn spinning_driven_wheels_make_the_task_infeasible_after_the_hold_time() {
+        let mut cfg = config(Mode::WheelSpeed);
+        cfg.feasibility_hold_time = 0.5;
+        let c = Controller::new(cfg).unwrap();
+        let mut s = c.initial_state(0.0);
+        // at rest, every wheel spinning at 2 rad/s: slip -1, body 0 < v_ref
+        let spin = Measurement {
+            spin_rate: [2.0; 6],
+            normal_force: [100.0; 6],
+            ..Measurement::default()
+        };
+        let h = 0.01;
+        let mut first_false = None;
+        for k in 0..100 {
+            c.step(&mut s, &spin, k as f64 * h, h);
+            assert_eq!(s.output.slip, [-1.0; 6]);
+            if !s.output.feasible && first_false.is_none() {
+                first_false = Some(k);
+            }
+        }
+        // the spinning time (k + 1) h reaches 0.5 s on step 49 (50 with
+        // the rounding of the sum)
+        let k = first_false.unwrap();
+        assert!(k == 49 || k == 50, "{k}");
+        assert!((s.spin_time - 1.0).abs() < 1e-9);
+        // rolling without slip at the reference speed: feasible again
+        let roll = Measurement {
+            vx: 0.25,
+            spin_rate: [2.0; 6],
+            normal_force: [100.0; 6],
+            ..Measurement::default()
+        };
+        c.step(&mut s, &roll, 1.0, h);
+        assert!(s.output.feasible);
+        assert_eq!(s.spin_time, 0.0);
+    }
+
+    #[test]
+    fn relative_moves_start_at_the_first_measured_x() {
+        let mut cfg = config(Mode::Position);
+        cfg.goal.relative = true;
+        let c = Controller::new(cfg).unwrap();
+        let mut s = c.initial_state(0.0);
+        let m = Measurement {
+            x: 6.0,
+            ..Measurement::default()
+        };
+        c.step(&mut s, &m, 0.0, 0.01);
+        assert_eq!(s.start_x, 6.0);
+        assert_eq!(s.output.position_error, 0.0);
+        assert!(s.output.torque.iter().all(|t| *t >= 0.0));
+        // absolute: the same rover 6 m ahead of goal.start_x = 0 brakes hard
+        let c = Controller::new(config(Mode::Position)).unwrap();
+        let mut s = c.initial_state(0.0);
+        c.step(&mut s, &m, 0.0, 0.01);
+        assert_eq!(s.output.position_error, -6.0);
+        assert!(s.output.torque.iter().all(|t| *t < 0.0));
+    }
+
+    #[test]
+    fn sides_get_their_own_wheel_speed_goal() {
+        let mut cfg = config(Mode::WheelSpeed);
+        cfg.goal.wheel_speed = 2.0;
+        cfg.goal.wheel_speed_difference = 2.0;
+        let c = Controller::new(cfg).unwrap();
+        let mut s = c.initial_state(0.0);
+        c.step(&mut s, &Measurement::default(), 0.0, 0.0);
+        // P only on a zero step: kp (w_side - 0)
+        for i in 0..6 {
+            let w = if i < 3 { 1.0 } else { 3.0 };
+            assert!((s.output.torque[i] - 2.0 * w).abs() < 1e-12, "{i}");
+        }
+    }
+
+    #[test]
+    fn the_traction_controlled_setpoint_rises_below_and_falls_above_critical_slip() {
+        let mut cfg = config(Mode::WheelSpeed);
+        cfg.traction_control = true;
+        let c = Controller::new(cfg).unwrap();
+        let mut s = c.initial_state(0.0);
+        let h = 0.01;
+        let rate = 0.2 / 0.125;
+        // creeping at 8 mm/s, wheels rolling at slip -0.1: rises at a/r
+        let creep = Measurement {
+            vx: 0.008,
+            spin_rate: [0.008 / 0.9 / 0.125; 6],
+            normal_force: [100.0; 6],
+            ..Measurement::default()
+        };
+        for k in 0..10 {
+            c.step(&mut s, &creep, k as f64 * h, h);
+        }
+        assert!((s.wheel_setpoint[0] - 10.0 * h * rate).abs() < 1e-12);
+        // spinning (slip -1): falls at a/r, never below 0
+        let spin = Measurement {
+            spin_rate: [1.0; 6],
+            ..creep
+        };
+        c.step(&mut s, &spin, 0.1, h);
+        assert!((s.wheel_setpoint[0] - 9.0 * h * rate).abs() < 1e-12);
+        for k in 0..100 {
+            c.step(&mut s, &spin, 0.11 + k as f64 * h, h);
+        }
+        assert_eq!(s.wheel_setpoint, [0.0; 6]);
     }
 }

@@ -7,9 +7,12 @@
 //! `s = (v_x − v_w) / v_w` when `v_x < v_w` (accelerating/driving, `s < 0`,
 //! `s = −1` spinning in place). Backwards (both speeds negative) the same
 //! ratio of magnitudes with the same sign rule; opposite signs give `±1`.
-//! Below `min_speed` for both speeds the slip is 0 (standing still).
+//! Below `min_speed` for both speeds there is no estimate ([`slip_ratio`]
+//! returns `None`; the controller holds the last estimate, so a creeping
+//! wheel keeps its slip instead of reading 0).
 //!
-//! **Feasibility** (seed 000: "Slip estimator checks for task feasibility";
+//! **Feasibility, force part** (seed 000: "Slip estimator checks for task
+//! feasibility"; the slip part of the rule is in [`crate::controller`];
 //! the traction available from the wheels is `T_i = μ(σ_i) N_i`, bounded by
 //! the magic formula's peak `D`): the rule here is
 //! `|T_demand| ≤ T_avail = min(μ_max Σ N_i, Σ (τ_sat / r) cos α_i)`, the
@@ -27,19 +30,20 @@
 //! limited.
 
 /// Seed 004 eq. 1 slip of a wheel with travel speed `v_x` and
-/// circumferential speed `v_w` (m/s); 0 when both are below `min_speed`.
-pub fn slip_ratio(v_x: f64, v_w: f64, min_speed: f64) -> f64 {
+/// circumferential speed `v_w` (m/s); `None` when both are below
+/// `min_speed` (no estimate).
+pub fn slip_ratio(v_x: f64, v_w: f64, min_speed: f64) -> Option<f64> {
     let m = v_x.abs().max(v_w.abs());
     if m < min_speed {
-        return 0.0;
+        return None;
     }
     if v_x * v_w < 0.0 {
         // rolling one way, travelling the other
-        return if v_w.abs() >= v_x.abs() { -1.0 } else { 1.0 };
+        return Some(if v_w.abs() >= v_x.abs() { -1.0 } else { 1.0 });
     }
     // same sign (or one of them zero): ratio of magnitudes
     let (vx, vw) = (v_x.abs(), v_w.abs());
-    ((vx - vw) / m).clamp(-1.0, 1.0)
+    Some(((vx - vw) / m).clamp(-1.0, 1.0))
 }
 
 /// Travel speed of each wheel centre along its heading, m/s, for the
@@ -101,19 +105,19 @@ mod tests {
     #[test]
     fn slip_follows_seed_004_eq_1() {
         // driving: the wheel turns faster than it travels -> negative
-        assert_relative_eq!(slip_ratio(0.2, 0.25, 1e-3), (0.2 - 0.25) / 0.25);
+        assert_relative_eq!(slip_ratio(0.2, 0.25, 1e-3).unwrap(), (0.2 - 0.25) / 0.25);
         // braking: positive
-        assert_relative_eq!(slip_ratio(0.25, 0.2, 1e-3), (0.25 - 0.2) / 0.25);
+        assert_relative_eq!(slip_ratio(0.25, 0.2, 1e-3).unwrap(), (0.25 - 0.2) / 0.25);
         // spinning in place (EXP-1 stall): -1
-        assert_eq!(slip_ratio(0.0, 0.3, 1e-3), -1.0);
+        assert_eq!(slip_ratio(0.0, 0.3, 1e-3), Some(-1.0));
         // locked wheel sliding: +1
-        assert_eq!(slip_ratio(0.3, 0.0, 1e-3), 1.0);
+        assert_eq!(slip_ratio(0.3, 0.0, 1e-3), Some(1.0));
         // pure rolling and standing still: 0
-        assert_eq!(slip_ratio(0.3, 0.3, 1e-3), 0.0);
-        assert_eq!(slip_ratio(1e-4, 5e-4, 1e-3), 0.0);
+        assert_eq!(slip_ratio(0.3, 0.3, 1e-3), Some(0.0));
+        assert_eq!(slip_ratio(1e-4, 5e-4, 1e-3), None);
         // backwards driving is driving
-        assert_relative_eq!(slip_ratio(-0.2, -0.25, 1e-3), (0.2 - 0.25) / 0.25);
-        assert_eq!(slip_ratio(-0.1, 0.3, 1e-3), -1.0);
+        assert_relative_eq!(slip_ratio(-0.2, -0.25, 1e-3).unwrap(), (0.2 - 0.25) / 0.25);
+        assert_eq!(slip_ratio(-0.1, 0.3, 1e-3), Some(-1.0));
     }
 
     #[test]

@@ -91,7 +91,10 @@ pub mod vr {
     pub const FEASIBLE: u32 = SLIP + 6;
     pub const GOAL_REACHED: u32 = FEASIBLE + 1;
     pub const TRACTION_LIMITED: u32 = GOAL_REACHED + 1;
-    pub const LEN: u32 = TRACTION_LIMITED + 6;
+    pub const GOAL_RELATIVE: u32 = TRACTION_LIMITED + 6;
+    pub const GOAL_WHEEL_SPEED_DIFFERENCE: u32 = GOAL_RELATIVE + 1;
+    pub const FEASIBILITY_HOLD_TIME: u32 = GOAL_RELATIVE + 2;
+    pub const LEN: u32 = GOAL_RELATIVE + 3;
 }
 
 fn leak(s: String) -> &'static str {
@@ -257,7 +260,7 @@ const STATUS: [(&str, &str, &str); 7] = [
     (
         "ctl.x_ref",
         "m",
-        "Position reference: the trapezoid x_ref - goal.start_x (position mode); the course length (waypoints mode); 0 (wheel_speed mode)",
+        "Position reference: the trapezoid x_ref, measured from the start of the move (position mode); the course length (waypoints mode); 0 (wheel_speed mode)",
     ),
     (
         "ctl.v_ref",
@@ -267,7 +270,7 @@ const STATUS: [(&str, &str, &str); 7] = [
     (
         "ctl.position_error",
         "m",
-        "x_ref - (chassis.x - goal.start_x) (position mode); arc length left to the last waypoint (waypoints mode); 0 (wheel_speed mode)",
+        "x_ref - (chassis.x - x_start), x_start the chassis x at the first step (goal.relative) or goal.start_x (position mode); arc length left to the last waypoint (waypoints mode); 0 (wheel_speed mode)",
     ),
     (
         "ctl.traction_demand",
@@ -327,7 +330,7 @@ fn description() -> ModelDescription {
             "m",
             0.0,
             (-1e4, 1e4),
-            "Position mode: chassis x at the start of the move (set it to the rover's init.x)",
+            "Position mode with goal.relative = false: chassis x at the start of the move (absolute moves); ignored with goal.relative = true",
         ),
         (
             "goal.speed",
@@ -348,7 +351,7 @@ fn description() -> ModelDescription {
             "rad/s",
             1.0,
             (-100.0, 100.0),
-            "Wheel_speed mode: commanded spin rate of every wheel",
+            "Wheel_speed mode: commanded spin rate of every wheel (the mean of the two sides when goal.wheel_speed_difference is not 0)",
         ),
         (
             "goal.tolerance",
@@ -449,7 +452,7 @@ fn description() -> ModelDescription {
         );
     }
     vars.push(Variable::boolean(n(&vars), "traction.enabled", Parameter, false)
-        .describe("Slip-based traction control (seed 004 future work; the law is ours): a wheel driving with slip below -traction.critical_slip gets its torque limit scaled by (1 + s)/(1 - s_c), through a first-order lag of traction.time_constant; in wheel_speed mode each wheel's setpoint is also limited to the spin rate giving slip -s_c, max(|v_wheel|, slip.min_speed)/(r (1 - s_c))"));
+        .describe("Slip-based traction control (seed 004 future work; the law is ours): a wheel driving with slip below -traction.critical_slip gets its torque limit scaled by (1 + s)/(1 - s_c), through a first-order lag of traction.time_constant; in wheel_speed mode each wheel's setpoint magnitude starts at 0 and moves towards |goal| at (goal.accel / r) * clamp((s + s_c)/s_c, -1, 1) rad/s2 (rises while the slip is above -s_c, falls while below)"));
     for (name, unit, start, range, desc) in [
         (
             "traction.critical_slip",
@@ -475,9 +478,9 @@ fn description() -> ModelDescription {
         (
             "slip.min_speed",
             "m/s",
-            0.01,
+            0.001,
             (1e-6, 1.0),
-            "The slip estimate is 0 when both the travel and the circumferential speed are below this",
+            "The slip estimate holds its last value (0 at the start) while both the travel and the circumferential speed are below this",
         ),
         (
             "path.lookahead",
@@ -554,13 +557,26 @@ fn description() -> ModelDescription {
             .describe(leak(format!("Estimated slip of the {w} wheel, seed 004 eq. 1 convention: negative when driving, -1 spinning in place (from r*spin_rate and the body velocity at the wheel along its heading)"))));
     }
     vars.push(Variable::boolean(n(&vars), "ctl.feasible", Output, true)
-        .describe("Task feasibility (seed 000 slip estimator): |ctl.traction_demand| <= ctl.traction_available"));
+        .describe("Task feasibility (seed 000 slip estimator; the rule is ours): false while |ctl.traction_demand| > ctl.traction_available, or once the mean estimated slip of the wheels on the ground (normal force > 0) has stayed below -traction.critical_slip with the body's forward speed below |ctl.v_ref| for feasibility.hold_time"));
     vars.push(Variable::boolean(n(&vars), "ctl.goal_reached", Output, false)
         .describe("The goal is reached (latched): position mode within goal.tolerance of goal.distance after the move's duration; waypoints mode within goal.tolerance of the last waypoint; never in wheel_speed mode"));
     for w in WHEELS {
         vars.push(Variable::boolean(n(&vars), leak(format!("ctl.traction_limited.{w}")), Output, false)
             .describe(leak(format!("Traction control has reduced the torque limit of the {w} wheel: its factor is below {} (it was or is driving with slip below -traction.critical_slip)", rover_control::controller::LIMITED))));
     }
+    assert_eq!(n(&vars), vr::GOAL_RELATIVE);
+    vars.push(Variable::boolean(n(&vars), "goal.relative", Parameter, true)
+        .describe("Position mode: the move starts at the chassis x measured at the first step (default); false: at goal.start_x (absolute moves)"));
+    vars.push(
+        Variable::real(n(&vars), "goal.wheel_speed_difference", Parameter, "rad/s", 0.0)
+            .range(-200.0, 200.0)
+            .describe("Wheel_speed mode: right minus left spin rate for skid steering (seed 004 EXP-2): left wheels goal.wheel_speed - difference/2, right wheels goal.wheel_speed + difference/2"),
+    );
+    vars.push(
+        Variable::real(n(&vars), "feasibility.hold_time", Parameter, "s", 1.0)
+            .range(0.0, 1e3)
+            .describe("Task feasibility: how long the mean estimated slip of the wheels on the ground must stay below -traction.critical_slip with the body slower than |ctl.v_ref| before ctl.feasible goes false; chosen, not from a seed"),
+    );
     assert_eq!(n(&vars), vr::LEN);
     let enums = vec![
         EnumType {
@@ -674,9 +690,11 @@ fn config(values: &Values) -> Config {
         goal: Goal {
             distance: values.real(vr::GOAL_DISTANCE),
             start_x: values.real(vr::GOAL_START_X),
+            relative: values.boolean(vr::GOAL_RELATIVE),
             speed: values.real(vr::GOAL_SPEED),
             accel: values.real(vr::GOAL_ACCEL),
             wheel_speed: values.real(vr::GOAL_WHEEL_SPEED),
+            wheel_speed_difference: values.real(vr::GOAL_WHEEL_SPEED_DIFFERENCE),
             waypoints,
             tolerance: values.real(vr::GOAL_TOLERANCE),
         },
@@ -699,6 +717,7 @@ fn config(values: &Values) -> Config {
         critical_slip: values.real(vr::CRITICAL_SLIP),
         traction_time_constant: values.real(vr::TRACTION_TIME_CONSTANT),
         peak_friction: values.real(vr::PEAK_FRICTION),
+        feasibility_hold_time: values.real(vr::FEASIBILITY_HOLD_TIME),
         slip_min_speed: values.real(vr::SLIP_MIN_SPEED),
         lookahead: values.real(vr::LOOKAHEAD),
         max_steer: values.real(vr::MAX_STEER),
