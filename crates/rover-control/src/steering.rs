@@ -10,7 +10,12 @@
 //! reference point at mid-wheelbase (hence `√(R² − (L/2)²)` is the distance
 //! from `O` to the vehicle's centre line along the unsteered axle), `W = B/2`
 //! (so `S` is the distance from `O` to the inner wheel), `δ_L` the inner
-//! (here left, turning left) and `δ_R` the outer wheel's angle.
+//! (here left, turning left) and `δ_R` the outer wheel's angle. The seed's
+//! nomenclature table contradicts this reading: it labels `δ_L, δ_R`
+//! "External/internal" wheel headings and `W` the vehicle weight `m·g`.
+//! Both labels contradict eq. 1's geometry: `atan(L/S) > atan(L/(B+S))`
+//! makes `δ_L` the larger, inner angle, and `√(R² − (L/2)²) − W` needs `W`
+//! to be a length.
 //!
 //! **Corner-steered rover** (MER-style: front and rear corner wheels steer,
 //! the middle wheels do not): `O` lies on the middle axle line, at `R₀ = 1/κ`
