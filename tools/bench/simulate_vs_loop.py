@@ -24,7 +24,7 @@ step_finished callback (instantiation, start values, initialization, the
 first 10 ms step); for the default case no callback is given (total only).
 Runs interleaved, --repeats times; medians with min-max.
 
-usage: .venv/bin/python tools/bench/simulate_vs_loop.py [--repeats 5]
+usage: .venv/bin/python tools/bench/simulate_vs_loop.py [--repeats 5] [--fmu-dir DIR]
 """
 from __future__ import annotations
 
@@ -149,8 +149,12 @@ def breakdown(fmu: peers.FmpyRover, repeats: int) -> None:
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--fmu-dir", type=Path, default=peers.FMU_DIR,
+                    help="where rover_mer.fmu is (default target/fmu), e.g. an older build to compare")
     args = ap.parse_args()
+    peers.FMU_DIR = args.fmu_dir
     print(peers.machine())
+    print(f"FMU: {args.fmu_dir / 'rover_mer.fmu'}")
     fmu = peers.FmpyRover("rover_mer")
     modes = ["default", "extracted", "few"]
     names = {

@@ -395,16 +395,13 @@ unsafe fn get_typed<M: Model, T>(
     vr: *const fmi2ValueReference,
     n: usize,
     out: *mut T,
-    convert: impl Fn(&mut Instance<M>, Value) -> T,
+    convert: impl Fn(&Value) -> T,
 ) -> fmi2Status {
     unsafe {
         guard::<M>(c, func, M_GET, |inst| {
             let vrs: &[ValueRef] = slice(func, "vr", vr, n)?;
             let out = slice_mut(func, "value", out, n)?;
-            let values = inst.get_values(func, type_name, vrs)?;
-            for (slot, v) in out.iter_mut().zip(values) {
-                *slot = convert(inst, v);
-            }
+            inst.get_into(func, type_name, vrs, out, convert)?;
             Ok(Status::Ok)
         })
     }
@@ -421,8 +418,8 @@ pub unsafe fn get_real<M: Model>(
     value: *mut fmi2Real,
 ) -> fmi2Status {
     unsafe {
-        get_typed::<M, f64>(c, "fmi2GetReal", "Real", vr, n, value, |_, v| match v {
-            Value::Real(x) => x,
+        get_typed::<M, f64>(c, "fmi2GetReal", "Real", vr, n, value, |v| match v {
+            Value::Real(x) => *x,
             _ => f64::NAN,
         })
     }
@@ -439,18 +436,10 @@ pub unsafe fn get_integer<M: Model>(
     value: *mut fmi2Integer,
 ) -> fmi2Status {
     unsafe {
-        get_typed::<M, i32>(
-            c,
-            "fmi2GetInteger",
-            "Integer",
-            vr,
-            n,
-            value,
-            |_, v| match v {
-                Value::Integer(x) => x,
-                _ => 0,
-            },
-        )
+        get_typed::<M, i32>(c, "fmi2GetInteger", "Integer", vr, n, value, |v| match v {
+            Value::Integer(x) => *x,
+            _ => 0,
+        })
     }
 }
 
@@ -465,18 +454,10 @@ pub unsafe fn get_boolean<M: Model>(
     value: *mut fmi2Boolean,
 ) -> fmi2Status {
     unsafe {
-        get_typed::<M, fmi2Boolean>(
-            c,
-            "fmi2GetBoolean",
-            "Boolean",
-            vr,
-            n,
-            value,
-            |_, v| match v {
-                Value::Boolean(true) => fmi2True,
-                _ => fmi2False,
-            },
-        )
+        get_typed::<M, fmi2Boolean>(c, "fmi2GetBoolean", "Boolean", vr, n, value, |v| match v {
+            Value::Boolean(true) => fmi2True,
+            _ => fmi2False,
+        })
     }
 }
 

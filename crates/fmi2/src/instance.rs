@@ -237,6 +237,11 @@ pub struct Instance<M: Model> {
     last_successful_time: f64,
     /// Strings handed out by fmi2GetString; valid until the next call.
     pub(crate) string_cache: Vec<CString>,
+    /// The last good values while the outputs are computed (kept here so
+    /// that the copy reuses its memory: no allocation per step).
+    backup: Values,
+    /// The computed Reals that must stay finite ([`computed_reals`]).
+    computed: Vec<ValueRef>,
     /// Addresses of the FMU states this instance handed out and the host has
     /// not freed yet; fmi2FreeInstance frees them.
     pub(crate) fmu_states: std::collections::HashSet<usize>,
@@ -251,10 +256,9 @@ fn time_tolerance(t: f64) -> f64 {
 /// and gets during initialization mode).
 const INITIALIZATION: &str = "initialization";
 
-/// The first computed Real (output, calculated parameter or local) that is
-/// not finite, as a message naming it; `None` when all are finite. The FMI
-/// layer never hands out a non-finite value under fmi2OK.
-fn non_finite_output(desc: &crate::ModelDescription, values: &Values) -> Option<String> {
+/// The value references of the computed Reals (outputs, calculated
+/// parameters and locals), listed once per instance.
+fn computed_reals(desc: &crate::ModelDescription) -> Vec<ValueRef> {
     desc.variables
         .iter()
         .filter(|v| {
@@ -264,10 +268,23 @@ fn non_finite_output(desc: &crate::ModelDescription, values: &Values) -> Option<
                     Causality::Output | Causality::CalculatedParameter | Causality::Local
                 )
         })
-        .find_map(|v| {
-            let x = values.real(v.vr);
-            (!x.is_finite()).then(|| format!("{} = {x} is not finite", v.name))
-        })
+        .map(|v| v.vr)
+        .collect()
+}
+
+/// The first computed Real (of `computed`, [`computed_reals`]) that is not
+/// finite, as a message naming it; `None` when all are finite. The FMI
+/// layer never hands out a non-finite value under fmi2OK.
+fn non_finite_output(
+    desc: &crate::ModelDescription,
+    computed: &[ValueRef],
+    values: &Values,
+) -> Option<String> {
+    computed.iter().find_map(|&vr| {
+        let x = values.real(vr);
+        (!x.is_finite())
+            .then(|| format!("{} = {x} is not finite", desc.variables[vr as usize].name))
+    })
 }
 
 /// A number as a user reads it: `10`, `0.001`, `1e-9`, `1e300` (Rust's
@@ -308,6 +325,7 @@ pub fn internal_steps(
 
 impl<M: Model> Instance<M> {
     pub(crate) fn new(logger: Logger, env: Environment) -> Self {
+        let desc = M::description();
         Instance {
             phase: Phase::Instantiated,
             logger,
@@ -323,6 +341,8 @@ impl<M: Model> Instance<M> {
             terminated: false,
             last_successful_time: 0.0,
             string_cache: Vec::new(),
+            backup: Values::from_start(desc),
+            computed: computed_reals(desc),
             fmu_states: std::collections::HashSet::new(),
         }
     }
@@ -419,14 +439,14 @@ impl<M: Model> Instance<M> {
         let (Some(model), Some(state)) = (&self.model, &self.state) else {
             return Ok(());
         };
-        let good = self.values.clone();
+        self.backup.copy_from(&self.values);
         let checked = model
             .outputs(state, &mut self.values)
             .map_err(|e| {
                 Self::model_failure(if init { INITIALIZATION } else { "computing outputs" }, e)
             })
             .and_then(|()| {
-                non_finite_output(M::description(), &self.values).map_or(Ok(()), |why| {
+                non_finite_output(M::description(), &self.computed, &self.values).map_or(Ok(()), |why| {
                     Err(if init {
                         Failure::error(format!("{INITIALIZATION}: {why}"))
                     } else {
@@ -443,7 +463,7 @@ impl<M: Model> Instance<M> {
                 Ok(())
             }
             Err(f) => {
-                self.values = good;
+                std::mem::swap(&mut self.values, &mut self.backup);
                 Err(f)
             }
         }
@@ -519,6 +539,27 @@ impl<M: Model> Instance<M> {
                 var.type_name()
             )))
         }
+    }
+
+    /// Reads values of one FMI type straight into the host's array (no
+    /// intermediate copy): every value reference is checked first, then the
+    /// outputs are brought up to date once, then `convert` fills `out`.
+    pub(crate) fn get_into<T>(
+        &mut self,
+        func: &str,
+        expected: &str,
+        vrs: &[ValueRef],
+        out: &mut [T],
+        convert: impl Fn(&Value) -> T,
+    ) -> Result<(), Failure> {
+        for &vr in vrs {
+            Self::check_type(func, Self::variable(func, vr)?, expected)?;
+        }
+        self.prepare_get()?;
+        for (slot, &vr) in out.iter_mut().zip(vrs) {
+            *slot = convert(self.values.get(vr).expect("checked above"));
+        }
+        Ok(())
     }
 
     /// Reads values of one FMI type.
@@ -624,7 +665,10 @@ impl<M: Model> Instance<M> {
             desc.variables[vr as usize].causality == Causality::Parameter
                 && self.values.get(vr) != Some(v)
         });
-        let old = self.values.clone();
+        // The previous values are needed only to undo a refused rebuild:
+        // an input set (once per step in a co-simulation) copies nothing.
+        let old =
+            (parameter_changed && self.phase == Phase::StepComplete).then(|| self.values.clone());
         for (&vr, value) in vrs.iter().zip(new) {
             self.values.set_from_host(vr, value);
         }
@@ -640,7 +684,7 @@ impl<M: Model> Instance<M> {
                         ));
                     }
                     Err(e) => {
-                        self.values = old;
+                        self.values = old.expect("kept for a rebuild");
                         return Err(Failure::refused(format!(
                             "{func}: {e}; the previous values are kept"
                         )));
@@ -735,21 +779,21 @@ impl<M: Model> Instance<M> {
     /// get reports why.
     fn outputs_of(&mut self, state: &M::State) -> Result<(), String> {
         let model = self.model.as_ref().expect("built before stepping");
-        let good = self.values.clone();
+        self.backup.copy_from(&self.values);
         match model.outputs(state, &mut self.values) {
-            Ok(()) => match non_finite_output(M::description(), &self.values) {
+            Ok(()) => match non_finite_output(M::description(), &self.computed, &self.values) {
                 None => {
                     self.outputs_stale = false;
                     Ok(())
                 }
                 Some(why) => {
-                    self.values = good;
+                    std::mem::swap(&mut self.values, &mut self.backup);
                     self.outputs_stale = false;
                     Err(why)
                 }
             },
             Err(_) => {
-                self.values = good;
+                std::mem::swap(&mut self.values, &mut self.backup);
                 self.outputs_stale = true;
                 Ok(())
             }

@@ -50,6 +50,23 @@ impl Values {
         self.set(vr, value);
     }
 
+    /// Makes `self` a copy of `src` without allocating when both hold the
+    /// same variables (String values reuse their buffers): the layer keeps
+    /// the last good values this way around every output computation, once
+    /// per step, instead of cloning the whole store.
+    pub(crate) fn copy_from(&mut self, src: &Values) {
+        if self.values.len() != src.values.len() {
+            self.values.clone_from(&src.values);
+            return;
+        }
+        for (dst, s) in self.values.iter_mut().zip(&src.values) {
+            match (dst, s) {
+                (Value::String(d), Value::String(s)) => d.clone_from(s),
+                (d, s) => *d = s.clone(),
+            }
+        }
+    }
+
     /// A Real value. A value reference of another type reads as NaN, which
     /// the model's own table tests rule out.
     pub fn real(&self, vr: ValueRef) -> f64 {
@@ -98,5 +115,43 @@ impl Values {
     /// Writes a Boolean output.
     pub fn set_boolean(&mut self, vr: ValueRef, x: bool) {
         self.set(vr, Value::Boolean(x));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn store(text: &str, x: f64) -> Values {
+        Values {
+            values: vec![
+                Value::Real(x),
+                Value::Integer(3),
+                Value::Boolean(true),
+                Value::String(text.to_owned()),
+            ],
+        }
+    }
+
+    #[test]
+    fn copy_from_equals_a_clone_and_reuses_string_buffers() {
+        let src = store("terrain/dem.csv", 1.5);
+        let mut dst = store("a longer path that leaves room for the other one", -2.0);
+        let buffer = match dst.get(3) {
+            Some(Value::String(s)) => s.as_ptr(),
+            _ => unreachable!(),
+        };
+        dst.copy_from(&src);
+        assert_eq!(dst, src);
+        match dst.get(3) {
+            Some(Value::String(s)) => assert_eq!(s.as_ptr(), buffer, "the String was reallocated"),
+            other => panic!("not a String: {other:?}"),
+        }
+        // a store of another shape becomes a plain copy
+        let mut short = Values {
+            values: vec![Value::Boolean(false)],
+        };
+        short.copy_from(&src);
+        assert_eq!(short, src);
     }
 }

@@ -255,8 +255,12 @@ struct Unknowns {
 struct Unknown {
     #[serde(rename = "@index")]
     index: usize,
-    #[serde(rename = "@dependencies")]
-    dependencies: String,
+    /// Absent when the unknown depends on every known (FMI 2.0 §2.2.8: "If
+    /// not present, it must be assumed that the Unknown depends on all
+    /// Knowns"): the same fact in a file that hosts parse about twice as
+    /// fast (the rover's full lists were 62 of its 143 kB).
+    #[serde(rename = "@dependencies", skip_serializing_if = "Option::is_none")]
+    dependencies: Option<String>,
 }
 
 fn causality_name(c: Causality) -> &'static str {
@@ -427,6 +431,29 @@ pub(crate) fn render(desc: &ModelDescription, guid: &str) -> Result<String, Stri
             .collect::<Vec<_>>()
             .join(" ")
     };
+    // The knowns of the Outputs list (co-simulation: the inputs) and of the
+    // InitialUnknowns list (the inputs and the parameters, all initial =
+    // exact; no independent variable is declared), ascending.
+    let inputs: Vec<u32> = desc
+        .variables
+        .iter()
+        .filter(|v| v.causality == Causality::Input)
+        .map(|v| v.vr)
+        .collect();
+    let initial_knowns: Vec<u32> = desc
+        .variables
+        .iter()
+        .filter(|v| matches!(v.causality, Causality::Input | Causality::Parameter))
+        .map(|v| v.vr)
+        .collect();
+    // `None` (attribute left out) for a list of every known, else the list;
+    // an empty list stays explicit (depends on nothing).
+    let dependencies = |deps: &[u32], knowns: &[u32]| {
+        let mut sorted = deps.to_vec();
+        sorted.sort_unstable();
+        sorted.dedup();
+        (sorted.is_empty() || sorted != knowns).then(|| index_list(&mut sorted.into_iter()))
+    };
     let parameters: Vec<u32> = desc
         .variables
         .iter()
@@ -439,7 +466,7 @@ pub(crate) fn render(desc: &ModelDescription, guid: &str) -> Result<String, Stri
         .filter(|v| v.causality == Causality::Output)
         .map(|v| Unknown {
             index: v.vr as usize + 1,
-            dependencies: index_list(&mut v.depends_on.iter().copied()),
+            dependencies: dependencies(&v.depends_on, &inputs),
         })
         .collect();
     // Initial unknowns: outputs (initial = calculated) and calculated
@@ -461,7 +488,7 @@ pub(crate) fn render(desc: &ModelDescription, guid: &str) -> Result<String, Stri
             deps.dedup();
             Unknown {
                 index: v.vr as usize + 1,
-                dependencies: index_list(&mut deps.into_iter()),
+                dependencies: dependencies(&deps, &initial_knowns),
             }
         })
         .collect();
@@ -520,4 +547,71 @@ pub(crate) fn render(desc: &ModelDescription, guid: &str) -> Result<String, Stri
         .map_err(|e| format!("XML generation failed: {e}"))?;
     out.push('\n');
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::{Causality::*, ModelDescription, ModelInfo, Variable};
+
+    /// The `<Unknown index="i" .../>` element of 1-based index `i` in the
+    /// section `section` of the generated XML.
+    fn unknown(xml: &str, section: &str, i: usize) -> String {
+        let part = &xml[xml.find(&format!("<{section}>")).expect(section)..];
+        let part = &part[..part.find(&format!("</{section}>")).expect(section)];
+        let start = part
+            .find(&format!("<Unknown index=\"{i}\""))
+            .unwrap_or_else(|| panic!("no unknown {i} in {section}: {part}"));
+        part[start..start + part[start..].find("/>").expect("element end") + 2].to_owned()
+    }
+
+    #[test]
+    fn dependencies_on_every_known_are_left_out_and_others_listed() {
+        let vars = vec![
+            Variable::real(0, "p", Parameter, "m", 1.0).describe("a parameter"),
+            Variable::real(1, "u1", Input, "m", 0.0).describe("first input"),
+            Variable::real(2, "u2", Input, "m", 0.0).describe("second input"),
+            // every input, given out of order: the attribute is left out
+            Variable::real(3, "y_all", Output, "m", 0.0)
+                .describe("depends on every input")
+                .depends_on(&[2, 1]),
+            Variable::real(4, "y_one", Output, "m", 0.0)
+                .describe("depends on u2 only")
+                .depends_on(&[2]),
+            Variable::real(5, "y_none", Output, "m", 0.0).describe("no direct feedthrough"),
+        ];
+        let info = ModelInfo {
+            model_name: "deps",
+            model_identifier: "deps",
+            description: "dependency lists",
+            version: "1",
+            author: "test",
+            start_time: 0.0,
+            stop_time: 1.0,
+            step_size: 0.1,
+        };
+        let desc = ModelDescription::new(info, Vec::new(), vars).expect("valid table");
+        let xml = desc.xml();
+        assert_eq!(unknown(xml, "Outputs", 4), r#"<Unknown index="4"/>"#);
+        assert_eq!(
+            unknown(xml, "Outputs", 5),
+            r#"<Unknown index="5" dependencies="3"/>"#
+        );
+        assert_eq!(
+            unknown(xml, "Outputs", 6),
+            r#"<Unknown index="6" dependencies=""/>"#
+        );
+        // initialization: the knowns are the parameter and both inputs
+        assert_eq!(
+            unknown(xml, "InitialUnknowns", 4),
+            r#"<Unknown index="4"/>"#
+        );
+        assert_eq!(
+            unknown(xml, "InitialUnknowns", 5),
+            r#"<Unknown index="5" dependencies="1 3"/>"#
+        );
+        assert_eq!(
+            unknown(xml, "InitialUnknowns", 6),
+            r#"<Unknown index="6" dependencies="1"/>"#
+        );
+    }
 }

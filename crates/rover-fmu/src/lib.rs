@@ -1023,13 +1023,14 @@ impl<P: Preset> Model for RoverFmu<P> {
         _time: f64,
         h: f64,
     ) -> Result<(), ModelError> {
-        fmi2::internal_steps(
-            &format!("a communication step of {h} s"),
-            h,
-            self.rover.params().numerics.max_step,
-            "numerics.max_step",
-            STEP_BUDGET,
-        )?;
+        // The budget check, with the message formatted only when it refuses
+        // (no allocation or float formatting on the per-step path).
+        let max_step = self.rover.params().numerics.max_step;
+        let budget =
+            |what: &str| fmi2::internal_steps(what, h, max_step, "numerics.max_step", STEP_BUDGET);
+        if budget("").is_err() {
+            budget(&format!("a communication step of {h} s"))?;
+        }
         // On failure the rover leaves the state at its last good internal
         // step: keep it, so that the host reads where and when it happened.
         self.rover

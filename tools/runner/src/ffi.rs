@@ -585,6 +585,27 @@ impl<'fmu> Instance<'fmu> {
         Ok(out)
     }
 
+    /// fmi2GetInteger into a buffer of the caller's (no allocation).
+    pub fn get_integer_into(&mut self, vrs: &[u32], out: &mut [i32]) -> Result<Status> {
+        Self::lengths(vrs.len(), out.len())?;
+        // SAFETY: vrs and out both hold vrs.len() elements (fmi2Integer is a C int).
+        let st = unsafe {
+            (self.api().get_integer)(self.c(), vrs.as_ptr(), vrs.len(), out.as_mut_ptr())
+        };
+        self.check("fmi2GetInteger", st)
+    }
+
+    /// fmi2GetBoolean into a buffer of the caller's (no allocation), as the
+    /// C values (0 false, anything else true).
+    pub fn get_boolean_into(&mut self, vrs: &[u32], out: &mut [c_int]) -> Result<Status> {
+        Self::lengths(vrs.len(), out.len())?;
+        // SAFETY: vrs and out both hold vrs.len() elements (fmi2Boolean is a C int).
+        let st = unsafe {
+            (self.api().get_boolean)(self.c(), vrs.as_ptr(), vrs.len(), out.as_mut_ptr())
+        };
+        self.check("fmi2GetBoolean", st)
+    }
+
     /// fmi2GetBoolean.
     pub fn get_boolean(&mut self, vrs: &[u32]) -> Result<Vec<bool>> {
         let mut out: Vec<c_int> = vec![0; vrs.len()];

@@ -184,8 +184,12 @@ struct Recorder {
     real_cols: Vec<usize>,
     real_vrs: Vec<u32>,
     real_values: Vec<f64>,
-    integers: Vec<(usize, u32)>,
-    booleans: Vec<(usize, u32)>,
+    int_cols: Vec<usize>,
+    int_vrs: Vec<u32>,
+    int_values: Vec<i32>,
+    bool_cols: Vec<usize>,
+    bool_vrs: Vec<u32>,
+    bool_values: Vec<std::ffi::c_int>,
     row: Vec<f64>,
 }
 
@@ -199,16 +203,16 @@ impl Recorder {
                 self.row[col + 1] = v;
             }
         }
-        if !self.integers.is_empty() {
-            let vrs: Vec<u32> = self.integers.iter().map(|&(_, vr)| vr).collect();
-            for ((col, _), v) in self.integers.iter().zip(inst.get_integer(&vrs)?) {
+        if !self.int_vrs.is_empty() {
+            inst.get_integer_into(&self.int_vrs, &mut self.int_values)?;
+            for (&col, &v) in self.int_cols.iter().zip(&self.int_values) {
                 self.row[col + 1] = f64::from(v);
             }
         }
-        if !self.booleans.is_empty() {
-            let vrs: Vec<u32> = self.booleans.iter().map(|&(_, vr)| vr).collect();
-            for ((col, _), v) in self.booleans.iter().zip(inst.get_boolean(&vrs)?) {
-                self.row[col + 1] = if v { 1.0 } else { 0.0 };
+        if !self.bool_vrs.is_empty() {
+            inst.get_boolean_into(&self.bool_vrs, &mut self.bool_values)?;
+            for (&col, &v) in self.bool_cols.iter().zip(&self.bool_values) {
+                self.row[col + 1] = if v != 0 { 1.0 } else { 0.0 };
             }
         }
         Ok(&self.row)
@@ -335,8 +339,12 @@ fn recorder(fmu: &Fmu, names: &[String]) -> Result<Recorder> {
         real_cols: Vec::new(),
         real_vrs: Vec::new(),
         real_values: Vec::new(),
-        integers: Vec::new(),
-        booleans: Vec::new(),
+        int_cols: Vec::new(),
+        int_vrs: Vec::new(),
+        int_values: Vec::new(),
+        bool_cols: Vec::new(),
+        bool_vrs: Vec::new(),
+        bool_values: Vec::new(),
         row: vec![0.0; names.len() + 1],
     };
     for (col, name) in names.iter().enumerate() {
@@ -347,8 +355,14 @@ fn recorder(fmu: &Fmu, names: &[String]) -> Result<Recorder> {
                 r.real_cols.push(col);
                 r.real_vrs.push(vr);
             }
-            VariableType::Integer | VariableType::Enumeration => r.integers.push((col, vr)),
-            VariableType::Boolean => r.booleans.push((col, vr)),
+            VariableType::Integer | VariableType::Enumeration => {
+                r.int_cols.push(col);
+                r.int_vrs.push(vr);
+            }
+            VariableType::Boolean => {
+                r.bool_cols.push(col);
+                r.bool_vrs.push(vr);
+            }
             VariableType::String => {
                 return Err(Error::InvalidValue {
                     name: name.clone(),
@@ -359,6 +373,8 @@ fn recorder(fmu: &Fmu, names: &[String]) -> Result<Recorder> {
         }
     }
     r.real_values = vec![0.0; r.real_vrs.len()];
+    r.int_values = vec![0; r.int_vrs.len()];
+    r.bool_values = vec![0; r.bool_vrs.len()];
     Ok(r)
 }
 
