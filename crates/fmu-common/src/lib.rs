@@ -566,7 +566,7 @@ impl ContactBlock {
                 .describe("Contact law of every wheel: coulomb, pacejka, yoshida, bekker_wong (on soil.*) or plugin; contact.* configures them"),
             Variable::integer(b + QUADRATURE, "contact.bekker.quadrature_order", Parameter, defaults.bekker.quadrature_order as i32)
                 .int_range(2, 64)
-                .describe("Gauss-Legendre points per stress region of the Wong-Reece contact arc (12 converges to 1e-4 for n >= 0.7)"),
+                .describe("Gauss-Legendre points per stress region of the Wong-Reece contact arc, in a variable graded towards the stress edges (default 6: within 1e-4 of W of a fine reference on every library soil; raise it for strong braking with sinkage past half the radius)"),
             Variable::string(b + PLUGIN_PATH, "contact.plugin.path", Parameter, &plugin_default_path(defaults))
                 .describe("Contact plugin shared library (ABI v2, crates/contact-plugin/include/rover_contact.h): an absolute path, a path relative to the FMU's resources/, or a library name without prefix and suffix (contact_plugin_example = libcontact_plugin_example.so, contact_plugin_example.dll, libcontact_plugin_example.dylib in resources/)"),
         ];
