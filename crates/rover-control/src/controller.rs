@@ -51,7 +51,9 @@ use serde::{Deserialize, Serialize};
 use crate::allocation::{allocate, saturate};
 use crate::pid::{Gains, Pid, PidState};
 use crate::reference::{trapezoid, trapezoid_duration};
-use crate::slip::{feasible, slip_ratio, traction_available, traction_factor, wheel_travel_speeds};
+use crate::slip::{
+    BodyMotion, feasible, slip_ratio, traction_available, traction_factor, wheel_ground_speeds,
+};
 use crate::steering::{Path, SteerGeometry, pursuit_curvature};
 
 /// Wheel names in the order of every per-wheel array.
@@ -115,6 +117,9 @@ pub struct Vehicle {
     pub axle_x: [f64; 3],
     /// Motor torque limit τ_sat, N·m.
     pub torque_limit: f64,
+    /// Wheel-centre z of the front, middle and rear axles relative to the
+    /// chassis reference point (level pose, chassis frame), m.
+    pub axle_z: [f64; 3],
 }
 
 /// The goal.
@@ -193,6 +198,12 @@ pub struct Measurement {
     pub vx: f64,
     /// Velocity y, m/s.
     pub vy: f64,
+    /// Velocity z, m/s (not used by the present laws).
+    pub vz: f64,
+    /// Roll rate (chassis x), rad/s.
+    pub wx: f64,
+    /// Pitch rate (chassis y), rad/s.
+    pub wy: f64,
     /// Yaw rate (chassis z), rad/s.
     pub wz: f64,
     /// Wheel spin rates, rad/s.
@@ -273,8 +284,8 @@ pub struct Controller {
     config: Config,
     path: Option<Path>,
     steer_geometry: SteerGeometry,
-    /// Wheel positions relative to the middle axle centre.
-    wheel_pos: [[f64; 2]; 6],
+    /// Wheel centres relative to the chassis reference point (level pose).
+    wheel_pos: [[f64; 3]; 6],
 }
 
 fn positive(name: &str, x: f64) -> Result<(), ConfigError> {
@@ -353,7 +364,7 @@ impl Controller {
         let half = 0.5 * v.track_width;
         let wheel_pos = std::array::from_fn(|i| {
             let y = if i < 3 { half } else { -half };
-            [v.axle_x[i % 3] - m, y]
+            [v.axle_x[i % 3], y, v.axle_z[i % 3]]
         });
         Ok(Controller {
             config,
@@ -414,9 +425,8 @@ impl Controller {
         let r = c.vehicle.wheel_radius;
         let tau_sat = c.vehicle.torque_limit;
         let (sy, cy) = m.yaw.sin_cos();
-        // horizontal velocity along and across the heading
+        // horizontal velocity along the heading
         let v_fwd = cy * m.vx + sy * m.vy;
-        let v_lat = -sy * m.vx + cy * m.vy;
         if !s.started {
             s.started = true;
             if c.goal.relative {
@@ -424,23 +434,27 @@ impl Controller {
             }
         }
         // slip estimate with the steering that is applied now: the
-        // horizontal rigid-body speed at each wheel along its heading, over
-        // the cosine of the wheel's own contact angle (the wheel centre
-        // travels along the ground under it; the chassis pitch when the
-        // wheel is off the ground)
+        // horizontal rigid-body speed at each wheel centre (with roll, pitch
+        // and the body rates) along its heading, over the cosine of the
+        // wheel's own contact angle (the wheel centre travels along the
+        // ground under it; the chassis pitch when the wheel is off the ground)
         let mut steer6 = [0.0; 6];
         for (k, &i) in STEERED_INDEX.iter().enumerate() {
             steer6[i] = s.output.steer[k];
         }
-        let horizontal = wheel_travel_speeds(v_fwd, v_lat, m.wz, &self.wheel_pos, &steer6);
-        let v_wheel: [f64; 6] = std::array::from_fn(|i| {
-            let slope = if m.normal_force[i] > 0.0 {
+        let slope: [f64; 6] = std::array::from_fn(|i| {
+            if m.normal_force[i] > 0.0 {
                 m.contact_angle[i]
             } else {
                 m.pitch
-            };
-            horizontal[i] / slope.cos().max(0.1)
+            }
         });
+        let body = BodyMotion {
+            velocity: [m.vx, m.vy, m.vz],
+            angular_velocity: [m.wx, m.wy, m.wz],
+            attitude: [m.roll, m.pitch, m.yaw],
+        };
+        let v_wheel = wheel_ground_speeds(&body, &self.wheel_pos, &steer6, &slope);
         let slip: [f64; 6] = std::array::from_fn(|i| {
             slip_ratio(v_wheel[i], r * m.spin_rate[i], c.slip_min_speed).unwrap_or(s.output.slip[i])
         });
@@ -599,6 +613,7 @@ mod tests {
                 track_width: 1.2,
                 axle_x: [0.7, 0.0, -0.7],
                 torque_limit: 40.0,
+                axle_z: [0.0; 3],
             },
             goal: Goal {
                 distance: 5.0,

@@ -31,5 +31,8 @@ pub use controller::{
 };
 pub use pid::{Gains, Pid, PidOutput, PidState};
 pub use reference::{trapezoid, trapezoid_duration};
-pub use slip::{feasible, slip_ratio, traction_available, traction_factor, wheel_travel_speeds};
+pub use slip::{
+    BodyMotion, feasible, slip_ratio, traction_available, traction_factor, wheel_ground_speeds,
+    wheel_travel_speeds,
+};
 pub use steering::{Path, SteerGeometry, ackermann_eq1, pursuit_curvature};

@@ -66,6 +66,64 @@ pub fn wheel_travel_speeds(
     })
 }
 
+/// The chassis motion the slip estimator reads (the rover's outputs).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct BodyMotion {
+    /// Velocity of the chassis reference point, world frame, m/s.
+    pub velocity: [f64; 3],
+    /// Angular velocity, chassis frame, rad/s.
+    pub angular_velocity: [f64; 3],
+    /// Roll, pitch, yaw (`R = R_z(yaw) R_y(pitch) R_x(roll)`), rad.
+    pub attitude: [f64; 3],
+}
+
+/// `R_z(ψ) R_y(θ) R_x(φ) a` for `[φ, θ, ψ]`.
+fn rotate(rpy: [f64; 3], a: [f64; 3]) -> [f64; 3] {
+    let (sf, cf) = rpy[0].sin_cos();
+    let (st, ct) = rpy[1].sin_cos();
+    let (sp, cp) = rpy[2].sin_cos();
+    let b = [a[0], cf * a[1] - sf * a[2], sf * a[1] + cf * a[2]];
+    let c = [ct * b[0] + st * b[2], b[1], -st * b[0] + ct * b[2]];
+    [cp * c[0] - sp * c[1], sp * c[0] + cp * c[1], c[2]]
+}
+
+/// Travel speed of each wheel along the ground under it, m/s: the rigid-body
+/// velocity of the wheel centre `v + R (ω × p_i)` (`p_i` the wheel centre
+/// in the chassis frame relative to the reference point, level pose), its
+/// horizontal part along the wheel's horizontal heading (the chassis-frame
+/// heading `(cos δ_i, sin δ_i, 0)` rotated to the world), over
+/// `cos(slope_i)` (`slope_i` the wheel's contact angle: the wheel centre
+/// travels along the ground under it). Rocker and bogie joint rates are not
+/// measured and not included.
+pub fn wheel_ground_speeds(
+    body: &BodyMotion,
+    pos: &[[f64; 3]; 6],
+    steer: &[f64; 6],
+    slope: &[f64; 6],
+) -> [f64; 6] {
+    let w = body.angular_velocity;
+    std::array::from_fn(|i| {
+        let p = pos[i];
+        let wxp = [
+            w[1] * p[2] - w[2] * p[1],
+            w[2] * p[0] - w[0] * p[2],
+            w[0] * p[1] - w[1] * p[0],
+        ];
+        let dv = rotate(body.attitude, wxp);
+        let v = [body.velocity[0] + dv[0], body.velocity[1] + dv[1]];
+        let (sd, cd) = steer[i].sin_cos();
+        let h = rotate(body.attitude, [cd, sd, 0.0]);
+        let hn = h[0].hypot(h[1]);
+        let (hx, hy) = if hn > 1e-9 {
+            (h[0] / hn, h[1] / hn)
+        } else {
+            let (sy, cy) = body.attitude[2].sin_cos();
+            (cy, sy)
+        };
+        (v[0] * hx + v[1] * hy) / slope[i].cos().max(0.1)
+    })
+}
+
 /// Traction available from the wheels, N (see the module documentation).
 pub fn traction_available(
     mu_max: f64,
@@ -159,5 +217,43 @@ mod tests {
         assert_eq!(traction_factor(-0.3, 0.3), 1.0);
         assert_relative_eq!(traction_factor(-0.65, 0.3), 0.35 / 0.7);
         assert_eq!(traction_factor(-1.0, 0.3), 0.0);
+    }
+
+    #[test]
+    fn wheel_ground_speeds_are_the_rigid_body_field_at_the_wheel_centres() {
+        // pitching nose up (negative pitch rate about +y left) at 0.1 rad/s:
+        // a wheel 0.4 m below the reference point moves forward by 0.04 m/s
+        // (ω × p = (wy z, 0, -wy x) with wy = -0.1, z = -0.4)
+        let body = BodyMotion {
+            velocity: [0.1, 0.0, 0.0],
+            angular_velocity: [0.0, -0.1, 0.0],
+            attitude: [0.0, 0.0, 0.0],
+        };
+        let mut pos = [[0.0, 0.6, -0.4]; 6];
+        pos[3] = [0.7, -0.6, -0.4];
+        let v = wheel_ground_speeds(&body, &pos, &[0.0; 6], &[0.0; 6]);
+        assert_relative_eq!(v[0], 0.1 + 0.04, max_relative = 1e-12);
+        // yawed 90 degrees, moving along +y, on a 20 degree contact angle
+        let a = 20f64.to_radians();
+        let body = BodyMotion {
+            velocity: [0.0, 0.2, 0.0],
+            angular_velocity: [0.0; 3],
+            attitude: [0.0, 0.0, std::f64::consts::FRAC_PI_2],
+        };
+        let v = wheel_ground_speeds(&body, &pos, &[0.0; 6], &[a; 6]);
+        assert_relative_eq!(v[3], 0.2 / a.cos(), max_relative = 1e-12);
+        // level, no pitch or roll: the planar field of wheel_travel_speeds
+        let body = BodyMotion {
+            velocity: [1.0, 0.0, 0.0],
+            angular_velocity: [0.0, 0.0, 0.5],
+            attitude: [0.0; 3],
+        };
+        let planar: [[f64; 2]; 6] = pos.map(|p| [p[0], p[1]]);
+        let steer = [0.3, 0.0, 0.0, -0.2, 0.0, 0.0];
+        let a = wheel_ground_speeds(&body, &pos, &steer, &[0.0; 6]);
+        let b = wheel_travel_speeds(1.0, 0.0, 0.5, &planar, &steer);
+        for i in 0..6 {
+            assert_relative_eq!(a[i], b[i], max_relative = 1e-12);
+        }
     }
 }

@@ -94,7 +94,10 @@ pub mod vr {
     pub const GOAL_RELATIVE: u32 = TRACTION_LIMITED + 6;
     pub const GOAL_WHEEL_SPEED_DIFFERENCE: u32 = GOAL_RELATIVE + 1;
     pub const FEASIBILITY_HOLD_TIME: u32 = GOAL_RELATIVE + 2;
-    pub const LEN: u32 = GOAL_RELATIVE + 3;
+    /// chassis.{vz,wx,wy}.
+    pub const CHASSIS_RATES: u32 = GOAL_RELATIVE + 3;
+    pub const WHEEL_CENTRE_Z: u32 = CHASSIS_RATES + 3;
+    pub const LEN: u32 = WHEEL_CENTRE_Z + 1;
 }
 
 fn leak(s: String) -> &'static str {
@@ -121,11 +124,19 @@ fn vehicle_of(p: &RoverParams) -> Vehicle {
         RockerWheel::Front => [rocker, bogie_front, bogie_rear],
         RockerWheel::Rear => [bogie_front, bogie_rear, rocker],
     };
+    let rocker_z = g.pivot_z + s.rocker_wheel[1];
+    let bogie_front_z = g.pivot_z + s.bogie_pivot[1] + s.bogie_front[1];
+    let bogie_rear_z = g.pivot_z + s.bogie_pivot[1] + s.bogie_rear[1];
+    let axle_z = match g.rocker_wheel {
+        RockerWheel::Front => [rocker_z, bogie_front_z, bogie_rear_z],
+        RockerWheel::Rear => [bogie_front_z, bogie_rear_z, rocker_z],
+    };
     Vehicle {
         wheel_radius: g.wheel_radius,
         track_width: g.track_width,
         axle_x,
         torque_limit: p.motor.torque_limit,
+        axle_z,
     }
 }
 
@@ -577,6 +588,38 @@ fn description() -> ModelDescription {
             .range(0.0, 1e3)
             .describe("Task feasibility: how long the mean estimated slip of the wheels on the ground must stay below -traction.critical_slip with the body slower than |ctl.v_ref| before ctl.feasible goes false; chosen, not from a seed"),
     );
+    assert_eq!(n(&vars), vr::CHASSIS_RATES);
+    for (name, unit, max, desc) in [
+        (
+            "chassis.vz",
+            "m/s",
+            100.0,
+            "Measured chassis velocity z, world frame (rover output chassis.vz); read for completeness, not used by the present laws",
+        ),
+        (
+            "chassis.wx",
+            "rad/s",
+            100.0,
+            "Measured roll rate, chassis frame (rover output chassis.wx); used for each wheel centre's velocity in the slip estimator",
+        ),
+        (
+            "chassis.wy",
+            "rad/s",
+            100.0,
+            "Measured pitch rate, chassis frame (rover output chassis.wy); used for each wheel centre's velocity in the slip estimator (a wheel below the chassis moves forward as the chassis pitches nose up)",
+        ),
+    ] {
+        vars.push(
+            Variable::real(n(&vars), name, Input, unit, 0.0)
+                .range(-max, max)
+                .describe(desc),
+        );
+    }
+    vars.push(
+        Variable::real(n(&vars), "vehicle.wheel_centre_z", Parameter, "m", mer.axle_z[1])
+            .range(-10.0, 10.0)
+            .describe("Wheel-centre z below (negative) the chassis reference point in the level pose, all axles, for the slip estimator's lever arms; used only with vehicle.preset = custom (start value: the mer preset's middle axle)"),
+    );
     assert_eq!(n(&vars), vr::LEN);
     let enums = vec![
         EnumType {
@@ -642,6 +685,7 @@ fn vehicle(values: &Values) -> Vehicle {
             track_width: c(1),
             axle_x: [c(2), c(3), c(4)],
             torque_limit: c(5),
+            axle_z: [values.real(vr::WHEEL_CENTRE_Z); 3],
         }
     } else {
         presets()[(preset - 1).clamp(0, 2) as usize]
@@ -659,6 +703,9 @@ fn measurement(values: &Values) -> Measurement {
         pitch: c(4),
         vx: c(5),
         vy: c(6),
+        vz: values.real(vr::CHASSIS_RATES),
+        wx: values.real(vr::CHASSIS_RATES + 1),
+        wy: values.real(vr::CHASSIS_RATES + 2),
         wz: c(7),
         spin_rate: std::array::from_fn(|i| w(i, 0)),
         normal_force: std::array::from_fn(|i| w(i, 1)),
