@@ -112,25 +112,25 @@ fn preset_vehicle(text: &str) -> Vehicle {
     vehicle_of(&p)
 }
 
-/// Wheel radius, track, the three axles' x in the level pose (rover crate
-/// [`level_side`], relative to the chassis centre of mass) and τ_sat.
+/// Wheel radius, track, the three axles' x and z in the level pose (rover
+/// crate [`level_side`], relative to the chassis centre of mass) and τ_sat.
 fn vehicle_of(p: &RoverParams) -> Vehicle {
     let g = &p.geometry;
     let s = level_side(g);
-    let rocker = g.pivot_x + s.rocker_wheel[0];
-    let bogie_front = g.pivot_x + s.bogie_pivot[0] + s.bogie_front[0];
-    let bogie_rear = g.pivot_x + s.bogie_pivot[0] + s.bogie_rear[0];
-    let axle_x = match g.rocker_wheel {
+    // wheel centres [x, z] of the level pose: pivot + the side's offsets
+    let at = |offsets: &[[f64; 2]]| {
+        offsets
+            .iter()
+            .fold([g.pivot_x, g.pivot_z], |c, o| [c[0] + o[0], c[1] + o[1]])
+    };
+    let rocker = at(&[s.rocker_wheel]);
+    let bogie_front = at(&[s.bogie_pivot, s.bogie_front]);
+    let bogie_rear = at(&[s.bogie_pivot, s.bogie_rear]);
+    let axles = match g.rocker_wheel {
         RockerWheel::Front => [rocker, bogie_front, bogie_rear],
         RockerWheel::Rear => [bogie_front, bogie_rear, rocker],
     };
-    let rocker_z = g.pivot_z + s.rocker_wheel[1];
-    let bogie_front_z = g.pivot_z + s.bogie_pivot[1] + s.bogie_front[1];
-    let bogie_rear_z = g.pivot_z + s.bogie_pivot[1] + s.bogie_rear[1];
-    let axle_z = match g.rocker_wheel {
-        RockerWheel::Front => [rocker_z, bogie_front_z, bogie_rear_z],
-        RockerWheel::Rear => [bogie_front_z, bogie_rear_z, rocker_z],
-    };
+    let (axle_x, axle_z) = (axles.map(|c| c[0]), axles.map(|c| c[1]));
     Vehicle {
         wheel_radius: g.wheel_radius,
         track_width: g.track_width,
@@ -940,6 +940,8 @@ mod tests {
                 v.axle_x[0] > v.axle_x[1] && v.axle_x[1] > v.axle_x[2],
                 "{v:?}"
             );
+            // the wheel centres hang below the chassis centre of mass
+            assert!(v.axle_z.iter().all(|z| *z < 0.0), "{v:?}");
         }
     }
 }
