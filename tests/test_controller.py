@@ -389,7 +389,7 @@ def test_bad_inputs_are_refused_naming_the_variable(ctl):
 
 def test_feasibility_uses_the_slip_estimate_with_a_hold_time(ctl):
     # our rule: infeasible once the wheels on the ground have had a mean
-    # estimated slip below -s_c (0.3) with the body slower than |v_ref| for
+    # estimated slip below -feasibility.slip_limit (0.25) with the body slower than |v_ref| for
     # feasibility.hold_time; the force rule alone passes here (mu_max large)
     hold, r, w_goal = 0.3, GEOMETRY["vehicle.wheel_radius"], 2.0
     p = custom(**{"controller.mode": WHEEL_SPEED, "goal.wheel_speed": w_goal, "feasibility.hold_time": hold,
@@ -408,13 +408,19 @@ def test_feasibility_uses_the_slip_estimate_with_a_hold_time(ctl):
     run.step({"chassis.vx": w_goal * r})
     assert run.boolean("ctl.feasible") == [True]
     run.close()
-    # slipping at -0.2 (above -s_c) with the body slower than r w: feasible
-    run = Run(ctl, p)
-    for _ in range(60):
-        run.step({**loads, "chassis.vx": 0.8 * w_goal * r, **{f"wheel.{w}.spin_rate": w_goal for w in WHEELS}})
-        assert run.real("ctl.slip.left_front")[0] == pytest.approx(-0.2, rel=1e-12)
-        assert run.boolean("ctl.feasible") == [True]
-    run.close()
+    # slipping at -0.2 (above -feasibility.slip_limit, 0.25) with the body
+    # slower than r w: feasible; at -0.28 (a wheel the traction control holds
+    # near -s_c = -0.3): infeasible after the hold time
+    for slip, ok in ((-0.2, True), (-0.28, False)):
+        run = Run(ctl, p)
+        flags = []
+        for _ in range(60):
+            run.step({**loads, "chassis.vx": (1 + slip) * w_goal * r,
+                      **{f"wheel.{w}.spin_rate": w_goal for w in WHEELS}})
+            assert run.real("ctl.slip.left_front")[0] == pytest.approx(slip, rel=1e-12)
+            flags.append(run.boolean("ctl.feasible")[0])
+        assert all(flags) if ok else (all(flags[:28]) and not any(flags[31:])), flags
+        run.close()
 
 
 def test_slip_estimate_holds_below_min_speed_and_uses_the_contact_angle(ctl):

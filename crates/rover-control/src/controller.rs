@@ -38,7 +38,9 @@
 //! estimator checks for task feasibility"): the task is infeasible while
 //! the force rule fails (`|T_demand| > T_avail`, with `T_demand` the
 //! unsaturated `PID₂` output, or `Σ τ_i/r` of the unsaturated wheel PIs), or
-//! once the driven wheels on the ground (normal force > 0) have had a mean estimated slip below `−s_c` with the body's forward
+//! once the driven wheels on the ground (normal force > 0) have had a mean estimated slip below `−s_f`
+//! (`feasibility.slip_limit`, 0.25 chosen: below `s_c`, so that wheels the
+//! traction control holds at `−s_c` count as spinning) with the body's forward
 //! speed below `|v_ref|` for at least `feasibility.hold_time`; and, with
 //! traction control on, each wheel's torque limit scaled by a factor that
 //! follows [`crate::traction_factor`] through a first-order lag of time
@@ -171,6 +173,9 @@ pub struct Config {
     /// How long the driven wheels must spin (slip below `−s_c`, body slower
     /// than its reference) before the task counts as infeasible, s.
     pub feasibility_hold_time: f64,
+    /// Slip magnitude beyond which the wheels count as spinning for the
+    /// feasibility rule, in (0, 1).
+    pub feasibility_slip: f64,
     /// Below this speed (both speeds) the slip estimate holds its last
     /// value, m/s.
     pub slip_min_speed: f64,
@@ -321,6 +326,13 @@ impl Controller {
                 "feasibility.hold_time",
                 config.feasibility_hold_time,
                 "must be >= 0",
+            ));
+        }
+        if !(config.feasibility_slip > 0.0 && config.feasibility_slip < 1.0) {
+            return Err(bad(
+                "feasibility.slip_limit",
+                config.feasibility_slip,
+                "must be in (0, 1)",
             ));
         }
         if !(config.critical_slip > 0.0 && config.critical_slip < 1.0) {
@@ -592,7 +604,7 @@ impl Controller {
         let driven: Vec<usize> = (0..6).filter(|&i| m.normal_force[i] > 0.0).collect();
         let spinning = !driven.is_empty()
             && driven.iter().map(|&i| slip[i]).sum::<f64>() / (driven.len() as f64)
-                < -c.critical_slip
+                < -c.feasibility_slip
             && v_fwd.abs() < out.v_ref.abs();
         s.spin_time = if spinning { s.spin_time + h } else { 0.0 };
         out.feasible = feasible(out.traction_demand, available)
@@ -646,6 +658,7 @@ mod tests {
             traction_time_constant: 0.2,
             peak_friction: 0.5,
             feasibility_hold_time: 1.0,
+            feasibility_slip: 0.3,
             slip_min_speed: 0.01,
             lookahead: 1.0,
             max_steer: 0.6,

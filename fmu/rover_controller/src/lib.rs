@@ -97,7 +97,8 @@ pub mod vr {
     /// chassis.{vz,wx,wy}.
     pub const CHASSIS_RATES: u32 = GOAL_RELATIVE + 3;
     pub const WHEEL_CENTRE_Z: u32 = CHASSIS_RATES + 3;
-    pub const LEN: u32 = WHEEL_CENTRE_Z + 1;
+    pub const FEASIBILITY_SLIP: u32 = WHEEL_CENTRE_Z + 1;
+    pub const LEN: u32 = FEASIBILITY_SLIP + 1;
 }
 
 fn leak(s: String) -> &'static str {
@@ -568,7 +569,7 @@ fn description() -> ModelDescription {
             .describe(leak(format!("Estimated slip of the {w} wheel, seed 004 eq. 1 convention: negative when driving, -1 spinning in place (from r*spin_rate and the body velocity at the wheel along its heading)"))));
     }
     vars.push(Variable::boolean(n(&vars), "ctl.feasible", Output, true)
-        .describe("Task feasibility (seed 000 slip estimator; the rule is ours): false while |ctl.traction_demand| > ctl.traction_available, or once the mean estimated slip of the wheels on the ground (normal force > 0) has stayed below -traction.critical_slip with the body's forward speed below |ctl.v_ref| for feasibility.hold_time"));
+        .describe("Task feasibility (seed 000 slip estimator; the rule is ours): false while |ctl.traction_demand| > ctl.traction_available, or once the mean estimated slip of the wheels on the ground (normal force > 0) has stayed below -feasibility.slip_limit with the body's forward speed below |ctl.v_ref| for feasibility.hold_time"));
     vars.push(Variable::boolean(n(&vars), "ctl.goal_reached", Output, false)
         .describe("The goal is reached (latched): position mode within goal.tolerance of goal.distance after the move's duration; waypoints mode within goal.tolerance of the last waypoint; never in wheel_speed mode"));
     for w in WHEELS {
@@ -586,7 +587,7 @@ fn description() -> ModelDescription {
     vars.push(
         Variable::real(n(&vars), "feasibility.hold_time", Parameter, "s", 1.0)
             .range(0.0, 1e3)
-            .describe("Task feasibility: how long the mean estimated slip of the wheels on the ground must stay below -traction.critical_slip with the body slower than |ctl.v_ref| before ctl.feasible goes false; chosen, not from a seed"),
+            .describe("Task feasibility: how long the mean estimated slip of the wheels on the ground must stay below -feasibility.slip_limit with the body slower than |ctl.v_ref| before ctl.feasible goes false; chosen, not from a seed"),
     );
     assert_eq!(n(&vars), vr::CHASSIS_RATES);
     for (name, unit, max, desc) in [
@@ -619,6 +620,11 @@ fn description() -> ModelDescription {
         Variable::real(n(&vars), "vehicle.wheel_centre_z", Parameter, "m", mer.axle_z[1])
             .range(-10.0, 10.0)
             .describe("Wheel-centre z below (negative) the chassis reference point in the level pose, all axles, for the slip estimator's lever arms; used only with vehicle.preset = custom (start value: the mer preset's middle axle)"),
+    );
+    vars.push(
+        Variable::real(n(&vars), "feasibility.slip_limit", Parameter, "1", 0.25)
+            .range(0.01, 0.99)
+            .describe("Task feasibility: the wheels count as spinning while their mean estimated slip is below -feasibility.slip_limit; chosen below the default traction.critical_slip 0.3, so that wheels the traction control holds at -s_c count as spinning; chosen, not from a seed"),
     );
     assert_eq!(n(&vars), vr::LEN);
     let enums = vec![
@@ -765,6 +771,7 @@ fn config(values: &Values) -> Config {
         traction_time_constant: values.real(vr::TRACTION_TIME_CONSTANT),
         peak_friction: values.real(vr::PEAK_FRICTION),
         feasibility_hold_time: values.real(vr::FEASIBILITY_HOLD_TIME),
+        feasibility_slip: values.real(vr::FEASIBILITY_SLIP),
         slip_min_speed: values.real(vr::SLIP_MIN_SPEED),
         lookahead: values.real(vr::LOOKAHEAD),
         max_steer: values.real(vr::MAX_STEER),
