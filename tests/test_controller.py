@@ -440,6 +440,13 @@ def test_slip_estimate_holds_below_min_speed_and_uses_the_contact_angle(ctl):
     assert run.real("ctl.slip.left_front")[0] == pytest.approx((v - 0.25) / max(v, 0.25), rel=1e-12)
     assert run.real("ctl.slip.left_middle")[0] == pytest.approx((0.2 - 0.25) / 0.25, rel=1e-12)
     run.close()
+    # pitching nose up at 0.1 rad/s (chassis.wy = -0.1, +y left): a wheel
+    # centre 0.4 m below the reference point moves forward by 0.04 m/s
+    # (w x p = (wy z, 0, -wy x)); v = 0.1 + 0.04, r w = 0.2 -> s = (0.14 - 0.2) / 0.2
+    run = Run(ctl, custom(**{"vehicle.wheel_centre_z": -0.4}))
+    run.step({"chassis.vx": 0.1, "chassis.wy": -0.1, **{f"wheel.{w}.spin_rate": 0.2 / r for w in WHEELS}})
+    np.testing.assert_allclose(run.real(*[f"ctl.slip.{w}" for w in WHEELS]), (0.14 - 0.2) / 0.2, rtol=1e-12)
+    run.close()
 
 
 def test_moves_start_where_the_rover_is_unless_absolute(ctl):
