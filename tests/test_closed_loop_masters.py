@@ -18,8 +18,12 @@ the same trajectory bit for bit; libcosim counts time in integer nanoseconds
 and steps by t[k+1] - t[k] of that clock, which is h give or take a few ulps:
 its trajectory is the fmpy master's on that grid bit for bit, and within
 TRAJECTORY_TOL of the constant-grid one (the rover's response to ulps of h, fed
-through the loop; measured 9.1e-14 m on chassis.x). The run (STOP_TIME = 20 s)
-covers seed 000's 5 m move: the trapezoid ends at 5/0.3 + 0.3/0.2 = 18.2 s. Connected
+through the loop; measured 9.1e-14 m on chassis.x over the 20 s 5 m move). To keep the
+file's time short (D11 of the issue 11 review), the run is a shortened copy of seed 000's
+move: GOAL = 2 m instead of 5 m at the seed's speed and acceleration (0.3 m/s, 0.2 m/s^2;
+the trapezoid ends at 2/0.3 + 0.3/0.2 = 8.2 s), STOP_TIME = 10 s. What is compared
+(the masters' trajectories, bit for bit or within TRAJECTORY_TOL) does not depend on the
+move's length; the full 5 m move is tests/test_closed_loop_scenarios.py's. Connected
 inputs are recorded as their source outputs (closed_loop.run), so the rover's
 cmd.torque.* are the controller's commands as the rover holds them.
 """
@@ -44,12 +48,16 @@ STEERED = ["left_front", "left_rear", "right_front", "right_rear"]
 #: the shared contract (/tmp/team11 common.md, README "Closed loop"): what the controller reads of the rover
 CONTRACT_MEASUREMENTS = (["chassis.x", "chassis.y", "chassis.yaw", "chassis.roll", "chassis.pitch", "chassis.vx",
                           "chassis.vy", "chassis.wz"]
-                         + [f"wheel.{w}.{q}" for w in WHEELS for q in ("spin_rate", "normal_force", "contact_angle")])
+                         + [f"wheel.{w}.{q}" for w in WHEELS for q in ("spin_rate", "normal_force", "contact_angle")]
+                         # added by h8 (19:08) for the slip estimate's rigid-body wheel-centre velocity
+                         + ["chassis.vz", "chassis.wx", "chassis.wy"])
 #: ... and what it commands
 CONTRACT_COMMANDS = [f"cmd.torque.{w}" for w in WHEELS] + [f"cmd.steer.{w}" for w in STEERED]
 
 STEP = 0.01
-STOP_TIME = 20.0
+STOP_TIME = 10.0
+#: the shortened move (module docstring)
+GOAL = 2.0
 #: the OSP file runs a shortened copy of the move (the .ssp runs all of it)
 OSP_STOP_TIME = 2.0
 #: max |difference| of chassis.x between libcosim and the fmpy master (m), see the module docstring
@@ -75,7 +83,7 @@ def fmus(tmp_path_factory):
 def move(fmus, tmp_path_factory):
     """Seed 000's move on flat ground (the controller's defaults: position mode), written once."""
     return cl.write_closed_loop(tmp_path_factory.mktemp("move"), fmus["rover_mer"], fmus["rover_controller"],
-                                rover_params={}, controller_params={"controller.mode": 0, "goal.distance": 5.0},
+                                rover_params={}, controller_params={"controller.mode": 0, "goal.distance": GOAL},
                                 stop_time=STOP_TIME, step_size=STEP)
 
 
@@ -88,7 +96,7 @@ def test_libcosim_from_the_osp_file_is_libcosim_from_the_ssp(fmus, tmp_path):
     """The OSP system structure (InitialValues, VariableConnections) gives what the .ssp gives, bit for bit,
     on the first OSP_STOP_TIME of the move (the whole move runs from the .ssp above)."""
     short = cl.write_closed_loop(tmp_path, fmus["rover_mer"], fmus["rover_controller"], rover_params={},
-                                 controller_params={"controller.mode": 0, "goal.distance": 5.0},
+                                 controller_params={"controller.mode": 0, "goal.distance": GOAL},
                                  stop_time=OSP_STOP_TIME, step_size=STEP)
     a, b = cl.run("libcosim_osp", short, TRAJECTORY), cl.run("libcosim", short, TRAJECTORY)
     assert len(a["time"]) == round(OSP_STOP_TIME / STEP)
@@ -130,14 +138,14 @@ def test_written_files_validate_and_connect_by_the_contract(move, fmus):
 
 def test_the_loop_moves_the_rover(runs):
     """The comparison below is between trajectories that do something: the controller drives the rover
-    through seed 000's 5 m move (goal.distance) and stops it there on every master."""
+    through the (shortened) move of GOAL = goal.distance and stops it there on every master."""
     for m, r in runs.items():
         assert r["time"][-1] == pytest.approx(STOP_TIME, abs=1e-9) and len(r["time"]) == round(STOP_TIME / STEP), m
         assert np.max(np.abs(r["rover.cmd.torque.left_front"])) > 0.1, m
-        assert abs(r["rover.chassis.x"][-1] - 5.0) < 0.1, m
+        assert abs(r["rover.chassis.x"][-1] - GOAL) < 0.1, m
         assert r["controller.ctl.goal_reached"][-1], m
         x = r["rover.chassis.x"]
-        print(f"{m}: x({STOP_TIME:g} s) = {x[-1]:.4f} m, overshoot {x.max() - 5.0:.3f} m, goal reached at "
+        print(f"{m}: x({STOP_TIME:g} s) = {x[-1]:.4f} m, overshoot {x.max() - GOAL:.3f} m, goal reached at "
               f"{r['time'][np.argmax(r['controller.ctl.goal_reached'])]:.2f} s (model output)")
 
 
@@ -194,7 +202,29 @@ def test_switches_by_item_name_and_the_rovers_own_preset(fmus, tmp_path):
     assert system.component("controller").values == {"vehicle.preset": 1, "controller.mode": 0}
     tohoku = cl.write_closed_loop(tmp_path / "tohoku", fmu_path("rover_tohoku"), fmus["rover_controller"],
                                   rover_params={}, controller_params={}, stop_time=1.0, step_size=STEP)
-    assert cl.read_system(tohoku["ssp"], tmp_path / "tohoku").component("controller").values == {"vehicle.preset": 2}
+    assert cl.read_system(tohoku["ssp"], tmp_path / "tohoku").component("controller").values == {
+        "vehicle.preset": 2}  # and no traction.peak_friction: rover_tohoku's default contact model is Yoshida's
+
+
+def test_the_feasibility_checks_mu_max_is_the_rovers_pacejka_peak(fmus, tmp_path):
+    """One source of truth for mu_max: under the Pacejka contact the writer gives the controller's
+    traction.peak_friction the rover's contact.pacejka.D (its start value, read here from the rover's own
+    modelDescription, or the value given); under another contact model (no single peak factor) the
+    controller's start value stays; a value given for the controller wins. Read back from the FMU."""
+    rover, ctl = ms.read_model(fmus["rover_mer"]), ms.read_model(fmus["rover_controller"])
+    d_start = float(rover.variables["contact.pacejka.D"].start)
+    mu_start = float(ctl.variables["traction.peak_friction"].start)
+    assert rover.variables["contact.model"].start == str(rover.variables["contact.model"].items["pacejka"])
+    assert d_start != mu_start  # else the test could not tell the two apart
+    cases = [({}, {}, d_start), ({"contact.pacejka.D": 0.7}, {}, 0.7),
+             ({"contact.model": "pacejka", "contact.pacejka.D": 0.8}, {"traction.peak_friction": 0.3}, 0.3),
+             ({"contact.model": "bekker_wong"}, {}, mu_start), ({"contact.model": "coulomb"}, {}, mu_start)]
+    for k, (rover_params, controller_params, want) in enumerate(cases):
+        paths = cl.write_closed_loop(tmp_path / str(k), fmus["rover_mer"], fmus["rover_controller"],
+                                     rover_params=rover_params, controller_params=controller_params,
+                                     stop_time=STEP, step_size=STEP)
+        r = cl.run("fmpy", paths, ["controller.traction.peak_friction"])
+        assert r["controller.traction.peak_friction"][0] == want, (rover_params, controller_params)
 
 
 def test_writer_refuses_what_does_not_fit(fmus, tmp_path):
@@ -223,6 +253,20 @@ def test_writer_refuses_what_does_not_fit(fmus, tmp_path):
                              stop_time=1.0, step_size=STEP)
 
 
+def bound_parameter_set(paths):
+    """The SSD's bound SSV values as one fmpy ParameterSet (names prefixed by the component): simulate_ssp
+    applies only its parameter_set argument, not the bindings."""
+    from fmpy.ssp.ssd import Parameter, ParameterSet, read_ssd
+
+    bound = ParameterSet(name="bound")
+    for comp in read_ssd(str(paths["ssp"]), validate=True).system.elements:
+        for p in comp.parameterBindings[0].parameterValues[0].parameters:
+            q = Parameter(name=f"{comp.name}.{p.name}")
+            q.type, q.value = p.type, p.value
+            bound.parameters.append(q)
+    return bound
+
+
 def test_why_not_fmpy_ssp_simulate_ssp(tmp_path):
     """fmpy 0.3.32's simulate_ssp starts every connected input at 0.0: its first step ignores what the
     driving FMU outputs after initialization. Shown on a system whose driver outputs a non-zero value from the
@@ -230,7 +274,6 @@ def test_why_not_fmpy_ssp_simulate_ssp(tmp_path):
     output wheel.<id>.motor_torque): 0.0 N·m in simulate_ssp's first step, the rig's torque on our masters.
     If fmpy ever fixes this, this test fails and simulate_ssp can be the fmpy master."""
     from fmpy.ssp.simulation import simulate_ssp
-    from fmpy.ssp.ssd import Parameter, ParameterSet, read_ssd
 
     rover, rig = ms.read_model(fmu_path("rover_mer")), ms.read_model(fmu_path("wheel_rig"))
     comps = [cl.Component("rover", rover, cl.checked_values(rover, {"motor.mode": 1}, "rover", {"cmd.torque.all"})),
@@ -240,13 +283,7 @@ def test_why_not_fmpy_ssp_simulate_ssp(tmp_path):
              cl.Connection("rover", "wheel.left_front.spin_rate", "rig", "cmd.omega")]
     paths = cl.write_system(tmp_path, comps, conns, start_time=0.0, stop_time=0.03, step_size=STEP)
     cl.validate(paths)
-    # simulate_ssp applies only its parameter_set argument (names prefixed by the component), not the bindings
-    bound = ParameterSet(name="bound")
-    for comp in read_ssd(str(paths["ssp"]), validate=True).system.elements:
-        for p in comp.parameterBindings[0].parameterValues[0].parameters:
-            q = Parameter(name=f"{comp.name}.{p.name}")
-            q.type, q.value = p.type, p.value
-            bound.parameters.append(q)
+    bound = bound_parameter_set(paths)
     fmpy_ssp = simulate_ssp(str(paths["ssp"]), start_time=0.0, stop_time=0.03, step_size=STEP, parameter_set=bound)
     key = "rover.wheel.left_front.motor_torque"
     ours = {m: cl.run(m, paths, [key, "rig.drive_torque"]) for m in ("fmpy", "libcosim", "ecos")}
@@ -332,3 +369,41 @@ def test_an_fmu_that_refuses_to_initialize_is_reported_by_every_master(fmus, tmp
             f"ex = E.from_ssp_file({str(paths['ssp'])!r}); ex.step(); print('survived')")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert r.returncode != 0 and "survived" not in r.stdout and "goal.waypoint_count = 0" in r.stderr
+
+
+#: the rover's outputs that follow its cmd.torque inputs as soon as they are set (no step needed) and the
+#: controller's that follow its measurement inputs: a master that samples before the output -> input transfer
+#: sees the previous step's value
+INPUT_FOLLOWERS = {f"rover.wheel.{w}.motor_torque" for w in WHEELS} | {"rover.drive_power",
+                                                                      "controller.ctl.traction_available"}
+
+
+def test_fmpy_ssp_simulate_ssp_on_the_closed_loop(fmus, tmp_path):
+    """The rover + controller loop once through fmpy.ssp.simulate_ssp (fmpy 0.3.32) with the SSV values passed
+    as its parameter_set (it ignores the SSD's bindings), 2 s of the move: because the controller outputs zero
+    commands at t0 (no feedthrough), simulate_ssp's zero start of connected inputs costs nothing on this loop,
+    and it gives our fmpy master's trajectory bit for bit on every recorded output except INPUT_FOLLOWERS,
+    which it samples before the transfer (the value of one step earlier: asserted for the motor torques);
+    it labels each row with the step's start time (ours: the time after the step). Why it is still not the
+    fmpy master: tools/systems/README.md ("Closed loop")."""
+    from fmpy.ssp.simulation import simulate_ssp
+
+    stop = 2.0
+    paths = cl.write_closed_loop(tmp_path, fmus["rover_mer"], fmus["rover_controller"], rover_params={},
+                                 controller_params={"controller.mode": 0, "goal.distance": GOAL},
+                                 stop_time=stop, step_size=STEP)
+    bound = bound_parameter_set(paths)
+    s = simulate_ssp(str(paths["ssp"]), start_time=0.0, stop_time=stop, step_size=STEP, parameter_set=bound)
+    keys = [k for k in s.dtype.names if k != "time"]
+    ours = cl.run("fmpy", paths, keys)
+    assert len(s) == len(ours["time"]) == round(stop / STEP)
+    assert np.allclose(s["time"] + STEP, ours["time"], rtol=0, atol=1e-12)
+    assert "rover.chassis.x" in keys and "controller.ctl.x_ref" in keys and len(keys) > 150
+    assert np.max(ours["rover.chassis.x"]) > 0.05, "the loop moves the rover"
+    differ = {k for k in keys if not np.array_equal(s[k], ours[k])}
+    print(f"simulate_ssp vs our fmpy master: {len(keys) - len(differ)} of {len(keys)} outputs bit for bit; "
+          f"differ: {sorted(differ)}")
+    assert differ <= INPUT_FOLLOWERS
+    for w in WHEELS:
+        k = f"rover.wheel.{w}.motor_torque"
+        assert s[k][0] == 0.0 and np.array_equal(s[k][1:], ours[k][:-1]), k

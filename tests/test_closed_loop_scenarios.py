@@ -18,6 +18,14 @@ d. seed 004 EXP-2, skid steering on flat ground (the rover alone, speed
      at x = 0 and resist no yaw, so the same side speeds turn it faster.
    * Bekker-Wong on dry sand (no closed form): the bound, and the ratio of
      the two FMUs' yaw rates within the stated band (model output).
+
+Test time (D11 of the issue 11 review): each long run is made once per
+session and shared (the seed move, the two 20 s EXP-1 runs, the fmpy
+course); the other masters run shortened copies compared with the fmpy
+run (EXP-1 with traction control on: 4 s; the course: its first 14 s,
+through the first corner), because the claims are asserted on fmpy and
+what the other masters must show is the same run. EXP-2 runs 4 s (steady
+after ~2 s, asserted).
 """
 from __future__ import annotations
 
@@ -219,7 +227,9 @@ def test_a_seed000_position_move_reaches_the_goal_on_flat_and_rough_ground(terra
     assert abs(err) < 0.015
     geo = scl.skid_geometry(ROVER)
     weight = geo["vehicle.mass"] * geo["vehicle.gravity"]
-    mu = 0.5  # traction.peak_friction, the controller's default
+    # traction.peak_friction: the writer gives it the rover's Pacejka peak D (tools/systems/closed_loop.py)
+    mu = float(r["controller.traction.peak_friction"][0])
+    assert mu == pytest.approx(scl._parameters(ROVER)["contact.pacejka.D"], abs=0)
     assert np.all(r["controller.ctl.feasible"])
     assert np.max(np.abs(r["controller.ctl.traction_demand"])) < mu * weight * math.cos(math.radians(7.0))
     validation.record(
@@ -233,8 +243,11 @@ def test_a_seed000_position_move_reaches_the_goal_on_flat_and_rough_ground(terra
 
 
 def test_a_feasibility_flag_drops_where_the_demand_exceeds_mu_max_m_g_and_changes_no_command(tmp_path):
-    """With and without the flag: the flat move with the controller told
-    mu_max = 0.05 (scl.FLAG_CASE). The flag is a status output, so the run
+    """The flag with a wrong mu_max: the flat move with the controller told
+    mu_max = 0.05 (scl.FLAG_CASE) while the ground's Pacejka peak is D = 1.
+    This shows the force rule of the flag, not a failing task (the move
+    succeeds; the flag catching a real failure is the EXP-1 stall, test_b
+    off). The flag is a status output, so the run
     is the seed move to the bit; on flat ground sum N = m g (the rover's
     weight, closed form), so the flag must be false exactly where |T| >
     0.05 m g (the acceleration and braking phases), apart from samples
@@ -255,7 +268,7 @@ def test_a_feasibility_flag_drops_where_the_demand_exceeds_mu_max_m_g_and_change
 
 
 # b. seed 004 EXP-1 on soft soil
-def rig_dpw(soil: str, slip: float, radius: float, width: float, load: float) -> float:
+def rig_dpw(soil: str, slip: float, radius: float, width: float, load: float, speed: float | None = None) -> float:
     """The wheel rig FMU's drawbar-pull coefficient at a driving slip (its
     drive-positive convention: the magnitude of seed 004's slip)."""
     from fmpy import read_model_description, simulate_fmu
@@ -264,68 +277,147 @@ def rig_dpw(soil: str, slip: float, radius: float, width: float, load: float) ->
     soils = {i.name: int(i.value) for i in next(t for t in read_model_description(rig).typeDefinitions if t.name == "Soil").items}
     r = simulate_fmu(rig, stop_time=0.01, output_interval=0.01, output=["drawbar_pull_coefficient"], start_values={
         "contact.model": scl.BEKKER, "soil.name": soils[soil], "rig.radius": radius, "rig.width": width, "rig.load": load,
-        "cmd.slip": slip, "cmd.reference_speed": 2.0 * radius})
+        "cmd.slip": slip, "cmd.reference_speed": 2.0 * radius if speed is None else speed})
     return float(r["drawbar_pull_coefficient"][-1])
 
 
-def test_b_exp1_traction_control_stops_before_digging_in_where_the_critical_slip_runs_out(tmp_path, validation):
-    """Seed 004 EXP-1 in closed loop, MER rover on LETE sand, wheels at
-    2 rad/s (controller wheel_speed mode), 20 s.
+#: model output, measured with rover_controller 73f3c76 (h8's fixes of the review's D1-D3): the inclination
+#: where the rover with traction control on comes to rest, and when the feasibility flag drops in the
+#: uncontrolled stall; asserted in the stated bands
+EXP1_ON_FINAL_DEG = (8.06, 0.3)  # where it comes to rest, measured 8.06 deg, band +-0.3 deg
+EXP1_OFF_FLAG_DROPS = (4.23, 0.05)  # s, measured 4.23 s
+#: the slip estimate against the rover's own slip (below): measured largest difference 0.043 (both runs),
+#: 0.0006 in the uncontrolled stall (rover_controller 73f3c76; 0.097 / 0.007 with 68376db's estimator)
+SLIP_TOL, SLIP_TOL_STALL = 0.05, 0.005
 
-    Off: the seed's stall - body stopped (< 5 mm/s), every wheel spinning
-    with slip < -0.95 - on the inclination atan(DP/W at slip 1) of the wheel
-    rig under the mean wheel load, +-1 deg (tests/test_soft_soil.py's rule).
-    On (s_c = 0.3): the climb stops being a climb no later than where the
-    drawbar pull at the critical slip runs out - its speed falls below
-    2 cm/s below the inclination atan(DP/W at slip s_c) of the rig (measured
-    2.0 deg vs 4.5 deg: the wheel setpoint follows the body speed, so once
-    the slope asks more slip than s_c the speed collapses to the floor
-    before the static limit) - and it creeps on at the controller's setpoint
-    floor slip.min_speed / (r (1 - s_c)) (every wheel's spin within 3 % of
-    it), its slip held above -0.5 for the last 5 s: it does not dig in, and
-    it is far slower (model output: 8 mm/s). Less drive energy."""
-    off = scl.slope_climb(tmp_path, ROVER, CONTROLLER, False)
-    on = scl.slope_climb(tmp_path, ROVER, CONTROLLER, True)
+_EXP1: dict[bool, dict] = {}
+
+
+def exp1(tmp_path, traction: bool) -> dict:
+    """The 20 s EXP-1 run with traction control off / on, once per session."""
+    if traction not in _EXP1:
+        _EXP1[traction] = scl.slope_climb(tmp_path, ROVER, CONTROLLER, traction)
+    return _EXP1[traction]
+
+
+def test_b_exp1_traction_control_off_stalls_on_as_the_rig_predicts_and_the_flag_sees_it(tmp_path, validation):
+    """Seed 004 EXP-1 in closed loop, MER rover on LETE sand, wheels at 2 rad/s (controller wheel_speed
+    mode), traction control off, 20 s: the seed's stall - body stopped (< 5 mm/s), every wheel spinning
+    (> 1.9 rad/s) with slip < -0.95 - on the inclination atan(DP/W at slip 1) of the wheel rig under the
+    mean wheel load, +-1 deg (tests/test_soft_soil.py's rule). The feasibility flag (seed 000: "slip
+    estimator checks for task feasibility"; the rule is ours, feasibility.hold_time) goes false in the stall
+    and stays false to the end: it drops one hold time (feasibility.hold_time, 1 s) after the mean
+    estimated slip went below -feasibility.slip_limit (0.25) for good, computed here from ctl.slip.* (to
+    one step), and at the measured EXP1_OFF_FLAG_DROPS time."""
+    off = exp1(tmp_path, False)
+    r, t = off["run"], off["run"]["time"]
     geo = scl.skid_geometry(ROVER)
     r_w, load = geo["vehicle.wheel_radius"], geo["vehicle.mass"] * geo["vehicle.gravity"] / 6
-    s_c, floor = 0.3, 0.01  # traction.critical_slip, slip.min_speed: the controller's defaults
     dpw_1 = rig_dpw("lete_sand", 1.0, r_w, geo["vehicle.wheel_width"], load)
-    dpw_c = rig_dpw("lete_sand", s_c, r_w, geo["vehicle.wheel_width"], load)
     rate, start = scl.EXP1_ROVER["terrain.rate"], scl.EXP1_ROVER["terrain.x"]
-    t = on["run"]["time"]
-    x_on, v_on = on["run"]["rover.chassis.x"], on["run"]["rover.chassis.vx"]
-    slowed = np.nonzero((t > 5.0) & (v_on < 0.02))[0]
-    assert slowed.size, "the controlled rover slows down on the slope"
-    incl_on = rate * (float(x_on[slowed[0]]) - start)
     incl_off = rate * (off["x_final"] - start)
-    last = t > t[-1] - 5.0
-    slip_on = min(float(np.min(on["run"][f"rover.wheel.{w}.slip_ratio_drive_negative"][last])) for w in scl.WHEELS)
-    spin_on = [float(on["run"][f"rover.wheel.{w}.spin_rate"][-1]) for w in scl.WHEELS]
-    print(f"EXP-1 closed loop, LETE sand: off stalls on {math.degrees(incl_off):.2f} deg (rig atan(DP/W at slip 1) "
-          f"{math.degrees(math.atan(dpw_1)):.2f} deg); on slows on {math.degrees(incl_on):.2f} deg (rig atan(DP/W at "
-          f"slip {s_c}) {math.degrees(math.atan(dpw_c)):.2f} deg), creeps at {1000 * float(v_on[-1]):.1f} mm/s, wheels "
-          f"{np.round(spin_on, 4)} rad/s (floor {floor / (r_w * (1 - s_c)):.4f}), lowest slip of the last 5 s {slip_on:.3f}; "
-          f"drive energy {off['drive_energy']:.0f} / {on['drive_energy']:.0f} J")
+    flag = r["controller.ctl.feasible"]
+    drop = float(t[np.argmax(~flag)])
+    est = np.mean([r[f"controller.ctl.slip.{w}"] for w in scl.WHEELS], axis=0)
+    below_from = float(t[np.nonzero(est >= -0.25)[0][-1] + 1])  # feasibility.slip_limit 0.25, the default
+    print(f"EXP-1 off: stalls on {math.degrees(incl_off):.2f} deg (rig atan(DP/W at slip 1) "
+          f"{math.degrees(math.atan(dpw_1)):.2f} deg) at x = {off['x_final']:.3f} m; ctl.feasible false from {drop:.2f} s "
+          f"(mean estimated slip below -0.25 from {below_from:.2f} s)")
     assert abs(off["v_final"]) < 5e-3, "stalled"
     for w in scl.WHEELS:
         assert off["slip_final"][w] < -0.95, "slip -> -1 without traction control (seed 004)"
-        assert off["run"][f"rover.wheel.{w}.spin_rate"][-1] > 1.9, "the wheels keep turning"
+        assert r[f"rover.wheel.{w}.spin_rate"][-1] > 1.9, "the wheels keep turning"
     assert incl_off == pytest.approx(math.atan(dpw_1), abs=math.radians(1.0))
-    assert 0.0 < incl_on < math.atan(dpw_c)
-    assert incl_on < incl_off - math.radians(1.0), "stops before the uncontrolled stall"
-    assert slip_on > -0.5
-    for w in spin_on:
-        assert w == pytest.approx(floor / (r_w * (1 - s_c)), rel=0.03)
+    assert flag[t < 2.0].all(), "feasible while it drives on the run-up"
+    assert not flag[t >= drop].any(), "infeasible from the drop to the end of the stall"
+    assert drop == pytest.approx(below_from + 1.0, abs=0.011)
+    assert drop == pytest.approx(EXP1_OFF_FLAG_DROPS[0], abs=EXP1_OFF_FLAG_DROPS[1])
+    validation.record(
+        id="seed004-exp1-closed-loop-tc-off-lete-sand",
+        scenario="seed 004 EXP-1 increasing slope (0.25 rad/m), MER rover + rover_controller wheel_speed 2 rad/s, "
+                 "Bekker-Wong LETE sand, traction control off, fmpy, 20 s",
+        quantity="stall inclination vs atan(DP/W at slip 1) of the wheel rig; feasibility flag",
+        seed="stalls with s = -1", ours=f"{math.degrees(incl_off):.1f}° vs {math.degrees(math.atan(dpw_1)):.1f}°; "
+                                        f"flag false from {drop:.2f} s",
+        tolerance="±1°, every slip < -0.95; flag false to the end, one hold time after the slip estimate passed -0.25")
+
+
+def test_b_exp1_traction_control_on_stops_lower_without_digging_in(tmp_path, validation):
+    """The same run with traction control on (s_c = 0.3; the law is ours: the wheel setpoint is a state that
+    rises from 0 while the estimated slip is above -s_c and falls while it is below). Stated plainly: with
+    traction control the rover climbs LESS far than without (model output: 1.063 m against 1.575 m, 8.1 deg
+    against 15.4 deg). It does not dig in: it comes to rest (< 5 mm/s, wheels < 0.05 rad/s) with the
+    rover's own slip held at -s_c +- 0.03 in the last 5 s and the controller's estimate at the law's fixed
+    point -s_c (+-0.01), on the measured inclination EXP1_ON_FINAL_DEG. Where: the wheel rig at slip s_c
+    gives atan(DP/W) = 4.5 deg at its usual 2 r/s reference speed but 8.3 deg at the rover's final rim
+    speed r w (a few mm/s: the contact's pull at slip s_c grows at such speeds); the rover ends above the
+    first and below the second. Less drive energy."""
+    off, on = exp1(tmp_path, False), exp1(tmp_path, True)
+    geo = scl.skid_geometry(ROVER)
+    r_w, load = geo["vehicle.wheel_radius"], geo["vehicle.mass"] * geo["vehicle.gravity"] / 6
+    s_c = 0.3  # traction.critical_slip, the default
+    rate, start = scl.EXP1_ROVER["terrain.rate"], scl.EXP1_ROVER["terrain.x"]
+    r, t = on["run"], on["run"]["time"]
+    v_on = r["rover.chassis.vx"]
+    incl_on = rate * (on["x_final"] - start)
+    incl_off = rate * (off["x_final"] - start)
+    last = t > t[-1] - 5.0
+    slips = np.array([r[f"rover.wheel.{w}.slip_ratio_drive_negative"][last] for w in scl.WHEELS])
+    spin_on = [float(r[f"rover.wheel.{w}.spin_rate"][-1]) for w in scl.WHEELS]
+    creep = r_w * float(np.mean(spin_on))
+    dpw_c = rig_dpw("lete_sand", s_c, r_w, geo["vehicle.wheel_width"], load)
+    dpw_creep = rig_dpw("lete_sand", s_c, r_w, geo["vehicle.wheel_width"], load, speed=creep)
+    est_end = float(np.mean([r[f"controller.ctl.slip.{w}"][-1] for w in scl.WHEELS]))
+    flag = r["controller.ctl.feasible"]
+    print(f"EXP-1 on: ends on {math.degrees(incl_on):.2f} deg at x(20 s) = {on['x_final']:.3f} m (off "
+          f"{math.degrees(incl_off):.2f} deg, {off['x_final']:.3f} m); rig atan(DP/W at slip {s_c}) "
+          f"{math.degrees(math.atan(dpw_c)):.2f} deg at 2 r/s, {math.degrees(math.atan(dpw_creep)):.2f} deg at the final "
+          f"rim speed {1000 * creep:.1f} mm/s; final speed {1000 * float(v_on[-1]):.1f} mm/s, wheels {np.round(spin_on, 4)} "
+          f"rad/s, rover slip of the last 5 s {slips.min():.3f}..{slips.max():.3f}, final estimate {est_end:.3f}; "
+          f"flag false {0.01 * np.count_nonzero(~flag):.2f} s; drive energy {off['drive_energy']:.0f} / {on['drive_energy']:.0f} J")
+    assert on["x_final"] < off["x_final"], "with traction control it climbs less far"
+    assert incl_on < incl_off - math.radians(1.0)
+    assert incl_on == pytest.approx(math.radians(EXP1_ON_FINAL_DEG[0]), abs=math.radians(EXP1_ON_FINAL_DEG[1]))
+    assert math.atan(dpw_c) < incl_on < math.atan(dpw_creep)
+    assert abs(float(v_on[-1])) < 5e-3 and max(spin_on) < 0.05, "comes to rest"
+    assert np.all(np.abs(slips + s_c) < 0.03), "slip held at -s_c: it does not dig in"
+    assert est_end == pytest.approx(-s_c, abs=0.01)
     assert on["drive_energy"] < off["drive_energy"]
     validation.record(
         id="seed004-exp1-closed-loop-traction-control-lete-sand",
         scenario="seed 004 EXP-1 increasing slope (0.25 rad/m), MER rover + rover_controller wheel_speed 2 rad/s, "
-                 "Bekker-Wong LETE sand, traction control off / on (s_c 0.3), fmpy, 20 s",
-        quantity="off: stall inclination vs atan(DP/W at slip 1); on: where it slows to a creep vs atan(DP/W at slip s_c) (wheel rig)",
+                 "Bekker-Wong LETE sand, traction control on (s_c 0.3), fmpy, 20 s",
+        quantity="inclination where it comes to rest vs atan(DP/W at slip s_c) of the wheel rig and vs the stall without it",
         seed="stalls with s = -1; traction control is future work",
-        ours=f"{math.degrees(incl_off):.1f}° vs {math.degrees(math.atan(dpw_1)):.1f}°; "
-             f"{math.degrees(incl_on):.1f}° vs {math.degrees(math.atan(dpw_c)):.1f}°",
-        tolerance="off ±1°, every slip < -0.95; on: below the bound, slip > -0.5, creep at the setpoint floor ±3 %")
+        ours=f"{math.degrees(incl_on):.1f}° (off: {math.degrees(incl_off):.1f}°); rig {math.degrees(math.atan(dpw_c)):.1f}° "
+             f"at 2 r/s, {math.degrees(math.atan(dpw_creep)):.1f}° at the final rim speed",
+        tolerance=f"±{EXP1_ON_FINAL_DEG[1]}° of the measured {EXP1_ON_FINAL_DEG[0]}°, between the two rig values; "
+                  "comes to rest with slip -s_c ± 0.03")
+
+
+def test_b_the_slip_estimate_against_the_rovers_own_slip(tmp_path):
+    """ctl.slip.<id> (seed 004 eq. 1 from the measured spin rate and the wheel's horizontal speed / cos of its
+    contact angle) against the rover's own slip_ratio_drive_negative (from each contact's travel speed), both
+    seed 004's convention (negative when driving), in both EXP-1 runs from 0.5 s on. The estimate at step k
+    uses the measurements of step k - 1 (no feedthrough). Stated tolerance: within SLIP_TOL = 0.05 on every
+    wheel (measured 0.043), within SLIP_TOL_STALL = 0.005 in the uncontrolled stall (last 2 s; measured
+    0.0006); before 0.5 s (start from rest, both ratios 0/0-like) not
+    compared;
+    what remains is reported as it is."""
+    worst = {}
+    for traction in (False, True):
+        r = exp1(tmp_path, traction)["run"]
+        t = r["time"][1:]
+        d = np.array([r[f"controller.ctl.slip.{w}"][1:] - r[f"rover.wheel.{w}.slip_ratio_drive_negative"][:-1]
+                      for w in scl.WHEELS])
+        use = t > 0.5
+        worst[traction] = float(np.max(np.abs(d[:, use])))
+        assert worst[traction] < SLIP_TOL, traction
+        if not traction:
+            stall = float(np.max(np.abs(d[:, t > t[-1] - 2.0])))
+            assert stall < SLIP_TOL_STALL
+    print(f"slip estimate - rover's slip: largest |difference| off {worst[False]:.3f}, on {worst[True]:.3f}; "
+          f"in the stall {stall:.4f}")
 
 
 # c. the waypoint course on the slope
@@ -361,8 +453,18 @@ def check_course(p: dict, master: str) -> None:
     assert p["drive_energy"] > p["energy_gain"] > 0, master
 
 
+_FMPY: dict[str, dict] = {}
+
+
+def fmpy_course(tmp_path) -> dict:
+    """The course on the fmpy master, run once per session (the other masters compare with it)."""
+    if "course" not in _FMPY:
+        _FMPY["course"] = scl.waypoint_course(tmp_path, ROVER, CONTROLLER)
+    return _FMPY["course"]
+
+
 def test_c_waypoint_course_on_a_slope_with_corner_steering(tmp_path, validation):
-    p = scl.waypoint_course(tmp_path, ROVER, CONTROLLER)
+    p = fmpy_course(tmp_path)
     print(f"course (fmpy): path error max {100 * p['path_error_max']:.1f} cm, RMS {100 * p['path_error_rms']:.1f} cm, "
           f"goal at {p['goal_time']:.2f} s, stop {100 * p['end_distance']:.1f} cm past, drive energy {p['drive_energy']:.0f} J, "
           f"potential + kinetic gain {p['energy_gain']:.0f} J")
@@ -377,12 +479,115 @@ def test_c_waypoint_course_on_a_slope_with_corner_steering(tmp_path, validation)
         tolerance="< 16 cm; < 27.5 cm; drive > gain, potential gain = m g Δz ±2 %")
 
 
+#: the course on libcosim and ecos is shortened to its first 14 s: the straight leg and the first corner,
+#: steered (the corner at (3, 0) is passed at ~11 s), half the 32 s run (D11 of the review: test time)
+COURSE_SHORT_STOP = 14.0
+
+#: the rover's outputs that follow its inputs as soon as they are set: libcosim's observer samples them before the
+#: output -> input transfer, our fmpy master after it (tests/test_closed_loop_masters.py, INPUT_FOLLOWERS): the motor
+#: torques and the drive power follow cmd.torque; energy.kinetic follows cmd.steer (the steering joints move with it:
+#: on the course it differs from the first steered sample on, ~10 s, while every state is bit-equal)
+INPUT_FOLLOWERS = {f"rover.wheel.{w}.motor_torque" for w in scl.WHEELS} | {"rover.drive_power", "rover.energy.kinetic"}
+
+
+def assert_same_run(a: dict, b: dict, master: str) -> None:
+    """b (libcosim or ecos) against the fmpy master's a on b's length: ecos bit for bit; libcosim within 1e-9
+    (relative to the signal's size, at least 1; its nanosecond clock), its INPUT_FOLLOWERS one sample late."""
+    n = len(b["time"])
+    assert np.allclose(a["time"][:n], b["time"], rtol=0, atol=1e-9)  # ecos accumulates its time (ulps)
+    for k in a:
+        x, y = a[k][:n], b[k]
+        if k == "time":
+            continue
+        if master == "ecos" or x.dtype == bool:
+            assert np.array_equal(x, y), (master, k)
+        elif k in INPUT_FOLLOWERS:
+            if k.endswith("motor_torque"):  # the drive power (torque x spin rate) mixes the two samples
+                assert y[0] == 0.0 and np.max(np.abs(y[1:] - x[:-1])) <= 1e-9 * max(1.0, float(np.max(np.abs(x)))), k
+        else:
+            assert np.max(np.abs(x - y)) <= 1e-9 * max(1.0, float(np.max(np.abs(x)))), (master, k)
+
+
 @pytest.mark.parametrize("master", ["libcosim", "ecos"])
 def test_c_waypoint_course_on_libcosim_and_ecos(tmp_path, master):
-    """The same course on the other two masters (the same SSP): the same
-    claims hold (the trajectories agreeing between masters is
-    tests/test_closed_loop_masters.py's subject)."""
-    p = scl.waypoint_course(tmp_path, ROVER, CONTROLLER, master=master)
-    print(f"course ({master}): path error max {100 * p['path_error_max']:.2f} cm, stop {100 * p['end_distance']:.2f} cm past, "
-          f"drive energy {p['drive_energy']:.1f} J")
-    check_course(p, master)
+    """The same course (the same SSP) on the other two masters, its first COURSE_SHORT_STOP s: the fmpy
+    master's run (on which test_c asserts the course's claims) - ecos bit for bit, libcosim within 1e-9
+    (assert_same_run; measured 6e-15 m on x, y) - and the corner is steered in it."""
+    full = fmpy_course(tmp_path / "fmpy")
+    p = scl.waypoint_course(tmp_path, ROVER, CONTROLLER, master=master, stop=COURSE_SHORT_STOP)
+    r = p["run"]
+    assert len(r["time"]) == round(COURSE_SHORT_STOP / 0.01)
+    steer = max(float(np.max(np.abs(r[f"controller.cmd.steer.{w}"]))) for w in scl.STEERED)
+    print(f"course ({master}), first {COURSE_SHORT_STOP:g} s: largest steering angle {np.degrees(steer):.1f} deg, "
+          f"path error max {100 * p['path_error_max']:.2f} cm")
+    assert steer > math.radians(10.0), "the first corner is steered"
+    assert_same_run(full["run"], r, master)
+
+
+# b on every master: a short run (D7 of the review)
+@pytest.mark.parametrize("master", ["libcosim", "ecos"])
+def test_b_exp1_traction_control_on_libcosim_and_ecos_is_the_fmpy_run(tmp_path, master):
+    """Seed 004 EXP-1 with traction control on (wheel_speed mode, LETE sand), shortened to
+    scl.EXP1_SHORT_STOP = 4 s (D11: test time): the start from rest on the sand of the run-up (model
+    output: x = 0.33 m at 4 s; the slope starts at 0.5 m), where the slip-regulating wheel setpoint of the
+    traction control holds the wheels back (asserted below). That is the wheel_speed mode and the traction
+    control running on each master; the 20 s claims are test_b's, on fmpy. ecos gives the fmpy master's
+    run bit for bit, libcosim within 1e-9 (assert_same_run); the row of the demo's per-master table
+    (scl.masters_table, the README's figures) is the same text (libcosim: x and slip; the drive energy
+    to 1 %)."""
+    row = [scl._climb_row(True, scl.EXP1_SHORT_STOP)]
+    if "exp1" not in _FMPY:
+        _FMPY["exp1"] = scl.masters_table(tmp_path / "fmpy", ROVER, CONTROLLER, rows=row, masters=("fmpy",))
+    (mine,), res = scl.masters_table(tmp_path, ROVER, CONTROLLER, rows=row, masters=(master,))
+    (fmpy_row,), fmpy_res = _FMPY["exp1"]
+    label = row[0][0]
+    a, b = fmpy_res["fmpy", label]["run"], res[master, label]["run"]
+    assert len(a["time"]) == len(b["time"]) == round(scl.EXP1_SHORT_STOP / 0.01)
+    t = a["time"]
+    spin = np.mean([a[f"rover.wheel.{w}.spin_rate"] for w in scl.WHEELS], axis=0)
+    print(f"EXP-1 on {master}, {scl.EXP1_SHORT_STOP:g} s: {fmpy_row[3]} (fmpy) / {mine[3]} ({master}); "
+          f"mean wheel spin at 0.5 s {float(spin[int(np.argmax(t >= 0.5 - 1e-9))]):.3f} rad/s")
+    # traction control acts in the short run: its setpoint starts at 0 and rises at most at goal.accel / r
+    # (0.2 m/s^2 / r = 1.5 rad/s^2), so at 0.5 s the wheels turn below 1 rad/s (without it: 2.16 rad/s)
+    k = int(np.argmax(t >= 0.5 - 1e-9))
+    assert spin[k] < 0.5 * scl.EXP1_WHEEL_SPEED, "traction control acts in the short run"
+    assert_same_run(a, b, master)
+    if master == "ecos":
+        assert mine[3] == fmpy_row[3]
+    else:
+        # the drive power mixes two samples on libcosim (assert_same_run): energy to 1 % (measured 0.1 %)
+        e_a, e_b = fmpy_res["fmpy", label]["drive_energy"], res[master, label]["drive_energy"]
+        print(f"drive energy fmpy {e_a:.4f} J, libcosim {e_b:.4f} J")
+        assert e_b == pytest.approx(e_a, rel=0.01)
+        assert mine[3].split(" / ")[:2] == fmpy_row[3].split(" / ")[:2]
+
+
+# d. EXP-2 as a closed loop on the three masters (D6 of the review)
+@pytest.mark.parametrize("master", ["fmpy", "libcosim", "ecos"])
+def test_d_exp2_skid_steering_closed_loop_on_every_master(tmp_path, master):
+    """Seed 004 EXP-2 closed around the rover: the controller's wheel_speed mode with per-side goals
+    (goal.wheel_speed 2, goal.wheel_speed_difference 2: left wheels 1, right wheels 3 rad/s), no steering,
+    Coulomb, 4 s. The wheels reach their side's goal (within 0.005 rad/s; measured 1.2e-3), the steering
+    commands are exactly 0, the turn is steady (yaw rate within 0.1 % of 1 s earlier), and the yaw rate is the rover-alone speed-mode run's
+    (scl.skid_steer_pair, which test_exp2 checks against the Coulomb balance) within 0.1 % (measured
+    4e-5), below the kinematic bound. On libcosim and ecos it is the fmpy master's run (assert_same_run)."""
+    left, right = 1.0, 3.0
+    if "exp2" not in _FMPY:
+        _FMPY["exp2"] = scl.skid_steer_closed_loop(tmp_path / "fmpy", ROVER, CONTROLLER, left, right)
+    p = _FMPY["exp2"] if master == "fmpy" else scl.skid_steer_closed_loop(tmp_path, ROVER, CONTROLLER, left, right,
+                                                                         master=master)
+    r = p["run"]
+    alone = scl.skid_steer_pair(ROVER, SKID, left, right, "coulomb", stop=EXP2_STOP)
+    print(f"EXP-2 closed loop ({master}) {left:+g}/{right:+g} rad/s: yaw rate {p['yaw_rate']:.5f} rad/s, rover alone "
+          f"{alone['rover_yaw_rate']:.5f}, kinematic {alone['kinematic_yaw_rate']:.5f}")
+    for w in scl.WHEELS:
+        goal = left if w.startswith("left") else right
+        assert r[f"rover.wheel.{w}.spin_rate"][-1] == pytest.approx(goal, abs=5e-3), w
+    for w in scl.STEERED:
+        assert np.all(r[f"controller.cmd.steer.{w}"] == 0.0), w
+    wz = r["rover.chassis.wz"]
+    assert abs(float(wz[-1] - wz[-101])) <= 1e-3 * abs(float(wz[-1])), "steady: within 0.1 % of 1 s earlier"
+    assert p["yaw_rate"] == pytest.approx(alone["rover_yaw_rate"], rel=1e-3)
+    assert 0 < p["yaw_rate"] < alone["kinematic_yaw_rate"]
+    if master != "fmpy":
+        assert_same_run(_FMPY["exp2"]["run"], r, master)

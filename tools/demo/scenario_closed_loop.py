@@ -181,14 +181,36 @@ def _closed_loop_module():
 
 def closed_loop(work: Path, rover: str, controller: str, *, rover_params: dict, controller_params: dict,
                 stop: float, rover_outputs: list[str], controller_outputs: list[str], step: float = 0.01,
-                master: str = "fmpy") -> dict[str, np.ndarray]:
+                master: str = "fmpy", grid: str = "constant") -> dict[str, np.ndarray]:
     """Writes the rover + controller system in `work` (SSP + OSP, by
     tools/systems/closed_loop.py) and runs it on `master`; returns
     {"time", "rover.<name>", "controller.<name>"} after each step."""
     cl = _closed_loop_module()
     paths = cl.write_closed_loop(work, rover, controller, rover_params=rover_params, controller_params=controller_params,
                                  stop_time=stop, step_size=step)
-    return cl.run(master, paths, [f"rover.{n}" for n in rover_outputs] + [f"controller.{n}" for n in controller_outputs])
+    return cl.run(master, paths, [f"rover.{n}" for n in rover_outputs] + [f"controller.{n}" for n in controller_outputs],
+                  **({"grid": grid} if master == "fmpy" else {}))
+
+
+# ---- d. EXP-2 as a closed loop: per-side wheel-speed goals -----------------
+
+EXP2_CLOSED_OUT = ["chassis.x", "chassis.y", "chassis.yaw", "chassis.vx", "chassis.vy", "chassis.wz"] + [
+    f"wheel.{w}.spin_rate" for w in WHEELS]
+
+
+def skid_steer_closed_loop(work: Path, rover: str, controller: str, left: float, right: float, contact: str = "coulomb",
+                           *, stop: float = 4.0, master: str = "fmpy") -> dict:
+    """Seed 004 EXP-2 closed around the rover: the controller's wheel_speed mode with per-side goals
+    (goal.wheel_speed = (left + right) / 2, goal.wheel_speed_difference = right - left: left wheels at `left`,
+    right wheels at `right` rad/s), no steering, flat ground, the rover in torque mode. Returns the run and
+    the last sample's yaw rate."""
+    rover_contact, _ = EXP2_CONTACTS[contact]
+    ctl = {"controller.mode": 1, "goal.wheel_speed": (left + right) / 2, "goal.wheel_speed_difference": right - left}
+    r = closed_loop(Path(work) / f"exp2_{contact}_{left:g}_{right:g}", rover, controller, rover_params=dict(rover_contact),
+                    controller_params=ctl, stop=stop, rover_outputs=EXP2_CLOSED_OUT,
+                    controller_outputs=[f"cmd.steer.{w}" for w in ("left_front", "left_rear", "right_front", "right_rear")],
+                    master=master)
+    return {"run": r, "yaw_rate": float(r["rover.chassis.wz"][-1]), "left": left, "right": right}
 
 
 # ---- a. seed 000: the 5 m position move, flat and rough ----------------------
@@ -215,7 +237,7 @@ def rough_profile(work: Path) -> Path:
 MOVE_ROVER_OUT = ["chassis.x", "chassis.z", "chassis.vx", "chassis.pitch", "drive_power"] + [
     f"wheel.{w}.{q}" for w in WHEELS for q in ("motor_torque", "slip_ratio_drive_negative", "normal_force")]
 MOVE_CTL_OUT = ["ctl.x_ref", "ctl.v_ref", "ctl.position_error", "ctl.traction_demand", "ctl.traction_available",
-                "ctl.feasible"] + [
+                "ctl.feasible", "traction.peak_friction"] + [
     f"ctl.slip.{w}" for w in WHEELS]
 
 
@@ -244,10 +266,13 @@ def position_move(work: Path, rover: str, controller: str, terrain: str, *, stop
 
 
 # The feasibility flag (ctl.feasible) is a status output: the controller does
-# not act on it. The seed's move is feasible throughout on both terrains; the
-# flag's case runs the flat move again with the controller told that the
-# ground gives at most mu_max = 0.05 (traction.peak_friction), so that the
-# accelerations ask more than mu_max * m * g and the flag must drop there.
+# not act on it. The seed's move is feasible throughout on both terrains (the
+# writer gives traction.peak_friction the rover's Pacejka D = 1). The flag's
+# case is the flag with a WRONG mu_max: the flat move again with the
+# controller told that the ground gives at most mu_max = 0.05, so that the
+# accelerations ask more than mu_max * m * g and the flag must drop there
+# although the move succeeds. The flag catching a real failure is EXP-1's
+# stall (b, traction control off: the slip part of the rule).
 FLAG_CASE = {"traction.peak_friction": 0.05}
 
 
@@ -257,7 +282,7 @@ def closed_loop_position_move(out: Path) -> None:
     rover, controller = fmu("rover_mer"), fmu("rover_controller")
     fig, ax = plt.subplots(4, 1, figsize=(10, 11), sharex=True)
     rows = []
-    cases = [("flat", "flat", None), ("rough", "rough", None), ("flat, mu_max 0.05", "flat", FLAG_CASE)]
+    cases = [("flat", "flat", None), ("rough", "rough", None), ("flat, wrong mu_max 0.05", "flat", FLAG_CASE)]
     for label, terrain, params in cases:
         p = position_move(out / "closed_loop_systems" / label.replace(" ", "_").replace(",", ""), rover, controller, terrain,
                           controller_params=params)
@@ -276,7 +301,7 @@ def closed_loop_position_move(out: Path) -> None:
     ax[1].plot(t, r["controller.ctl.v_ref"], "k--", label="reference")
     geo = skid_geometry(rover)
     limit = FLAG_CASE["traction.peak_friction"] * geo["vehicle.mass"] * geo["vehicle.gravity"]
-    ax[2].axhline(limit, color="gray", ls=":", label="mu_max m g, mu_max = 0.05 (the flag's case)")
+    ax[2].axhline(limit, color="gray", ls=":", label="mu_max m g, wrong mu_max = 0.05 (the flag's case)")
     ax[2].axhline(-limit, color="gray", ls=":")
     ax[0].set(ylabel="position from the start (m)", title="Seed 000 double-PID move, rover_controller FMU + MER-class rover (fmpy)")
     ax[1].set(ylabel="velocity (m/s)")
@@ -296,8 +321,9 @@ def closed_loop_position_move(out: Path) -> None:
 # wheels commanded at 2 rad/s by the controller's wheel-speed mode (its inner
 # PI gives the torques). Not dry sand (seed 004's field): there the MER wheel
 # pulls nothing below slip ~0.35 (DP/W -0.015 at 0.3, README table), so
-# traction control at s_c = 0.3 only creeps at its setpoint floor (8 mm/s,
-# measured) and never reaches the slope in a demo-length run.
+# traction control holding the slip at s_c = 0.3 cannot drive it up a slope
+# (with the earlier setpoint law it crept at 8 mm/s and never reached the
+# slope; not re-measured with the current one).
 EXP1_ROVER = {"terrain.profile": 7, "terrain.x": 0.5, "terrain.rate": 0.25, "terrain.max_angle": 1.0,
               "contact.model": BEKKER, "soil.name": 12}
 EXP1_WHEEL_SPEED = 2.0
@@ -393,7 +419,7 @@ def cross_track(x: np.ndarray, y: np.ndarray, course=COURSE) -> np.ndarray:
 
 
 def waypoint_course(work: Path, rover: str, controller: str, *, stop: float = 32.0, controller_params: dict | None = None,
-                    master: str = "fmpy") -> dict:
+                    master: str = "fmpy", grid: str = "constant") -> dict:
     """The COURSE on the slope with the controller's path following
     (controller.mode = waypoints). Returns the run and the figures: the
     chassis' distance to the course (max, RMS; from the rover's x, y), the
@@ -404,7 +430,7 @@ def waypoint_course(work: Path, rover: str, controller: str, *, stop: float = 32
     ctl = {**course_params(), **MOVE, **(controller_params or {})}
     ctl.pop("goal.distance")
     r = closed_loop(Path(work) / "course", rover, controller, rover_params=COURSE_ROVER, controller_params=ctl, stop=stop,
-                    rover_outputs=COURSE_ROVER_OUT, controller_outputs=COURSE_CTL_OUT, master=master)
+                    rover_outputs=COURSE_ROVER_OUT, controller_outputs=COURSE_CTL_OUT, master=master, grid=grid)
     t = r["time"]
     h = float(t[1] - t[0])
     e = cross_track(r["rover.chassis.x"], r["rover.chassis.y"])
@@ -449,32 +475,68 @@ def closed_loop_waypoints(out: Path) -> None:
 # ---- the scenario figures on each master -----------------------------------
 
 MASTERS = ("fmpy", "libcosim", "ecos")
+#: the short EXP-1 run with traction control on (wheel_speed mode) that the tests run on every master
+EXP1_SHORT_STOP = 4.0
+
+
+def _move_row(terrain):
+    def row(work, rover, controller, master):
+        p = position_move(work, rover, controller, terrain, master=master)
+        return f"{1000 * p['final_error']:+.1f} / {1000 * p['overshoot']:+.1f}", p
+    return f"a. 5 m move, {terrain}", "final error / overshoot (mm)", row
+
+
+def _climb_row(traction, stop=20.0):
+    def row(work, rover, controller, master):
+        p = slope_climb(work, rover, controller, traction, stop=stop, master=master)
+        return f"{p['x_final']:.4f} / {np.mean(list(p['slip_final'].values())):+.3f} / {p['drive_energy']:.1f}", p
+    return (f"b. EXP-1 LETE sand, traction control {'on' if traction else 'off'}, {stop:g} s",
+            f"x at {stop:g} s (m) / mean final slip / drive energy (J)", row)
+
+
+def _course_row():
+    def row(work, rover, controller, master):
+        p = waypoint_course(work, rover, controller, master=master)
+        return f"{100 * p['path_error_max']:.1f} / {100 * p['end_distance']:.1f} / {p['drive_energy']:.0f}", p
+    return "c. waypoint course, 10 deg slope", "max path error (cm) / stop past goal (cm) / drive energy (J)", row
+
+
+def _skid_row(left=1.0, right=3.0):
+    def row(work, rover, controller, master):
+        p = skid_steer_closed_loop(work, rover, controller, left, right, master=master)
+        return f"{p['yaw_rate']:.5f}", p
+    return (f"d. EXP-2 closed loop, Coulomb, wheels {left:+g}/{right:+g} rad/s, 4 s", "yaw rate (rad/s)", row)
+
+
+#: the demo's per-master table: every row is one scenario run on each master, its figures as printed
+MASTER_ROWS = [_move_row("flat"), _move_row("rough"), _climb_row(False), _climb_row(True),
+               _climb_row(True, EXP1_SHORT_STOP), _course_row(), _skid_row()]
+
+
+def masters_table(work: Path, rover: str, controller: str, rows=MASTER_ROWS, masters=MASTERS):
+    """([master, scenario, figures, value] for each row of `rows` on each master (the same SSP on each;
+    fmpy = tools/systems' own master on FMU2Slave), {(master, scenario): the scenario's result})."""
+    out, results = [], {}
+    for master in masters:
+        for label, figures, row in rows:
+            text, results[master, label] = row(Path(work) / master, rover, controller, master)
+            out.append([master, label, figures, text])
+    return out, results
+
+
+def markdown_table(rows: list[list[str]], masters=MASTERS) -> list[str]:
+    lines = ["| scenario | figures | " + " | ".join(masters) + " |", "|---|---|" + "---|" * len(masters)]
+    for s in dict.fromkeys(r[1] for r in rows):
+        vals = {r[0]: r[3] for r in rows if r[1] == s}
+        fig = next(r[2] for r in rows if r[1] == s)
+        lines.append(f"| {s} | {fig} | " + " | ".join(vals[m] for m in masters) + " |")
+    return lines
 
 
 @scenario
 def closed_loop_masters(out: Path) -> None:
     """Scenarios a-c on fmpy, libcosim and ecos (the same SSP): their figures side by side (README table)."""
-    rover, controller = fmu("rover_mer"), fmu("rover_controller")
-    rows = []
-    for master in MASTERS:
-        work = out / "closed_loop_systems" / master
-        for terrain in ("flat", "rough"):
-            p = position_move(work, rover, controller, terrain, master=master)
-            rows.append([master, f"a. 5 m move, {terrain}", "final error / overshoot (mm)",
-                         f"{1000 * p['final_error']:+.1f} / {1000 * p['overshoot']:+.1f}"])
-        for traction in (False, True):
-            p = slope_climb(work, rover, controller, traction, master=master)
-            rows.append([master, f"b. EXP-1 LETE sand, traction control {'on' if traction else 'off'}",
-                         "x at 20 s (m) / mean final slip / drive energy (J)",
-                         f"{p['x_final']:.3f} / {np.mean(list(p['slip_final'].values())):+.3f} / {p['drive_energy']:.0f}"])
-        p = waypoint_course(work, rover, controller, master=master)
-        rows.append([master, "c. waypoint course, 10 deg slope", "max path error (cm) / stop past goal (cm) / drive energy (J)",
-                     f"{100 * p['path_error_max']:.1f} / {100 * p['end_distance']:.1f} / {p['drive_energy']:.0f}"])
+    rows, _ = masters_table(out / "closed_loop_systems", fmu("rover_mer"), fmu("rover_controller"))
     write_csv(out / "closed_loop_masters.csv", ["master", "scenario", "figures", "value"], rows)
-    scenarios = list(dict.fromkeys(r[1] for r in rows))
-    print("  | scenario | figures | " + " | ".join(MASTERS) + " |")
-    print("  |---|---|" + "---|" * len(MASTERS))
-    for s in scenarios:
-        vals = {r[0]: r[3] for r in rows if r[1] == s}
-        fig = next(r[2] for r in rows if r[1] == s)
-        print(f"  | {s} | {fig} | " + " | ".join(vals[m] for m in MASTERS) + " |")
+    for line in markdown_table(rows):
+        print("  " + line)

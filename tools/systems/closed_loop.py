@@ -312,6 +312,23 @@ def _check_preset(rover: str, rover_model: ms.ModelInfo, controller: str, contro
                               + (f" or custom = {preset.items['custom']}" if "custom" in preset.items else ""))
 
 
+def _peak_friction_for(rover_model: ms.ModelInfo, controller_model: ms.ModelInfo,
+                       rover_values: dict[str, Any]) -> dict[str, float]:
+    """traction.peak_friction = the rover's Pacejka peak D (contact.pacejka.D, the value the rover runs with: the
+    one given, else its start value) when the rover's contact model is Pacejka; nothing otherwise (Coulomb,
+    Yoshida, Bekker-Wong: no single peak factor, the controller's own start value stays, an assumption).
+    One source of truth: the feasibility check's mu_max is the terrain's (seed 000: "the peak D of the magic
+    formula")."""
+    mu = controller_model.variables.get("traction.peak_friction")
+    model, peak = rover_model.variables.get("contact.model"), rover_model.variables.get("contact.pacejka.D")
+    if mu is None or model is None or peak is None or "pacejka" not in model.items:
+        return {}
+    used = rover_values.get("contact.model", int(model.start))
+    if used != model.items["pacejka"]:
+        return {}
+    return {"traction.peak_friction": float(rover_values.get("contact.pacejka.D", float(peak.start)))}
+
+
 def write_closed_loop(out_dir, rover_fmu, controller_fmu, *, rover_params: dict, controller_params: dict,
                       start_time: float = 0.0, stop_time: float, step_size: float,
                       names: tuple[str, str] = ("rover", "controller")) -> dict[str, Path]:
@@ -323,6 +340,9 @@ def write_closed_loop(out_dir, rover_fmu, controller_fmu, *, rover_params: dict,
     (checked against each modelDescription.xml; a switch by number or item name). The rover gets
     motor.mode = torque (1); another motor.mode is refused. The controller's vehicle.preset defaults to the
     rover's own (rover_tohoku -> tohoku); a preset of another vehicle is refused (custom is allowed).
+    The controller's traction.peak_friction (mu_max of its feasibility check) defaults to the rover's Pacejka
+    peak D (contact.pacejka.D, given or its start value) when the rover runs the Pacejka contact; with
+    another contact model it keeps the controller's start value (an assumption). A given value wins.
     Connections by the shared-name rule (module docstring)."""
     rover_name, controller_name = names
     rover_model, controller_model = ms.read_model(rover_fmu), ms.read_model(controller_fmu)
@@ -337,6 +357,8 @@ def write_closed_loop(out_dir, rover_fmu, controller_fmu, *, rover_params: dict,
         raise ExperimentError(f"{rover_name}.motor.mode = {rover_params['motor.mode']!r}: the closed loop commands "
                               f"torques, it needs motor.mode = {torque} (torque)")
     controller_values = checked_values(controller_model, {**_preset_for(rover_model, controller_model),
+                                                          **_peak_friction_for(rover_model, controller_model,
+                                                                               rover_values),
                                                           **controller_params}, controller_name,
                                        {k.end_var for k in conns if k.end == controller_name})
     _check_preset(rover_name, rover_model, controller_name, controller_model, controller_values)
