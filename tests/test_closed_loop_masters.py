@@ -210,7 +210,8 @@ def test_the_feasibility_checks_mu_max_is_the_rovers_pacejka_peak(fmus, tmp_path
     """One source of truth for mu_max: under the Pacejka contact the writer gives the controller's
     traction.peak_friction the rover's contact.pacejka.D (its start value, read here from the rover's own
     modelDescription, or the value given); under another contact model (no single peak factor) the
-    controller's start value stays; a value given for the controller wins. Read back from the FMU."""
+    controller's start value stays; a value given for the controller wins. Read from the written SSV, and
+    back from the FMU for the default case."""
     rover, ctl = ms.read_model(fmus["rover_mer"]), ms.read_model(fmus["rover_controller"])
     d_start = float(rover.variables["contact.pacejka.D"].start)
     mu_start = float(ctl.variables["traction.peak_friction"].start)
@@ -223,8 +224,11 @@ def test_the_feasibility_checks_mu_max_is_the_rovers_pacejka_peak(fmus, tmp_path
         paths = cl.write_closed_loop(tmp_path / str(k), fmus["rover_mer"], fmus["rover_controller"],
                                      rover_params=rover_params, controller_params=controller_params,
                                      stop_time=STEP, step_size=STEP)
-        r = cl.run("fmpy", paths, ["controller.traction.peak_friction"])
-        assert r["controller.traction.peak_friction"][0] == want, (rover_params, controller_params)
+        values = cl.read_system(paths["ssp"], tmp_path / str(k)).component("controller").values
+        assert values.get("traction.peak_friction", mu_start) == want, (rover_params, controller_params)
+        if k == 0:  # and the FMU runs with it (one run: the others differ only in the written value)
+            r = cl.run("fmpy", paths, ["controller.traction.peak_friction"])
+            assert r["controller.traction.peak_friction"][0] == want
 
 
 def test_writer_refuses_what_does_not_fit(fmus, tmp_path):
