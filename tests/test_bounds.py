@@ -53,6 +53,8 @@ CROSS_RULES = [
      "no static equilibrium",
      "the settling at initialization (at most 30 s of simulated time) must come to rest: damping "
      "far above critical for the body masses (c >> 2 sqrt(k m)) creeps too slowly"),
+    ("rover_controller", ("controller.mode",), ("max",), "at least 2 waypoints",
+     "controller.mode = 2 (waypoints) needs a course: goal.waypoint_count >= 2 (its default is 0)"),
     ("*", ("contact.yoshida.a1", "contact.yoshida.a2"), ALL3, r"a1 \+ a2 >= 0",
      "Yoshida's traction must not reverse sign for |s| <= 1: a1 + a2 >= 0"),
     ("skid_steer", ("vehicle.wheelbase", "vehicle.cg_to_front_axle"), ALL3, "0 < a < wheelbase",
