@@ -196,17 +196,6 @@ def _fmpy_slave(c: Case, fmu: Path, name: str = "vehicle"):
     return s, {v.name: v.valueReference for v in md.modelVariables}
 
 
-def _fmpy_set(s, vr: int, v: ms.Variable, value):
-    if v.type == "Real":
-        s.setReal([vr], [value])
-    elif v.type in ("Integer", "Enumeration"):
-        s.setInteger([vr], [value])
-    elif v.type == "Boolean":
-        s.setBoolean([vr], [value])
-    else:
-        s.setString([vr], [value])
-
-
 def _fmpy_get(s, vr: int, v: ms.Variable):
     if v.type == "Real":
         return s.getReal([vr])[0]
@@ -239,9 +228,9 @@ def run_fmpy(c: Case, all_starts: bool = False, only_starts: list[str] | None = 
     if all_starts or only_starts:
         for v in c.model.parameters():
             if v.start is not None and (only_starts is None or v.name in only_starts):
-                _fmpy_set(s, vrs[v.name], v, c.typed_start(v))
+                ms.set_value(s, vrs[v.name], v, c.typed_start(v))
     for name, value in c.exp.values().items():
-        _fmpy_set(s, vrs[name], c.model.variables[name], value)
+        ms.set_value(s, vrs[name], c.model.variables[name], value)
     s.enterInitializationMode()
     s.exitInitializationMode()
     _check_read_back("fmpy", c, lambda n: _fmpy_get(s, vrs[n], c.model.variables[n]))

@@ -549,7 +549,7 @@ def _preflight(master: str, system: System, workdir: Path) -> None:
             try:
                 s.setupExperiment(startTime=system.start_time, stopTime=system.stop_time)
                 for name, value in comp.values.items():
-                    _set(s, vrs[comp.name][name], comp.model.variables[name], value)
+                    ms.set_value(s, vrs[comp.name][name], comp.model.variables[name], value)
                 s.enterInitializationMode()
                 s.exitInitializationMode()
             except Exception:  # noqa: BLE001 - fmpy raises FMICallException; the FMU's message is in FMU_LOG
@@ -558,17 +558,6 @@ def _preflight(master: str, system: System, workdir: Path) -> None:
                                   f"{_fmu_errors(comp.name)}") from None
     finally:
         _free(slaves)
-
-
-def _set(s, vr: int, v: ms.Variable, value) -> None:
-    if v.type == "Real":
-        s.setReal([vr], [value])
-    elif v.type in ("Integer", "Enumeration"):
-        s.setInteger([vr], [value])
-    elif v.type == "Boolean":
-        s.setBoolean([vr], [value])
-    else:
-        s.setString([vr], [value])
 
 
 def _run_fmpy(system: System, outputs: list[str], workdir: Path, grid: str = "constant") -> dict[str, np.ndarray]:
@@ -587,7 +576,7 @@ def _run_fmpy(system: System, outputs: list[str], workdir: Path, grid: str = "co
         return s.getString(r)[0].decode()
 
     def put(inst, v, value):
-        _set(slaves[inst], vrs[inst][v.name], v, value)
+        ms.set_value(slaves[inst], vrs[inst][v.name], v, value)
 
     conns = [(k, system.component(k.start).model.variables[k.start_var], system.component(k.end).model.variables[k.end_var])
              for k in system.connections]

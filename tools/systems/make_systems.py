@@ -191,6 +191,19 @@ def typed_value(v: Variable, value: Any) -> Any:
     return value
 
 
+def set_value(slave: Any, vr: int, v: Variable, value: Any) -> None:
+    """Sets one typed value on an fmpy FMU2Slave with the setter its type
+    needs (an Enumeration through fmi2SetInteger, as every host does)."""
+    if v.type == "Real":
+        slave.setReal([vr], [value])
+    elif v.type in ("Integer", "Enumeration"):
+        slave.setInteger([vr], [value])
+    elif v.type == "Boolean":
+        slave.setBoolean([vr], [value])
+    else:
+        slave.setString([vr], [value])
+
+
 def make_experiment(model: ModelInfo, spec: dict[str, Any]) -> Experiment:
     """Checks a spec (dict as in the module docstring) against the FMU and types its values."""
     known = {"instance", "start_time", "stop_time", "step_size", "parameters", "inputs", "description"}
