@@ -11,10 +11,11 @@ for pkg in libtbb12 python3-venv; do
   dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || missing+=("$pkg")
 done
 # win64 binaries: mingw-w64 links the cross-compiled DLLs (.cargo/config.toml);
-# wine runs the Windows test host (tests/test_win64.py). No recommends: wine's
-# pull in fonts and 32-bit pieces the console host does not need.
+# wine runs the Windows test host (tests/test_win64.py); ffmpeg encodes the
+# rover animations as MP4 (roverfmu.animate). No recommends: wine's pull in
+# fonts and 32-bit pieces the console host does not need.
 missing_win=()
-for pkg in gcc-mingw-w64-x86-64 wine wine64; do
+for pkg in gcc-mingw-w64-x86-64 wine wine64 ffmpeg; do
   dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || missing_win+=("$pkg")
 done
 if [ ${#missing[@]} -gt 0 ] || [ ${#missing_win[@]} -gt 0 ]; then
