@@ -279,3 +279,15 @@ def test_product_fmu_looks_in_roverfmu_fmu_dir(tmp_path, monkeypatch):
         roverfmu.product_fmu("rover_nope")
     monkeypatch.delenv("ROVERFMU_FMU_DIR")
     assert roverfmu.product_fmu("wheel_rig").resolve() == Path(RIG).resolve()
+
+
+def test_result_metadata_survives_pickling_and_derived_frames_and_is_read_only(rig):
+    import pickle
+
+    df = rig.run(0.02, 0.01, {"soil.name": "lete_sand"}, {"cmd.slip": 0.2}, ["sinkage", "drawbar_pull"])
+    back = pickle.loads(pickle.dumps(df))  # how Dask moves frames between processes
+    assert back.equals(df) and dict(back.attrs["units"]) == {"time": "s", "sinkage": "m", "drawbar_pull": "N"}
+    assert dict(back.attrs["parameters"]) == {"soil.name": "lete_sand"}
+    assert df[["time", "sinkage"]].attrs["units"]["sinkage"] == "m"
+    with pytest.raises(TypeError, match="read-only"):
+        df.attrs["units"]["sinkage"] = "mm"

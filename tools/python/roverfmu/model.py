@@ -46,6 +46,36 @@ def _cleanup(slave: Any, unzip_dir: str, env: int, state: list[str]) -> None:
     shutil.rmtree(unzip_dir, ignore_errors=True)
 
 
+class ReadOnlyDict(dict):
+    """A dict that refuses changes, used for ``DataFrame.attrs`` entries:
+    pandas deep-copies ``attrs`` on every derived frame or column, which this
+    makes free (a copy is the same object; it cannot change), and the
+    per-column units/descriptions are shared by every run with the same
+    outputs. Pickles (Dask) and JSON-serialises as a plain dict."""
+
+    def _refuse(self, *args: Any, **kwargs: Any) -> None:
+        raise TypeError("roverfmu result metadata is read-only; copy it with dict(...) to change it")
+
+    __setitem__ = __delitem__ = update = pop = popitem = clear = setdefault = _refuse  # type: ignore[assignment]
+    __ior__ = _refuse  # type: ignore[assignment]
+
+    def __copy__(self) -> ReadOnlyDict:
+        return self
+
+    def __deepcopy__(self, memo: Any) -> ReadOnlyDict:
+        return self
+
+    def __reduce__(self) -> Any:
+        return (ReadOnlyDict, (dict(self),))
+
+
+class _FrameMeta:
+    __slots__ = ("columns", "units", "descriptions")
+
+    def __init__(self, columns: pd.Index, units: ReadOnlyDict, descriptions: ReadOnlyDict):
+        self.columns, self.units, self.descriptions = columns, units, descriptions
+
+
 class Model:
     """A product FMU opened once: its modelDescription read once, the archive
     unzipped once, ONE fmi2 instance kept alive and reset (fmi2Reset) between
@@ -117,6 +147,7 @@ class Model:
         self._finalizer = weakref.finalize(self, _cleanup, self._slave, self._unzip, self._env, self._state_box)
         self._time: float | None = None
         self._read_cache: dict[tuple[str, ...], Any] = {}
+        self._meta_cache: dict[tuple[str, ...], _FrameMeta] = {}
 
     # -- life cycle -----------------------------------------------------
     @property
@@ -266,6 +297,17 @@ class Model:
             }
             self._read_cache[key] = r
         return r
+
+    def _frame_meta(self, names: tuple[str, ...]) -> _FrameMeta:
+        meta = self._meta_cache.get(names)
+        if meta is None:
+            meta = _FrameMeta(
+                pd.Index(["time", *names]),
+                ReadOnlyDict({"time": "s", **{c: self.variables[c].unit for c in names}}),
+                ReadOnlyDict({"time": "simulation time", **{c: self.variables[c].description for c in names}}),
+            )
+            self._meta_cache[names] = meta
+        return meta
 
     def _begin(self, start_time: float, stop_time: float | None) -> None:
         if self.state == "closed":
@@ -476,12 +518,20 @@ class Model:
         self._init(start_time)
 
         comp = self._component
+        # Real outputs go straight into one (n+1) x (1 + n_real) array whose
+        # column 0 is the time: it becomes the DataFrame without a copy.
+        real_ns = readers["Real"][1] if "Real" in readers else []
+        rbuf = np.empty((n + 1, 1 + len(real_ns)), dtype=np.float64)
+        rbuf[:, 0] = times
         bufs: dict[str, np.ndarray] = {}
         calls = []
         for t, (vr, ns, _) in readers.items():
-            arr = np.empty((n + 1, len(ns)), dtype=np.float64 if t == "Real" else np.int32)
-            bufs[t] = arr
-            calls.append((self._f_get[t], vr, len(ns), arr.ctypes.data, arr.itemsize * len(ns), t))
+            if t == "Real":
+                calls.append((self._f_get[t], vr, len(ns), rbuf.ctypes.data + 8, rbuf.strides[0], t))
+            else:
+                arr = np.empty((n + 1, len(ns)), dtype=np.int32)
+                bufs[t] = arr
+                calls.append((self._f_get[t], vr, len(ns), arr.ctypes.data, arr.strides[0], t))
 
         def read(row: int, time: float) -> None:
             for f, vr, m, base, stride, t in calls:
@@ -508,18 +558,24 @@ class Model:
             read(k + 1, float(times[k + 1]))
         self._time = float(times[-1])
 
-        cols: dict[str, Any] = {"time": times}
-        for t, (vr, ns, _) in readers.items():
-            arr = bufs[t]
-            for j, name in enumerate(ns):
-                cols[name] = arr[:, j].astype(bool) if t == "Boolean" else arr[:, j]
-        df = pd.DataFrame({c: cols[c] for c in ["time", *names]})
-        df.attrs["units"] = {"time": "s", **{c: self.variables[c].unit for c in names}}
-        df.attrs["descriptions"] = {"time": "simulation time", **{c: self.variables[c].description for c in names}}
-        df.attrs["parameters"] = {k: self.variables[k].display(x) for k, x in typed.items()}
-        df.attrs["inputs"] = given
-        df.attrs["fmu"] = str(self.path)
-        df.attrs["identifier"] = self.identifier
-        df.attrs["step_size"] = float(step_size)
-        df.attrs["messages"] = [str(m) for m in self.messages]
+        meta = self._frame_meta(tuple(names))
+        if not bufs:
+            df = pd.DataFrame(rbuf, columns=meta.columns, copy=False)
+        else:
+            cols: dict[str, Any] = {"time": rbuf[:, 0]}
+            cols.update((name, rbuf[:, 1 + j]) for j, name in enumerate(real_ns))
+            for t, arr in bufs.items():
+                for j, name in enumerate(readers[t][1]):
+                    cols[name] = arr[:, j].astype(bool) if t == "Boolean" else arr[:, j]
+            df = pd.DataFrame({c: cols[c] for c in meta.columns}, copy=False)
+        df.attrs.update(
+            units=meta.units,
+            descriptions=meta.descriptions,
+            parameters=ReadOnlyDict((k, self.variables[k].display(x)) for k, x in typed.items()),
+            inputs=ReadOnlyDict(given),
+            fmu=str(self.path),
+            identifier=self.identifier,
+            step_size=float(step_size),
+            messages=tuple(str(m) for m in self.messages),
+        )
         return df
