@@ -1,0 +1,387 @@
+"""roverfmu.sweep (issue 13, item 2): sweeps on Dask, through the real wheel rig FMU.
+
+Every check compares with a computation that does not use roverfmu: a bare
+fmpy FMU2Slave loop written out here (value references from fmpy's reading
+of the modelDescription, items from its SimpleType Enumerations), the FMU's
+own log message captured with conftest's LogCapture, scipy.stats' CDFs for
+the samplers. Dask runs are real: a LocalCluster, and a scheduler plus two
+workers started as separate processes with distributed's command line.
+"""
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+from fmpy.fmi1 import FMICallException
+
+from conftest import ROOT, LogCapture, fmu_path, open_fmu
+
+try:
+    import roverfmu
+except ImportError:  # not pip-installed: the source tree (workers and subprocesses too)
+    sys.path.insert(0, str(ROOT / "tools" / "python"))
+    os.environ["PYTHONPATH"] = os.pathsep.join(
+        p for p in (str(ROOT / "tools" / "python"), os.environ.get("PYTHONPATH")) if p)
+    import roverfmu
+
+from roverfmu import sweep as sw  # noqa: E402
+
+RIG = fmu_path("wheel_rig")
+SOILS = ["dry_sand", "lete_sand", "snow_us", "lunar_nominal"]  # snow_us cannot carry 100 N: error rows
+SLIPS = [-0.3, 0.0, 0.2, 0.5, 0.9]
+OUTS = {"dpw": "drawbar_pull_coefficient", "sinkage": "sinkage", "torque": "torque_coefficient"}
+
+
+def map_spec(**kw) -> sw.Spec:
+    """The soil x slip DP/W map (initialize only: the rig's steady values at t0)."""
+    return sw.Spec(
+        fmu=RIG,
+        fixed={"contact.model": "bekker_wong", "rig.load": (100.0, "N")},
+        grid={"soil.name": SOILS, "cmd.slip": SLIPS},
+        metrics={name: sw.Final(out) for name, out in OUTS.items()},
+        **kw,
+    )
+
+
+def items_of(opened, type_name: str) -> dict[str, int]:
+    t = next(t for t in opened.md.typeDefinitions if t.name == type_name)
+    return {i.name: int(i.value) for i in t.items}
+
+
+def raw_map() -> list[dict]:
+    """The same map with a bare fmpy loop: one instance, fmi2Reset between runs,
+    switches set by the numbers of the modelDescription's Enumerations."""
+    log = LogCapture()
+    o = open_fmu("wheel_rig")
+    soil_no = items_of(o, "Soil")
+    bekker = items_of(o, "ContactModel")["bekker_wong"]
+    s = o.slave(callbacks=log.callbacks)
+    rows = []
+    out_vr = [o.vr[v] for v in OUTS.values()]
+    for soil in SOILS:
+        for slip in SLIPS:
+            s.reset()
+            s.setInteger([o.vr["contact.model"], o.vr["soil.name"]], [bekker, soil_no[soil]])
+            s.setReal([o.vr["rig.load"], o.vr["cmd.slip"]], [100.0, slip])
+            s.setupExperiment(startTime=0.0)
+            n_log = len(log.messages)
+            try:
+                s.enterInitializationMode()
+                s.exitInitializationMode()
+            except FMICallException as e:
+                msgs = [m[2] for m in log.messages[n_log:] if m[0] >= 2]
+                rows.append(dict(soil=soil, slip=slip, status={2: "discard"}.get(e.status, "error"),
+                                 message=" | ".join(msgs), values=None))
+                continue
+            rows.append(dict(soil=soil, slip=slip, status="ok", message="", values=s.getReal(out_vr)))
+    s.freeInstance()
+    o.cleanup()
+    return rows
+
+
+def assert_table_is_raw(table: pd.DataFrame, raw: list[dict]) -> None:
+    assert list(table["run"]) == list(range(len(raw)))
+    for (_, row), ref in zip(table.iterrows(), raw):
+        assert (row["soil.name"], row["cmd.slip"]) == (ref["soil"], ref["slip"])
+        assert row["status"] == ref["status"], (row["run"], row["message"])
+        assert row["message"] == ref["message"]
+        if ref["values"] is None:
+            assert all(np.isnan(row[f"metric.{m}"]) for m in OUTS)
+        else:
+            assert [row[f"metric.{m}"] for m in OUTS] == ref["values"], "bit-identical to the raw loop"
+
+
+@pytest.fixture(scope="module")
+def raw() -> list[dict]:
+    return raw_map()
+
+
+@pytest.fixture(scope="module")
+def local_table(tmp_path_factory) -> pd.DataFrame:
+    """scheduler=None: sw.run starts its own LocalCluster (a process per core, 1 thread each)."""
+    out = tmp_path_factory.mktemp("sweep") / "map.parquet"
+    return sw.run(map_spec(), out, chunk_size=3, progress=False)
+
+
+def test_local_cluster_sweep_equals_a_raw_fmpy_loop_and_records_the_fmu_refusal(local_table, raw):
+    assert_table_is_raw(local_table, raw)
+    bad = local_table[local_table["status"] != "ok"]
+    assert set(bad["soil.name"]) == {"snow_us"} and len(bad) == len(SLIPS)
+    assert bad["message"].str.contains("cannot carry a load of 100 N").all()
+    assert local_table.attrs["units"]["metric.sinkage"] == "m"
+    assert local_table.attrs["units"]["rig.load"] == "N"
+    assert set(local_table["contact.model"]) == {"bekker_wong"}
+    assert local_table.attrs["workers"] == (os.cpu_count() or 1)
+
+
+def test_table_file_round_trips_with_units(local_table, tmp_path):
+    for name in ("t.parquet", "t.csv"):
+        p = tmp_path / name
+        sw.run(map_spec(), p, scheduler="serial", progress=False)
+        back = sw.read_table(p)
+        pd.testing.assert_frame_equal(back, local_table, check_dtype=False)
+        assert back.attrs["units"] == local_table.attrs["units"]
+
+
+def test_discard_during_a_step_is_recorded_with_the_fmu_message(tmp_path):
+    """Load from the input ramped to 1e5 N: the soil gives way in a step (fmi2Discard)."""
+    ramp = (np.array([0.0, 0.2]), np.array([100.0, 1e5]))
+    spec = sw.Spec(
+        fmu=RIG,
+        fixed={"contact.model": "bekker_wong", "soil.name": "lete_sand", "rig.load_source": "input",
+               "cmd.slip": 0.2},
+        scenarios={"steady": {"cmd.load": 100.0}, "ramp": {"cmd.load": ramp}},
+        stop_time=0.2,
+        step_size=0.01,
+        metrics={"sink_mean": sw.Mean("sinkage", window=(0.05, 0.2)), "travel": sw.Final("carriage_travel")},
+    )
+    table = sw.run(spec, scheduler="serial", progress=False)
+    assert list(table["scenario"]) == ["steady", "ramp"]
+    # the raw loop: the same ramp set before each step
+    log = LogCapture()
+    o = open_fmu("wheel_rig")
+    s = o.slave(callbacks=log.callbacks)
+    s.setInteger([o.vr["contact.model"], o.vr["soil.name"], o.vr["rig.load_source"]],
+                 [items_of(o, "ContactModel")["bekker_wong"], items_of(o, "Soil")["lete_sand"],
+                  items_of(o, "LoadSource")["input"]])
+    s.setReal([o.vr["cmd.slip"], o.vr["cmd.load"]], [0.2, 100.0])
+    s.setupExperiment(startTime=0.0)
+    s.enterInitializationMode()
+    s.exitInitializationMode()
+    t = np.arange(21) * 0.01
+    with pytest.raises(FMICallException) as e:
+        for k in range(20):
+            s.setReal([o.vr["cmd.load"]], [float(np.interp(t[k], *ramp))])
+            s.doStep(t[k], 0.01)
+    assert e.value.status == 2
+    s.freeInstance()
+    o.cleanup()
+    msgs = [m[2] for m in log.messages if m[0] >= 2]
+    ramp_row = table.iloc[1]
+    assert ramp_row["status"] == "discard"
+    assert ramp_row["message"] == " | ".join(msgs)
+    assert np.isnan(ramp_row["metric.sink_mean"])
+    steady = table.iloc[0]
+    assert steady["status"] == "ok"
+    # carriage at the imposed speeds: travel = v * t (v from the rig's own output at t0)
+    with roverfmu.Model(RIG) as m:
+        f = m.run(0.2, 0.01, parameters={"contact.model": "bekker_wong", "soil.name": "lete_sand"},
+                  inputs={"cmd.slip": 0.2}, outputs=["carriage_speed", "sinkage"])
+    assert steady["metric.travel"] == pytest.approx(f["carriage_speed"].iloc[0] * 0.2, rel=1e-12)
+    assert steady["metric.sink_mean"] == pytest.approx(f["sinkage"].iloc[5:].mean(), rel=1e-12)
+
+
+def test_resume_after_killing_the_sweep_gives_the_full_table(tmp_path):
+    spec_file = tmp_path / "slow.toml"
+    spec_file.write_text(f"""
+fmu = "{RIG}"
+stop_time = 0.3
+step_size = 0.01
+[fixed]
+"contact.model" = "bekker_wong"
+[grid]
+"soil.name" = ["dry_sand", "lete_sand", "lunar_nominal", "toyoura_sand"]
+"cmd.slip" = {{ linspace = [0.0, 0.9, 60] }}
+[metrics]
+dpw = {{ output = "drawbar_pull_coefficient", stat = "final" }}
+travel = {{ output = "carriage_travel", stat = "max" }}
+""")
+    out = tmp_path / "slow.parquet"
+    parts = tmp_path / "slow.parquet.parts"
+    cmd = [sys.executable, "-m", "roverfmu.sweep", str(spec_file), "--out", str(out), "--scheduler", "serial",
+           "--chunk-size", "8", "--no-progress"]
+    p = subprocess.Popen(cmd, start_new_session=True, stderr=subprocess.PIPE)
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and len(list(parts.glob("*.parquet"))) < 5 and p.poll() is None:
+        time.sleep(0.01)
+    assert p.poll() is None, f"the sweep ended before it could be interrupted: {p.stderr.read().decode()}"
+    os.killpg(p.pid, signal.SIGKILL)
+    p.wait()
+    assert not out.exists()
+    n_parts = len(list(parts.glob("*.parquet")))
+    assert 5 <= n_parts < 30
+    resumed = sw.run(sw.load_spec(spec_file), out, scheduler="serial", progress=False)
+    assert resumed.attrs["runs_resumed"] >= 5 * 8
+    assert resumed.attrs["runs_resumed"] < 240
+    full = sw.run(sw.load_spec(spec_file), tmp_path / "full.parquet", scheduler="serial", progress=False)
+    assert full.attrs["runs_resumed"] == 0
+    pd.testing.assert_frame_equal(resumed, full)
+    assert (resumed["status"] == "ok").all() and not parts.exists()
+    # a finished table is not run again; another spec on it is refused
+    again = sw.run(sw.load_spec(spec_file), out, scheduler="serial", progress=False)
+    assert again.attrs["runs_resumed"] == 240
+    other = sw.load_spec(spec_file)
+    other.stop_time = 0.2
+    with pytest.raises(sw.SpecError, match="holds another sweep"):
+        sw.run(other, out, scheduler="serial", progress=False)
+
+
+def _cli_cluster(tmp_path: Path, n_workers: int):
+    """A dask scheduler and n single-thread workers, each its own process
+    (distributed's command line), sharing a scheduler file."""
+    sched_file = tmp_path / "scheduler.json"
+    dask = Path(sys.executable).with_name("dask")
+    procs = [subprocess.Popen([str(dask), "scheduler", "--port", "0", "--no-dashboard",
+                               "--scheduler-file", str(sched_file)],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
+    deadline = time.monotonic() + 60
+    while not sched_file.exists() and time.monotonic() < deadline:
+        time.sleep(0.05)
+    for _ in range(n_workers):
+        procs.append(subprocess.Popen([str(dask), "worker", "--scheduler-file", str(sched_file), "--nworkers", "1",
+                                       "--nthreads", "1", "--no-dashboard"],
+                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+    return procs, json.loads(sched_file.read_text())["address"]
+
+
+def test_scheduler_and_two_worker_processes_give_the_same_table(local_table, tmp_path):
+    from distributed import Client
+
+    procs, address = _cli_cluster(tmp_path, 2)
+    try:
+        with Client(address, timeout=60) as client:
+            client.wait_for_workers(2, timeout=60)
+            table = sw.run(map_spec(), tmp_path / "cluster.parquet", scheduler=address, chunk_size=2,
+                           progress=False)
+            counts = client.run(lambda: (sw.MODELS_CREATED, sw.RUNS_DONE))
+    finally:
+        for p in procs[::-1]:
+            p.terminate()
+        for p in procs:
+            p.wait(timeout=30)
+    pd.testing.assert_frame_equal(table, local_table)
+    assert len(counts) == 2
+    # both workers ran runs; each opened the FMU once and reset it between its runs
+    assert all(n_models == 1 and n_runs > 0 for n_models, n_runs in counts.values()), counts
+    assert sum(n for _, n in counts.values()) == len(SOILS) * len(SLIPS)
+
+
+def test_a_worker_that_dies_has_its_chunk_run_again(tmp_path):
+    """A metric that kills its worker process the first time it runs (marker
+    file): the nanny restarts the worker, Dask re-runs the chunk, no row is lost."""
+    marker = tmp_path / "crashed"
+
+    def crash_once(frame: pd.DataFrame) -> float:
+        if not marker.exists():
+            marker.write_text(str(os.getpid()))
+            os._exit(1)
+        return float(frame["drawbar_pull_coefficient"].iloc[0])
+
+    spec = map_spec()
+    spec.metrics = {"dpw": sw.Final("drawbar_pull_coefficient"), "again": sw.Func(crash_once, unit="1")}
+    table = sw.run(spec, n_workers=2, chunk_size=5, progress=False)
+    assert marker.exists()
+    ok = table[table["status"] == "ok"]
+    assert len(table) == len(SOILS) * len(SLIPS) and len(ok) == len(table) - len(SLIPS)
+    assert (ok["metric.again"] == ok["metric.dpw"]).all()
+
+
+TOML_SPEC = f"""
+fmu = "{RIG}"
+stop_time = 0.05
+step_size = 0.01
+[fixed]
+"contact.model" = "bekker_wong"
+"rig.load" = [120.0, "N"]
+[grid]
+"soil.name" = ["lete_sand", "dry_sand"]
+[samples]
+n = 6
+seed = 7
+method = "lhs"
+[samples.dists]
+"soil.n" = {{ dist = "uniform", low = 0.7, high = 0.9 }}
+"soil.cohesion" = {{ dist = "normal", mean = 1040.0, sd = 100.0 }}
+"soil.kphi" = {{ dist = "lognormal", median = 1.5e6, sigma = 0.2 }}
+"soil.friction_angle" = {{ dist = "truncnormal", mean = 0.49, sd = 0.05, low = 0.4, high = 0.55 }}
+[scenarios.low]
+"cmd.slip" = 0.1
+[scenarios.ramp]
+"cmd.slip" = {{ t = [0.0, 0.05], v = [0.1, 0.6] }}
+[metrics]
+dpw = {{ output = "drawbar_pull_coefficient", stat = "final" }}
+sink_max = {{ output = "sinkage", stat = "max", window = [0.0, 0.05] }}
+"""
+
+
+def python_spec() -> sw.Spec:
+    return sw.Spec(
+        fmu=RIG,
+        fixed={"contact.model": "bekker_wong", "rig.load": (120.0, "N")},
+        grid={"soil.name": ["lete_sand", "dry_sand"]},
+        samples=sw.Samples(n=6, seed=7, method="lhs", dists={
+            "soil.n": sw.Uniform(0.7, 0.9),
+            "soil.cohesion": sw.Normal(1040.0, 100.0),
+            "soil.kphi": sw.LogNormal(1.5e6, 0.2),
+            "soil.friction_angle": sw.TruncNormal(0.49, 0.05, 0.4, 0.55),
+        }),
+        scenarios={"low": {"cmd.slip": 0.1}, "ramp": {"cmd.slip": (np.array([0.0, 0.05]), np.array([0.1, 0.6]))}},
+        stop_time=0.05,
+        step_size=0.01,
+        metrics={"dpw": sw.Final("drawbar_pull_coefficient"), "sink_max": sw.Max("sinkage", window=(0.0, 0.05))},
+    )
+
+
+def test_toml_spec_and_python_spec_give_the_same_runs_and_table():
+    a = sw.run(sw.load_spec(TOML_SPEC), scheduler="serial", progress=False)
+    b = sw.run(python_spec(), scheduler="serial", progress=False)
+    pd.testing.assert_frame_equal(a, b)
+    assert len(a) == 2 * 2 * 6
+    assert list(a.columns[:4]) == ["run", "status", "message", "scenario"]
+    # run order: scenario, then grid point, then sample; sample k is the same draw everywhere
+    assert list(a["scenario"]) == ["low"] * 12 + ["ramp"] * 12
+    assert list(a["soil.name"][:12]) == ["lete_sand"] * 6 + ["dry_sand"] * 6
+    assert (a["soil.n"].to_numpy()[:6] == a["soil.n"].to_numpy()[6:12]).all()
+    # soil.* parameters of a library soil are not read (custom only): every row the same,
+    # so a wrong sample or grid column would still be caught by the frame equality above
+    assert (a["status"] == "ok").all()
+
+
+def test_samplers_follow_their_distributions_and_lhs_fills_every_stratum():
+    from scipy import stats
+
+    n = 400
+    dists = {
+        "u": (sw.Uniform(2.0, 5.0), stats.uniform(2.0, 3.0)),
+        "n": (sw.Normal(1.0, 0.5), stats.norm(1.0, 0.5)),
+        "ln": (sw.LogNormal(3.0, 0.4), stats.lognorm(0.4, scale=3.0)),
+        "tn": (sw.TruncNormal(0.49, 0.05, 0.4, 0.55), stats.truncnorm((0.4 - 0.49) / 0.05, (0.55 - 0.49) / 0.05,
+                                                                      0.49, 0.05)),
+    }
+    for method in ("random", "lhs"):
+        draws = sw.Samples(n=n, seed=3, method=method, dists={k: d for k, (d, _) in dists.items()}).draw()
+        again = sw.Samples(n=n, seed=3, method=method, dists={k: d for k, (d, _) in dists.items()}).draw()
+        assert draws == again, "seeded: reproducible"
+        for k, (_, ref) in dists.items():
+            x = np.array(draws[k])
+            assert stats.kstest(x, ref.cdf).pvalue > 0.01, (method, k)
+            if method == "lhs":  # exactly one point in each of the n equal-probability strata
+                strata = np.floor(ref.cdf(x) * n).astype(int)
+                assert sorted(strata) == list(range(n)), k
+    tn = np.array(sw.Samples(n=n, seed=1, dists={"x": sw.TruncNormal(0.0, 1.0, -0.5, 0.3)}).draw()["x"])
+    assert tn.min() >= -0.5 and tn.max() <= 0.3
+    picks = sw.Samples(n=3000, seed=1, dists={"s": sw.Choice(["a", "b", "c"])}).draw()["s"]
+    assert stats.chisquare([picks.count(c) for c in "abc"]).pvalue > 0.01
+
+
+def test_spec_errors_name_the_field_and_what_is_allowed():
+    with pytest.raises(roverfmu.ParameterError, match="soil.nmae"):
+        sw.run(sw.Spec(fmu=RIG, grid={"soil.nmae": [1]}, metrics={"d": sw.Final("sinkage")}), scheduler="serial")
+    with pytest.raises(sw.SpecError, match="dist = 'gamma', allowed"):
+        sw.load_spec(f'fmu = "{RIG}"\n[samples]\nn = 2\n[samples.dists]\n"soil.n" = {{ dist = "gamma" }}\n')
+    with pytest.raises(sw.SpecError, match="window needs a stop_time"):
+        sw.expand(sw.Spec(fmu=RIG, metrics={"d": sw.Max("sinkage", window=(0, 1))}))
+    # a sampled value outside the variable's range is that run's error row, not a lost run
+    spec = sw.Spec(fmu=RIG, fixed={"soil.name": "custom", "contact.model": "bekker_wong"},
+                   grid={"soil.friction_angle": [0.5, 2.0]}, metrics={"d": sw.Final("sinkage")})
+    t = sw.run(spec, scheduler="serial", progress=False)
+    assert list(t["status"]) == ["ok", "error"]
+    assert "soil.friction_angle = 2.0 is outside the allowed range [0, 1.5]" in t["message"][1]
