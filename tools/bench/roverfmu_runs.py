@@ -128,24 +128,17 @@ def case_model_run(model: roverfmu.Model, configs) -> list[float]:
     return out
 
 
-def case_model_step(model: roverfmu.Model, configs) -> list[float]:
+def case_model_init(model: roverfmu.Model, configs, step: bool) -> list[float]:
+    """``initialize`` per run, then (``step``) one ``step`` and ``outputs_now``."""
     out = []
     for soil, slip in configs:
         try:
-            model.initialize({"contact.model": "bekker_wong", "soil.name": soil}, {"cmd.slip": slip}, outputs=[DPW])
-            model.step(STEP)
-            out.append(model.outputs_now([DPW])[DPW])
-        except roverfmu.FMUError:
-            out.append(float("nan"))
-    return out
-
-
-def case_model_init(model: roverfmu.Model, configs) -> list[float]:
-    out = []
-    for soil, slip in configs:
-        try:
-            out.append(model.initialize({"contact.model": "bekker_wong", "soil.name": soil}, {"cmd.slip": slip},
-                                        outputs=[DPW])[DPW])
+            r = model.initialize({"contact.model": "bekker_wong", "soil.name": soil}, {"cmd.slip": slip},
+                                 outputs=[DPW])
+            if step:
+                model.step(STEP)
+                r = model.outputs_now([DPW])
+            out.append(r[DPW])
         except roverfmu.FMUError:
             out.append(float("nan"))
     return out
@@ -180,8 +173,8 @@ def main(argv=None) -> int:
         "fmpy.simulate_fmu per run": (lambda c: case_simulate(path, numbers, c), args.simulate_runs),
         "fmpy loop, one instance, reset": (lambda c: loop.run(numbers, c), args.runs),
         "roverfmu Model.run (DataFrame)": (lambda c: case_model_run(model, c), args.runs),
-        "roverfmu Model.initialize+step": (lambda c: case_model_step(model, c), args.runs),
-        "roverfmu Model.initialize only": (lambda c: case_model_init(model, c), args.runs),
+        "roverfmu Model.initialize+step": (lambda c: case_model_init(model, c, True), args.runs),
+        "roverfmu Model.initialize only": (lambda c: case_model_init(model, c, False), args.runs),
     }
     rates: dict[str, list[float]] = {k: [] for k in cases}
     failed: dict[str, int] = {}

@@ -49,6 +49,7 @@ class Variable:
     max: float | None = None
     description: str = ""
     items: dict[str, int] = field(default_factory=dict)
+    _names: dict[int, str] | None = field(default=None, init=False, repr=False, compare=False)
 
     # -- checks ---------------------------------------------------------
     def range_text(self) -> str:
@@ -63,10 +64,10 @@ class Variable:
 
     def item_name(self, number: int) -> str | None:
         """The item name of a switch number, or ``None``."""
-        for k, v in self.items.items():
-            if v == number:
-                return k
-        return None
+        names = self._names
+        if names is None or len(names) != len(self.items):
+            names = self._names = {v: k for k, v in self.items.items()}
+        return names.get(number)
 
     def to_fmu(self, value: Any) -> Any:
         """``value`` checked and converted to what the FMU is given.
