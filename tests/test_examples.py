@@ -158,7 +158,8 @@ def test_monte_carlo_nominal_stall_equals_a_direct_evaluation_and_the_spread_the
     is within 3 standard errors of the nominal stall."""
     n = 40
     module = load("03_monte_carlo_stall.py")
-    out = module.main(["--out", str(tmp_path), "-n", str(n), "--scheduler", "serial", "--no-progress"])
+    out = module.main(["--out", str(tmp_path), "-n", str(n), "--scheduler", "serial", "--no-progress",
+                       "--load-factors", "0.5", "1"])
     lete = items(RIG, "Soil")["lete_sand"]
     direct = math.degrees(math.atan(rig_direct({"contact.model": 4, "soil.name": lete}, 1.0)))
     assert out["nominal_deg"] == pytest.approx(direct, abs=1e-9)
@@ -183,3 +184,24 @@ def test_monte_carlo_nominal_stall_equals_a_direct_evaluation_and_the_spread_the
     assert stall.std(ddof=1) == pytest.approx(sd_lin, rel=0.35)
     assert abs(stall.mean() - direct) < 3 * sd_lin / math.sqrt(n)
     assert out["png"].exists()
+
+    # the on-slope variant: a fixed point of tan(theta) = DP/N at N = W cos(theta), checked by raw fmpy
+    on_slope = pd.read_csv(out["summary"]).set_index("statistic")["stall_slope_deg"]["nominal, on-slope load W cos(theta)"]
+    _, _, wheel_load = mer_wheel_direct()
+    again = math.degrees(math.atan(rig_direct({"contact.model": 4, "soil.name": lete,
+                                               "rig.load": wheel_load * math.cos(math.radians(on_slope))}, 1.0)))
+    print(f"on-slope load: stall {on_slope:.4f} deg, atan(DP/N) there {again:.4f} deg (level ground {direct:.4f})")
+    assert again == pytest.approx(on_slope, abs=0.01)
+    assert abs(on_slope - direct) < 1.0
+
+    # soil x load map: library soils at the MER load give the README's rig estimates, the nominal run's
+    # value for LETE sand (library soil vs the custom soil from soils.toml), and snow fails above its capacity
+    grid = pd.read_csv(out["soil_load_csv"])
+    assert len(grid) == 16 * 2
+    at_w = grid[np.isclose(grid["rig.load"], wheel_load, rtol=1e-6)].set_index("soil.name")
+    assert at_w.loc["lete_sand", "metric.stall_slope_deg"] == pytest.approx(out["nominal_deg"], abs=1e-9)
+    for soil, readme_deg in (("dry_sand", 7.6), ("lete_sand", 15.7), ("lunar_nominal", 12.4)):
+        assert round(at_w.loc[soil, "metric.stall_slope_deg"], 1) == readme_deg, soil
+    snow = grid[grid["soil.name"] == "snow_us"].set_index("rig.load")["status"]
+    assert snow.loc[snow.index.min()] == "ok" and snow.loc[snow.index.max()] == "error"
+    assert out["soil_load_png"].exists()

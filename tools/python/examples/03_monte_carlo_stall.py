@@ -14,7 +14,9 @@ where the 3D rover FMU stalls at 15.4° in closed loop, 15.7° open loop; seed 0
 gives no angle). It is evaluated on the wheel rig with the MER-class wheel under the
 rover's mean wheel load on level ground (`_wheel.py`); on the slope the load is
 W·cos(theta), 3.7 % less at 15.7°, and the loads are unequal: the README's rover tests
-find the 3D rover's stall within 1° of this estimate (measured 0.06–0.6°).
+find the 3D rover's stall within 1° of this estimate (measured 0.06–0.6°). The summary
+also gives the nominal stall with the on-slope load, theta solving tan(theta) = DP/N at
+N = W·cos(theta) (fixed-point iteration).
 
 **Soil uncertainty.** Nominal values: LETE sand of `models/soils.toml` (read from the
 file; source: Wong, Theory of Ground Vehicles, terrain-value table, Wong's own
@@ -43,8 +45,14 @@ Writes `<out>/03_samples.parquet` and `.csv` (the sweep table, one row per run: 
 `<out>/03_monte_carlo_stall.png` (histogram with percentiles). All numbers are model
 output over chosen input distributions.
 
+**Stall slope over soil × load.** A second sweep (unless `--load-factors` is given
+empty): every library soil × wheel loads of 0.5…2 times the MER mean wheel load, DP/W
+at slip 1 and the stall slope, drawn as a map by `roverfmu.report.sweep_report`
+(`<out>/03_stall_soil_load.parquet`, `.csv` with the stall column, `.png`); a soil
+that cannot carry a load is an `error` cell (hatched).
+
     python 03_monte_carlo_stall.py --out out/examples            # N = 300
-    python 03_monte_carlo_stall.py --out /tmp/x -n 20            # quick
+    python 03_monte_carlo_stall.py --out /tmp/x -n 20 --load-factors 1 --scheduler serial   # quick
 """
 from __future__ import annotations
 
@@ -57,6 +65,7 @@ import numpy as np
 import pandas as pd
 
 import roverfmu
+from roverfmu import report
 from roverfmu import sweep as sw
 from _cli import parser, pyplot, save
 from _wheel import REFERENCE_SPEED, SLIP, mer_wheel, rig_point
@@ -74,6 +83,7 @@ TOML_TO_FMU = {"n": "soil.n", "kc": "soil.kc", "kphi": "soil.kphi", "cohesion": 
                "a0": "soil.a0", "a1": "soil.a1", "rear_angle_ratio": "soil.rear_angle_ratio"}
 SAMPLED = ("soil.cohesion", "soil.friction_angle", "soil.kphi", "soil.n")
 OUT = ["drawbar_pull_coefficient"]
+NOMINAL_ROW = "nominal (LETE sand, models/soils.toml)"
 
 
 def nominal_soil(key: str = NOMINAL_SOIL) -> tuple[dict[str, float], str]:
@@ -106,7 +116,7 @@ def monte_carlo_spec(nominal: dict[str, float], n: int, seed: int) -> sw.Spec:
                    stop_time=None, metrics={"dpw_slip1": sw.Final("drawbar_pull_coefficient")})
 
 
-def stall_slope_deg(dpw_slip1):
+def stall_slope_deg(dpw_slip1: np.ndarray | float) -> np.ndarray | float:
     """theta_s = atan(DP/W at slip 1), degrees (scalar or array)."""
     return np.degrees(np.arctan(dpw_slip1))
 
@@ -120,10 +130,41 @@ def nominal_stall_deg(nominal: dict[str, float]) -> float:
     return float(stall_slope_deg(dpw))
 
 
-def summarise(table: pd.DataFrame, nominal_deg: float) -> pd.DataFrame:
+def on_slope_stall_deg(nominal: dict[str, float], iterations: int = 6) -> float:
+    """The nominal stall with the load a slope leaves on the wheel: theta solving
+    tan(theta) = DP/N at N = W cos(theta) (W the mean wheel load), by fixed-point
+    iteration from the level-ground value (contracts fast: DP/N changes little with N)."""
+    wheel = mer_wheel()
+    theta = 0.0
+    with roverfmu.Model("wheel_rig") as rig:
+        for _ in range(iterations):
+            parameters = {"contact.model": "bekker_wong", "soil.name": "custom", **nominal,
+                          **wheel.rig_parameters(), "rig.load": wheel.load * math.cos(theta)}
+            dpn = rig_point(rig, parameters, 1.0, wheel.reference_speed, OUT)["drawbar_pull_coefficient"]
+            theta = math.atan(dpn)
+    return math.degrees(theta)
+
+
+#: Wheel loads of the soil × load map, as multiples of the MER mean wheel load.
+LOAD_FACTORS = (0.5, 0.75, 1.0, 1.5, 2.0)
+
+
+def soil_load_spec(load_factors: tuple[float, ...]) -> sw.Spec:
+    """Every library soil × wheel loads: DP/W at slip 1 (the stall-slope map)."""
+    wheel = mer_wheel()
+    loads = [round(f * wheel.load, 6) for f in load_factors]
+    fixed = {"contact.model": "bekker_wong", "rig.radius": wheel.radius, "rig.width": wheel.width,
+             SLIP: 1.0, REFERENCE_SPEED: wheel.reference_speed}
+    return sw.Spec(fmu="wheel_rig", fixed=fixed,
+                   grid={"soil.name": sw.AllItems(exclude=["custom"]), "rig.load": np.asarray(loads)},
+                   stop_time=None, metrics={"dpw_slip1": sw.Final("drawbar_pull_coefficient")})
+
+
+def summarise(table: pd.DataFrame, nominal_deg: float, on_slope_deg: float) -> pd.DataFrame:
     """Nominal value, mean, sd and percentiles of the stall slope over the ok runs."""
     ok = table.loc[table["status"] == "ok", "metric.stall_slope_deg"].to_numpy()
-    rows = [("nominal (LETE sand, models/soils.toml)", nominal_deg), ("runs ok", float(ok.size)),
+    rows = [(NOMINAL_ROW, nominal_deg), ("nominal, on-slope load W cos(theta)", on_slope_deg),
+            ("runs ok", float(ok.size)),
             ("runs failed", float((table["status"] != "ok").sum())), ("mean", float(ok.mean())),
             ("sd", float(ok.std(ddof=1)) if ok.size > 1 else float("nan")),
             ("min", float(ok.min())), ("max", float(ok.max()))]
@@ -134,11 +175,12 @@ def summarise(table: pd.DataFrame, nominal_deg: float) -> pd.DataFrame:
 def plot(table: pd.DataFrame, summary: pd.DataFrame, path: Path) -> None:
     plt = pyplot()
     s = dict(zip(summary["statistic"], summary["stall_slope_deg"]))
+    nominal = s[NOMINAL_ROW]
     ok = table.loc[table["status"] == "ok", "metric.stall_slope_deg"]
     fig, ax = plt.subplots(figsize=(7.0, 4.5))
     ax.hist(ok, bins=max(10, int(np.sqrt(ok.size))), color="tab:blue", alpha=0.7,
             label=f"N = {ok.size} sampled soils")
-    ax.axvline(s["nominal (LETE sand, models/soils.toml)"], color="k", lw=2, label="nominal LETE sand")
+    ax.axvline(nominal, color="k", lw=2, label=f"nominal LETE sand {nominal:.2f}°")
     ax.axvline(README_STALL_DEG, color="tab:red", ls=":", lw=2, label=f"README rig estimate {README_STALL_DEG}°")
     for p, ls in ((5, "--"), (50, "-"), (95, "--")):
         ax.axvline(s[f"p{p}"], color="tab:orange", ls=ls, lw=1.2, label=f"p{p} = {s[f'p{p}']:.1f}°")
@@ -153,6 +195,8 @@ def main(argv: list[str] | None = None) -> dict[str, object]:
     ap = parser(__doc__, sweep=True)
     ap.add_argument("-n", "--samples", type=int, default=300, help="number of Monte Carlo runs")
     ap.add_argument("--seed", type=int, default=13, help="seed of numpy's default_rng")
+    ap.add_argument("--load-factors", type=float, nargs="*", default=list(LOAD_FACTORS),
+                    help="wheel loads of the soil x load map, in MER mean wheel loads (none: no map)")
     args = ap.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
 
@@ -162,17 +206,32 @@ def main(argv: list[str] | None = None) -> dict[str, object]:
                    scheduler=args.scheduler, progress=not args.no_progress, overwrite=True)
     table["metric.stall_slope_deg"] = stall_slope_deg(table["metric.dpw_slip1"].to_numpy())
     table.attrs.setdefault("units", {})["metric.stall_slope_deg"] = "deg"
-    summary = summarise(table, nominal_deg)
-    paths = {"table": args.out / "03_samples.parquet", "samples": args.out / "03_samples.csv", "summary": args.out / "03_summary.csv",
-             "png": args.out / "03_monte_carlo_stall.png"}
+    summary = summarise(table, nominal_deg, on_slope_stall_deg(nominal))
+    paths = {"table": args.out / "03_samples.parquet", "samples": args.out / "03_samples.csv",
+             "summary": args.out / "03_summary.csv", "png": args.out / "03_monte_carlo_stall.png"}
     table.to_csv(paths["samples"], index=False)
     summary.to_csv(paths["summary"], index=False)
     plot(table, summary, paths["png"])
     print(f"nominal soil: {NOMINAL_SOIL} ({source})")
     print(f"stall slope atan(DP/W at slip 1), MER wheel, model output over chosen spreads (N = {args.samples}):")
     print(summary.to_string(index=False, float_format=lambda x: f"{x:.2f}"))
+    result: dict[str, object] = {"nominal_deg": nominal_deg, "table_df": table, "summary_df": summary}
+    if args.load_factors:
+        paths.update(soil_load=args.out / "03_stall_soil_load.parquet", soil_load_csv=args.out / "03_stall_soil_load.csv",
+                     soil_load_png=args.out / "03_stall_soil_load.png")
+        grid = sw.run(soil_load_spec(tuple(args.load_factors)), out=paths["soil_load"], scheduler=args.scheduler,
+                      progress=not args.no_progress, overwrite=True)
+        grid["metric.stall_slope_deg"] = stall_slope_deg(grid["metric.dpw_slip1"].to_numpy())
+        grid.attrs.setdefault("units", {})["metric.stall_slope_deg"] = "deg"
+        grid.to_csv(paths["soil_load_csv"], index=False)
+        report.sweep_report(grid, paths["soil_load_png"], x="rig.load", y="soil.name", metric="metric.stall_slope_deg",
+                            title="stall slope atan(DP/W at slip 1), MER wheel, library soils (model output)")
+        result["soil_load_df"] = grid
+        stall = grid.pivot(index="soil.name", columns="rig.load", values="metric.stall_slope_deg")
+        print("stall slope [deg] over soil x wheel load [N] (model output; NaN: the soil cannot carry the load):")
+        print(stall.loc[list(dict.fromkeys(grid["soil.name"]))].to_string(float_format=lambda x: f"{x:.1f}"))
     print(f"wrote {', '.join(str(p) for p in paths.values())}")
-    return {**paths, "nominal_deg": nominal_deg, "table": table, "summary": summary}
+    return {**paths, **result}
 
 
 if __name__ == "__main__":
