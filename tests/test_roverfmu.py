@@ -291,3 +291,31 @@ def test_result_metadata_survives_pickling_and_derived_frames_and_is_read_only(r
     assert df[["time", "sinkage"]].attrs["units"]["sinkage"] == "m"
     with pytest.raises(TypeError, match="read-only"):
         df.attrs["units"]["sinkage"] = "mm"
+
+
+def test_one_model_per_thread_each_gets_its_own_fmus_messages():
+    """Two threads, one Model each, failing at once with different loads: each
+    FMUError carries its own instance's message (the log dispatcher routes by
+    the instance's componentEnvironment)."""
+    import threading
+
+    got: dict[float, list[str]] = {}
+
+    def work(load: float) -> None:
+        msgs = got.setdefault(load, [])
+        with roverfmu.Model(RIG) as m:
+            for _ in range(40):
+                try:
+                    m.initialize({"contact.model": "bekker_wong", "soil.name": "snow_us", "rig.load": load})
+                    msgs.append("no error")
+                except roverfmu.FMUError as e:
+                    msgs.append(e.message)
+
+    threads = [threading.Thread(target=work, args=(load,)) for load in (500.0, 700.0)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    for load, msgs in got.items():
+        assert len(msgs) == 40
+        assert all(f"cannot carry a load of {load:g} N" in m and m.count("cannot carry") == 1 for m in msgs), (load, msgs[:3])

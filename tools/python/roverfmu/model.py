@@ -132,18 +132,26 @@ class Model:
         self._unzip = extract(str(p), unzipdir=tempfile.mkdtemp(prefix=f"roverfmu-{self.identifier}-"))
         self._callbacks, self._env, self.messages = _fmi.new_callbacks()
         self._state_box = ["new"]  # shared with the finalizer
-        with _OPEN_LOCK:
-            self._slave = FMU2Slave(
-                guid=md.guid,
-                unzipDirectory=self._unzip,
-                modelIdentifier=self.identifier,
-                instanceName=instance_name or f"{self.identifier}_{self._env}",
-            )
-        fn = _fmi.Functions(self._slave.dll)
-        self._f_setup, self._f_enter, self._f_exit = fn.setup, fn.enter, fn.exit
-        self._f_reset, self._f_step = fn.reset, fn.do_step
-        self._f_set, self._f_get = fn.set, fn.get
-        self._instantiate()
+        self._slave: Any = None
+        try:
+            with _OPEN_LOCK:
+                self._slave = FMU2Slave(
+                    guid=md.guid,
+                    unzipDirectory=self._unzip,
+                    modelIdentifier=self.identifier,
+                    instanceName=instance_name or f"{self.identifier}_{self._env}",
+                )
+            fn = _fmi.Functions(self._slave.dll)
+            self._f_setup, self._f_enter, self._f_exit = fn.setup, fn.enter, fn.exit
+            self._f_reset, self._f_step = fn.reset, fn.do_step
+            self._f_set, self._f_get = fn.set, fn.get
+            self._instantiate()
+        except BaseException:
+            if self._slave is not None:
+                self._slave.freeLibrary()
+            _fmi.forget(self._env)
+            shutil.rmtree(self._unzip, ignore_errors=True)
+            raise
         self._finalizer = weakref.finalize(self, _cleanup, self._slave, self._unzip, self._env, self._state_box)
         self._time: float | None = None
         self._read_cache: dict[tuple[str, ...], Any] = {}
