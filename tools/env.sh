@@ -43,3 +43,15 @@ if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ]; then
   "$VENV/bin/pip" install -q --disable-pip-version-check -r "$ROOT/tests/requirements.txt"
   echo "$want" > "$stamp"
 fi
+# The project's own Python package (tools/python: roverfmu — typed helpers
+# over fmpy, sweeps on Dask, animations and reports), installed editable so
+# the tests and the demo use the working tree; again only when its
+# pyproject.toml changes.
+pkg_stamp="$VENV/.roverfmu.sha"
+pkg_want=$(sha256sum "$ROOT/tools/python/pyproject.toml" | cut -d' ' -f1)
+if [ ! -f "$pkg_stamp" ] || [ "$(cat "$pkg_stamp")" != "$pkg_want" ] \
+   || ! "$VENV/bin/python" -c "import roverfmu" 2>/dev/null; then
+  echo "env: installing the roverfmu package (tools/python)"
+  "$VENV/bin/pip" install -q --disable-pip-version-check -e "$ROOT/tools/python[sweep,viz]"
+  echo "$pkg_want" > "$pkg_stamp"
+fi
