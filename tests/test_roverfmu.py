@@ -222,6 +222,9 @@ def test_fmu_refusals_surface_with_the_fmus_own_message(rig):
                 inputs={"cmd.load": lambda t: 20.0 if t < 0.05 else 1000.0})
     assert e.value.status == "discard" and e.value.function == "fmi2DoStep"
     assert e.value.time == pytest.approx(0.05) and "cannot carry a load of 1000 N" in str(e.value), str(e.value)
+    # a String parameter reaches the FMU (one fmi2SetString) and its refusal too
+    with pytest.raises(roverfmu.FMUError, match="no_such_plugin.so.*not found"):
+        rig.initialize({"contact.model": "plugin", "contact.plugin.path": "no_such_plugin.so"})
     # the instance is usable again: the next run equals a fresh Model's
     a = rig.run(0.05, 0.01, {"contact.model": "pacejka"}, {"cmd.slip": 0.1}, OUTS)
     with roverfmu.Model(RIG) as fresh:
