@@ -109,11 +109,15 @@ def test_swap_contact_models_reproduces_each_law_and_the_rover_agrees_with_the_r
     assert abs(dpw_at_rover_slip) < 0.002
 
 
-def test_soil_sweep_on_a_local_dask_cluster_equals_direct_runs_and_keeps_the_failed_soil(tmp_path):
-    """02 on a LocalCluster: one row per soil x slip; a row equals a raw fmpy
-    run of the rig (1e-12); snow under the MER wheel's load fails at
+def test_soil_sweep_equals_direct_runs_and_keeps_the_failed_soil(tmp_path):
+    """02 (in process, `--scheduler serial`: a LocalCluster's start costs ~30 s
+    on the loaded CI machine; the same sweep on a LocalCluster and on a
+    scheduler with two worker processes is compared with raw fmpy in
+    tests/test_sweep.py): one row per soil x slip; a row equals a raw fmpy run
+    of the rig (1e-12); snow under the MER wheel's load fails at
     initialization and is kept as error rows carrying the FMU's message."""
-    out = load("02_soil_sweep.py").main(["--out", str(tmp_path), "--slips", "3", "--no-progress"])
+    out = load("02_soil_sweep.py").main(["--out", str(tmp_path), "--slips", "3", "--scheduler", "serial",
+                                         "--no-progress"])
     table = pd.read_parquet(out["table"])
     soils = {k: v for k, v in items(RIG, "Soil").items() if k != "custom"}
     assert len(soils) == 16
@@ -129,7 +133,8 @@ def test_soil_sweep_on_a_local_dask_cluster_equals_direct_runs_and_keeps_the_fai
     assert snow["message"].str.contains("cannot carry a load").all()
     ok = table[table["soil.name"] != "snow_us"]
     assert (ok["status"] == "ok").all() and ok["metric.dpw"].notna().all()
-    assert out["map"].exists() and out["curves"].exists()
+    assert out["map"].exists() and out["report"].exists() and out["curves"].exists()
+    assert "snow_us" in out["report"].read_text(), "the HTML report lists the failed runs"
 
 
 def linearised_stall_sd(module, nominal: dict[str, float]) -> tuple[float, float]:

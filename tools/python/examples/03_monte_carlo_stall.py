@@ -205,7 +205,7 @@ def main(argv: list[str] | None = None) -> dict[str, object]:
     table = sw.run(monte_carlo_spec(nominal, args.samples, args.seed), out=args.out / "03_samples.parquet",
                    scheduler=args.scheduler, progress=not args.no_progress, overwrite=True)
     table["metric.stall_slope_deg"] = stall_slope_deg(table["metric.dpw_slip1"].to_numpy())
-    table.attrs.setdefault("units", {})["metric.stall_slope_deg"] = "deg"
+    table.attrs["units"] = {**table.attrs.get("units", {}), "metric.stall_slope_deg": "deg"}
     summary = summarise(table, nominal_deg, on_slope_stall_deg(nominal))
     paths = {"table": args.out / "03_samples.parquet", "samples": args.out / "03_samples.csv",
              "summary": args.out / "03_summary.csv", "png": args.out / "03_monte_carlo_stall.png"}
@@ -222,7 +222,7 @@ def main(argv: list[str] | None = None) -> dict[str, object]:
         grid = sw.run(soil_load_spec(tuple(args.load_factors)), out=paths["soil_load"], scheduler=args.scheduler,
                       progress=not args.no_progress, overwrite=True)
         grid["metric.stall_slope_deg"] = stall_slope_deg(grid["metric.dpw_slip1"].to_numpy())
-        grid.attrs.setdefault("units", {})["metric.stall_slope_deg"] = "deg"
+        grid.attrs["units"] = {**grid.attrs.get("units", {}), "metric.stall_slope_deg": "deg"}
         grid.to_csv(paths["soil_load_csv"], index=False)
         report.sweep_report(grid, paths["soil_load_png"], x="rig.load", y="soil.name", metric="metric.stall_slope_deg",
                             title="stall slope atan(DP/W at slip 1), MER wheel, library soils (model output)")
