@@ -90,7 +90,9 @@ def test_a_drawn_frame_puts_wheels_links_arrows_and_sinkage_where_the_outputs_sa
                 assert (xs[end], zs[end]) == pytest.approx((r[f"wheel.{side}_{wheel}.centre_x"], r[f"wheel.{side}_{wheel}.centre_z"]), abs=1e-9)
 
 
-def test_a_result_csv_draws_like_the_dataframe(rover_run, tmp_path):
+def test_a_result_csv_and_an_fmpy_result_draw_like_the_dataframe(rover_run, tmp_path):
+    from fmpy import simulate_fmu
+
     path = tmp_path / "run.csv"
     rover_run.to_csv(path)  # with the index column, as pandas writes by default
     a = RoverScene(rover_run, fmu=fmu_path("rover_mer"))
@@ -100,6 +102,16 @@ def test_a_result_csv_draws_like_the_dataframe(rover_run, tmp_path):
     for w in WHEELS:
         assert b.wheel_side[w].center == pytest.approx(a.wheel_side[w].center, abs=1e-12)
     assert b.ax_side.get_ylabel() == "z (m)"  # units from the FMU when the CSV carries none
+    # fmpy's structured array (the same run, 0.2 s): the same wheel centres at t = 0.2 s
+    params = {"contact.model": 4, "soil.name": 12, "terrain.profile": 4, "terrain.side": 2,
+              "terrain.x": RUN["terrain.x"], "terrain.height": RUN["terrain.height"], "cmd.speed.all": 3.0}
+    arr = simulate_fmu(str(fmu_path("rover_mer")), stop_time=0.2, step_size=STEP, output_interval=STEP,
+                       start_values=params)
+    c = RoverScene(arr, fmu=fmu_path("rover_mer"))
+    c.draw(len(arr) - 1)
+    a.draw(10)
+    for w in WHEELS:
+        assert c.wheel_side[w].center == pytest.approx(a.wheel_side[w].center, abs=1e-9)
 
 
 def test_gif_has_the_expected_frames(rover_run, tmp_path):
