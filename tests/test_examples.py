@@ -191,7 +191,9 @@ def test_monte_carlo_nominal_stall_equals_a_direct_evaluation_and_the_spread_the
     assert out["png"].exists()
 
     # the on-slope variant: a fixed point of tan(theta) = DP/N at N = W cos(theta), checked by raw fmpy
-    on_slope = pd.read_csv(out["summary"]).set_index("statistic")["stall_slope_deg"]["nominal, on-slope load W cos(theta)"]
+    summary = pd.read_csv(out["summary"]).set_index("statistic")
+    assert summary.loc["nominal, on-slope load W cos(theta)", "unit"] == "deg"
+    on_slope = float(summary.loc["nominal, on-slope load W cos(theta)", "value"])
     _, _, wheel_load = mer_wheel_direct()
     again = math.degrees(math.atan(rig_direct({"contact.model": 4, "soil.name": lete,
                                                "rig.load": wheel_load * math.cos(math.radians(on_slope))}, 1.0)))

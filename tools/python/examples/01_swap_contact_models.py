@@ -24,7 +24,7 @@ Every number printed or written is model output.
     python 01_swap_contact_models.py --out /tmp/x --slips 6 --rover-time 2   # quick
 
 Writes `<out>/01_rig_dpw.csv` (one row per law × slip), `<out>/01_rover.csv` (one row per
-law), `<out>/01_swap_contact_models.png`.
+law), `<out>/01_swap_contact_models.png`; each CSV's units in `<csv>.meta.json`.
 """
 from __future__ import annotations
 
@@ -35,7 +35,7 @@ import numpy as np
 import pandas as pd
 
 import roverfmu
-from _cli import parser, pyplot, save
+from _cli import parser, pyplot, save, with_units, write_csv
 from _wheel import SLIP, mer_wheel, rig_point
 
 CONTACT_MODELS = ("coulomb", "pacejka", "yoshida", "bekker_wong")
@@ -139,18 +139,18 @@ def main(argv: list[str] | None = None) -> dict[str, Path]:
     curves = rig_curves(args.soil, slips)
     table = curves[curves[SLIP].isin(TABLE_SLIPS)].pivot(index=SLIP, columns="contact.model",
                                                                 values="drawbar_pull_coefficient")
-    print("DP/W of the MER wheel on the rig (model output):")
+    print("DP/W [1] of the MER wheel on the rig (model output):")
     print(table[list(CONTACT_MODELS)].to_string(float_format=lambda x: f"{x:.4f}"))
     paths = {"rig": args.out / "01_rig_dpw.csv", "png": args.out / "01_swap_contact_models.png"}
-    curves.to_csv(paths["rig"], index=False)
+    write_csv(curves, paths["rig"])
 
     series: dict[str, pd.DataFrame] = {}
     if args.rover_time > 0:
         rover, series = rover_runs(args.soil, args.rover_time)
         print(f"\nrover_mer, flat ground, {ROVER_WHEEL_SPEED:g} rad/s per wheel, {args.rover_time:g} s (model output):")
-        print(rover.to_string(index=False, float_format=lambda x: f"{x:.4f}"))
+        print(with_units(rover).to_string(index=False, float_format=lambda x: f"{x:.4f}"))
         paths["rover"] = args.out / "01_rover.csv"
-        rover.to_csv(paths["rover"], index=False)
+        write_csv(rover, paths["rover"])
     plot(curves, series, args.soil, paths["png"])
     print(f"\nwrote {', '.join(str(p) for p in paths.values())}")
     return paths

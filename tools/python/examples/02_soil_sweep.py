@@ -22,7 +22,8 @@ Writes `<out>/02_soil_sweep.parquet` (the sweep table: one row per run, columns 
 metadata), `<out>/02_soil_sweep.csv` (same rows), the sweep report of
 `roverfmu.report.sweep_report` — the map of DP/W over soil × slip, failed runs hatched —
 as `<out>/02_dpw_soil_slip.png` and `.html` (the page also lists the failed runs), and
-`<out>/02_dpw_curves.png` (one curve per soil). Everything is model output.
+`<out>/02_dpw_curves.png` (one curve per soil); the CSV's units in `<csv>.meta.json`.
+Everything is model output.
 """
 from __future__ import annotations
 
@@ -34,7 +35,7 @@ import pandas as pd
 
 from roverfmu import report
 from roverfmu import sweep as sw
-from _cli import parser, pyplot, save
+from _cli import parser, pyplot, save, write_csv
 from _wheel import REFERENCE_SPEED, SLIP, mer_wheel
 
 
@@ -92,7 +93,7 @@ def main(argv: list[str] | None = None) -> dict[str, object]:
              "curves": args.out / "02_dpw_curves.png"}
     table = sw.run(spec, out=paths["table"], scheduler=args.scheduler, progress=not args.no_progress,
                    overwrite=True)
-    table.to_csv(paths["csv"], index=False)
+    write_csv(table, paths["csv"])
     write_reports(table, paths["map"], paths["report"])
     plot_curves(table, paths["curves"])
 
@@ -104,7 +105,7 @@ def main(argv: list[str] | None = None) -> dict[str, object]:
     at = [s for s in (0.2, 0.5, 1.0) if np.isclose(m.columns.to_numpy(dtype=float), s).any()]
     if at:
         cols = [m.columns[np.isclose(m.columns.to_numpy(dtype=float), s)][0] for s in at]
-        print("DP/W at slip " + " / ".join(f"{s:g}" for s in at) + ":")
+        print("DP/W [1] at slip " + " / ".join(f"{s:g}" for s in at) + ":")
         print(m[cols].to_string(float_format=lambda x: f"{x:.3f}"))
     print(f"wrote {', '.join(str(p) for p in paths.values())}")
     return {**paths, "table_df": table}

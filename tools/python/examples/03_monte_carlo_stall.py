@@ -42,7 +42,8 @@ A sampled soil the FMU refuses is a row with status `error` and the FMU's messag
 Writes `<out>/03_samples.parquet` and `.csv` (the sweep table, one row per run: `run`,
 `status`, `message`, the fixed and sampled `soil.*`, `metric.dpw_slip1`, and
 `metric.stall_slope_deg` added here), `<out>/03_summary.csv` (nominal and percentiles) and
-`<out>/03_monte_carlo_stall.png` (histogram with percentiles). All numbers are model
+`<out>/03_monte_carlo_stall.png` (histogram with percentiles); each CSV's units in
+`<csv>.meta.json`. All numbers are model
 output over chosen input distributions.
 
 **Stall slope over soil × load.** A second sweep (unless `--load-factors` is given
@@ -67,7 +68,7 @@ import pandas as pd
 import roverfmu
 from roverfmu import report
 from roverfmu import sweep as sw
-from _cli import parser, pyplot, save
+from _cli import parser, pyplot, save, write_csv
 from _wheel import REFERENCE_SPEED, SLIP, mer_wheel, rig_point
 
 REPO = Path(__file__).resolve().parents[3]
@@ -163,18 +164,19 @@ def soil_load_spec(load_factors: tuple[float, ...]) -> sw.Spec:
 def summarise(table: pd.DataFrame, nominal_deg: float, on_slope_deg: float) -> pd.DataFrame:
     """Nominal value, mean, sd and percentiles of the stall slope over the ok runs."""
     ok = table.loc[table["status"] == "ok", "metric.stall_slope_deg"].to_numpy()
-    rows = [(NOMINAL_ROW, nominal_deg), ("nominal, on-slope load W cos(theta)", on_slope_deg),
-            ("runs ok", float(ok.size)),
-            ("runs failed", float((table["status"] != "ok").sum())), ("mean", float(ok.mean())),
-            ("sd", float(ok.std(ddof=1)) if ok.size > 1 else float("nan")),
-            ("min", float(ok.min())), ("max", float(ok.max()))]
-    rows += [(f"p{p}", float(np.percentile(ok, p))) for p in PERCENTILES]
-    return pd.DataFrame(rows, columns=["statistic", "stall_slope_deg"])
+    deg = [(NOMINAL_ROW, nominal_deg), ("nominal, on-slope load W cos(theta)", on_slope_deg),
+           ("mean", float(ok.mean())), ("sd", float(ok.std(ddof=1)) if ok.size > 1 else float("nan")),
+           ("min", float(ok.min())), ("max", float(ok.max()))]
+    deg += [(f"p{p}", float(np.percentile(ok, p))) for p in PERCENTILES]
+    rows = [(name, value, "deg") for name, value in deg]
+    rows += [("runs ok", ok.size, "1"), ("runs failed", int((table["status"] != "ok").sum()), "1")]
+    summary = pd.DataFrame(rows, columns=["statistic", "value", "unit"])
+    return summary
 
 
 def plot(table: pd.DataFrame, summary: pd.DataFrame, path: Path) -> None:
     plt = pyplot()
-    s = dict(zip(summary["statistic"], summary["stall_slope_deg"]))
+    s = dict(zip(summary["statistic"], summary["value"]))
     nominal = s[NOMINAL_ROW]
     ok = table.loc[table["status"] == "ok", "metric.stall_slope_deg"]
     fig, ax = plt.subplots(figsize=(7.0, 4.5))
@@ -209,12 +211,12 @@ def main(argv: list[str] | None = None) -> dict[str, object]:
     summary = summarise(table, nominal_deg, on_slope_stall_deg(nominal))
     paths = {"table": args.out / "03_samples.parquet", "samples": args.out / "03_samples.csv",
              "summary": args.out / "03_summary.csv", "png": args.out / "03_monte_carlo_stall.png"}
-    table.to_csv(paths["samples"], index=False)
-    summary.to_csv(paths["summary"], index=False)
+    write_csv(table, paths["samples"])
+    write_csv(summary, paths["summary"])
     plot(table, summary, paths["png"])
     print(f"nominal soil: {NOMINAL_SOIL} ({source})")
     print(f"stall slope atan(DP/W at slip 1), MER wheel, model output over chosen spreads (N = {args.samples}):")
-    print(summary.to_string(index=False, float_format=lambda x: f"{x:.2f}"))
+    print(summary.to_string(index=False, formatters={"value": lambda x: f"{x:.2f}" if x % 1 else f"{x:.0f}"}))
     result: dict[str, object] = {"nominal_deg": nominal_deg, "table_df": table, "summary_df": summary}
     if args.load_factors:
         paths.update(soil_load=args.out / "03_stall_soil_load.parquet", soil_load_csv=args.out / "03_stall_soil_load.csv",
@@ -223,7 +225,7 @@ def main(argv: list[str] | None = None) -> dict[str, object]:
                       progress=not args.no_progress, overwrite=True)
         grid["metric.stall_slope_deg"] = stall_slope_deg(grid["metric.dpw_slip1"].to_numpy())
         grid.attrs["units"] = {**grid.attrs.get("units", {}), "metric.stall_slope_deg": "deg"}
-        grid.to_csv(paths["soil_load_csv"], index=False)
+        write_csv(grid, paths["soil_load_csv"])
         report.sweep_report(grid, paths["soil_load_png"], x="rig.load", y="soil.name", metric="metric.stall_slope_deg",
                             title="stall slope atan(DP/W at slip 1), MER wheel, library soils (model output)")
         result["soil_load_df"] = grid

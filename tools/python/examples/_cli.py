@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import argparse
+import json
 from pathlib import Path
 from typing import Any
 
@@ -34,3 +35,16 @@ def save(fig: Any, path: Path) -> None:
     import matplotlib.pyplot as plt
 
     plt.close(fig)
+
+
+def write_csv(df: Any, path: Path) -> None:
+    """A table as CSV, its units (``df.attrs["units"]``) beside it in ``<path>.meta.json``
+    (the convention of roverfmu.sweep's CSV tables, read back by ``sweep.read_table``)."""
+    df.to_csv(path, index=False)
+    Path(str(path) + ".meta.json").write_text(json.dumps({"units": dict(df.attrs.get("units", {}))}, indent=1))
+
+
+def with_units(df: Any) -> Any:
+    """The table with its columns labelled ``name [unit]`` (for printing)."""
+    units = df.attrs.get("units", {})
+    return df.rename(columns={c: f"{c} [{units[c]}]" for c in df.columns if units.get(c)})
