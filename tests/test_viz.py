@@ -114,6 +114,25 @@ def test_a_result_csv_and_an_fmpy_result_draw_like_the_dataframe(rover_run, tmp_
         assert c.wheel_side[w].center == pytest.approx(a.wheel_side[w].center, abs=1e-9)
 
 
+def test_top_view_turns_the_corner_wheels_by_the_steering_the_run_gave():
+    steer = {"cmd.steer.left_front": 0.3, "cmd.steer.right_front": 0.3,
+             "cmd.steer.left_rear": -0.3, "cmd.steer.right_rear": -0.3}
+    with Model(fmu_path("rover_mer")) as m:
+        df = m.run(1.0, step_size=0.05, inputs={"cmd.speed.all": 3.0, **steer})
+        scene = RoverScene(df, fmu=fmu_path("rover_mer"))
+        i = len(df) - 1
+        scene.draw(i)
+        yaw = df["chassis.yaw"].iloc[i]
+        assert abs(yaw) > 0.01, "precondition: the steered rover turns"
+        for w in WHEELS:
+            xy = scene.wheel_top[w].get_xy()
+            front = 0.5 * (xy[0] + xy[1]) - xy[:4].mean(axis=0)  # from the centre to the leading edge
+            assert math.atan2(front[1], front[0]) == pytest.approx(yaw + steer.get(f"cmd.steer.{w}", 0.0), abs=1e-12)
+        swing = m.run(0.1, step_size=0.05, inputs={"cmd.steer.left_front": lambda t: 0.1 * t})
+    with pytest.raises(ValueError, match="cmd.steer.left_front was given as 'function of time'"):
+        RoverScene(swing, fmu=fmu_path("rover_mer"))
+
+
 def test_gif_has_the_expected_frames(rover_run, tmp_path):
     fps = 3.0
     info = animate(rover_run, tmp_path / "run.gif", fmu=fmu_path("rover_mer"), fps=fps, dpi=40,

@@ -25,6 +25,8 @@ class Result:
     df: pd.DataFrame
     units: dict[str, str] = field(default_factory=dict)
     parameters: dict[str, Any] = field(default_factory=dict)
+    #: inputs the run gave (``Model.run``'s ``attrs["inputs"]``: a constant, or a description)
+    inputs: dict[str, Any] = field(default_factory=dict)
     source: str = ""
 
     def unit(self, column: str) -> str:
@@ -67,7 +69,7 @@ def load_result(result: Any, *, fmu: str | os.PathLike[str] | None = None,
     attrs: dict[str, Any] = {}
     if isinstance(result, Result):
         res = result
-        df, attrs = res.df, {"units": res.units, "parameters": res.parameters}
+        df, attrs = res.df, {"units": res.units, "parameters": res.parameters, "inputs": res.inputs}
         source = res.source
     elif isinstance(result, pd.DataFrame):
         df, attrs = result, dict(result.attrs)
@@ -94,4 +96,5 @@ def load_result(result: Any, *, fmu: str | os.PathLike[str] | None = None,
     u.setdefault("time", "s")
     params = dict(attrs.get("parameters") or {})
     params.update(parameters or {})
-    return Result(df=df.reset_index(drop=True), units=u, parameters=params, source=source)
+    return Result(df=df.reset_index(drop=True), units=u, parameters=params,
+                  inputs=dict(attrs.get("inputs") or {}), source=source)

@@ -13,8 +13,9 @@ sinkage, normal, longitudinal and lateral forces.
 * The contact point of a wheel lies on the contact normal at ``r - penetration``
   from its centre; the normal ``n = -sin(a) h + cos(a) z`` follows from the
   seed-000 contact angle ``a = atan2(-n.h, n_z)`` the FMU reports (``h`` the
-  wheel heading, taken as the chassis heading: steering is an input, not an
-  output). Normal force arrows point along ``n``, the longitudinal (traction)
+  wheel heading: chassis yaw plus the wheel's steering angle, which is an input
+  of the FMU: a ``cmd.steer.*`` column of the result or a constant the run
+  gave, else 0). Normal force arrows point along ``n``, the longitudinal (traction)
   force along the ground tangent ``t = cos(a) h + sin(a) z`` (side view); the
   top view shows longitudinal + lateral forces.
 * Sinkage: the soil surface (at ``sinkage`` above the wheel bottom, along the
@@ -104,14 +105,36 @@ class TerrainLine:
     touched: bool = False
 
 
+def steering(result: Result) -> dict[str, np.ndarray]:
+    """Per wheel, its steering angle (rad) per row: a ``cmd.steer.<wheel>`` column of the
+    result, else a constant the run gave (``Model.run``'s ``attrs["inputs"]``), else 0
+    (steering is an input of the rover FMUs, not an output)."""
+    df = result.df
+    given = result.inputs
+    out = {}
+    for w in WHEELS:
+        name = f"cmd.steer.{w}"
+        if name in df.columns:
+            out[w] = df[name].to_numpy(float)
+            continue
+        try:
+            value = float(given.get(name, 0.0))
+        except (TypeError, ValueError):
+            raise ValueError(f"animate: {name} was given as {given[name]!r}: record it as a column of the result "
+                             "to draw the steering") from None
+        out[w] = np.full(len(df), value)
+    return out
+
+
 def contact_points(result: Result, g: RoverGeometry) -> dict[str, np.ndarray]:
     """Per wheel, the contact point (x, y, z) per row (NaN out of contact), from
     the centre, the contact angle and the penetration (module docstring)."""
     df = result.df
     yaw = df["chassis.yaw"].to_numpy(float)
-    hx, hy = np.cos(yaw), np.sin(yaw)
+    steer = steering(result)
     out = {}
     for w in WHEELS:
+        hx, hy = np.cos(yaw + steer[w]), np.sin(yaw + steer[w])
         a = df[f"wheel.{w}.contact_angle"].to_numpy(float)
         d = g.wheel_radius - df[f"wheel.{w}.penetration"].to_numpy(float)
         x = df[f"wheel.{w}.centre_x"].to_numpy(float) + d * np.sin(a) * hx
@@ -193,6 +216,7 @@ class RoverScene:
             raise ValueError(f"animate: the result lacks the rover outputs {missing} "
                              "(record all outputs, or at least the chassis pose, rocker/bogie angles and wheel.* outputs)")
         self.terrain = terrain_line(self.result, g, terrain, fmu)
+        self.steer = steering(self.result)
         self.contacts = contact_points(self.result, g)
         nmax = max(float(np.nanmax(np.abs(df[f"wheel.{w}.normal_force"].to_numpy(float)))) for w in WHEELS)
         reach = 0.5 * (g.l1 + g.lb)
@@ -288,11 +312,12 @@ class RoverScene:
             self.rocker_top[side].set_data([end[0], piv[0], bp[0]], [end[1], piv[1], bp[1]])
             self.bogie_top[side].set_data([bog[0][0], bp[0], bog[1][0]], [bog[0][1], bp[1], bog[1][1]])
         yaw = float(r["chassis.yaw"])
-        h = np.array([math.cos(yaw), math.sin(yaw)])
-        lat = np.array([-h[1], h[0]])
         offs, nvec, tvec, topo, topv = [], [], [], [], []
         sink_text = []
         for k, w in enumerate(WHEELS):
+            heading = yaw + float(self.steer[w][int(i)])
+            h = np.array([math.cos(heading), math.sin(heading)])
+            lat = np.array([-h[1], h[0]])
             c = np.array([float(r[f"wheel.{w}.centre_{a}"]) for a in "xyz"])
             self.wheel_side[w].center = (c[0], c[2])
             hl, hw = g.wheel_radius, 0.5 * g.wheel_width
