@@ -224,47 +224,52 @@ travel = {{ output = "carriage_travel", stat = "max" }}
         sw.run(other, out, scheduler="serial", progress=False)
 
 
-def _cli_cluster(tmp_path: Path, n_workers: int):
-    """A dask scheduler and n single-thread workers, each its own process
-    (distributed's command line), sharing a scheduler file."""
-    sched_file = tmp_path / "scheduler.json"
+@pytest.fixture(scope="module")
+def cli_cluster(tmp_path_factory):
+    """A dask scheduler and two single-thread workers, each its own process
+    (distributed's command line, as on a real cluster), sharing a scheduler file.
+    Yields the scheduler address."""
+    from distributed import Client
+
+    sched_file = tmp_path_factory.mktemp("cluster") / "scheduler.json"
     dask = Path(sys.executable).with_name("dask")
     procs = [subprocess.Popen([str(dask), "scheduler", "--port", "0", "--no-dashboard",
                                "--scheduler-file", str(sched_file)],
                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
-    deadline = time.monotonic() + 60
-    while not sched_file.exists() and time.monotonic() < deadline:
-        time.sleep(0.05)
-    for _ in range(n_workers):
-        procs.append(subprocess.Popen([str(dask), "worker", "--scheduler-file", str(sched_file), "--nworkers", "1",
-                                       "--nthreads", "1", "--no-dashboard"],
-                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
-    return procs, json.loads(sched_file.read_text())["address"]
-
-
-def test_scheduler_and_two_worker_processes_give_the_same_table(local_table, tmp_path):
-    from distributed import Client
-
-    procs, address = _cli_cluster(tmp_path, 2)
     try:
+        deadline = time.monotonic() + 60
+        while not sched_file.exists() and time.monotonic() < deadline:
+            time.sleep(0.05)
+        for _ in range(2):
+            procs.append(subprocess.Popen([str(dask), "worker", "--scheduler-file", str(sched_file),
+                                           "--nworkers", "1", "--nthreads", "1", "--no-dashboard"],
+                                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+        address = json.loads(sched_file.read_text())["address"]
         with Client(address, timeout=60) as client:
             client.wait_for_workers(2, timeout=60)
-            table = sw.run(map_spec(), tmp_path / "cluster.parquet", scheduler=address, chunk_size=2,
-                           progress=False)
-            counts = client.run(lambda: (sw.MODELS_CREATED, sw.RUNS_DONE))
+        yield address
     finally:
         for p in procs[::-1]:
             p.terminate()
         for p in procs:
             p.wait(timeout=30)
+
+
+def test_scheduler_and_two_worker_processes_give_the_same_table(local_table, cli_cluster, tmp_path):
+    from distributed import Client
+
+    table = sw.run(map_spec(), tmp_path / "cluster.parquet", scheduler=cli_cluster, chunk_size=2, progress=False)
     pd.testing.assert_frame_equal(table, local_table)
+    assert table.attrs["workers"] == 2
+    with Client(cli_cluster) as client:
+        counts = client.run(lambda: (sw.MODELS_CREATED, sw.RUNS_DONE))
     assert len(counts) == 2
     # both workers ran runs; each opened the FMU once and reset it between its runs
     assert all(n_models == 1 and n_runs > 0 for n_models, n_runs in counts.values()), counts
     assert sum(n for _, n in counts.values()) == len(SOILS) * len(SLIPS)
 
 
-def test_a_worker_that_dies_has_its_chunk_run_again(tmp_path):
+def test_a_worker_that_dies_has_its_chunk_run_again(tmp_path, cli_cluster):
     """A metric that kills its worker process the first time it runs (marker
     file): the nanny restarts the worker, Dask re-runs the chunk, no row is lost."""
     marker = tmp_path / "crashed"
@@ -277,7 +282,7 @@ def test_a_worker_that_dies_has_its_chunk_run_again(tmp_path):
 
     spec = map_spec()
     spec.metrics = {"dpw": sw.Final("drawbar_pull_coefficient"), "again": sw.Func(crash_once, unit="1")}
-    table = sw.run(spec, n_workers=2, chunk_size=5, progress=False)
+    table = sw.run(spec, scheduler=cli_cluster, chunk_size=5, progress=False)
     assert marker.exists()
     ok = table[table["status"] == "ok"]
     assert len(table) == len(SOILS) * len(SLIPS) and len(ok) == len(table) - len(SLIPS)

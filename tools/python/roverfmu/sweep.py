@@ -415,11 +415,12 @@ def _jsonable(x: Any) -> Any:
     return x
 
 
-def _variables(fmu: str) -> dict[str, Variable]:
-    """The FMU's variables, read the way Model reads them (no instance on the client)."""
+def _variables(fmu: str) -> tuple[dict[str, Variable], str]:
+    """The FMU's variables, read the way Model reads them (no instance on the client), and its GUID."""
     from fmpy import read_model_description
 
-    return read_variables(read_model_description(fmu, validate=False))
+    md = read_model_description(fmu, validate=False)
+    return read_variables(md), md.guid
 
 
 def _items(var: Variable) -> dict[str, int]:
@@ -479,7 +480,7 @@ def _metrics(spec: Spec, variables: Mapping[str, Any]) -> dict[str, Metric]:
 
 def _plan(spec: Spec) -> _Plan:
     fmu = str(spec.fmu) if Path(str(spec.fmu)).suffix == ".fmu" else str(product_fmu(str(spec.fmu)))
-    variables = _variables(fmu)
+    variables, guid = _variables(fmu)
     samples = spec.samples.draw() if spec.samples else {}
     names = list(spec.fixed) + list(spec.grid) + list(samples)
     for name in names:
@@ -506,13 +507,25 @@ def _plan(spec: Spec) -> _Plan:
         list(spec.scenarios.items()) if spec.scenarios else [(None, {})]
     )
     runs: list[_Run] = []
+    cells: dict[tuple[str, Any, Any], Any] = {}  # grid and fixed values repeat: one check each
+
+    def cell(name: str, value: Any) -> Any:
+        try:
+            key = (name, value, type(value))
+            hash(key)
+        except TypeError:
+            key = (name, repr(value), None)
+        if key not in cells:
+            cells[key] = _cell(variables[name], value)
+        return cells[key]
+
     for sc_name, inputs in scenarios:
         for point in itertools.product(*grid.values()):
             for k in range(n_samples):
                 values = dict(spec.fixed)
                 values.update(zip(grid, point))
                 values.update({n: v[k] for n, v in samples.items()})
-                row = {n: _cell(variables[n], v) for n, v in values.items()}
+                row = {n: cell(n, v) for n, v in values.items()}
                 runs.append(_Run(len(runs), sc_name, values, dict(inputs), row))
     columns = ["run", "status", "message"] + (["scenario"] if spec.scenarios else []) + names
     columns += [f"metric.{m}" for m in metrics]
@@ -537,10 +550,9 @@ def _plan(spec: Spec) -> _Plan:
         "start_time": spec.start_time,
         "metrics": {m: metric.describe() for m, metric in metrics.items()},
     }
-    digest_src = json.dumps(
-        {"spec": spec_json, "runs": [[r.run, r.scenario, _jsonable(r.values)] for r in runs]},
-        sort_keys=True, default=repr,
-    )
+    # the spec, the FMU's GUID and every run's table cells (the drawn samples included)
+    digest_src = json.dumps({"spec": spec_json, "guid": guid}, sort_keys=True, default=repr)
+    digest_src += repr([(r.run, r.scenario, sorted(r.row.items())) for r in runs])
     digest = hashlib.sha256(digest_src.encode()).hexdigest()[:16]
     return _Plan(fmu, spec, runs, columns, units, metrics, spec_json, digest)
 
@@ -734,7 +746,7 @@ def _one(job: _Job, model: Model, values: dict[str, Any], inputs: dict[str, Any]
     return "ok", "", vals, frame if job.timeseries else None
 
 
-def _run_chunk(job: _Job, chunk: list[tuple[int, dict[str, Any], dict[str, Any]]]) -> list[tuple[Any, ...]]:
+def _run_chunk(job: _Job, chunk: _Chunk) -> list[tuple[Any, ...]]:
     """Runs of one task on a worker: [(run, status, message, metric values, frame or None)].
     The worker's cached Model resets its instance at the start of every run (after a
     failed run too: Model replaces an instance that cannot reset)."""
@@ -742,7 +754,7 @@ def _run_chunk(job: _Job, chunk: list[tuple[int, dict[str, Any], dict[str, Any]]
     funcs = {n: m.resolve() for n, m in job.metrics.items() if isinstance(m, Func)}
     model = _model(job.fmu)
     RUNS_DONE += len(chunk)
-    return [(run_id, *_one(job, model, values, inputs, funcs)) for run_id, values, inputs in chunk]
+    return [(run_id, *_one(job, model, values, inputs, funcs)) for run_id, values, inputs in chunk.items]
 
 
 # ---------------------------------------------------------------------------
@@ -821,22 +833,27 @@ def _done(out: Path, plan: _Plan, overwrite: bool) -> pd.DataFrame | None:
 
 
 def _rows(plan: _Plan, results: list[tuple[Any, ...]]) -> pd.DataFrame:
+    """Table rows of results [(run, status, message, metric values, _)], column by column."""
+    ids = [r[0] for r in results]
+    runs = [plan.runs[i] for i in ids]
+    cols: dict[str, Any] = {
+        "run": np.array(ids, dtype=np.int64),
+        "status": [r[1] for r in results],
+        "message": [r[2] for r in results],
+    }
+    if "scenario" in plan.columns:
+        cols["scenario"] = [r.scenario for r in runs]
+    names = [c for c in plan.columns[len(cols):] if not c.startswith("metric.")]
+    for n in names:
+        cols[n] = [r.row[n] for r in runs]
     n_metrics = len(plan.metrics)
-    recs = []
-    for run_id, status, message, vals, _ in results:
-        r = plan.runs[run_id]
-        rec: dict[str, Any] = {"run": run_id, "status": status, "message": message}
-        if "scenario" in plan.columns:
-            rec["scenario"] = r.scenario
-        rec.update(r.row)
-        metric_vals = vals if len(vals) == n_metrics else [math.nan] * n_metrics
-        rec.update({f"metric.{m}": v for m, v in zip(plan.metrics, metric_vals)})
-        recs.append(rec)
-    df = pd.DataFrame.from_records(recs, columns=plan.columns)
-    df["run"] = df["run"].astype("int64")
-    for m in plan.metrics:
-        df[f"metric.{m}"] = df[f"metric.{m}"].astype("float64")
-    return df
+    vals = np.full((len(results), n_metrics), np.nan)
+    for k, r in enumerate(results):
+        if len(r[3]) == n_metrics:
+            vals[k] = r[3]
+    for j, m in enumerate(plan.metrics):
+        cols[f"metric.{m}"] = vals[:, j]
+    return pd.DataFrame(cols, columns=plan.columns)
 
 
 # ---------------------------------------------------------------------------
@@ -844,9 +861,22 @@ def _rows(plan: _Plan, results: list[tuple[Any, ...]]) -> pd.DataFrame:
 # ---------------------------------------------------------------------------
 
 
-def _chunks(todo: list[_Run], size: int) -> list[list[tuple[int, dict[str, Any], dict[str, Any]]]]:
+class _Chunk:
+    """The runs of one task. An opaque object: Dask walks lists and dicts given
+    to a task looking for futures (20 000 calls for 2000 runs), not this."""
+
+    __slots__ = ("items",)
+
+    def __init__(self, items: list[tuple[int, dict[str, Any], dict[str, Any]]]):
+        self.items = items
+
+    def __len__(self) -> int:
+        return len(self.items)
+
+
+def _chunks(todo: list[_Run], size: int) -> list[_Chunk]:
     items = [(r.run, r.values, r.inputs) for r in todo]
-    return [items[i:i + size] for i in range(0, len(items), size)]
+    return [_Chunk(items[i:i + size]) for i in range(0, len(items), size)]
 
 
 def _serial(job: _Job, chunks: list[Any]) -> Iterable[list[tuple[Any, ...]]]:
@@ -869,12 +899,13 @@ def _dask(client: Any, job: _Job, chunks: list[Any]) -> Iterable[list[tuple[Any,
             yield fut.result()
         except KilledWorker as e:
             if len(chunk) > 1:
-                for item in chunk:
-                    f = client.submit(_run_chunk, job_f, [item], pure=False)
-                    futures[f] = [item]
+                for item in chunk.items:
+                    one = _Chunk([item])
+                    f = client.submit(_run_chunk, job_f, one, pure=False)
+                    futures[f] = one
                     ac.add(f)
             else:
-                yield [(chunk[0][0], "error", f"the worker process died running this run ({e})", [], None)]
+                yield [(chunk.items[0][0], "error", f"the worker process died running this run ({e})", [], None)]
 
 
 def run(
@@ -931,7 +962,7 @@ def run(
     workers = 1 if scheduler == "serial" else max(1, len(client.scheduler_info()["workers"])) if todo else 1
     size = chunk_size or max(1, min(500, math.ceil(len(todo) / (8 * workers))))
     chunks = _chunks(todo, size)
-    new: list[pd.DataFrame] = []
+    collected: list[tuple[Any, ...]] = []
     bar = None
     if progress and todo:
         from tqdm.auto import tqdm
@@ -940,16 +971,15 @@ def run(
     try:
         stream = _serial(job, chunks) if scheduler == "serial" else _dask(client, job, chunks)
         for results in stream:
-            rows = _rows(plan, results)
-            if parts is not None:
-                _write(rows, parts / f"runs-{int(rows['run'].min()):08d}.parquet", meta)
+            if parts is not None:  # this chunk is safe on disk before the next one is waited for
+                _write(_rows(plan, results), parts / f"runs-{min(r[0] for r in results):08d}.parquet", meta)
             if ts_dir is not None:
                 for run_id, _, _, _, frame in results:
                     if frame is not None:
                         frame.to_parquet(ts_dir / f"run-{run_id}.parquet")
-            new.append(rows)
+            collected.extend((r[0], r[1], r[2], r[3], None) for r in results)
             if bar is not None:
-                bar.update(len(rows))
+                bar.update(len(results))
     finally:
         if bar is not None:
             bar.close()
@@ -957,8 +987,8 @@ def run(
             own_client.close()
         if own_cluster is not None:
             own_cluster.close()
-    frames = ([done] if done is not None else []) + new
-    df = pd.concat(frames, ignore_index=True) if frames else _rows(plan, [])
+    frames = ([done] if done is not None else []) + [_rows(plan, collected)]
+    df = pd.concat(frames, ignore_index=True) if len(frames) > 1 else frames[0]
     df = df[plan.columns].sort_values("run", kind="stable").reset_index(drop=True)
     df.attrs.update(meta)
     df.attrs["workers"] = workers  # Dask workers at the start (1 for "serial")
