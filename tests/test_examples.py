@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import importlib.util
 import math
+import os
+import subprocess
 import sys
 
 import numpy as np
@@ -212,3 +214,19 @@ def test_monte_carlo_nominal_stall_equals_a_direct_evaluation_and_the_spread_the
     snow = grid[grid["soil.name"] == "snow_us"].set_index("rig.load")["status"]
     assert snow.loc[snow.index.min()] == "ok" and snow.loc[snow.index.max()] == "error"
     assert out["soil_load_png"].exists()
+
+
+def test_an_example_runs_as_a_script(tmp_path):
+    """Users run the examples as scripts (`python 03_monte_carlo_stall.py …`): the
+    script's own directory provides `_wheel`/`_cli`, `main(sys.argv[1:])` runs, the
+    exit code is 0 and the table has the requested rows."""
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(
+        [str(ROOT / "tools" / "python"), *filter(None, [os.environ.get("PYTHONPATH")])])}
+    r = subprocess.run([sys.executable, str(EXAMPLES / "03_monte_carlo_stall.py"), "--out", str(tmp_path), "-n", "5",
+                        "--load-factors", "--scheduler", "serial", "--no-progress"],
+                       capture_output=True, text=True, env=env, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert "stall slope" in r.stdout
+    table = pd.read_csv(tmp_path / "03_samples.csv")
+    assert len(table) == 5 and (table["status"] == "ok").all()
+    assert not (tmp_path / "03_stall_soil_load.csv").exists(), "--load-factors with no value: no map"
