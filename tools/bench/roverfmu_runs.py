@@ -30,12 +30,19 @@ Cases:
 Every case's DP/W is compared with simulate_fmu's for the same
 configurations (printed: the largest difference).
 
+Then one longer run, where the per-step cost shows: 1 s of the rig at 1 ms
+steps (1000 steps), Pacejka, cmd.slip ramping 0 -> 0.5 (a table input),
+every output recorded: ``simulate_fmu`` (input as fmpy's structured
+array, linear interpolation as well) against ``Model.run``; both record 1001
+rows; the last DP/W is compared.
+
 usage: .venv/bin/python tools/bench/roverfmu_runs.py [--repeats 5] [--runs 400] [--simulate-runs 20]
 """
 from __future__ import annotations
 
 import argparse
 import shutil
+import statistics
 import sys
 import tempfile
 import time
@@ -197,9 +204,38 @@ def main(argv=None) -> int:
         med = sorted(rates[name])[len(rates[name]) // 2]
         print(f"{name:34s} {peers.summary(rates[name]):>28s} {med / base:15.1f}  {failed[name]:>11d}  {agree[name]}")
     print(f"{args.repeats} repeats, interleaved; runs counted include the failed ones (snow: no equilibrium under 100 N)")
+    long_run(path, numbers, model, args.repeats)
     loop.close()
     model.close()
     return 0
+
+
+def long_run(path: Path, numbers: dict[str, int], model: roverfmu.Model, repeats: int) -> None:
+    import numpy as np
+    from fmpy import simulate_fmu
+
+    h, stop = 0.001, 1.0
+    table = (np.array([0.0, 1.0]), np.array([0.0, 0.5]))
+    signal = np.array(list(zip(*table)), dtype=[("time", np.float64), ("cmd.slip", np.float64)])
+    times: dict[str, list[float]] = {"fmpy.simulate_fmu": [], "roverfmu Model.run": []}
+    last: dict[str, float] = {}
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        r = simulate_fmu(str(path), start_values={"contact.model": numbers["pacejka"]}, input=signal,
+                         stop_time=stop, step_size=h, output_interval=h)
+        times["fmpy.simulate_fmu"].append(time.perf_counter() - t0)
+        last["fmpy.simulate_fmu"] = float(r[DPW][-1])
+        t0 = time.perf_counter()
+        df = model.run(stop, h, {"contact.model": "pacejka"}, {"cmd.slip": table})
+        times["roverfmu Model.run"].append(time.perf_counter() - t0)
+        last["roverfmu Model.run"] = float(df[DPW].iloc[-1])
+        assert len(r) == len(df) == 1001, (len(r), len(df))
+    print(f"\n1 s at 1 ms steps (1000 steps, every output recorded), Pacejka, slip ramp; {repeats} repeats")
+    print(f"{'case':34s} {'ms per run median (min-max)':>28s}  us per step  last DP/W")
+    for name, xs in times.items():
+        ms = [x * 1e3 for x in xs]
+        per_step = statistics.median(ms)  # ms per 1000 steps = us per step
+        print(f"{name:34s} {peers.summary(ms, '{:.1f}'):>28s} {per_step:12.1f}  {last[name]:.15g}")
 
 
 if __name__ == "__main__":
