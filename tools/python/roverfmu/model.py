@@ -532,7 +532,7 @@ class Model:
         rbuf = np.empty((n + 1, 1 + len(real_ns)), dtype=np.float64)
         rbuf[:, 0] = times
         bufs: dict[str, np.ndarray] = {}
-        calls = []
+        calls: list[tuple[Any, Any, int, int, int, str]] = []
         for t, (vr, ns, _) in readers.items():
             if t == "Real":
                 calls.append((self._f_get[t], vr, len(ns), rbuf.ctypes.data + 8, rbuf.strides[0], t))
@@ -552,18 +552,33 @@ class Model:
         m_in = len(varying)
         in_vr = _fmi.vr_array([self.variables[x].value_reference for x in varying])
         in_base = table.ctypes.data
+        in_stride = m_in * 8
         set_real = self._f_set["Real"]
         do_step = self._f_step
+        tl = times.tolist()
+        # the common case, Real outputs only, without the generic reader
+        only_real = len(calls) == 1 and calls[0][5] == "Real" and calls[0][2] > 0
+        get_real: Any = None
+        out_vr: Any = None
+        m_out = out_base = out_stride = 0
+        if only_real:
+            get_real, out_vr, m_out, out_base, out_stride, _ = calls[0]
         for k in range(n):
-            t = float(times[k])
+            t = tl[k]
             if m_in and k > 0:
-                status = set_real(comp, in_vr, m_in, in_base + k * m_in * 8)
+                status = set_real(comp, in_vr, m_in, in_base + k * in_stride)
                 if status > _ST_WARNING:
                     raise self._fail(status, "fmi2SetReal", t)
-            status = do_step(comp, t, float(times[k + 1]) - t, 1)
+            t1 = tl[k + 1]
+            status = do_step(comp, t, t1 - t, 1)
             if status > _ST_WARNING:
                 raise self._fail(status, "fmi2DoStep", t)
-            read(k + 1, float(times[k + 1]))
+            if only_real:
+                status = get_real(comp, out_vr, m_out, out_base + (k + 1) * out_stride)
+                if status > _ST_WARNING:
+                    raise self._fail(status, "fmi2GetReal", t1)
+            else:
+                read(k + 1, t1)
         self._time = float(times[-1])
 
         meta = self._frame_meta(tuple(names))
