@@ -217,16 +217,15 @@ def test_monte_carlo_nominal_stall_equals_a_direct_evaluation_and_the_spread_the
 
 
 def test_an_example_runs_as_a_script(tmp_path):
-    """Users run the examples as scripts (`python 03_monte_carlo_stall.py …`): the
+    """Users run the examples as scripts (`python 01_swap_contact_models.py …`): the
     script's own directory provides `_wheel`/`_cli`, `main(sys.argv[1:])` runs, the
     exit code is 0 and the table has the requested rows."""
     env = {**os.environ, "PYTHONPATH": os.pathsep.join(
         [str(ROOT / "tools" / "python"), *filter(None, [os.environ.get("PYTHONPATH")])])}
-    r = subprocess.run([sys.executable, str(EXAMPLES / "03_monte_carlo_stall.py"), "--out", str(tmp_path), "-n", "5",
-                        "--load-factors", "--scheduler", "serial", "--no-progress"],
-                       capture_output=True, text=True, env=env, timeout=120)
+    r = subprocess.run([sys.executable, str(EXAMPLES / "01_swap_contact_models.py"), "--out", str(tmp_path),
+                        "--slips", "2", "--rover-time", "0"], capture_output=True, text=True, env=env, timeout=120)
     assert r.returncode == 0, r.stderr
-    assert "stall slope" in r.stdout
-    table = pd.read_csv(tmp_path / "03_samples.csv")
-    assert len(table) == 5 and (table["status"] == "ok").all()
-    assert not (tmp_path / "03_stall_soil_load.csv").exists(), "--load-factors with no value: no map"
+    assert "DP/W [1] of the MER wheel" in r.stdout
+    table = pd.read_csv(tmp_path / "01_rig_dpw.csv")
+    assert len(table) == 4 * 6, "4 laws x the slips 0 and 1 and the printed table's 0.1, 0.2, 0.3, 0.5"
+    assert not (tmp_path / "01_rover.csv").exists(), "--rover-time 0: no rover run"
