@@ -41,6 +41,8 @@ usage: .venv/bin/python tools/bench/roverfmu_runs.py [--repeats 5] [--runs 400] 
 from __future__ import annotations
 
 import argparse
+import contextlib
+import io
 import shutil
 import statistics
 import sys
@@ -187,14 +189,16 @@ def main(argv=None) -> int:
     failed: dict[str, int] = {}
     offset = 0
     check = configs[: args.simulate_runs]
-    reference = case_simulate(path, numbers, check)
-    agree = {k: largest_difference(fn(check), reference) for k, (fn, _) in cases.items()}
+    with contextlib.redirect_stdout(io.StringIO()):
+        reference = case_simulate(path, numbers, check)
+        agree = {k: largest_difference(fn(check), reference) for k, (fn, _) in cases.items()}
     for _ in range(args.repeats):
         for name, (fn, n) in cases.items():
             chunk = [configs[(offset + i) % len(configs)] for i in range(n)]
-            t0 = time.perf_counter()
-            res = fn(chunk)
-            dt = time.perf_counter() - t0
+            with contextlib.redirect_stdout(io.StringIO()):  # fmpy prints the FMU's refusals (snow) to stdout
+                t0 = time.perf_counter()
+                res = fn(chunk)
+                dt = time.perf_counter() - t0
             rates[name].append(n / dt)
             failed[name] = failed.get(name, 0) + sum(1 for x in res if x != x)
         offset += args.runs
@@ -221,8 +225,9 @@ def long_run(path: Path, numbers: dict[str, int], model: roverfmu.Model, repeats
     last: dict[str, float] = {}
     for _ in range(repeats):
         t0 = time.perf_counter()
-        r = simulate_fmu(str(path), start_values={"contact.model": numbers["pacejka"]}, input=signal,
-                         stop_time=stop, step_size=h, output_interval=h)
+        with contextlib.redirect_stdout(io.StringIO()):  # fmpy's "missing input" warnings, one per unset input
+            r = simulate_fmu(str(path), start_values={"contact.model": numbers["pacejka"]}, input=signal,
+                             stop_time=stop, step_size=h, output_interval=h)
         times["fmpy.simulate_fmu"].append(time.perf_counter() - t0)
         last["fmpy.simulate_fmu"] = float(r[DPW][-1])
         t0 = time.perf_counter()
