@@ -134,7 +134,7 @@ def test_top_view_turns_the_corner_wheels_by_the_steering_the_run_gave():
 
 
 def test_gif_has_the_expected_frames(rover_run, tmp_path):
-    fps = 3.0
+    fps = 2.0
     info = animate(rover_run, tmp_path / "run.gif", fmu=fmu_path("rover_mer"), fps=fps, dpi=40,
                    figsize=(9.0, 3.5), progress=False)
     expected = math.floor(STOP * fps) + 1  # frames every 1/fps s of simulated time, both ends
@@ -162,6 +162,20 @@ def test_mp4_through_ffmpeg_has_the_expected_frames(rover_run, tmp_path):
     assert int(frames) == math.floor(STOP / speed * fps) + 1 == info.frames
     num, den = rate.split("/")
     assert float(num) / float(den) == pytest.approx(fps)
+
+
+def test_the_command_line_animates_a_result_csv(rover_run, tmp_path, capsys):
+    from PIL import Image
+
+    from roverfmu import animate as animate_module
+
+    csv = tmp_path / "run.csv"
+    rover_run.to_csv(csv, index=False)
+    animate_module.main([str(csv), str(tmp_path / "cli.gif"), "--fmu", str(fmu_path("rover_mer")),
+                         "--set", "terrain.profile=bump", "--max-frames", "2", "--dpi", "30"])
+    with Image.open(tmp_path / "cli.gif") as im:
+        assert im.n_frames == 2
+    assert "wrote" in capsys.readouterr().out
 
 
 def test_frame_cap_lowers_the_rate_so_the_speed_holds():

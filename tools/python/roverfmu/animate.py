@@ -475,3 +475,39 @@ def animate(result: Any, out_path: str | os.PathLike[str], *, fmu: str | os.Path
         print(f"animate: wrote {out} ({len(rows)} frames, {fps_eff:.3g} fps, {name})")
     return AnimationInfo(path=out, writer=name, frames=len(rows), fps=fps_eff, rows=rows,
                          times=time[rows], speed=speed)
+
+
+def _set_value(text: str) -> tuple[str, Any]:
+    name, sep, value = text.partition("=")
+    if not sep:
+        raise SystemExit(f"--set {text!r}: expected name=value")
+    try:
+        return name, float(value)
+    except ValueError:
+        return name, value
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    """``python -m roverfmu.animate RESULT.csv OUT.mp4 --fmu rover_mer [--set terrain.profile=csv ...]``"""
+    import argparse
+
+    ap = argparse.ArgumentParser(prog="python -m roverfmu.animate", description=__doc__.split("\n\n")[0])
+    ap.add_argument("result", help="result CSV (fmu-run's, fmpy's or written from a Model.run DataFrame)")
+    ap.add_argument("out", help="output .mp4 (ffmpeg) or .gif")
+    ap.add_argument("--fmu", help="the rover FMU of the run (identifier or path): units, parameter set, terrain CSV")
+    ap.add_argument("--geometry", help="a models/rover/*.toml path or preset name instead of the FMU's")
+    ap.add_argument("--terrain", help="terrain profile CSV (columns x, z) for the side view")
+    ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                    help="a parameter the run set (terrain.*, geometry.*), as the runner's --set")
+    ap.add_argument("--fps", type=float, default=20.0)
+    ap.add_argument("--speed", type=float, default=1.0, help="simulated seconds per video second")
+    ap.add_argument("--max-frames", type=int, default=300)
+    ap.add_argument("--dpi", type=int, default=80)
+    a = ap.parse_args(argv)
+    animate(a.result, a.out, fmu=a.fmu, geometry=a.geometry, terrain=a.terrain,
+            parameters=dict(_set_value(s) for s in a.set), fps=a.fps, speed=a.speed,
+            max_frames=a.max_frames, dpi=a.dpi)
+
+
+if __name__ == "__main__":
+    main()

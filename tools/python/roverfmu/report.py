@@ -340,3 +340,34 @@ def sweep_report(table: Any, out: str | os.PathLike[str], *, x: str, y: str, met
     path = _save(fig, Path(out), fig._suptitle.get_text() if fig._suptitle else "Sweep", extra, dpi)
     panels = tuple(a.get_title() for a in fig.axes if a.get_visible() and a.get_title())
     return ReportInfo(path=path, panels=panels)
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    """``python -m roverfmu.report run RESULT.csv OUT.html --fmu rover_mer`` or
+    ``python -m roverfmu.report sweep TABLE.parquet OUT.html --x cmd.slip --y soil.name --metric dp_w``"""
+    import argparse
+
+    ap = argparse.ArgumentParser(prog="python -m roverfmu.report", description=__doc__.split("\n\n")[0])
+    sub = ap.add_subparsers(dest="kind", required=True)
+    r = sub.add_parser("run", help="one-page report of a rover run")
+    r.add_argument("result", help="result CSV (fmu-run's, fmpy's or written from a Model.run DataFrame)")
+    r.add_argument("out", help="output .html or .png")
+    r.add_argument("--fmu", help="the FMU of the run (identifier or path), for the units")
+    r.add_argument("--title")
+    s = sub.add_parser("sweep", help="maps of sweep metrics over two parameters")
+    s.add_argument("table", help="sweep table (.parquet or .csv of roverfmu.sweep)")
+    s.add_argument("out", help="output .html or .png")
+    s.add_argument("--x", required=True, help="column on the horizontal axis, e.g. cmd.slip")
+    s.add_argument("--y", required=True, help="column on the vertical axis, e.g. soil.name")
+    s.add_argument("--metric", required=True, action="append", help="metric (repeatable), e.g. dp_w")
+    s.add_argument("--title")
+    a = ap.parse_args(argv)
+    if a.kind == "run":
+        info = run_report(a.result, a.out, fmu=a.fmu, title=a.title)
+    else:
+        info = sweep_report(a.table, a.out, x=a.x, y=a.y, metric=a.metric, title=a.title)
+    print(f"wrote {info.path} ({len(info.panels)} panels)")
+
+
+if __name__ == "__main__":
+    main()
