@@ -322,3 +322,23 @@ def test_one_model_per_thread_each_gets_its_own_fmus_messages():
     for load, msgs in got.items():
         assert len(msgs) == 40
         assert all(f"cannot carry a load of {load:g} N" in m and m.count("cannot carry") == 1 for m in msgs), (load, msgs[:3])
+
+
+def test_switch_items_agree_with_the_system_writers_reader_on_every_fmu():
+    """Two readers of the FMI layer's switch convention: roverfmu takes the items from
+    the variable's description ("Items (Soil): …"), tools/systems/make_systems.py from
+    the SimpleType's ("Item names of the Integer switch soil.name"). They must agree."""
+    from fmpy import read_model_description
+
+    sys.path.insert(0, str(ROOT / "tools" / "systems"))
+    import make_systems
+
+    switches = 0
+    for fmu in ALL_FMUS:
+        ours = roverfmu.read_variables(read_model_description(str(fmu)))
+        theirs = make_systems.read_model(fmu).variables
+        assert set(ours) == set(theirs), fmu.name
+        for name, v in ours.items():
+            assert v.items == theirs[name].items, (fmu.name, name)
+            switches += bool(v.items)
+    assert switches >= 30  # every product FMU's switches, not an empty comparison
