@@ -270,6 +270,15 @@ def test_sweep_map_holds_the_table_values(rig_table, tmp_path):
     assert [t.get_text() for t in ax.get_yticklabels()] == SOILS
     assert fig.axes[1].get_ylabel() == "metric.dp_w (1)"  # the colorbar, with the unit of the table
 
+    # repeated runs of a cell (Monte Carlo): the map holds their mean over the ok runs
+    import pandas as pd
+
+    again = df.assign(**{"metric.dp_w": df["metric.dp_w"] + 0.1})
+    _, (twice,) = sweep_figure(pd.concat([df, again], ignore_index=True), x="cmd.slip", y="soil.name", metric="dp_w")
+    ok = np.isfinite(maps[0].values)
+    assert np.allclose(twice.values[ok], maps[0].values[ok] + 0.05, rtol=0, atol=1e-15)
+    assert (twice.runs[ok] == 2).all() and (twice.failed[~ok] == 2).all()
+
     info = sweep_report(df, tmp_path / "sweep.html", x="cmd.slip", y="soil.name", metric="metric.dp_w", dpi=40)
     page = info.path.read_text()
     assert "Runs not ok: 4 of 12" in page and "cannot carry" in page and "<script" not in page
