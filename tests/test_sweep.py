@@ -197,12 +197,14 @@ travel = {{ output = "carriage_travel", stat = "max" }}
     out = tmp_path / "slow.parquet"
     parts = tmp_path / "slow.parquet.parts"
     cmd = [sys.executable, "-m", "roverfmu.sweep", str(spec_file), "--out", str(out), "--scheduler", "serial",
-           "--chunk-size", "8", "--no-progress"]
-    p = subprocess.Popen(cmd, start_new_session=True, stderr=subprocess.PIPE)
+           "--chunk-size", "8", "--checkpoint-every", "0", "--no-progress"]
+    err = tmp_path / "sweep.err"
+    with err.open("wb") as f:
+        p = subprocess.Popen(cmd, start_new_session=True, stderr=f)
     deadline = time.monotonic() + 60
     while time.monotonic() < deadline and len(list(parts.glob("*.parquet"))) < 5 and p.poll() is None:
         time.sleep(0.01)
-    assert p.poll() is None, f"the sweep ended before it could be interrupted: {p.stderr.read().decode()}"
+    assert p.poll() is None, f"the sweep ended before it could be interrupted: {err.read_text()}"
     os.killpg(p.pid, signal.SIGKILL)
     p.wait()
     assert not out.exists()

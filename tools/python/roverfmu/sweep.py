@@ -29,9 +29,9 @@ distributions. Uniforms come from ``numpy.random.default_rng(seed)``,
 one column per distribution in declaration order, so a seed reproduces
 the draws, and the TOML and Python forms of a spec give the same runs.
 
-Resuming: every finished chunk is written at once to ``<out>.parts/`` (a
-complete Parquet file, renamed into place), so a killed sweep loses at
-most the chunks in flight; run again with the same spec and ``out``, the
+Resuming: finished runs are written to ``<out>.parts/`` (complete Parquet
+files, renamed into place) at most every ``checkpoint_every`` seconds, so
+a killed sweep loses at most that much work and the chunks in flight; run again with the same spec and ``out``, the
 rows already in ``out`` or in its parts are skipped.
 """
 from __future__ import annotations
@@ -920,6 +920,7 @@ def run(
     timeseries: bool = False,
     resume: bool = True,
     overwrite: bool = False,
+    checkpoint_every: float = 1.0,
 ) -> pd.DataFrame:
     """Run a sweep; returns the table (and writes it to ``out``, Parquet or .csv).
 
@@ -927,8 +928,11 @@ def run(
     processes with one thread each, closed at the end; "tcp://host:port" =
     an existing Dask scheduler; "serial" = in this process without Dask.
     client: a distributed.Client to use (kept open: a warm cluster).
-    chunk_size: runs per Dask task (default: about 8 tasks per worker, at
-    most 500 runs a task). timeseries: also write each run's result frame to
+    chunk_size: runs per Dask task (default: about 4 tasks per worker, at
+    most 1000 runs a task; fewer, larger tasks cost less scheduling,
+    more give finer progress and load balance). checkpoint_every: with
+    ``out``, finished runs are written to ``<out>.parts/`` at most this
+    often (s; 0 = after every chunk): what a kill can lose. timeseries: also write each run's result frame to
     ``<out stem>.timeseries/run-<run>.parquet`` (needs ``out``).
     """
     plan = _plan(spec)
@@ -960,9 +964,11 @@ def run(
         else:
             own_client = client = Client(scheduler)
     workers = 1 if scheduler == "serial" else max(1, len(client.scheduler_info()["workers"])) if todo else 1
-    size = chunk_size or max(1, min(500, math.ceil(len(todo) / (8 * workers))))
+    size = chunk_size or max(1, min(1000, math.ceil(len(todo) / (4 * workers))))
     chunks = _chunks(todo, size)
     collected: list[tuple[Any, ...]] = []
+    pending: list[tuple[Any, ...]] = []  # finished, not yet in a part file
+    last_checkpoint = time.monotonic()
     bar = None
     if progress and todo:
         from tqdm.auto import tqdm
@@ -971,8 +977,11 @@ def run(
     try:
         stream = _serial(job, chunks) if scheduler == "serial" else _dask(client, job, chunks)
         for results in stream:
-            if parts is not None:  # this chunk is safe on disk before the next one is waited for
-                _write(_rows(plan, results), parts / f"runs-{min(r[0] for r in results):08d}.parquet", meta)
+            if parts is not None:
+                pending.extend(results)
+                if time.monotonic() - last_checkpoint >= checkpoint_every:  # safe on disk from here on
+                    _write(_rows(plan, pending), parts / f"runs-{min(r[0] for r in pending):08d}.parquet", meta)
+                    pending, last_checkpoint = [], time.monotonic()
             if ts_dir is not None:
                 for run_id, _, _, _, frame in results:
                     if frame is not None:
@@ -1015,11 +1024,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--timeseries", action="store_true", help="also write each run's time series")
     ap.add_argument("--no-progress", action="store_true", help="no progress bar")
     ap.add_argument("--overwrite", action="store_true", help="start again instead of resuming")
+    ap.add_argument("--checkpoint-every", type=float, default=1.0,
+                    help="write finished runs to <out>.parts/ at most every this many s (0: every chunk)")
     a = ap.parse_args(argv)
     t0 = time.perf_counter()
     try:
         df = run(load_spec(a.spec), a.out, scheduler=a.scheduler, n_workers=a.workers, chunk_size=a.chunk_size,
-                 progress=not a.no_progress, timeseries=a.timeseries, overwrite=a.overwrite)
+                 progress=not a.no_progress, timeseries=a.timeseries, overwrite=a.overwrite,
+                 checkpoint_every=a.checkpoint_every)
     except (SpecError, ParameterError, UnitError) as e:
         print(f"roverfmu-sweep: {e}", file=sys.stderr)
         return 2
