@@ -36,8 +36,9 @@ API (see each docstring):
   :class:`FMUError` (status 'discard'|'error'|'fatal', function, messages, time;
   ``.message`` is the FMU's own text), all :class:`RoverFMUError`.
 
-One Model per thread / per Dask worker. Sweeps: :mod:`roverfmu.sweep`;
-plots and animations: :mod:`roverfmu.viz`, :mod:`roverfmu.report`.
+One Model per thread / per Dask worker. Sweeps and Monte Carlo on Dask:
+:mod:`roverfmu.sweep`; animations: :mod:`roverfmu.animate`; run and sweep
+reports: :mod:`roverfmu.report` (extras ``[sweep]`` and ``[viz]``).
 """
 from __future__ import annotations
 
