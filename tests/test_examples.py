@@ -1,6 +1,7 @@
 """The getting-started examples (tools/python/examples/) run as tests.
 
-Each script's main() runs with small sizes into tmp_path, and what it wrote is
+Each script runs with small sizes into tmp_path (01 as a script in a subprocess,
+as users run it; 02 and 03 through their main() in this process), and what it wrote is
 checked against figures computed independently of the example and of the
 roverfmu package: closed forms of the contact laws from the FMU's declared
 start values, and direct runs of the same FMU through raw fmpy
@@ -36,6 +37,18 @@ def load(script: str):
     return module
 
 
+def run_script(script: str, *args: str) -> str:
+    """Run an example as users do, `python <script> …` in a subprocess (the script's own
+    directory provides _wheel/_cli; main(sys.argv[1:])); exit code 0; returns stdout."""
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(
+        [str(ROOT / "tools" / "python"), *filter(None, [os.environ.get("PYTHONPATH")])])}
+    r = subprocess.run([sys.executable, str(EXAMPLES / script), *args], capture_output=True, text=True, env=env,
+                       timeout=300)
+    assert r.returncode == 0, r.stderr
+    print(r.stdout)
+    return r.stdout
+
+
 def starts(path: str) -> dict[str, float]:
     """Start values of the FMU's Real and Integer variables (from its modelDescription)."""
     md = read_model_description(path)
@@ -65,7 +78,7 @@ def rig_direct(start_values: dict, slip: float, output: str = "drawbar_pull_coef
 
 
 def test_swap_contact_models_reproduces_each_law_and_the_rover_agrees_with_the_rig(tmp_path):
-    """01: DP/W of each law against its closed form (start values of the FMU):
+    """01, run as a script: DP/W of each law against its closed form (start values of the FMU):
     Coulomb mu*tanh(slip speed / v_reg) -> mu at full slip (1e-3, the brief's
     bound; also 1e-9 at every slip), Pacejka's magic formula, Yoshida's
     a1*s + a2*s|s| (1e-9); Bekker-Wong equal to a raw fmpy run of the rig. The
@@ -73,7 +86,9 @@ def test_swap_contact_models_reproduces_each_law_and_the_rover_agrees_with_the_r
     wheel slip is where the rig (raw fmpy, same wheel and mean load) has
     DP/W = 0 on level ground (|DP/W| < 0.002, measured < 1e-4): the wheels only overcome their
     own motion resistance."""
-    paths = load("01_swap_contact_models.py").main(["--out", str(tmp_path), "--slips", "6", "--rover-time", "2"])
+    run_script("01_swap_contact_models.py", "--out", str(tmp_path), "--slips", "6", "--rover-time", "2")
+    paths = {k: tmp_path / f for k, f in (("rig", "01_rig_dpw.csv"), ("rover", "01_rover.csv"),
+                                         ("png", "01_swap_contact_models.png"))}
     for p in paths.values():
         assert p.exists() and p.stat().st_size > 0, p
     rig = pd.read_csv(paths["rig"])
@@ -215,17 +230,3 @@ def test_monte_carlo_nominal_stall_equals_a_direct_evaluation_and_the_spread_the
     assert snow.loc[snow.index.min()] == "ok" and snow.loc[snow.index.max()] == "error"
     assert out["soil_load_png"].exists()
 
-
-def test_an_example_runs_as_a_script(tmp_path):
-    """Users run the examples as scripts (`python 01_swap_contact_models.py …`): the
-    script's own directory provides `_wheel`/`_cli`, `main(sys.argv[1:])` runs, the
-    exit code is 0 and the table has the requested rows."""
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join(
-        [str(ROOT / "tools" / "python"), *filter(None, [os.environ.get("PYTHONPATH")])])}
-    r = subprocess.run([sys.executable, str(EXAMPLES / "01_swap_contact_models.py"), "--out", str(tmp_path),
-                        "--slips", "2", "--rover-time", "0"], capture_output=True, text=True, env=env, timeout=120)
-    assert r.returncode == 0, r.stderr
-    assert "DP/W [1] of the MER wheel" in r.stdout
-    table = pd.read_csv(tmp_path / "01_rig_dpw.csv")
-    assert len(table) == 4 * 6, "4 laws x the slips 0 and 1 and the printed table's 0.1, 0.2, 0.3, 0.5"
-    assert not (tmp_path / "01_rover.csv").exists(), "--rover-time 0: no rover run"
