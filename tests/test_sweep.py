@@ -392,3 +392,18 @@ def test_spec_errors_name_the_field_and_what_is_allowed():
     t = sw.run(spec, scheduler="serial", progress=False)
     assert list(t["status"]) == ["ok", "error"]
     assert "soil.friction_angle = 2.0 is outside the allowed range [0, 1.5]" in t["message"][1]
+
+
+@pytest.mark.parametrize("name, n_runs", [("wheel_rig_dpw_map.toml", 16 * 50),
+                                          ("wheel_rig_load_slip_monte_carlo.toml", 2 * 500)])
+def test_committed_specs_expand_to_the_runs_their_comments_state(name, n_runs):
+    runs = sw.expand(sw.load_spec(ROOT / "tools" / "python" / "specs" / name))
+    assert len(runs) == n_runs
+    if "monte_carlo" in name:  # common random numbers: both soils see the same 500 draws
+        loads = [r["rig.load"] for r in runs]
+        assert loads[:500] == loads[500:] and 50.0 <= min(loads) and max(loads) <= 150.0
+    else:
+        o = open_fmu("wheel_rig")  # the modelDescription's Soil enumeration, in item order, without custom
+        soils = [k for k, _ in sorted(items_of(o, "Soil").items(), key=lambda kv: kv[1]) if k != "custom"]
+        o.cleanup()
+        assert len(soils) == 16 and [r["soil.name"] for r in runs[::50]] == soils
