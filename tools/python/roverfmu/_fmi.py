@@ -86,20 +86,8 @@ def forget(env: int) -> None:
     _targets.pop(env, None)
 
 
-def real_array(values: Any) -> Any:
-    return (ctypes.c_double * len(values))(*values)
-
-
-def int_array(values: Any) -> Any:
-    return (ctypes.c_int * len(values))(*values)
-
-
 def vr_array(vrs: Any) -> Any:
     return (ctypes.c_uint * len(vrs))(*vrs)
-
-
-def str_array(values: Any) -> Any:
-    return (ctypes.c_char_p * len(values))(*[s.encode("utf-8") for s in values])
 
 
 class Functions:

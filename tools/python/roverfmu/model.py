@@ -155,6 +155,7 @@ class Model:
         self._finalizer = weakref.finalize(self, _cleanup, self._slave, self._unzip, self._env, self._state_box)
         self._time: float | None = None
         self._read_cache: dict[tuple[str, ...], Any] = {}
+        self._write_cache: dict[tuple[str, ...], list[tuple[str, Any, int, Any, list[int]]]] = {}
         self._meta_cache: dict[tuple[str, ...], _FrameMeta] = {}
 
     # -- life cycle -----------------------------------------------------
@@ -265,23 +266,38 @@ class Model:
         self._state_box[0] = "fatal" if status >= 4 else "failed"
         return FMUError(status, function, self._take_messages(), time)
 
+    def _writer(self, names: tuple[str, ...]) -> list[tuple[str, Any, int, Any, list[int]]]:
+        """Per type: (type, value-reference array, count, ctypes array type, positions in
+        ``names``), cached per tuple of names (a sweep sets the same names every run)."""
+        w = self._write_cache.get(names)
+        if w is None:
+            groups: dict[str, list[int]] = {}
+            for i, name in enumerate(names):
+                v = self.variables[name]
+                groups.setdefault("Integer" if v.type == "Enumeration" else v.type, []).append(i)
+            w = []
+            for t, pos in groups.items():
+                ctype: Any = {"Real": ctypes.c_double, "Integer": ctypes.c_int, "Boolean": ctypes.c_int}.get(
+                    t, ctypes.c_char_p)
+                vr = _fmi.vr_array([self.variables[names[i]].value_reference for i in pos])
+                w.append((t, vr, len(pos), ctype * len(pos), pos))
+            self._write_cache[names] = w
+        return w
+
     def _set_typed(self, typed: Mapping[str, Any], function_time: float | None = None) -> None:
         """ONE fmi2Set<Type> call per type for already checked values."""
-        groups: dict[str, tuple[list[int], list[Any]]] = {}
-        for name, value in typed.items():
-            v = self.variables[name]
-            t = "Integer" if v.type == "Enumeration" else v.type
-            g = groups.setdefault(t, ([], []))
-            g[0].append(v.value_reference)
-            g[1].append(value)
-        for t, (vrs, vals) in groups.items():
-            if t == "Real":
-                buf = _fmi.real_array(vals)
-            elif t in ("Integer", "Boolean"):
-                buf = _fmi.int_array([int(x) for x in vals])
+        if not typed:
+            return
+        names = tuple(typed)
+        values = list(typed.values())
+        for t, vr, n, array_type, pos in self._writer(names):
+            if t == "String":
+                buf = array_type(*[values[i].encode("utf-8") for i in pos])
+            elif t == "Real":
+                buf = array_type(*[values[i] for i in pos])
             else:
-                buf = _fmi.str_array(vals)
-            status = self._f_set[t](self._component, _fmi.vr_array(vrs), len(vrs), buf)
+                buf = array_type(*[int(values[i]) for i in pos])
+            status = self._f_set[t](self._component, vr, n, buf)
             if status > _ST_WARNING:
                 raise self._fail(status, f"fmi2Set{t}", function_time)
 
@@ -400,19 +416,22 @@ class Model:
     def outputs_now(self, names: Sequence[str] | None = None) -> dict[str, Any]:
         """``{name: value}`` of the variables now (default: every output):
         one fmi2GetReal (and one fmi2GetBoolean/Integer if needed)."""
-        names = self.outputs if names is None else list(names)
+        names = self.outputs if names is None else names
+        readers = self._reader(names)
         out: dict[str, Any] = {}
-        for t, (vr, ns, buf_type) in self._reader(names).items():
+        for t, (vr, ns, buf_type) in readers.items():
             buf = buf_type()
             status = self._f_get[t](self._component, vr, len(ns), buf)
             if status > _ST_WARNING:
                 raise self._fail(status, f"fmi2Get{t}", self._time)
-            if t == "Boolean":
-                out.update(zip(ns, (bool(x) for x in buf)))
-            elif t == "Integer":
-                out.update(zip(ns, (int(x) for x in buf)))
-            else:
+            if t == "Real":
+                if len(readers) == 1:
+                    return dict(zip(ns, buf))
                 out.update(zip(ns, buf))
+            elif t == "Boolean":
+                out.update(zip(ns, (bool(x) for x in buf)))
+            else:
+                out.update(zip(ns, (int(x) for x in buf)))
         return {n: out[n] for n in names}
 
     # -- a whole run ----------------------------------------------------
