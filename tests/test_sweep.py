@@ -407,3 +407,37 @@ def test_committed_specs_expand_to_the_runs_their_comments_state(name, n_runs):
         soils = [k for k, _ in sorted(items_of(o, "Soil").items(), key=lambda kv: kv[1]) if k != "custom"]
         o.cleanup()
         assert len(soils) == 16 and [r["soil.name"] for r in runs[::50]] == soils
+
+
+def test_a_run_that_raises_is_an_error_row_and_the_sweep_goes_on():
+    def slip(t: float) -> float:
+        if t > 0.02:
+            raise ValueError("slip table ends at 0.02 s")
+        return 0.2
+
+    spec = sw.Spec(fmu=RIG, fixed={"contact.model": "bekker_wong", "soil.name": "lete_sand"},
+                   scenarios={"short": {"cmd.slip": slip}, "constant": {"cmd.slip": 0.2}},
+                   stop_time=0.05, metrics={"dpw": sw.Final("drawbar_pull_coefficient")})
+    t = sw.run(spec, scheduler="serial", progress=False)
+    assert list(t["status"]) == ["error", "ok"]
+    assert t["message"][0] == "ValueError: slip table ends at 0.02 s"
+    with roverfmu.Model(RIG) as m:
+        f = m.run(0.05, parameters={"contact.model": "bekker_wong", "soil.name": "lete_sand"},
+                  inputs={"cmd.slip": 0.2}, outputs=["drawbar_pull_coefficient"])
+    assert t["metric.dpw"][1] == f["drawbar_pull_coefficient"].iloc[-1]
+
+
+def test_resume_refuses_a_table_of_another_fmu_build(tmp_path):
+    import shutil
+    import zipfile
+
+    fmu = tmp_path / "wheel_rig.fmu"
+    shutil.copy(RIG, fmu)
+    spec = sw.Spec(fmu=fmu, grid={"cmd.slip": [0.1, 0.2]}, metrics={"d": sw.Final("sinkage")})
+    out = tmp_path / "t.parquet"
+    sw.run(spec, out, scheduler="serial", progress=False)
+    assert sw.run(spec, out, scheduler="serial", progress=False).attrs["runs_resumed"] == 2
+    with zipfile.ZipFile(fmu, "a") as z:  # "rebuilt": same modelDescription (same GUID), other bytes
+        z.comment = b"rebuilt"
+    with pytest.raises(sw.SpecError, match="the FMU changed since this table was written"):
+        sw.run(spec, out, scheduler="serial", progress=False)

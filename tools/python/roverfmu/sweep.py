@@ -48,7 +48,7 @@ import sys
 import threading
 import time
 import tomllib
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Callable, Generator, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from statistics import NormalDist
@@ -388,6 +388,7 @@ class _Plan:
     metrics: dict[str, Metric]
     spec_json: dict[str, Any]
     digest: str
+    fmu_sha256: str
 
 
 def _plain(value: Any) -> Any:
@@ -519,14 +520,17 @@ def _plan(spec: Spec) -> _Plan:
             cells[key] = _cell(variables[name], value)
         return cells[key]
 
+    # cells once per fixed value, grid point and sample; rows are merges of the three
+    fixed_row = {n: cell(n, v) for n, v in spec.fixed.items()}
+    sample_values = [{n: v[k] for n, v in samples.items()} for k in range(n_samples)]
+    sample_rows = [{n: cell(n, v) for n, v in sv.items()} for sv in sample_values]
+    points = [dict(zip(grid, point)) for point in itertools.product(*grid.values())]
+    point_rows = [{n: cell(n, v) for n, v in pt.items()} for pt in points]
     for sc_name, inputs in scenarios:
-        for point in itertools.product(*grid.values()):
-            for k in range(n_samples):
-                values = dict(spec.fixed)
-                values.update(zip(grid, point))
-                values.update({n: v[k] for n, v in samples.items()})
-                row = {n: cell(n, v) for n, v in values.items()}
-                runs.append(_Run(len(runs), sc_name, values, dict(inputs), row))
+        for pt, pt_row in zip(points, point_rows):
+            for sv, sv_row in zip(sample_values, sample_rows):
+                runs.append(_Run(len(runs), sc_name, {**spec.fixed, **pt, **sv}, inputs,
+                                 {**fixed_row, **pt_row, **sv_row}))
     columns = ["run", "status", "message"] + (["scenario"] if spec.scenarios else []) + names
     columns += [f"metric.{m}" for m in metrics]
     units = {"run": "", "status": "", "message": "", "scenario": ""}
@@ -550,11 +554,22 @@ def _plan(spec: Spec) -> _Plan:
         "start_time": spec.start_time,
         "metrics": {m: metric.describe() for m, metric in metrics.items()},
     }
-    # the spec, the FMU's GUID and every run's table cells (the drawn samples included)
-    digest_src = json.dumps({"spec": spec_json, "guid": guid}, sort_keys=True, default=repr)
-    digest_src += repr([(r.run, r.scenario, sorted(r.row.items())) for r in runs])
+    # The runs follow from the spec, the FMU (its items) and the drawn samples: the
+    # digest covers those three. The FMU by the sha256 of its file: a rebuild that
+    # changes the physics but not the modelDescription keeps the GUID, not the hash.
+    fmu_sha = _file_sha256(fmu)
+    digest_src = json.dumps({"spec": spec_json, "guid": guid, "fmu_sha256": fmu_sha,
+                             "samples": _jsonable(samples)}, sort_keys=True, default=repr)
     digest = hashlib.sha256(digest_src.encode()).hexdigest()[:16]
-    return _Plan(fmu, spec, runs, columns, units, metrics, spec_json, digest)
+    return _Plan(fmu, spec, runs, columns, units, metrics, spec_json, digest, fmu_sha)
+
+
+def _file_sha256(path: str) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
 
 
 def expand(spec: Spec) -> list[dict[str, Any]]:
@@ -737,6 +752,8 @@ def _one(job: _Job, model: Model, values: dict[str, Any], inputs: dict[str, Any]
         return ("discard" if e.status == "discard" else "error"), (e.message or str(e)), [], None
     except ParameterError as e:  # UnitError included: refused before the FMU saw it
         return "error", f"{type(e).__name__}: {e}", [], None
+    except Exception as e:  # e.g. an input callable that raises: this run's error, the sweep goes on
+        return "error", f"{type(e).__name__}: {e}", [], None
     vals: list[float] = []
     for name, metric in job.metrics.items():
         try:
@@ -763,7 +780,8 @@ def _run_chunk(job: _Job, chunk: _Chunk) -> list[tuple[Any, ...]]:
 
 
 def _meta(plan: _Plan) -> dict[str, Any]:
-    return {"units": plan.units, "spec": plan.spec_json, "digest": plan.digest, "fmu": plan.fmu}
+    return {"units": plan.units, "spec": plan.spec_json, "digest": plan.digest, "fmu": plan.fmu,
+            "fmu_sha256": plan.fmu_sha256}
 
 
 def _write(df: pd.DataFrame, path: Path, meta: dict[str, Any]) -> None:
@@ -817,7 +835,10 @@ def _done(out: Path, plan: _Plan, overwrite: bool) -> pd.DataFrame | None:
     if out.exists():
         old = read_table(out)
         if old.attrs.get("digest") != plan.digest:
-            raise SpecError(f"{out} holds another sweep (spec digest {old.attrs.get('digest')} != "
+            why = ("the FMU changed since this table was written (sha256 "
+                   f"{str(old.attrs.get('fmu_sha256'))[:12]}… -> {plan.fmu_sha256[:12]}…)"
+                   if old.attrs.get("fmu_sha256") != plan.fmu_sha256 else "another spec")
+            raise SpecError(f"{out} holds another sweep: {why} (digest {old.attrs.get('digest')} != "
                             f"{plan.digest}); choose another output or pass overwrite=True")
         frames.append(old)
     if parts.exists():
@@ -879,12 +900,12 @@ def _chunks(todo: list[_Run], size: int) -> list[_Chunk]:
     return [_Chunk(items[i:i + size]) for i in range(0, len(items), size)]
 
 
-def _serial(job: _Job, chunks: list[Any]) -> Iterable[list[tuple[Any, ...]]]:
+def _serial(job: _Job, chunks: list[Any]) -> Generator[list[tuple[Any, ...]], None, None]:
     for c in chunks:
         yield _run_chunk(job, c)
 
 
-def _dask(client: Any, job: _Job, chunks: list[Any]) -> Iterable[list[tuple[Any, ...]]]:
+def _dask(client: Any, job: _Job, chunks: list[Any]) -> Generator[list[tuple[Any, ...]], None, None]:
     """Chunk results as they complete; a chunk whose worker kept dying (KilledWorker)
     is re-run one run a task, and a run that still kills its worker is an 'error' row."""
     from distributed import as_completed
@@ -893,6 +914,14 @@ def _dask(client: Any, job: _Job, chunks: list[Any]) -> Iterable[list[tuple[Any,
     [job_f] = client.scatter([job], broadcast=True, hash=False)
     futures = {client.submit(_run_chunk, job_f, c, pure=False): c for c in chunks}
     ac = as_completed(list(futures))
+    try:
+        yield from _completed(client, job_f, futures, ac, KilledWorker)
+    finally:  # stopped early (an exception, Ctrl-C): the cluster drops what is left
+        client.cancel(list(futures))
+
+
+def _completed(client: Any, job_f: Any, futures: dict[Any, _Chunk], ac: Any,
+               KilledWorker: type) -> Generator[list[tuple[Any, ...]], None, None]:
     for fut in ac:
         chunk = futures.pop(fut)
         try:
@@ -974,8 +1003,8 @@ def run(
         from tqdm.auto import tqdm
 
         bar = tqdm(total=len(todo), unit="run", desc=f"sweep {Path(plan.fmu).stem}", file=sys.stderr)
+    stream = _serial(job, chunks) if scheduler == "serial" else _dask(client, job, chunks)
     try:
-        stream = _serial(job, chunks) if scheduler == "serial" else _dask(client, job, chunks)
         for results in stream:
             if parts is not None:
                 pending.extend(results)
@@ -990,6 +1019,7 @@ def run(
             if bar is not None:
                 bar.update(len(results))
     finally:
+        stream.close()  # on an early exit: cancels the chunks still queued on the cluster
         if bar is not None:
             bar.close()
         if own_client is not None:
