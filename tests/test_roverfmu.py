@@ -194,6 +194,17 @@ def test_bad_values_are_refused_before_the_fmu_naming_variable_value_and_range(r
         rig.run(0.5, 0.1, inputs={"cmd.slip": lambda t: 5 * t})
     assert isinstance(e.value, ValueError)
 
+    def boom(t):
+        if t > 0.015:
+            raise ValueError("no data")
+        return 0.1
+
+    with pytest.raises(roverfmu.ParameterError, match=r"cmd.slip: the input function raised ValueError: no data at t = 0.02 s"):
+        rig.run(0.05, 0.01, inputs={"cmd.slip": boom})
+    rig.initialize()
+    with pytest.raises(roverfmu.ParameterError, match="step_size = -0.01"):
+        rig.step(-0.01)
+
 
 def test_fmu_refusals_surface_with_the_fmus_own_message(rig):
     snow = {"contact.model": "bekker_wong", "soil.name": "snow_us", "rig.load": 500.0}
@@ -342,3 +353,4 @@ def test_switch_items_agree_with_the_system_writers_reader_on_every_fmu():
             assert v.items == theirs[name].items, (fmu.name, name)
             switches += bool(v.items)
     assert switches >= 30  # every product FMU's switches, not an empty comparison
+

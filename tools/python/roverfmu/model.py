@@ -403,6 +403,8 @@ class Model:
         from :attr:`time`; returns the new time (s)."""
         if self.state != "stepping":
             raise RuntimeError(f"{self.identifier}: step() needs initialize() first (state {self.state!r})")
+        if not (isinstance(step_size, (int, float)) and math.isfinite(step_size) and step_size > 0):
+            raise ParameterError(f"step_size = {step_size!r} must be finite and > 0 s")
         if inputs:
             self._set_typed(self._constant_inputs(inputs), self._time)
         t = self._time
@@ -446,7 +448,14 @@ class Model:
         for name, value in inputs.items():
             v = self._input_variable(name)
             if callable(value):
-                col = np.array([float(value(float(t))) for t in steps_t], dtype=float)
+                col = np.empty(len(steps_t))
+                for k, t in enumerate(steps_t.tolist()):
+                    try:
+                        col[k] = float(value(t))
+                    except Exception as e:  # the user's function: say which input and when
+                        raise ParameterError(
+                            f"{name}: the input function raised {type(e).__name__}: {e} at t = {t:g} s"
+                        ) from e
                 given[name] = "function of time"
             elif isinstance(value, tuple) and len(value) in (2, 3) and not isinstance(value[1], str):
                 tt = np.asarray(value[0], dtype=float)
