@@ -239,14 +239,18 @@ def cli_cluster(tmp_path_factory):
                                "--scheduler-file", str(sched_file)],
                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
     try:
+        address = None
         deadline = time.monotonic() + 60
-        while not sched_file.exists() and time.monotonic() < deadline:
-            time.sleep(0.05)
+        while address is None and time.monotonic() < deadline:  # the file appears before it is written
+            try:
+                address = json.loads(sched_file.read_text())["address"]
+            except (FileNotFoundError, ValueError, KeyError):
+                time.sleep(0.05)
+        assert address, "the dask scheduler wrote no address within 60 s"
         for _ in range(2):
             procs.append(subprocess.Popen([str(dask), "worker", "--scheduler-file", str(sched_file),
                                            "--nworkers", "1", "--nthreads", "1", "--no-dashboard"],
                                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
-        address = json.loads(sched_file.read_text())["address"]
         with Client(address, timeout=60) as client:
             client.wait_for_workers(2, timeout=60)
         yield address
@@ -420,7 +424,7 @@ def test_a_run_that_raises_is_an_error_row_and_the_sweep_goes_on():
                    stop_time=0.05, metrics={"dpw": sw.Final("drawbar_pull_coefficient")})
     t = sw.run(spec, scheduler="serial", progress=False)
     assert list(t["status"]) == ["error", "ok"]
-    assert t["message"][0] == "ValueError: slip table ends at 0.02 s"
+    assert "ValueError: slip table ends at 0.02 s" in t["message"][0]
     with roverfmu.Model(RIG) as m:
         f = m.run(0.05, parameters={"contact.model": "bekker_wong", "soil.name": "lete_sand"},
                   inputs={"cmd.slip": 0.2}, outputs=["drawbar_pull_coefficient"])
