@@ -179,11 +179,33 @@ def test_discard_during_a_step_is_recorded_with_the_fmu_message(tmp_path):
     assert steady["metric.sink_mean"] == pytest.approx(f["sinkage"].iloc[5:].mean(), rel=1e-12)
 
 
-def test_resume_after_killing_the_sweep_gives_the_full_table(tmp_path):
+KILLER = """
+import os
+import signal
+
+_calls = 0
+
+
+def dpw_or_die(frame):
+    \"\"\"The final DP/W; SIGKILLs its own process at call $ROVERFMU_TEST_KILL_AT (if set).\"\"\"
+    global _calls
+    _calls += 1
+    if _calls == int(os.environ.get("ROVERFMU_TEST_KILL_AT", "0")):
+        os.kill(os.getpid(), signal.SIGKILL)
+    return float(frame["drawbar_pull_coefficient"].iloc[-1])
+"""
+
+
+def test_resume_after_killing_the_sweep_gives_the_full_table(tmp_path, monkeypatch):
+    """The CLI sweep SIGKILLs itself in its 100th run (a metric function does it,
+    so the interruption is deterministic); checkpoints after every chunk of 8 hold
+    runs 0-95; the resumed sweep runs only the rest and equals a full run."""
+    (tmp_path / "killer_metric.py").write_text(KILLER)
+    monkeypatch.syspath_prepend(str(tmp_path))
     spec_file = tmp_path / "slow.toml"
     spec_file.write_text(f"""
 fmu = "{RIG}"
-stop_time = 0.3
+stop_time = 0.1
 step_size = 0.01
 [fixed]
 "contact.model" = "bekker_wong"
@@ -191,38 +213,32 @@ step_size = 0.01
 "soil.name" = ["dry_sand", "lete_sand", "lunar_nominal", "toyoura_sand"]
 "cmd.slip" = {{ linspace = [0.0, 0.9, 60] }}
 [metrics]
-dpw = {{ output = "drawbar_pull_coefficient", stat = "final" }}
+dpw = {{ func = "killer_metric:dpw_or_die", unit = "1" }}
 travel = {{ output = "carriage_travel", stat = "max" }}
 """)
     out = tmp_path / "slow.parquet"
     parts = tmp_path / "slow.parquet.parts"
+    env = dict(os.environ, ROVERFMU_TEST_KILL_AT="100",
+               PYTHONPATH=os.pathsep.join(p for p in (str(tmp_path), os.environ.get("PYTHONPATH")) if p))
     cmd = [sys.executable, "-m", "roverfmu.sweep", str(spec_file), "--out", str(out), "--scheduler", "serial",
            "--chunk-size", "8", "--checkpoint-every", "0", "--no-progress"]
-    err = tmp_path / "sweep.err"
-    with err.open("wb") as f:
-        p = subprocess.Popen(cmd, start_new_session=True, stderr=f)
-    deadline = time.monotonic() + 60
-    while time.monotonic() < deadline and len(list(parts.glob("*.parquet"))) < 5 and p.poll() is None:
-        time.sleep(0.01)
-    assert p.poll() is None, f"the sweep ended before it could be interrupted: {err.read_text()}"
-    os.killpg(p.pid, signal.SIGKILL)
-    p.wait()
+    p = subprocess.run(cmd, env=env, capture_output=True, timeout=120)
+    assert p.returncode == -signal.SIGKILL, p.stderr.decode()
     assert not out.exists()
-    n_parts = len(list(parts.glob("*.parquet")))
-    assert 5 <= n_parts < 30
+    assert len(list(parts.glob("*.parquet"))) == 12  # chunks 0-11: runs 0-95
     resumed = sw.run(sw.load_spec(spec_file), out, scheduler="serial", progress=False)
-    assert resumed.attrs["runs_resumed"] >= 5 * 8
-    assert resumed.attrs["runs_resumed"] < 240
+    assert resumed.attrs["runs_resumed"] == 96
     full = sw.run(sw.load_spec(spec_file), tmp_path / "full.parquet", scheduler="serial", progress=False)
     assert full.attrs["runs_resumed"] == 0
     pd.testing.assert_frame_equal(resumed, full)
     assert (resumed["status"] == "ok").all() and not parts.exists()
+    assert (resumed["metric.dpw"] > -1).all()
     # a finished table is not run again; another spec on it is refused
     again = sw.run(sw.load_spec(spec_file), out, scheduler="serial", progress=False)
     assert again.attrs["runs_resumed"] == 240
     other = sw.load_spec(spec_file)
     other.stop_time = 0.2
-    with pytest.raises(sw.SpecError, match="holds another sweep"):
+    with pytest.raises(sw.SpecError, match="holds another sweep: another spec"):
         sw.run(other, out, scheduler="serial", progress=False)
 
 
@@ -264,15 +280,18 @@ def cli_cluster(tmp_path_factory):
 def test_scheduler_and_two_worker_processes_give_the_same_table(local_table, cli_cluster, tmp_path):
     from distributed import Client
 
-    table = sw.run(map_spec(), tmp_path / "cluster.parquet", scheduler=cli_cluster, chunk_size=2, progress=False)
-    pd.testing.assert_frame_equal(table, local_table)
-    assert table.attrs["workers"] == 2
     with Client(cli_cluster) as client:
-        counts = client.run(lambda: (sw.MODELS_CREATED, sw.RUNS_DONE))
-    assert len(counts) == 2
-    # both workers ran runs; each opened the FMU once and reset it between its runs
-    assert all(n_models == 1 and n_runs > 0 for n_models, n_runs in counts.values()), counts
-    assert sum(n for _, n in counts.values()) == len(SOILS) * len(SLIPS)
+        before = client.run(lambda: (sw.MODELS_CREATED, sw.RUNS_DONE))
+        table = sw.run(map_spec(), tmp_path / "cluster.parquet", scheduler=cli_cluster, chunk_size=2, progress=False)
+        after = client.run(lambda: (sw.MODELS_CREATED, sw.RUNS_DONE))
+    pd.testing.assert_frame_equal(table, local_table)
+    assert table.attrs["workers"] == 2 and len(after) == 2
+    runs = {w: after[w][1] - before.get(w, (0, 0))[1] for w in after}
+    assert sum(runs.values()) == len(SOILS) * len(SLIPS)
+    # the workers that ran runs opened the FMU once each (cached Model, reset between runs)
+    assert all(after[w][0] == 1 for w, n in runs.items() if n), after
+    # 10 chunks on 2 idle workers: Dask gives both some (both took part)
+    assert all(n > 0 for n in runs.values()), runs
 
 
 def test_a_worker_that_dies_has_its_chunk_run_again(tmp_path, cli_cluster):
@@ -390,12 +409,23 @@ def test_spec_errors_name_the_field_and_what_is_allowed():
         sw.load_spec(f'fmu = "{RIG}"\n[samples]\nn = 2\n[samples.dists]\n"soil.n" = {{ dist = "gamma" }}\n')
     with pytest.raises(sw.SpecError, match="window needs a stop_time"):
         sw.expand(sw.Spec(fmu=RIG, metrics={"d": sw.Max("sinkage", window=(0, 1))}))
-    # a sampled value outside the variable's range is that run's error row, not a lost run
+    # a typo in a fixed or grid value is refused at once, before any run
+    with pytest.raises(roverfmu.ParameterError, match="fixed 'contact.model': .*'bekker' is not one of its items"):
+        sw.run(sw.Spec(fmu=RIG, fixed={"contact.model": "bekker"}, grid={"cmd.slip": [0.1]},
+                       metrics={"d": sw.Final("sinkage")}), scheduler="serial", progress=False)
+    with pytest.raises(roverfmu.UnitError, match="grid 'rig.load'"):
+        sw.expand(sw.Spec(fmu=RIG, grid={"rig.load": sw.Values([100.0], "kg")}, metrics={"d": sw.Final("sinkage")}))
+    with pytest.raises(roverfmu.ParameterError, match="grid 'soil.friction_angle': .*outside the allowed range"):
+        sw.expand(sw.Spec(fmu=RIG, grid={"soil.friction_angle": [0.5, 2.0]}, metrics={"d": sw.Final("sinkage")}))
+    # a SAMPLED value outside the variable's range (a tail of the draw) is that run's error row
     spec = sw.Spec(fmu=RIG, fixed={"soil.name": "custom", "contact.model": "bekker_wong"},
-                   grid={"soil.friction_angle": [0.5, 2.0]}, metrics={"d": sw.Final("sinkage")})
+                   samples=sw.Samples(n=8, seed=0, dists={"soil.friction_angle": sw.Normal(1.45, 0.1)}),
+                   metrics={"d": sw.Final("sinkage")})
     t = sw.run(spec, scheduler="serial", progress=False)
-    assert list(t["status"]) == ["ok", "error"]
-    assert "soil.friction_angle = 2.0 is outside the allowed range [0, 1.5]" in t["message"][1]
+    out_of_range = t["soil.friction_angle"] > 1.5
+    assert 0 < out_of_range.sum() < len(t)
+    assert (t["status"][out_of_range] == "error").all() and (t["status"][~out_of_range] == "ok").all()
+    assert t["message"][out_of_range].str.contains("is outside the allowed range \\[0, 1.5\\]").all()
 
 
 @pytest.mark.parametrize("name, n_runs", [("wheel_rig_dpw_map.toml", 16 * 50),

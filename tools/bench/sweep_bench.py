@@ -70,8 +70,8 @@ def summary(xs: list[float]) -> str:
 
 def model_loop(n: int) -> float:
     """Model.initialize + 3 outputs per run, n runs over soils x slips; wall time."""
-    soils = [k for k in roverfmu.Model("wheel_rig").variables["soil.name"].items if k != "custom"]
     with roverfmu.Model("wheel_rig") as m:
+        soils = [k for k in m.variables["soil.name"].items if k != "custom"]
         t0 = time.perf_counter()
         for i in range(n):
             try:

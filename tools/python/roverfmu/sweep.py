@@ -291,7 +291,8 @@ class _Stat:
         if len(t) == 1:
             return float(y[0])
         # time average by the trapezoidal rule over the window's samples
-        return float(np.trapezoid(y, t) / (t[-1] - t[0]))
+        trapezoid = getattr(np, "trapezoid", None) or np.trapz  # numpy < 2.0: trapz
+        return float(trapezoid(y, t) / (t[-1] - t[0]))
 
 
 def Final(output: str, window: tuple[float, float] | None = None) -> _Stat:
@@ -389,6 +390,7 @@ class _Plan:
     spec_json: dict[str, Any]
     digest: str
     fmu_sha256: str
+    descriptions: dict[str, str]
 
 
 def _plain(value: Any) -> Any:
@@ -520,6 +522,15 @@ def _plan(spec: Spec) -> _Plan:
             cells[key] = _cell(variables[name], value)
         return cells[key]
 
+    # A fixed or grid value the FMU would refuse is a typo in the spec: refused now, before
+    # any run (a SAMPLED value outside the range is that run's 'error' row: a tail of a draw).
+    for where, given in (("fixed", {n: [v] for n, v in spec.fixed.items()}), ("grid", grid)):
+        for n, vals in given.items():
+            for v in vals:
+                try:
+                    variables[n].to_fmu(v)
+                except ParameterError as e:
+                    raise type(e)(f"{where} {n!r}: {e}") from None
     # cells once per fixed value, grid point and sample; rows are merges of the three
     fixed_row = {n: cell(n, v) for n, v in spec.fixed.items()}
     sample_values = [{n: v[k] for n, v in samples.items()} for k in range(n_samples)]
@@ -541,6 +552,16 @@ def _plan(spec: Spec) -> _Plan:
             (variables[metric.output].unit or "") if isinstance(metric, _Stat) else metric.unit
         )
     units = {c: units[c] for c in columns}
+    descriptions = {"run": "run id (the order of the spec's expansion)", "status": "ok | error | discard",
+                    "message": "the FMU's message (or the refused value) when status is not ok",
+                    "scenario": "named input scenario"}
+    descriptions.update({n: variables[n].description for n in names})
+    for m, metric in metrics.items():
+        descriptions[f"metric.{m}"] = (
+            f"{metric.stat} of {metric.output}" + (f" over t in {list(metric.window)} s" if metric.window else "")
+            + ("" if spec.stop_time is not None else " (right after initialization)")
+            if isinstance(metric, _Stat) else f"{metric.describe()['func']}(run frame)")
+    descriptions = {c: descriptions[c] for c in columns}
     spec_json = {
         "fmu": Path(fmu).name,
         "fixed": _jsonable(spec.fixed),
@@ -561,7 +582,7 @@ def _plan(spec: Spec) -> _Plan:
     digest_src = json.dumps({"spec": spec_json, "guid": guid, "fmu_sha256": fmu_sha,
                              "samples": _jsonable(samples)}, sort_keys=True, default=repr)
     digest = hashlib.sha256(digest_src.encode()).hexdigest()[:16]
-    return _Plan(fmu, spec, runs, columns, units, metrics, spec_json, digest, fmu_sha)
+    return _Plan(fmu, spec, runs, columns, units, metrics, spec_json, digest, fmu_sha, descriptions)
 
 
 def _file_sha256(path: str) -> str:
@@ -780,7 +801,8 @@ def _run_chunk(job: _Job, chunk: _Chunk) -> list[tuple[Any, ...]]:
 
 
 def _meta(plan: _Plan) -> dict[str, Any]:
-    return {"units": plan.units, "spec": plan.spec_json, "digest": plan.digest, "fmu": plan.fmu,
+    return {"units": plan.units, "descriptions": plan.descriptions, "spec": plan.spec_json, "digest": plan.digest,
+            "fmu": plan.fmu,
             "fmu_sha256": plan.fmu_sha256}
 
 
@@ -937,6 +959,14 @@ def _completed(client: Any, job_f: Any, futures: dict[Any, _Chunk], ac: Any,
                 yield [(chunk.items[0][0], "error", f"the worker process died running this run ({e})", [], None)]
 
 
+def _need(module: str, what: str) -> None:
+    """ImportError naming the extra to install, before any run."""
+    try:
+        importlib.import_module(module)
+    except ImportError as e:
+        raise ImportError(f"roverfmu.sweep needs {module} for {what}: pip install 'roverfmu[sweep]'") from e
+
+
 def run(
     spec: Spec,
     out: str | os.PathLike[str] | None = None,
@@ -957,6 +987,8 @@ def run(
     processes with one thread each, closed at the end; "tcp://host:port" =
     an existing Dask scheduler; "serial" = in this process without Dask.
     client: a distributed.Client to use (kept open: a warm cluster).
+    On a cluster, every worker must import roverfmu and open the FMU at the
+    path the client resolves (a shared file system, or the same install).
     chunk_size: runs per Dask task (default: about 4 tasks per worker, at
     most 1000 runs a task; fewer, larger tasks cost less scheduling,
     more give finer progress and load balance). checkpoint_every: with
@@ -964,6 +996,12 @@ def run(
     often (s; 0 = after every chunk): what a kill can lose. timeseries: also write each run's result frame to
     ``<out stem>.timeseries/run-<run>.parquet`` (needs ``out``).
     """
+    if scheduler != "serial":
+        _need("distributed", "Dask (scheduler=None or 'tcp://…')")
+    if progress:
+        _need("tqdm", "the progress bar (or progress=False)")
+    if out is not None and Path(out).suffix != ".csv" or timeseries:
+        _need("pyarrow", "Parquet files (or out='….csv')")
     plan = _plan(spec)
     outp = Path(out) if out is not None else None
     if timeseries and outp is None:
@@ -1004,6 +1042,7 @@ def run(
 
         bar = tqdm(total=len(todo), unit="run", desc=f"sweep {Path(plan.fmu).stem}", file=sys.stderr)
     stream = _serial(job, chunks) if scheduler == "serial" else _dask(client, job, chunks)
+    finished = False
     try:
         for results in stream:
             if parts is not None:
@@ -1018,8 +1057,12 @@ def run(
             collected.extend((r[0], r[1], r[2], r[3], None) for r in results)
             if bar is not None:
                 bar.update(len(results))
+        finished = True
     finally:
         stream.close()  # on an early exit: cancels the chunks still queued on the cluster
+        if parts is not None and pending and not finished:  # stopped early (exception, Ctrl-C): keep what finished
+            _write(_rows(plan, pending), parts / f"runs-{min(r[0] for r in pending):08d}.parquet", meta)
+            pending = []
         if bar is not None:
             bar.close()
         if own_client is not None:
@@ -1048,7 +1091,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="roverfmu-sweep", description="Run a sweep spec (TOML) on Dask.")
     ap.add_argument("spec", help="sweep spec, TOML")
     ap.add_argument("--out", required=True, help="result table, .parquet or .csv (resumed if it exists)")
-    ap.add_argument("--scheduler", default=None, help="tcp://host:port of a Dask scheduler, or 'serial'")
+    ap.add_argument("--scheduler", default=None,
+                    help="tcp://host:port of a Dask scheduler (its workers must import roverfmu and see the FMU at "
+                         "the same path), or 'serial'")
     ap.add_argument("--workers", type=int, default=None, help="LocalCluster workers (default: cores)")
     ap.add_argument("--chunk-size", type=int, default=None, help="runs per Dask task")
     ap.add_argument("--timeseries", action="store_true", help="also write each run's time series")
