@@ -1,7 +1,7 @@
 """The getting-started examples (tools/python/examples/) run as tests.
 
-Each script runs with small sizes into tmp_path (01 as a script in a subprocess,
-as users run it; 02 and 03 through their main() in this process), and what it wrote is
+Each script's main() runs with small sizes into tmp_path (02 and 03 on one
+local Dask cluster, their default engine, passed as `--scheduler tcp://…`), and what it wrote is
 checked against figures computed independently of the example and of the
 roverfmu package: closed forms of the contact laws from the FMU's declared
 start values, and direct runs of the same FMU through raw fmpy
@@ -11,8 +11,6 @@ from __future__ import annotations
 
 import importlib.util
 import math
-import os
-import subprocess
 import sys
 
 import numpy as np
@@ -35,18 +33,6 @@ def load(script: str):
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
-
-
-def run_script(script: str, *args: str) -> str:
-    """Run an example as users do, `python <script> …` in a subprocess (the script's own
-    directory provides _wheel/_cli; main(sys.argv[1:])); exit code 0; returns stdout."""
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join(
-        [str(ROOT / "tools" / "python"), *filter(None, [os.environ.get("PYTHONPATH")])])}
-    r = subprocess.run([sys.executable, str(EXAMPLES / script), *args], capture_output=True, text=True, env=env,
-                       timeout=300)
-    assert r.returncode == 0, r.stderr
-    print(r.stdout)
-    return r.stdout
 
 
 def starts(path: str) -> dict[str, float]:
@@ -78,7 +64,7 @@ def rig_direct(start_values: dict, slip: float, output: str = "drawbar_pull_coef
 
 
 def test_swap_contact_models_reproduces_each_law_and_the_rover_agrees_with_the_rig(tmp_path):
-    """01, run as a script: DP/W of each law against its closed form (start values of the FMU):
+    """01: DP/W of each law against its closed form (start values of the FMU):
     Coulomb mu*tanh(slip speed / v_reg) -> mu at full slip (1e-3, the brief's
     bound; also 1e-9 at every slip), Pacejka's magic formula, Yoshida's
     a1*s + a2*s|s| (1e-9); Bekker-Wong equal to a raw fmpy run of the rig. The
@@ -86,9 +72,7 @@ def test_swap_contact_models_reproduces_each_law_and_the_rover_agrees_with_the_r
     wheel slip is where the rig (raw fmpy, same wheel and mean load) has
     DP/W = 0 on level ground (|DP/W| < 0.002, measured < 1e-4): the wheels only overcome their
     own motion resistance."""
-    run_script("01_swap_contact_models.py", "--out", str(tmp_path), "--slips", "6", "--rover-time", "2")
-    paths = {k: tmp_path / f for k, f in (("rig", "01_rig_dpw.csv"), ("rover", "01_rover.csv"),
-                                         ("png", "01_swap_contact_models.png"))}
+    paths = load("01_swap_contact_models.py").main(["--out", str(tmp_path), "--slips", "6", "--rover-time", "2"])
     for p in paths.values():
         assert p.exists() and p.stat().st_size > 0, p
     rig = pd.read_csv(paths["rig"])
@@ -126,16 +110,36 @@ def test_swap_contact_models_reproduces_each_law_and_the_rover_agrees_with_the_r
     assert abs(dpw_at_rover_slip) < 0.002
 
 
-def test_soil_sweep_equals_direct_runs_and_keeps_the_failed_soil(tmp_path):
-    """02 (in process, `--scheduler serial`: a LocalCluster's start costs ~30 s
-    on the loaded CI machine; the same sweep on a LocalCluster and on a
-    scheduler with two worker processes is compared with raw fmpy in
-    tests/test_sweep.py): one row per soil x slip; a row equals a raw fmpy run
-    of the rig (1e-12); snow under the MER wheel's load fails at
-    initialization and is kept as error rows carrying the FMU's message."""
-    out = load("02_soil_sweep.py").main(["--out", str(tmp_path), "--slips", "3", "--scheduler", "serial",
-                                         "--no-progress"])
-    table = pd.read_parquet(out["table"])
+@pytest.fixture(scope="module")
+def local_cluster() -> str:
+    """One local Dask cluster (two worker processes, one thread each: the sweep's
+    default layout on this machine) shared by the example tests; its address is
+    passed to the examples as `--scheduler tcp://…`."""
+    from distributed import LocalCluster
+
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0") as cluster:
+        yield cluster.scheduler_address
+
+
+def same_as_serial(table: pd.DataFrame, spec) -> None:
+    """The table a sweep wrote from the Dask cluster equals the same spec run serially in this process."""
+    from roverfmu import sweep as sw
+
+    serial = sw.run(spec, scheduler="serial", progress=False)
+    pd.testing.assert_frame_equal(table.reset_index(drop=True), serial.reset_index(drop=True))
+
+
+def test_soil_sweep_equals_direct_runs_and_keeps_the_failed_soil(tmp_path, local_cluster):
+    """02 on a local Dask cluster: the table equals the same spec run serially
+    in process; one row per soil x slip; a row equals a raw fmpy run of the
+    rig (1e-12); snow under the MER wheel's load fails at initialization and is
+    kept as error rows carrying the FMU's message."""
+    module = load("02_soil_sweep.py")
+    out = module.main(["--out", str(tmp_path), "--slips", "3", "--scheduler", local_cluster, "--no-progress"])
+    from roverfmu import sweep as sw
+
+    table = sw.read_table(out["table"])
+    same_as_serial(table, module.soil_sweep_spec(np.linspace(0.0, 1.0, 3)))
     soils = {k: v for k, v in items(RIG, "Soil").items() if k != "custom"}
     assert len(soils) == 16
     assert len(table) == 16 * 3 and set(table["soil.name"]) == set(soils)
@@ -150,8 +154,7 @@ def test_soil_sweep_equals_direct_runs_and_keeps_the_failed_soil(tmp_path):
     assert snow["message"].str.contains("cannot carry a load").all()
     ok = table[table["soil.name"] != "snow_us"]
     assert (ok["status"] == "ok").all() and ok["metric.dpw"].notna().all()
-    assert out["map"].exists() and out["report"].exists() and out["curves"].exists()
-    assert "snow_us" in out["report"].read_text(), "the HTML report lists the failed runs"
+    assert out["map"].exists() and out["curves"].exists()
 
 
 def linearised_stall_sd(module, nominal: dict[str, float]) -> tuple[float, float]:
@@ -169,8 +172,9 @@ def linearised_stall_sd(module, nominal: dict[str, float]) -> tuple[float, float
     return math.sqrt(sum(d * d for d in parts)), stall(nominal)
 
 
-def test_monte_carlo_nominal_stall_equals_a_direct_evaluation_and_the_spread_the_linearisation(tmp_path):
-    """03: the nominal stall slope (custom soil = the models/soils.toml LETE
+def test_monte_carlo_nominal_stall_equals_a_direct_evaluation_and_the_spread_the_linearisation(tmp_path, local_cluster):
+    """03 on a local Dask cluster: both sweeps' tables equal the same specs run
+    serially in process. The nominal stall slope (custom soil = the models/soils.toml LETE
     values) equals a raw fmpy run with the FMU's own library soil lete_sand
     (1e-9 deg) and the README's 15.7 deg at its rounding; a sampled row re-run
     through raw fmpy with its soil values gives the same DP/W (1e-12) and the
@@ -180,8 +184,13 @@ def test_monte_carlo_nominal_stall_equals_a_direct_evaluation_and_the_spread_the
     is within 3 standard errors of the nominal stall."""
     n = 40
     module = load("03_monte_carlo_stall.py")
-    out = module.main(["--out", str(tmp_path), "-n", str(n), "--scheduler", "serial", "--no-progress",
+    out = module.main(["--out", str(tmp_path), "-n", str(n), "--scheduler", local_cluster, "--no-progress",
                        "--load-factors", "0.5", "1"])
+    from roverfmu import sweep as sw
+
+    nominal, _ = module.nominal_soil()
+    same_as_serial(sw.read_table(out["table"]), module.monte_carlo_spec(nominal, n, 13))
+    same_as_serial(sw.read_table(out["soil_load"]), module.soil_load_spec((0.5, 1.0)))
     lete = items(RIG, "Soil")["lete_sand"]
     direct = math.degrees(math.atan(rig_direct({"contact.model": 4, "soil.name": lete}, 1.0)))
     assert out["nominal_deg"] == pytest.approx(direct, abs=1e-9)
@@ -197,7 +206,6 @@ def test_monte_carlo_nominal_stall_equals_a_direct_evaluation_and_the_spread_the
     assert row["metric.dpw_slip1"] == pytest.approx(again, abs=1e-12)
     assert row["metric.stall_slope_deg"] == pytest.approx(math.degrees(math.atan(again)), abs=1e-9)
 
-    nominal, _ = module.nominal_soil()
     sd_lin, nominal_stall = linearised_stall_sd(module, nominal)
     assert nominal_stall == pytest.approx(direct, abs=1e-9)
     stall = table["metric.stall_slope_deg"]

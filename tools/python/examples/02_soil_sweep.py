@@ -21,7 +21,8 @@ Writes `<out>/02_soil_sweep.parquet` (the sweep table: one row per run, columns 
 `cmd.slip`, `metric.dpw`, `metric.sinkage`, `metric.torque_coefficient`; units in the
 metadata), `<out>/02_soil_sweep.csv` (same rows), the sweep report of
 `roverfmu.report.sweep_report` — the map of DP/W over soil × slip, failed runs hatched —
-as `<out>/02_dpw_soil_slip.png` and `.html` (the page also lists the failed runs), and
+as `<out>/02_dpw_soil_slip.png` (`write_report` with a `.html` path gives the HTML page
+that also lists the failed runs), and
 `<out>/02_dpw_curves.png` (one curve per soil); the CSV's units in `<csv>.meta.json`.
 Everything is model output.
 """
@@ -58,12 +59,11 @@ def dpw_map(table: pd.DataFrame) -> pd.DataFrame:
     return table.pivot(index="soil.name", columns=SLIP, values="metric.dpw").loc[soils]
 
 
-def write_reports(table: pd.DataFrame, png: Path, html: Path) -> None:
-    """The DP/W map over soil × slip with h7's sweep report: a PNG, and an HTML page
-    that also lists the failed runs with their messages."""
-    for path in (png, html):
-        report.sweep_report(table, path, x=SLIP, y="soil.name", metric="metric.dpw",
-                            title="DP/W of the MER wheel, bekker_wong, library soils (model output)")
+def write_report(table: pd.DataFrame, path: Path) -> None:
+    """The DP/W map over soil × slip, h7's sweep report (a `.html` path gives the
+    self-contained page that also lists the failed runs with their messages)."""
+    report.sweep_report(table, path, x=SLIP, y="soil.name", metric="metric.dpw",
+                        title="DP/W of the MER wheel, bekker_wong, library soils (model output)")
 
 
 def plot_curves(table: pd.DataFrame, path: Path) -> None:
@@ -89,12 +89,11 @@ def main(argv: list[str] | None = None) -> dict[str, object]:
 
     spec = soil_sweep_spec(np.linspace(0.0, 1.0, args.slips))
     paths = {"table": args.out / "02_soil_sweep.parquet", "csv": args.out / "02_soil_sweep.csv",
-             "map": args.out / "02_dpw_soil_slip.png", "report": args.out / "02_dpw_soil_slip.html",
-             "curves": args.out / "02_dpw_curves.png"}
+             "map": args.out / "02_dpw_soil_slip.png", "curves": args.out / "02_dpw_curves.png"}
     table = sw.run(spec, out=paths["table"], scheduler=args.scheduler, progress=not args.no_progress,
                    overwrite=True)
     write_csv(table, paths["csv"])
-    write_reports(table, paths["map"], paths["report"])
+    write_report(table, paths["map"])
     plot_curves(table, paths["curves"])
 
     failed = table[table["status"] != "ok"]

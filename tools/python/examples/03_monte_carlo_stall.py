@@ -39,9 +39,9 @@ only": the rig's outputs right after initialization are its steady values) on a 
 Dask cluster by default, `--scheduler tcp://…` on a running one, `--scheduler serial` in
 this process. The nominal soil is evaluated once more directly with `roverfmu.Model`.
 A sampled soil the FMU refuses is a row with status `error` and the FMU's message.
-Writes `<out>/03_samples.parquet` and `.csv` (the sweep table, one row per run: `run`,
-`status`, `message`, the fixed and sampled `soil.*`, `metric.dpw_slip1`, and
-`metric.stall_slope_deg` added here), `<out>/03_summary.csv` (nominal and percentiles) and
+Writes `<out>/03_samples.parquet` (the sweep's table as `sw.run` wrote it, one row per
+run: `run`, `status`, `message`, the fixed and sampled `soil.*`, `metric.dpw_slip1`),
+`<out>/03_samples.csv` (the same rows plus `metric.stall_slope_deg`, computed here), `<out>/03_summary.csv` (nominal and percentiles) and
 `<out>/03_monte_carlo_stall.png` (histogram with percentiles); each CSV's units in
 `<csv>.meta.json`. All numbers are model
 output over chosen input distributions.
@@ -49,7 +49,8 @@ output over chosen input distributions.
 **Stall slope over soil × load.** A second sweep (unless `--load-factors` is given
 empty): every library soil × wheel loads of 0.5…2 times the MER mean wheel load, DP/W
 at slip 1 and the stall slope, drawn as a map by `roverfmu.report.sweep_report`
-(`<out>/03_stall_soil_load.parquet`, `.csv` with the stall column, `.png`); a soil
+(`<out>/03_stall_soil_load.parquet` as the sweep wrote it, `.csv` with the stall
+column added, `.png`); a soil
 that cannot carry a load is an `error` cell (hatched).
 
     python 03_monte_carlo_stall.py --out out/examples            # N = 300
