@@ -8,6 +8,7 @@ unit, the FMU's own log message captured with conftest's LogCapture.
 from __future__ import annotations
 
 import math
+import os
 import shutil
 import sys
 import xml.etree.ElementTree as ET
@@ -354,3 +355,63 @@ def test_switch_items_agree_with_the_system_writers_reader_on_every_fmu():
             switches += bool(v.items)
     assert switches >= 30  # every product FMU's switches, not an empty comparison
 
+
+def test_the_package_builds_as_a_wheel_offline_and_runs_from_a_fresh_venv(tmp_path):
+    """`pip install ./tools/python` without the network: build the wheel from a clean copy
+    of the source (no build isolation, no index), install it with --no-deps into a new
+    venv that borrows only the third-party packages of this interpreter, and run the FMU
+    from there; the result equals this process's Model."""
+    import subprocess
+    import sysconfig
+
+    src = tmp_path / "src"
+    shutil.copytree(ROOT / "tools" / "python", src,
+                    ignore=shutil.ignore_patterns("build", "*.egg-info", "__pycache__"))
+    py = sys.executable
+    run = dict(capture_output=True, text=True, timeout=120)
+    r = subprocess.run([py, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "--no-index", "-q",
+                        "-w", str(tmp_path / "dist"), str(src)], **run)
+    assert r.returncode == 0, r.stderr
+    (wheel,) = (tmp_path / "dist").glob("roverfmu-*.whl")
+    with zipfile.ZipFile(wheel) as z:
+        names = set(z.namelist())
+    assert {f"roverfmu/{p.name}" for p in (src / "roverfmu").glob("*.py")} | {"roverfmu/py.typed"} <= names
+    venv = tmp_path / "venv"
+    r = subprocess.run([py, "-m", "venv", "--without-pip", str(venv)], **run)
+    assert r.returncode == 0, r.stderr
+    vpy = venv / "bin" / "python"
+    site = Path(subprocess.run([str(vpy), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
+                               **run).stdout.strip())
+    # into the venv's prefix (as `venv/bin/pip install` would place it; --ignore-installed:
+    # this interpreter may hold an editable roverfmu)
+    r = subprocess.run([py, "-m", "pip", "install", "--no-deps", "--no-index", "--ignore-installed", "-q",
+                        "--prefix", str(venv), str(wheel)], **run)
+    assert r.returncode == 0, r.stderr
+    assert (venv / "bin" / "roverfmu-sweep").is_file()
+    # then fmpy, numpy, pandas from this interpreter, after the venv's own site-packages
+    # (a plain path: its .pth files, such as an editable roverfmu's, are not run)
+    (site / "zz_borrowed.pth").write_text(sysconfig.get_paths()["purelib"] + "\n")
+    # outside the repository: the FMU found through ROVERFMU_FMU_DIR, or a clear error without it
+    fmus = tmp_path / "fmus"
+    fmus.mkdir()
+    shutil.copyfile(RIG, fmus / "wheel_rig.fmu")
+    env = {k: v for k, v in os.environ.items() if k not in ("CARGO_TARGET_DIR", "ROVERFMU_FMU_DIR", "PYTHONPATH")}
+    code = (
+        "import json, roverfmu; m = roverfmu.Model('wheel_rig'); "
+        "df = m.run(0.05, 0.01, {'soil.name': 'lete_sand', 'contact.model': 'bekker_wong'}, {'cmd.slip': 0.3}, "
+        "['sinkage']); print(json.dumps([roverfmu.__file__, df['sinkage'].tolist()]))"
+    )
+    r = subprocess.run([str(vpy), "-c", code], cwd=tmp_path, env={**env, "ROVERFMU_FMU_DIR": str(fmus)}, **run)
+    assert r.returncode == 0, r.stderr
+    lost = subprocess.run([str(vpy), "-c", "import roverfmu; roverfmu.product_fmu('wheel_rig')"], cwd=tmp_path, env=env,
+                          **run)
+    assert lost.returncode == 1 and "FileNotFoundError: cannot find the product FMUs: set ROVERFMU_FMU_DIR" in lost.stderr, \
+        lost.stderr
+    import json
+
+    where, sinkage = json.loads(r.stdout.strip().splitlines()[-1])
+    assert Path(where).resolve().is_relative_to(venv.resolve()), where
+    with roverfmu.Model(RIG) as m:
+        here = m.run(0.05, 0.01, {"soil.name": "lete_sand", "contact.model": "bekker_wong"}, {"cmd.slip": 0.3},
+                     ["sinkage"])
+    assert sinkage == here["sinkage"].tolist()
