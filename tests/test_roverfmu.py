@@ -415,3 +415,19 @@ def test_the_package_builds_as_a_wheel_offline_and_runs_from_a_fresh_venv(tmp_pa
         here = m.run(0.05, 0.01, {"soil.name": "lete_sand", "contact.model": "bekker_wong"}, {"cmd.slip": 0.3},
                      ["sinkage"])
     assert sinkage == here["sinkage"].tolist()
+
+
+def test_unzipped_copies_are_removed_on_close_and_when_their_process_died(tmp_path):
+    import subprocess
+
+    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True)
+    pid = int(dead.stdout)  # this process has exited
+    stale = tmp_path / f"roverfmu-wheel_rig-p{pid}-abc123"
+    (stale / "binaries").mkdir(parents=True)
+    alive = tmp_path / f"roverfmu-wheel_rig-p{os.getppid()}-def456"  # a live process's copy stays
+    alive.mkdir()
+    with roverfmu.Model(RIG, unzip_root=tmp_path) as m:
+        (own,) = [d for d in tmp_path.iterdir() if d.name.startswith(f"roverfmu-wheel_rig-p{os.getpid()}-")]
+        assert (own / "modelDescription.xml").is_file()
+        assert m.initialize({"rig.load": 50.0}, outputs=["normal_force"])["normal_force"] == pytest.approx(50.0)
+    assert not stale.exists() and alive.exists() and not own.exists()

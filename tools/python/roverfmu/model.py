@@ -4,6 +4,8 @@ from __future__ import annotations
 import ctypes
 import difflib
 import math
+import os
+import re
 import shutil
 import tempfile
 import threading
@@ -33,6 +35,24 @@ InputValue = Union[float, tuple, Callable[[float], float]]
 _OPEN_LOCK = threading.Lock()
 
 _ST_OK, _ST_WARNING = 0, 1
+
+
+_STALE = re.compile(r"^roverfmu-.+-p(\d+)-")
+
+
+def _remove_stale_copies(root: Path) -> None:
+    """Deletes the unzipped copies (``roverfmu-<id>-p<pid>-*``) of processes that
+    are gone without running their finalizer (a killed Dask worker)."""
+    for d in root.glob("roverfmu-*-p*-*"):
+        m = _STALE.match(d.name)
+        if not m or int(m.group(1)) == os.getpid():
+            continue
+        try:
+            os.kill(int(m.group(1)), 0)
+        except ProcessLookupError:
+            shutil.rmtree(d, ignore_errors=True)
+        except (PermissionError, OSError):
+            pass  # alive (another user's) or unknown: leave it
 
 
 def _cleanup(slave: Any, unzip_dir: str, env: int, state: list[str]) -> None:
@@ -94,7 +114,11 @@ class Model:
 
     Threads: a Model is not thread-safe; use one Model per thread (or per
     Dask worker process). Models of the same FMU are independent instances
-    with their own unzipped copy.
+    with their own unzipped copy, in ``unzip_root`` (default: the temporary
+    directory) as ``roverfmu-<identifier>-p<pid>-*``, deleted by :meth:`close`
+    (or when the Model is garbage-collected); copies left by processes that
+    died without closing (a killed Dask worker) are deleted by the next Model
+    opened in the same ``unzip_root``.
 
     Errors: a bad value raises :class:`~roverfmu.ParameterError` /
     :class:`~roverfmu.UnitError` before the FMU sees it; a call the FMU
@@ -112,7 +136,8 @@ class Model:
         messages: warnings (and worse) the FMU logged since the current run began.
     """
 
-    def __init__(self, fmu: str | Path, *, instance_name: str | None = None, debug_logging: bool = False):
+    def __init__(self, fmu: str | Path, *, instance_name: str | None = None, debug_logging: bool = False,
+                 unzip_root: str | Path | None = None):
         p = Path(fmu)
         if not (str(fmu).endswith(".fmu") or p.is_file()):
             p = product_fmu(str(fmu))
@@ -129,7 +154,11 @@ class Model:
         self.inputs = [n for n, v in self.variables.items() if v.causality == "input"]
         self.parameters = [n for n, v in self.variables.items() if v.causality == "parameter"]
         self._debug = debug_logging
-        self._unzip = extract(str(p), unzipdir=tempfile.mkdtemp(prefix=f"roverfmu-{self.identifier}-"))
+        root = Path(unzip_root) if unzip_root is not None else Path(tempfile.gettempdir())
+        _remove_stale_copies(root)
+        self._unzip = extract(
+            str(p), unzipdir=tempfile.mkdtemp(prefix=f"roverfmu-{self.identifier}-p{os.getpid()}-", dir=root)
+        )
         self._callbacks, self._env, self.messages = _fmi.new_callbacks()
         self._state_box = ["new"]  # shared with the finalizer
         self._slave: Any = None
