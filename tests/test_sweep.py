@@ -10,6 +10,7 @@ workers started as separate processes with distributed's command line.
 from __future__ import annotations
 
 import json
+import math
 import os
 import signal
 import subprocess
@@ -254,8 +255,8 @@ def cli_cluster(tmp_path_factory):
     procs = [subprocess.Popen([str(dask), "scheduler", "--port", "0", "--no-dashboard",
                                "--scheduler-file", str(sched_file)],
                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
+    address = None
     try:
-        address = None
         deadline = time.monotonic() + 60
         while address is None and time.monotonic() < deadline:  # the file appears before it is written
             try:
@@ -271,10 +272,15 @@ def cli_cluster(tmp_path_factory):
             client.wait_for_workers(2, timeout=60)
         yield address
     finally:
-        for p in procs[::-1]:
+        for p in procs[::-1]:  # workers first (each closes its nanny'd worker), then the scheduler
             p.terminate()
+        deadline = time.monotonic() + 8
         for p in procs:
-            p.wait(timeout=30)
+            try:
+                p.wait(timeout=max(0.1, deadline - time.monotonic()))
+            except subprocess.TimeoutExpired:  # a nanny still closing its restarted worker
+                p.kill()
+                p.wait(timeout=10)
 
 
 def test_scheduler_and_two_worker_processes_give_the_same_table(local_table, cli_cluster, tmp_path):
@@ -375,31 +381,44 @@ def test_toml_spec_and_python_spec_give_the_same_runs_and_table():
     assert (a["status"] == "ok").all()
 
 
-def test_samplers_follow_their_distributions_and_lhs_fills_every_stratum():
-    from scipy import stats
+def _phi(z):
+    """Standard normal CDF from math.erf (not the sampler's statistics.NormalDist)."""
+    return 0.5 * (1.0 + np.vectorize(math.erf)(np.asarray(z) / math.sqrt(2.0)))
 
+
+def _ks_statistic(x, cdf) -> float:
+    """Kolmogorov-Smirnov D of the sample x against a CDF."""
+    f = np.sort(cdf(np.asarray(x)))
+    n = len(f)
+    return float(max(np.max(np.arange(1, n + 1) / n - f), np.max(f - np.arange(n) / n)))
+
+
+def test_samplers_follow_their_distributions_and_lhs_fills_every_stratum():
     n = 400
-    dists = {
-        "u": (sw.Uniform(2.0, 5.0), stats.uniform(2.0, 3.0)),
-        "n": (sw.Normal(1.0, 0.5), stats.norm(1.0, 0.5)),
-        "ln": (sw.LogNormal(3.0, 0.4), stats.lognorm(0.4, scale=3.0)),
-        "tn": (sw.TruncNormal(0.49, 0.05, 0.4, 0.55), stats.truncnorm((0.4 - 0.49) / 0.05, (0.55 - 0.49) / 0.05,
-                                                                      0.49, 0.05)),
+    a, b = (0.4 - 0.49) / 0.05, (0.55 - 0.49) / 0.05
+    dists = {  # each with its CDF written out here
+        "u": (sw.Uniform(2.0, 5.0), lambda x: (x - 2.0) / 3.0),
+        "n": (sw.Normal(1.0, 0.5), lambda x: _phi((x - 1.0) / 0.5)),
+        "ln": (sw.LogNormal(3.0, 0.4), lambda x: _phi(np.log(x / 3.0) / 0.4)),
+        "tn": (sw.TruncNormal(0.49, 0.05, 0.4, 0.55),
+               lambda x: (_phi((x - 0.49) / 0.05) - _phi(a)) / (_phi(b) - _phi(a))),
     }
+    d_crit = 1.628 / math.sqrt(n)  # KS critical value, alpha = 0.01 (asymptotic)
     for method in ("random", "lhs"):
         draws = sw.Samples(n=n, seed=3, method=method, dists={k: d for k, (d, _) in dists.items()}).draw()
         again = sw.Samples(n=n, seed=3, method=method, dists={k: d for k, (d, _) in dists.items()}).draw()
         assert draws == again, "seeded: reproducible"
-        for k, (_, ref) in dists.items():
+        for k, (_, cdf) in dists.items():
             x = np.array(draws[k])
-            assert stats.kstest(x, ref.cdf).pvalue > 0.01, (method, k)
+            assert _ks_statistic(x, cdf) < d_crit, (method, k)
             if method == "lhs":  # exactly one point in each of the n equal-probability strata
-                strata = np.floor(ref.cdf(x) * n).astype(int)
+                strata = np.floor(cdf(x) * n + 1e-9).astype(int)
                 assert sorted(strata) == list(range(n)), k
     tn = np.array(sw.Samples(n=n, seed=1, dists={"x": sw.TruncNormal(0.0, 1.0, -0.5, 0.3)}).draw()["x"])
     assert tn.min() >= -0.5 and tn.max() <= 0.3
     picks = sw.Samples(n=3000, seed=1, dists={"s": sw.Choice(["a", "b", "c"])}).draw()["s"]
-    assert stats.chisquare([picks.count(c) for c in "abc"]).pvalue > 0.01
+    counts = np.array([picks.count(c) for c in "abc"])
+    assert np.sum((counts - 1000.0) ** 2 / 1000.0) < 9.21  # chi-square, 2 dof, alpha = 0.01
 
 
 def test_spec_errors_name_the_field_and_what_is_allowed():
