@@ -252,9 +252,12 @@ def cli_cluster(tmp_path_factory):
 
     sched_file = tmp_path_factory.mktemp("cluster") / "scheduler.json"
     dask = Path(sys.executable).with_name("dask")
+    # allowed-failures 0: a task whose worker dies is KilledWorker at once (Dask's default
+    # retries it 3 times first: the same path, slower to test)
+    env = dict(os.environ, DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES="0")
     procs = [subprocess.Popen([str(dask), "scheduler", "--port", "0", "--no-dashboard",
                                "--scheduler-file", str(sched_file)],
-                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)]
     address = None
     try:
         deadline = time.monotonic() + 60
@@ -318,6 +321,22 @@ def test_a_worker_that_dies_has_its_chunk_run_again(tmp_path, cli_cluster):
     ok = table[table["status"] == "ok"]
     assert len(table) == len(SOILS) * len(SLIPS) and len(ok) == len(table) - len(SLIPS)
     assert (ok["metric.again"] == ok["metric.dpw"]).all()
+
+
+def test_a_run_that_always_kills_its_worker_is_an_error_row(cli_cluster):
+    """The chunk dies, its runs are re-run one a task, the run that kills its worker
+    again is an 'error' row; the other runs of the chunk are ok."""
+    def die_at_slip_09(frame: pd.DataFrame) -> float:
+        if abs(frame["slip_ratio_drive_positive"].iloc[0] - 0.9) < 1e-9:
+            os._exit(1)
+        return float(frame["drawbar_pull_coefficient"].iloc[0])
+
+    spec = map_spec()
+    spec.grid = {"soil.name": ["lete_sand"], "cmd.slip": SLIPS}
+    spec.metrics = {"dpw": sw.Func(die_at_slip_09, unit="1")}
+    table = sw.run(spec, scheduler=cli_cluster, chunk_size=len(SLIPS), progress=False)
+    assert list(table["status"]) == ["ok"] * (len(SLIPS) - 1) + ["error"]
+    assert "the worker process died running this run" in table["message"].iloc[-1]
 
 
 TOML_SPEC = f"""

@@ -784,6 +784,12 @@ def _one(job: _Job, model: Model, values: dict[str, Any], inputs: dict[str, Any]
     return "ok", "", vals, frame if job.timeseries else None
 
 
+def _run_task(chunk: _Chunk) -> list[tuple[Any, ...]]:
+    """The Dask task: a chunk carrying its job."""
+    assert chunk.job is not None
+    return _run_chunk(chunk.job, chunk)
+
+
 def _run_chunk(job: _Job, chunk: _Chunk) -> list[tuple[Any, ...]]:
     """Runs of one task on a worker: [(run, status, message, metric values, frame or None)].
     The worker's cached Model resets its instance at the start of every run (after a
@@ -908,10 +914,11 @@ class _Chunk:
     """The runs of one task. An opaque object: Dask walks lists and dicts given
     to a task looking for futures (20 000 calls for 2000 runs), not this."""
 
-    __slots__ = ("items",)
+    __slots__ = ("items", "job")
 
-    def __init__(self, items: list[tuple[int, dict[str, Any], dict[str, Any]]]):
+    def __init__(self, items: list[tuple[int, dict[str, Any], dict[str, Any]]], job: _Job | None = None):
         self.items = items
+        self.job = job  # sent with every chunk (small): nothing is lost when a worker dies
 
     def __len__(self) -> int:
         return len(self.items)
@@ -933,16 +940,19 @@ def _dask(client: Any, job: _Job, chunks: list[Any]) -> Generator[list[tuple[Any
     from distributed import as_completed
     from distributed.scheduler import KilledWorker
 
-    [job_f] = client.scatter([job], broadcast=True, hash=False)
-    futures = {client.submit(_run_chunk, job_f, c, pure=False): c for c in chunks}
+    # The job travels inside every chunk, not scattered: scattered data dies with the
+    # workers holding it, and with it every task that needs it.
+    for c in chunks:
+        c.job = job
+    futures = {client.submit(_run_task, c, pure=False): c for c in chunks}
     ac = as_completed(list(futures))
     try:
-        yield from _completed(client, job_f, futures, ac, KilledWorker)
+        yield from _completed(client, futures, ac, KilledWorker)
     finally:  # stopped early (an exception, Ctrl-C): the cluster drops what is left
         client.cancel(list(futures))
 
 
-def _completed(client: Any, job_f: Any, futures: dict[Any, _Chunk], ac: Any,
+def _completed(client: Any, futures: dict[Any, _Chunk], ac: Any,
                KilledWorker: type) -> Generator[list[tuple[Any, ...]], None, None]:
     for fut in ac:
         chunk = futures.pop(fut)
@@ -951,8 +961,8 @@ def _completed(client: Any, job_f: Any, futures: dict[Any, _Chunk], ac: Any,
         except KilledWorker as e:
             if len(chunk) > 1:
                 for item in chunk.items:
-                    one = _Chunk([item])
-                    f = client.submit(_run_chunk, job_f, one, pure=False)
+                    one = _Chunk([item], chunk.job)
+                    f = client.submit(_run_task, one, pure=False)
                     futures[f] = one
                     ac.add(f)
             else:
