@@ -513,3 +513,23 @@ def test_resume_refuses_a_table_of_another_fmu_build(tmp_path):
         z.comment = b"rebuilt"
     with pytest.raises(sw.SpecError, match="the FMU changed since this table was written"):
         sw.run(spec, out, scheduler="serial", progress=False)
+
+
+def test_time_series_per_run_equal_model_runs_and_go_with_overwrite(tmp_path):
+    spec = sw.Spec(fmu=RIG, fixed={"contact.model": "bekker_wong", "rig.load": 100.0},
+                   grid={"soil.name": ["lete_sand", "snow_us"], "cmd.slip": [0.1, 0.4]},
+                   stop_time=0.05, metrics={"dpw": sw.Final("drawbar_pull_coefficient")})
+    out = tmp_path / "ts.parquet"
+    table = sw.run(spec, out, scheduler="serial", progress=False, timeseries=True)
+    ts = tmp_path / "ts.timeseries"
+    assert sorted(p.name for p in ts.glob("*.parquet")) == ["run-0.parquet", "run-1.parquet"]  # snow_us: none
+    with roverfmu.Model(RIG) as m:
+        for k in (0, 1):
+            ref = m.run(0.05, parameters={"contact.model": "bekker_wong", "rig.load": 100.0, "soil.name": "lete_sand"},
+                        inputs={"cmd.slip": table["cmd.slip"][k]})
+            got = pd.read_parquet(ts / f"run-{k}.parquet")
+            pd.testing.assert_frame_equal(got, ref, check_like=False)
+            assert got["drawbar_pull_coefficient"].iloc[-1] == table["metric.dpw"][k]
+    spec.grid = {"soil.name": ["lete_sand"], "cmd.slip": [0.2]}
+    sw.run(spec, out, scheduler="serial", progress=False, timeseries=True, overwrite=True)
+    assert sorted(p.name for p in ts.glob("*.parquet")) == ["run-0.parquet"]

@@ -855,8 +855,9 @@ def _done(out: Path, plan: _Plan, overwrite: bool) -> pd.DataFrame | None:
     """Rows already computed for this plan (out file + parts), or None."""
     frames = []
     parts = _parts_dir(out)
-    if overwrite:
+    if overwrite:  # this table's checkpoints and time series go with it
         shutil.rmtree(parts, ignore_errors=True)
+        shutil.rmtree(out.with_name(out.stem + ".timeseries"), ignore_errors=True)
         if out.exists():
             out.unlink()
         return None
