@@ -133,6 +133,85 @@ def test_top_view_turns_the_corner_wheels_by_the_steering_the_run_gave():
         RoverScene(swing, fmu=fmu_path("rover_mer"))
 
 
+def _terrain_artist(scene):
+    """The side view's ground line as drawn (its label starts 'terrain:' or names the touched ground)."""
+    (line,) = [ln for ln in scene.ax_side.get_lines() if str(ln.get_label()).startswith(("terrain:", "ground touched"))]
+    return line
+
+
+def test_a_csv_terrain_is_drawn_from_the_bundled_file_and_the_profile_number_is_the_fmus(tmp_path):
+    """terrain.profile given by number (read from the FMU's items, not written here), the
+    CSV read from the FMU's resources/: the drawn line equals models/terrain/rock_garden.csv
+    (the file the bundler packs) read with numpy. The run goes to a CSV whose parameters and
+    units are in <csv>.meta.json; the scene and the report read them from there."""
+    import json
+
+    from roverfmu import ParameterError
+
+    with Model(fmu_path("rover_mer")) as m:
+        csv_item = m.variables["terrain.profile"].items["csv"]
+        params = {"contact.model": "bekker_wong", "soil.name": "lete_sand",
+                  "terrain.profile": csv_item, "terrain.csv": "terrain/rock_garden.csv"}
+        df = m.run(0.2, step_size=STEP, parameters=params, inputs={"cmd.speed.all": 3.0})
+    lines = [ln for ln in (ROOT / "models" / "terrain" / "rock_garden.csv").read_text().splitlines() if not ln.startswith("#")]
+    assert lines[0].replace(" ", "") == "x,z"
+    xz = np.loadtxt(lines[1:], delimiter=",")
+    ref = {"x": xz[:, 0], "z": xz[:, 1]}
+    assert len(xz) > 100
+    for parameters in ({**params, "terrain.profile": csv_item}, {**params, "terrain.profile": "csv"},
+                       {**params, "terrain.profile": float(csv_item)}):  # the CLI's --set gives 8.0
+        scene = RoverScene(df, fmu=fmu_path("rover_mer"), parameters=parameters)
+        assert not scene.terrain.touched
+        assert np.array_equal(scene.terrain.x, ref["x"]) and np.array_equal(scene.terrain.z, ref["z"])
+        line = _terrain_artist(scene)
+        assert np.array_equal(line.get_xdata(), ref["x"]) and np.array_equal(line.get_ydata(), ref["z"])
+    # any other profile number is not the CSV: the ground the wheels touched is drawn
+    other = next(n for k, n in m.variables["terrain.profile"].items.items() if k == "flat")
+    assert RoverScene(df, fmu=fmu_path("rover_mer"), parameters={**params, "terrain.profile": other}).terrain.touched
+    with pytest.raises(ParameterError, match="terrain.profile"):
+        RoverScene(df, fmu=fmu_path("rover_mer"), parameters={**params, "terrain.profile": 99})
+    # without the FMU a number cannot be read (the FMU numbers the items)
+    absolute = {**params, "terrain.csv": str(ROOT / "models" / "terrain" / "rock_garden.csv")}
+    with pytest.raises(ValueError, match="terrain.profile = 8 is a number: give fmu="):
+        RoverScene(df, geometry="mer", parameters={**absolute, "terrain.profile": csv_item})
+    assert np.array_equal(RoverScene(df, geometry="mer", parameters={**absolute, "terrain.profile": "csv"}).terrain.z, ref["z"])
+
+    # the <csv>.meta.json convention (roverfmu.sweep's CSV tables, the examples): units and parameters
+    path = tmp_path / "run.csv"
+    df.to_csv(path, index=False)
+    units = dict(df.attrs["units"])
+    path.with_name("run.csv.meta.json").write_text(json.dumps({"units": units, "parameters": dict(df.attrs["parameters"])}))
+    from roverfmu._result import load_result
+
+    res = load_result(path)  # no fmu=, no parameters=: all from the sidecar
+    assert res.units == {**units, "time": "s"} and res.parameters == dict(df.attrs["parameters"])
+    scene = RoverScene(path, fmu=fmu_path("rover_mer"))
+    assert np.array_equal(scene.terrain.z, ref["z"])
+    ax = {a.get_title(): a for a in run_figure(path).axes}  # no fmu=: the units are the sidecar's
+    assert ax["Normal force per wheel"].get_ylabel() == f"normal force ({units['wheel.left_front.normal_force']})"
+    assert units["wheel.left_front.normal_force"] == "N"
+
+
+def test_the_ground_touched_on_a_bump_is_flat_away_from_the_bump(rover_run):
+    """The bump run's reconstructed ground (contact points from centre, contact angle and
+    penetration): every point farther than half the bump's base length from its centre lies
+    on the flat ground z = 0; the bump under the left wheels is reached (points above 1 cm)."""
+    from fmpy import read_model_description
+
+    scene = RoverScene(rover_run, fmu=fmu_path("rover_mer"))
+    tl = scene.terrain
+    assert tl.touched and len(tl.x) > 6 * 50
+    md = {v.name: v for v in read_model_description(str(fmu_path("rover_mer"))).modelVariables}
+    length = float(RUN.get("terrain.length", md["terrain.length"].start))
+    far = np.abs(tl.x - RUN["terrain.x"]) > 0.5 * length
+    assert far.sum() > len(tl.x) // 2
+    assert np.max(np.abs(tl.z[far])) <= 1e-9
+    assert np.max(tl.z) > 0.01, "precondition: the wheels climbed the bump"
+    assert np.max(tl.z) <= RUN["terrain.height"] + 1e-9
+    line = _terrain_artist(scene)
+    assert np.array_equal(line.get_xdata(), tl.x) and np.array_equal(line.get_ydata(), tl.z)
+
+
 def test_gif_has_the_expected_frames(rover_run, tmp_path):
     fps = 2.0
     info = animate(rover_run, tmp_path / "run.gif", fmu=fmu_path("rover_mer"), fps=fps, dpi=40,
@@ -222,6 +301,30 @@ def test_run_report_has_every_panel_with_the_outputs_and_units(rover_run, tmp_pa
     expected = np.trapezoid(rover_run["drive_power"].to_numpy(), rover_run["time"].to_numpy())
     assert drive.get_ydata()[-1] == pytest.approx(expected, rel=1e-12)
     assert ax["Energy"].get_ylabel() == "energy (J)" and ax["Chassis speeds"].get_ylabel() == "speed (m/s)"
+
+
+def test_the_run_report_title_and_parameters_stay_inside_the_page(rover_run):
+    """The demo's long title and the parameters: wrapped, every line within TITLE_WIDTH
+    characters and the drawn title inside the figure (window extents after drawing)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    from roverfmu.report import TITLE_WIDTH
+
+    title = ("MER-class rover, rock garden, LETE sand, Bekker/Wong-Reece (model output) "
+             "with a title long enough to need a second line on the page, as users write them")
+    params = {**rover_run.attrs["parameters"], "terrain.profile": "csv"}
+    fig = run_figure(rover_run, title=title, parameters=params)
+    text = fig.get_suptitle()
+    lines = text.split("\n")
+    assert len(lines) >= 3 and all(len(ln) <= TITLE_WIDTH for ln in lines)
+    assert " ".join(lines) == title + " " + "contact.model = bekker_wong, soil.name = lete_sand, terrain.profile = csv"
+    fig.set_dpi(40)  # extents scale with the dpi; a low one draws faster
+    canvas = FigureCanvasAgg(fig)
+    canvas.draw()
+    box, page = fig._suptitle.get_window_extent(canvas.get_renderer()), fig.bbox
+    assert page.x0 <= box.x0 and box.x1 <= page.x1 and page.y0 <= box.y0 and box.y1 <= page.y1
+    top = max(a.get_window_extent(canvas.get_renderer()).y1 for a in fig.axes)
+    assert box.y0 >= top - 1.0, "the title does not overlap the panels"
 
 
 SOILS = ["lete_sand", "dry_sand", "snow_us"]

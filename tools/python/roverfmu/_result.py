@@ -4,12 +4,17 @@ Accepted: a pandas DataFrame (``Model.run``'s, with ``attrs["units"]`` and
 ``attrs["parameters"]``), a numpy structured array (fmpy's
 ``simulate_fmu``), or a CSV file (the runner ``fmu-run``'s, fmpy's or one
 written from a DataFrame; a leading unnamed index column is dropped).
+A CSV's metadata is the JSON file ``<csv>.meta.json`` beside it when there
+is one (the convention of ``roverfmu.sweep``'s CSV tables and the
+examples: ``{"units": {...}, "parameters": {...}, "inputs": {...}}``, each
+key optional).
 Units come from the result's metadata, else from the FMU's
 modelDescription when an FMU is given; a column whose unit is known to
 neither is labelled "unit not in the result".
 """
 from __future__ import annotations
 
+import json
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -61,6 +66,37 @@ def fmu_variables(fmu: str | os.PathLike[str]) -> dict[str, Any]:
     return {v.name: v for v in md.modelVariables}
 
 
+def fmu_switch(fmu: str | os.PathLike[str], name: str, value: Any) -> str:
+    """The item name of switch ``name`` (e.g. ``terrain.profile``) for ``value``, a
+    number or an item name, read from the FMU's modelDescription (the one source of
+    the numbering). Raises ``roverfmu.ParameterError`` naming the allowed items."""
+    from fmpy import read_model_description
+
+    from .variables import read_variables
+
+    variables = read_variables(read_model_description(str(fmu_path(fmu))))
+    if name not in variables:
+        raise ValueError(f"{name}: the FMU {fmu_path(fmu).name} has no such variable")
+    v = variables[name]
+    if isinstance(value, float) and value.is_integer():
+        value = int(value)  # a command line's "--set terrain.profile=8" arrives as 8.0
+    elif isinstance(value, str) and value.strip().lstrip("-").isdigit():
+        value = int(value)
+    number = v.to_fmu(value)
+    return v.item_name(int(number)) or str(number)
+
+
+def meta_sidecar(path: str | os.PathLike[str]) -> dict[str, Any]:
+    """The metadata of a CSV result in ``<path>.meta.json`` (``{}`` when there is none)."""
+    side = Path(str(path) + ".meta.json")
+    if not side.exists():
+        return {}
+    meta = json.loads(side.read_text(encoding="utf-8"))
+    if not isinstance(meta, dict):
+        raise ValueError(f"{side}: expected a JSON object with 'units' (and 'parameters', 'inputs'), got {type(meta).__name__}")
+    return meta
+
+
 def load_result(result: Any, *, fmu: str | os.PathLike[str] | None = None,
                 units: Mapping[str, str] | None = None,
                 parameters: Mapping[str, Any] | None = None) -> Result:
@@ -78,6 +114,7 @@ def load_result(result: Any, *, fmu: str | os.PathLike[str] | None = None,
     elif isinstance(result, (str, os.PathLike)):
         source = str(result)
         df = pd.read_csv(result, comment=None)
+        attrs = meta_sidecar(result)
         if len(df.columns) and str(df.columns[0]).startswith("Unnamed"):
             df = df.drop(columns=df.columns[0])
     else:

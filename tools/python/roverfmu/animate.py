@@ -48,7 +48,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from ._geometry import WHEELS, RoverGeometry, body_box, linkage, preset_of
-from ._result import Result, fmu_path, fmu_variables, load_result
+from ._result import Result, fmu_path, fmu_switch, fmu_variables, load_result
 
 _SHORT = {"left_front": "LF", "left_middle": "LM", "left_rear": "LR",
           "right_front": "RF", "right_middle": "RM", "right_rear": "RR"}
@@ -92,6 +92,20 @@ def _read_profile_csv(f: Any) -> tuple[np.ndarray, np.ndarray]:
 def _param(parameters: Mapping[str, Any], name: str) -> Any:
     v = parameters.get(name)
     return v[0] if isinstance(v, tuple) else v
+
+
+def _profile_name(profile: Any, fmu: str | os.PathLike[str] | None) -> str | None:
+    """The item name of the run's ``terrain.profile``: through the FMU's
+    ``TerrainProfile`` items when ``fmu`` is given (a number or a name, checked);
+    without an FMU only an item name is understood (the numbering is the FMU's)."""
+    if profile is None:
+        return None
+    if fmu is not None:
+        return fmu_switch(fmu, "terrain.profile", profile)
+    if isinstance(profile, str) and not profile.strip().lstrip("-").isdigit():
+        return profile
+    raise ValueError(f"terrain.profile = {profile!r} is a number: give fmu= (its items are numbered by the FMU) "
+                     "or the item name, e.g. 'csv'")
 
 
 @dataclass
@@ -163,9 +177,8 @@ def terrain_line(result: Result, g: RoverGeometry, terrain: Any = None,
     if terrain is not None:
         x, z = _read_profile_csv(str(terrain))
         return TerrainLine(x, z, f"profile {Path(terrain).name}")
-    profile = _param(result.parameters, "terrain.profile")
     csv = _param(result.parameters, "terrain.csv")
-    if profile in (8, "8", "csv") and csv:
+    if csv and _profile_name(_param(result.parameters, "terrain.profile"), fmu) == "csv":
         p = Path(str(csv))
         if p.is_absolute() or p.exists():
             x, z = _read_profile_csv(str(p))

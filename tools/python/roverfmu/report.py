@@ -14,6 +14,7 @@ import base64
 import html
 import io
 import os
+import textwrap
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Mapping, Sequence
@@ -35,6 +36,10 @@ RUN_PANELS: tuple[str, ...] = (
     "Motor torque per wheel",
     "Energy",
 )
+
+#: characters per line of the run report's page title (the title and the parameters
+#: are wrapped to it so that no line runs off the 12-inch page)
+TITLE_WIDTH = 110
 
 
 def _save(fig: Any, out: Path, title: str, extra_html: str = "", dpi: int = 100) -> Path:
@@ -162,9 +167,13 @@ def run_figure(result: Any, *, fmu: str | os.PathLike[str] | None = None,
             a.legend(fontsize=7)
     page = title or f"Rover run{': ' + Path(res.source).name if res.source else ''} (model output)"
     shown = {k: res.parameters[k] for k in ("contact.model", "soil.name", "terrain.profile") if k in res.parameters}
+    # the title and the parameters on lines of their own, wrapped to the page width
+    # (12 in at the suptitle's 12 pt: about 130 characters; TITLE_WIDTH leaves a margin)
+    lines = textwrap.wrap(page, TITLE_WIDTH)
     if shown:
-        page += "  " + ", ".join(f"{k} = {v}" for k, v in shown.items())
-    fig.suptitle(page)
+        lines += textwrap.wrap(", ".join(f"{k} = {v}" for k, v in shown.items()), TITLE_WIDTH)
+    fig.suptitle("\n".join(lines))
+    fig._roverfmu_title = page  # type: ignore[attr-defined]
     fig._roverfmu_result = res  # type: ignore[attr-defined]
     return fig
 
@@ -197,7 +206,7 @@ def run_report(result: Any, out: str | os.PathLike[str], *, fmu: str | os.PathLi
         extra += "<h2>Summary (model output)</h2>\n" + _table(rows, ["quantity", "value", "unit"])
         if res.parameters:
             extra += "<h2>Parameters set</h2>\n" + _table([[k, v] for k, v in res.parameters.items()], ["variable", "value"])
-    path = _save(fig, Path(out), fig._suptitle.get_text() if fig._suptitle else "Rover run", extra, dpi)
+    path = _save(fig, Path(out), fig._roverfmu_title, extra, dpi)
     panels = tuple(a.get_title() for a in fig.axes)
     return ReportInfo(path=path, panels=panels)
 
