@@ -59,7 +59,7 @@ def viz_rover_animation(out: Path) -> None:
 
 @scenario
 def viz_sweep_report(out: Path) -> None:
-    """Sweep report: wheel-rig DP/W and sinkage over every library soil x slip (roverfmu.sweep), HTML and PNG."""
+    """Sweep report: wheel-rig DP/W and sinkage over every library soil x slip (roverfmu.sweep on a local Dask cluster), HTML and PNG."""
     _roverfmu()
     from roverfmu import sweep as sw
     from roverfmu.report import sweep_report
@@ -73,9 +73,12 @@ def viz_sweep_report(out: Path) -> None:
     )
     table_path = out / "viz_dpw_sweep.parquet"
     t0 = time.perf_counter()
-    table = sw.run(spec, out=table_path, scheduler="serial", progress=False, overwrite=True)
+    # the sweep's default engine: a local Dask cluster (2 worker processes), with its progress bar;
+    # the time printed includes starting and closing the cluster (~15 s cold on a loaded 2-core machine)
+    table = sw.run(spec, out=table_path, n_workers=2, progress=True, overwrite=True)
     ok = int((table["status"] == "ok").sum())
-    print(f"  wrote {_show(table_path)}: {len(table)} runs ({ok} ok, {len(table) - ok} not) in {time.perf_counter() - t0:.1f} s")
+    print(f"  wrote {_show(table_path)}: {len(table)} runs ({ok} ok, {len(table) - ok} not) on a local Dask cluster "
+          f"(2 workers) in {time.perf_counter() - t0:.1f} s, cluster start included")
     for suffix in (".html", ".png"):
         rep = sweep_report(table_path, out / f"viz_dpw_sweep{suffix}", x="cmd.slip", y="soil.name",
                            metric=["dp_w", "sinkage"],
