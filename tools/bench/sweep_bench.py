@@ -55,6 +55,8 @@ from roverfmu import sweep as sw  # noqa: E402
 
 SPEC = ROOT / "tools" / "python" / "specs" / "wheel_rig_dpw_map.toml"
 METRICS = ["drawbar_pull_coefficient", "torque_coefficient", "sinkage"]
+#: the scheduler's HTTP server on a free localhost port (as sweep.run's own LocalCluster)
+LOCAL_HTTP = {"dashboard_address": "127.0.0.1:0"}
 
 
 def big_spec(n_runs: int) -> sw.Spec:
@@ -193,9 +195,11 @@ def main(argv: list[str] | None = None) -> int:
         runs[name] = n
 
     out = Path(os.environ.get("TMPDIR", "/tmp")) / f"sweep-bench-{os.getpid()}.parquet"
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as c2, \
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+                      scheduler_kwargs=LOCAL_HTTP) as c2, \
             Client(c2) as cl2, \
-            LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None) as c1, \
+            LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None,
+                      scheduler_kwargs=LOCAL_HTTP) as c1, \
             Client(c1) as cl1:
         for cl in (cl1, cl2):  # warm-up: every worker opens its Model
             sw.run(dpw, client=cl, progress=False)

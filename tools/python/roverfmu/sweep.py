@@ -955,19 +955,35 @@ def _dask(client: Any, job: _Job, chunks: list[Any]) -> Generator[list[tuple[Any
 
 def _completed(client: Any, futures: dict[Any, _Chunk], ac: Any,
                KilledWorker: type) -> Generator[list[tuple[Any, ...]], None, None]:
+    """Results as they complete. The runs of a chunk whose worker died (KilledWorker) are
+    re-run ONE AT A TIME, each its own task, so a worker that dies again was running
+    exactly that run: it becomes an 'error' row and no other run is blamed for it."""
+    from collections import deque
+
+    queue: deque[_Chunk] = deque()
+    single: list[Any] = []  # the one single-run task in flight
+
+    def next_single() -> None:
+        if queue and not single:
+            one = queue.popleft()
+            f = client.submit(_run_task, one, pure=False)
+            futures[f] = one
+            single.append(f)
+            ac.add(f)
+
     for fut in ac:
         chunk = futures.pop(fut)
+        is_single = bool(single) and fut is single[0]
+        if is_single:
+            single.clear()
         try:
             yield fut.result()
         except KilledWorker as e:
-            if len(chunk) > 1:
-                for item in chunk.items:
-                    one = _Chunk([item], chunk.job)
-                    f = client.submit(_run_task, one, pure=False)
-                    futures[f] = one
-                    ac.add(f)
-            else:
+            if is_single:
                 yield [(chunk.items[0][0], "error", f"the worker process died running this run ({e})", [], None)]
+            else:
+                queue.extend(_Chunk([item], chunk.job) for item in chunk.items)
+        next_single()
 
 
 def _need(module: str, what: str) -> None:
@@ -1036,8 +1052,11 @@ def run(
         from distributed import Client, LocalCluster
 
         if scheduler is None:
+            # no dashboard; the scheduler's HTTP server (health routes) on a free localhost port,
+            # not on 8787 of every interface
             own_cluster = LocalCluster(n_workers=n_workers or os.cpu_count() or 1, threads_per_worker=1,
-                                       processes=True, dashboard_address=None)
+                                       processes=True, dashboard_address=None,
+                                       scheduler_kwargs={"dashboard_address": "127.0.0.1:0"})
             own_client = client = Client(own_cluster)
         else:
             own_client = client = Client(scheduler)
