@@ -195,11 +195,15 @@ def main(argv: list[str] | None = None) -> int:
         runs[name] = n
 
     out = Path(os.environ.get("TMPDIR", "/tmp")) / f"sweep-bench-{os.getpid()}.parquet"
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
-                      scheduler_kwargs=LOCAL_HTTP) as c2, \
+    import dask
+
+    # as sweep.run's own LocalCluster: no dashboard, no worker profiler
+    with dask.config.set({"distributed.worker.profile.enabled": False}), \
+            LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+                         scheduler_kwargs=LOCAL_HTTP) as c2, \
             Client(c2) as cl2, \
             LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None,
-                      scheduler_kwargs=LOCAL_HTTP) as c1, \
+                         scheduler_kwargs=LOCAL_HTTP) as c1, \
             Client(c1) as cl1:
         for cl in (cl1, cl2):  # warm-up: every worker opens its Model
             sw.run(dpw, client=cl, progress=False)

@@ -1052,11 +1052,15 @@ def run(
         from distributed import Client, LocalCluster
 
         if scheduler is None:
-            # no dashboard; the scheduler's HTTP server (health routes) on a free localhost port,
-            # not on 8787 of every interface
-            own_cluster = LocalCluster(n_workers=n_workers or os.cpu_count() or 1, threads_per_worker=1,
-                                       processes=True, dashboard_address=None,
-                                       scheduler_kwargs={"dashboard_address": "127.0.0.1:0"})
+            import dask
+
+            # no dashboard, so no statistical profiler on the workers either (it samples the
+            # task thread every 10 ms for the dashboard's profile page); the scheduler's HTTP
+            # server (health routes) on a free localhost port, not on 8787 of every interface
+            with dask.config.set({"distributed.worker.profile.enabled": False}):
+                own_cluster = LocalCluster(n_workers=n_workers or os.cpu_count() or 1, threads_per_worker=1,
+                                           processes=True, dashboard_address=None,
+                                           scheduler_kwargs={"dashboard_address": "127.0.0.1:0"})
             own_client = client = Client(own_cluster)
         else:
             own_client = client = Client(scheduler)
