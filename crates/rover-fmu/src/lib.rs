@@ -360,6 +360,55 @@ const PARAMS: &[Field<RoverParams>] = &[
         "Largest internal integration step; a communication step is split into equal steps no larger",
         |p| p.numerics.max_step
     ),
+    field!(
+        "numerics.rtol",
+        "1",
+        (0.0, 0.1),
+        "Relative tolerance of the internal step-size control on every velocity; 0 = fixed steps of numerics.max_step",
+        |p| p.numerics.rtol
+    ),
+    field!(
+        "numerics.atol_linear",
+        "m/s",
+        (1e-9, 100.0),
+        "Absolute tolerance of the step-size control on the chassis linear velocity",
+        |p| p.numerics.atol_linear
+    ),
+    field!(
+        "numerics.atol_angular",
+        "rad/s",
+        (1e-9, 100.0),
+        "Absolute tolerance of the step-size control on the chassis angular velocity",
+        |p| p.numerics.atol_angular
+    ),
+    field!(
+        "numerics.atol_joint",
+        "rad/s",
+        (1e-9, 100.0),
+        "Absolute tolerance of the step-size control on the differential and bogie rates",
+        |p| p.numerics.atol_joint
+    ),
+    field!(
+        "numerics.atol_spin",
+        "rad/s",
+        (1e-9, 100.0),
+        "Absolute tolerance of the step-size control on the wheel spin rates",
+        |p| p.numerics.atol_spin
+    ),
+    field!(
+        "numerics.min_step",
+        "s",
+        (1e-9, 0.01),
+        "Smallest controlled internal step; below it the step ends with an error instead of stalling (must be <= numerics.event_step)",
+        |p| p.numerics.min_step
+    ),
+    field!(
+        "numerics.event_step",
+        "s",
+        (1e-9, 0.01),
+        "Controlled internal step after a contact opens or closes and at the first step (capped by numerics.max_step)",
+        |p| p.numerics.event_step
+    ),
 ];
 
 /// Per-wheel Real outputs.

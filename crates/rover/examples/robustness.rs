@@ -4,7 +4,9 @@
 //! MER), wheel speeds 1, 4, 8 rad/s (÷√2.5 for MER), with and without 0.3 rad
 //! of front steering; prints each run's distance and largest tilt, tip-overs,
 //! and placements that did not settle.
-//! `cargo run --release -p rover --example robustness -- <max_step> <jacobian_reuse> <tohoku|mer> <pacejka|coulomb>`
+//! `cargo run --release -p rover --example robustness -- <max_step> <jacobian_reuse> <tohoku|mer> <pacejka|coulomb> [rtol]`
+//! (`rtol`: `numerics.rtol`, 0 = fixed steps of `max_step`; default the
+//! parameter file's).
 use contact::{ContactModel, NormalCompliance};
 use contact_coulomb::{Coulomb, CoulombParams};
 use contact_pacejka::{Pacejka, PacejkaParams};
@@ -16,12 +18,14 @@ fn main() {
     let reuse: u32 = a[2].parse().unwrap();
     let name = a[3].as_str();
     let model = a[4].as_str();
+    let rtol: Option<f64> = a.get(5).and_then(|x| x.parse().ok());
     let text = match name {
         "tohoku" => include_str!("../../../models/rover/tohoku.toml"),
         _ => include_str!("../../../models/rover/mer.toml"),
     };
     let scale = if name == "tohoku" { 1.0 } else { 2.5 };
     let mut fails = 0;
+    let (mut accepted, mut rejected, mut sim) = (0u64, 0u64, 0.0);
     for amp in [0.005, 0.01, 0.02, 0.025] {
         for wl in [0.2, 0.3, 0.5] {
             for w in [1.0, 4.0, 8.0] {
@@ -29,6 +33,9 @@ fn main() {
                     let mut p = RoverParams::from_toml_str(text).unwrap();
                     p.numerics.max_step = h;
                     p.numerics.jacobian_reuse = reuse;
+                    if let Some(r) = rtol {
+                        p.numerics.rtol = r;
+                    }
                     let comp = NormalCompliance {
                         stiffness: p.contact.stiffness,
                         damping: p.contact.damping,
@@ -76,13 +83,23 @@ fn main() {
                         let o = r.outputs(&st, &inp).unwrap();
                         maxp = maxp.max(o.pitch.abs()).max(o.roll.abs());
                     }
+                    let ctl = &st.jacobian.control;
+                    accepted += ctl.accepted;
+                    rejected += ctl.rejected;
+                    sim += st.time;
                     println!(
-                        "amp {amp} wl {wl} w {w} steer {steer}: x {:.3} y {:.3} maxtilt {:.4} {res}",
-                        st.position[0], st.position[1], maxp
+                        "amp {amp} wl {wl} w {w} steer {steer}: x {:.3} y {:.3} maxtilt {:.4} mean step {:.3} ms {res}",
+                        st.position[0],
+                        st.position[1],
+                        maxp,
+                        1e3 * st.time / ctl.accepted.max(1) as f64
                     );
                 }
             }
         }
     }
-    println!("{name} {model} h {h} reuse {reuse}: {fails} failures");
+    println!(
+        "{name} {model} h {h} reuse {reuse} rtol {rtol:?}: {fails} failures; mean step {:.3} ms, {rejected} rejected",
+        1e3 * sim / accepted.max(1) as f64
+    );
 }

@@ -6,9 +6,12 @@
 //! Tohoku, 5 cm / 1 m for MER). Each row also prints the distance driven, as
 //! a check that the run did something.
 //!
-//! `cargo run --release -p rover --example rtf -- [max_step] [jacobian_reuse] [case]`
+//! `cargo run --release -p rover --example rtf -- [max_step] [jacobian_reuse] [case] [rtol]`
 //! (defaults: the parameter files' values; `-` keeps a default; `case`, e.g.
-//! `tohoku/pacejka/sinusoid`, runs only the cases containing it).
+//! `tohoku/pacejka/sinusoid`, runs only the cases containing it; `rtol`
+//! sets `numerics.rtol`, 0 = fixed steps). Each row also prints the mean
+//! internal step (simulated time / accepted internal steps) and the number of
+//! steps the error control rejected.
 
 use contact::{ContactModel, NormalCompliance};
 use contact_bekker::{BekkerWong, BekkerWongParams};
@@ -52,6 +55,7 @@ fn main() {
     let max_step: Option<f64> = args.get(1).and_then(|a| a.parse().ok());
     let reuse: Option<u32> = args.get(2).and_then(|a| a.parse().ok());
     let only = args.get(3).cloned().unwrap_or_default();
+    let rtol: Option<f64> = args.get(4).and_then(|a| a.parse().ok());
     for name in ["tohoku", "mer"] {
         let text = match name {
             "tohoku" => include_str!("../../../models/rover/tohoku.toml"),
@@ -69,12 +73,19 @@ fn main() {
                 if let Some(n) = reuse {
                     p.numerics.jacobian_reuse = n;
                 }
+                if let Some(r) = rtol {
+                    p.numerics.rtol = r;
+                }
                 let terrain = match (ground, name) {
                     ("flat", _) => Profile::flat(0.0).unwrap(),
                     (_, "tohoku") => Profile::sinusoid(0.02, 0.3).unwrap(),
                     _ => Profile::sinusoid(0.05, 1.0).unwrap(),
                 };
-                let (h, n) = (p.numerics.max_step, p.numerics.jacobian_reuse);
+                let (h, n, tol) = (
+                    p.numerics.max_step,
+                    p.numerics.jacobian_reuse,
+                    p.numerics.rtol,
+                );
                 let c = contact(model, &p);
                 let r = Rover::new(p, c, Box::new(terrain)).unwrap();
                 let mut st = match r.initial_state(0.0, 0.0, 0.0) {
@@ -99,14 +110,17 @@ fn main() {
                 }
                 let wall = t0.elapsed().as_secs_f64();
                 let sim = st.time;
+                let ctl = &st.jacobian.control;
+                let mean_ms = 1e3 * sim / ctl.accepted.max(1) as f64;
+                let rej = ctl.rejected;
                 match err {
                     None => println!(
-                        "{name:7} {model:12} {ground:9} max_step {h} s reuse {n:2}: real-time factor {:5.0} (x = {:.2} m)",
+                        "{name:7} {model:12} {ground:9} max_step {h} s reuse {n:2} rtol {tol}: real-time factor {:5.0} (x = {:.2} m) mean step {mean_ms:.3} ms, {rej} rejected",
                         sim / wall,
                         st.position[0]
                     ),
                     Some(e) => println!(
-                        "{name:7} {model:12} {ground:9} max_step {h} s reuse {n:2}: FAILED after {sim:.2} s: {e}"
+                        "{name:7} {model:12} {ground:9} max_step {h} s reuse {n:2} rtol {tol}: FAILED after {sim:.2} s: {e} (mean step {mean_ms:.3} ms, {rej} rejected)"
                     ),
                 }
             }

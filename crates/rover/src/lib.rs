@@ -50,8 +50,8 @@
 //! ground: there is no adhesion (genuine loss of contact).
 //!
 //! # Numerics
-//! Linearly implicit (semi-implicit) Euler with a fixed internal step
-//! `≤ numerics.max_step`:
+//! Linearly implicit (semi-implicit) Euler with an internal step
+//! `≤ numerics.max_step`, fixed or error-controlled (below):
 //! `(M − hC − h²K) Δu = h (f + h K u)`, `u⁺ = u + Δu`, `q⁺ = q ⊕ h u⁺`,
 //! where `f` is the generalized force, `C = ∂f/∂u` (contact damping and
 //! friction, joint damping, speed-controller gain) and `K = ∂f/∂q` restricted
@@ -59,10 +59,40 @@
 //! contact model in its inputs (so any model works, stiff or not). This is
 //! L-stable for the stiff contact modes (Kw up to 1e6 N/m, Dw up to 1e4 N·s/m,
 //! seed 002 §7) at steps of a millisecond, first-order accurate, and
-//! deterministic. A communication step `H` is split into `ceil(H/max_step)`
+//! deterministic. With fixed steps a communication step `H` is split into `ceil(H/max_step)`
 //! equal internal steps; every dynamic variable (including controller
 //! integrals and time) lives in [`RoverState`], so restoring a cloned state
 //! continues bit-identically.
+//!
+//! **Step-size control** (`numerics.rtol > 0`; 0 keeps the fixed steps).
+//! The local error of the step is estimated without an extra force
+//! evaluation from the accelerations `a_k = Δu_k / h_k` of this and the
+//! previous step: `e = ½ (Δu_k − h_k a_{k−1}) ≈ ½ h_k² u̇'`, the remainder of
+//! the first-order Taylor step, filtered as `A⁻¹ M e` with the step's own
+//! iteration matrix `A = M − h(C + hK)` (one more solve), so that the stiff
+//! contact modes that the L-stable step damps do not count (the filtered
+//! estimate `(I − hγJ)⁻¹ err` of Hairer & Wanner, *Solving ODEs II*, §IV.8).
+//! Its weighted RMS norm over the 15 velocities (Hairer, Nørsett & Wanner,
+//! *Solving ODEs I*, §II.4, eq. (4.11)), each scaled by
+//! `atol + rtol·max(|u|, |u⁺|)` with `numerics.atol_linear` (chassis, m/s),
+//! `atol_angular` (chassis, rad/s), `atol_joint` (differential, bogies) and
+//! `atol_spin` (wheels), must be ≤ 1; the next step is
+//! `h · min(2, max(0.2, 0.9 / √err))` (exponent 1/2 for the order-1 method;
+//! §II.4, eq. (4.13); growth capped at 1 right after a rejection). A
+//! rejected step is recomputed from the same evaluation (the state at the
+//! step's start does not depend on `h`), so a rejection costs one solve.
+//! When the set of active contacts changes (touch-down, lift-off, a second
+//! contact at a rock) the previous acceleration belongs to other dynamics:
+//! the step restarts at `numerics.event_step` and is accepted without an
+//! estimate, and the control grows it again from there. A step the control
+//! would make smaller than `numerics.min_step` ends the run with
+//! [`RoverError::StepTooSmall`] (no stall). The remaining part of a
+//! communication step is divided into equal steps no larger than the
+//! proposal, the last one ending exactly on the grid; the proposal, the
+//! previous acceleration and the counters of accepted and rejected steps
+//! are part of [`RoverState`] ([`StepControl`] inside [`JacobianCache`]),
+//! so a restored state continues bit-identically. Tip-over and finiteness
+//! are checked on every accepted step (a non-finite candidate is rejected).
 //!
 //! **Jacobian reuse (simplified Newton, a W-method).** The contact part of
 //! `C` and `K` (five extra contact-law evaluations per contact for the finite
@@ -246,8 +276,8 @@ pub mod wall_climb;
 
 pub use kin::{I_BOGIE, I_DELTA, I_SPIN, LevelSide, NDOF, level_side};
 pub use model::{
-    JacobianCache, Rover, RoverInput, RoverOutputs, RoverState, STEERED_WHEELS, WHEEL_NAMES,
-    WheelOutput,
+    JacobianCache, Rover, RoverInput, RoverOutputs, RoverState, STEERED_WHEELS, StepControl,
+    WHEEL_NAMES, WheelOutput,
 };
 pub use params::{Differential, DriveMode, RockerWheel, RoverParams};
 pub use statics::{quasi_static_normal_forces, static_normal_forces};
@@ -298,6 +328,18 @@ pub enum RoverError {
     InvalidStep {
         /// The step given.
         h: f64,
+    },
+    /// The step-size control asked for a step below `numerics.min_step`.
+    #[error(
+        "internal step size {h} s below numerics.min_step = {min_step} s at t = {time} s (the error control cannot meet its tolerances; raise numerics.rtol / atol_* or lower min_step)"
+    )]
+    StepTooSmall {
+        /// Time of the last accepted state, s.
+        time: f64,
+        /// The step the control asked for, s.
+        h: f64,
+        /// `numerics.min_step`, s.
+        min_step: f64,
     },
     /// The parameter text is not valid TOML for [`RoverParams`].
     #[error("rover parameter file: {0}")]

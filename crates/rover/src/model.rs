@@ -87,6 +87,30 @@ pub struct JacobianCache {
     pub normal_force: Vec<f64>,
     /// Slip speed scale `max(|rω|, |v_x|)` of each contact then, m/s.
     pub speed: Vec<f64>,
+    /// The step-size control's memory (with `numerics.rtol > 0`).
+    #[serde(default)]
+    pub control: StepControl,
+}
+
+/// What the step-size control carries from one internal step to the next
+/// (crate docs, "Step-size control"); part of [`RoverState`] (inside
+/// [`JacobianCache`]) so that a restored state continues bit-identically.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct StepControl {
+    /// Proposed next internal step, s (0: none yet, start at
+    /// `numerics.event_step`).
+    pub next_step: f64,
+    /// `Δu / h` of the last accepted internal step (generalized
+    /// accelerations, m/s² and rad/s²), valid when `has_accel`.
+    pub accel: [f64; NDOF],
+    /// Whether `accel` and `pattern` hold the last accepted step's values.
+    pub has_accel: bool,
+    /// Active contacts (bit `2·wheel + slot`) of the last accepted step.
+    pub pattern: u32,
+    /// Internal steps accepted so far (fixed or controlled).
+    pub accepted: u64,
+    /// Internal steps rejected by the error control so far.
+    pub rejected: u64,
 }
 
 /// Per-wheel outputs.
@@ -844,8 +868,9 @@ impl Rover {
         Ok(())
     }
 
-    /// One internal step of the linearly implicit Euler method (see crate
-    /// docs); `ev` is scratch space (its contents on entry do not matter).
+    /// One fixed internal step `h` of the linearly implicit Euler method (see
+    /// crate docs); `ev` is scratch space (its contents on entry do not
+    /// matter).
     fn internal_step(
         &self,
         st: &mut RoverState,
@@ -861,6 +886,28 @@ impl Rover {
             Jac::Reuse(&st.jacobian)
         };
         self.evaluate_into(st, input, req, settle, ev)?;
+        let (next, du, _) = self.advance(st, input, h, t_new, settle, ev)?;
+        check_state_finite(&next)?;
+        if settle.is_none() {
+            self.check_tilt(&next)?;
+        }
+        self.commit(st, next, &du, h, settle, ev);
+        Ok(())
+    }
+
+    /// The candidate state one linearly implicit Euler step `h` after `st`
+    /// (evaluated in `ev`), with its `Δu` and iteration matrix
+    /// `A = M − h (D + C) − h² K`. Nothing is committed; the candidate is not
+    /// checked for finiteness or tip-over.
+    fn advance(
+        &self,
+        st: &RoverState,
+        input: &RoverInput,
+        h: f64,
+        t_new: f64,
+        settle: Option<&Settle>,
+        ev: &Evaluation,
+    ) -> Result<(RoverState, VecN, MatN), RoverError> {
         let u = VecN::from_column_slice(&st.velocity);
         // the contact Jacobian, column-major: fresh, or the cached one (which
         // `cache_still_valid` checked to be NDOF × NDOF)
@@ -948,46 +995,108 @@ impl Rover {
                 next.motor_integral[i] += h * (input.wheel[i] - u_new[I_SPIN + i]);
             }
         }
-        check_state_finite(&next)?;
-        if settle.is_none() {
-            let (roll, pitch, _) = quat(&next.orientation).euler_angles();
-            if roll.abs() > self.params.limits.max_tilt || pitch.abs() > self.params.limits.max_tilt
-            {
-                return Err(RoverError::TippedOver {
-                    time: next.time,
-                    roll,
-                    pitch,
-                });
-            }
+        Ok((next, du, a))
+    }
+
+    /// `TippedOver` if `next` exceeds `limits.max_tilt` in roll or pitch.
+    fn check_tilt(&self, next: &RoverState) -> Result<(), RoverError> {
+        let (roll, pitch, _) = quat(&next.orientation).euler_angles();
+        if roll.abs() > self.params.limits.max_tilt || pitch.abs() > self.params.limits.max_tilt {
+            return Err(RoverError::TippedOver {
+                time: next.time,
+                roll,
+                pitch,
+            });
         }
-        // commit, carrying the contact Jacobian along
+        Ok(())
+    }
+
+    /// Makes the candidate `next` (step `h`, velocity change `du`) the state,
+    /// carrying the contact Jacobian and the step control along.
+    fn commit(
+        &self,
+        st: &mut RoverState,
+        mut next: RoverState,
+        du: &VecN,
+        h: f64,
+        settle: Option<&Settle>,
+        ev: &Evaluation,
+    ) {
         next.jacobian = std::mem::take(&mut st.jacobian);
         let cache = &mut next.jacobian;
         if settle.is_some() {
             *cache = JacobianCache::default();
-        } else if ev.refreshed {
-            cache.damping.clear();
-            cache
-                .damping
-                .extend_from_slice(ev.contact_damping.as_slice());
-            cache.stiffness.clear();
-            cache.stiffness.extend_from_slice(ev.stiffness.as_slice());
-            cache.normal_force.clear();
-            cache.normal_force.extend_from_slice(&ev.normal_force);
-            cache.speed.clear();
-            cache.speed.extend_from_slice(&ev.speed);
-            cache.pattern = ev.pattern;
-            cache.age = 1;
         } else {
-            cache.age += 1;
+            if ev.refreshed {
+                cache.damping.clear();
+                cache
+                    .damping
+                    .extend_from_slice(ev.contact_damping.as_slice());
+                cache.stiffness.clear();
+                cache.stiffness.extend_from_slice(ev.stiffness.as_slice());
+                cache.normal_force.clear();
+                cache.normal_force.extend_from_slice(&ev.normal_force);
+                cache.speed.clear();
+                cache.speed.extend_from_slice(&ev.speed);
+                cache.pattern = ev.pattern;
+                cache.age = 1;
+            } else {
+                cache.age += 1;
+            }
+            let ctl = &mut cache.control;
+            for (a, d) in ctl.accel.iter_mut().zip(du.iter()) {
+                *a = d / h;
+            }
+            ctl.has_accel = true;
+            ctl.pattern = ev.pattern;
+            ctl.accepted += 1;
         }
         *st = next;
-        Ok(())
+    }
+
+    /// The weighted RMS norm (Hairer, Nørsett & Wanner, *Solving ODEs I*,
+    /// §II.4, eq. (4.11)) of the local error estimate of the step `du`, `h`
+    /// from `st`, with iteration matrix `a` (see the crate docs, "Step-size
+    /// control"): `e = ½ (Δu − h a_prev)`, the first-order Taylor remainder
+    /// `h²/2 u̇'` with `u̇'` from the accelerations of this and the previous
+    /// step, filtered by `A⁻¹M = (1 − h M⁻¹(C + hK))⁻¹` so that the stiff
+    /// contact modes the implicit step damps do not count (Hairer & Wanner,
+    /// *Solving ODEs II*, §IV.8, the filtered estimate `(I − hγJ)⁻¹ err`).
+    fn error_norm(&self, st: &RoverState, du: &VecN, h: f64, a: &MatN, mass: &MatN) -> f64 {
+        let nm = &self.params.numerics;
+        let prev = &st.jacobian.control.accel;
+        let e = VecN::from_fn(|k, _| 0.5 * (du[k] - h * prev[k]));
+        let mut me = mass * e;
+        if self.params.differential == Differential::Locked {
+            me[I_DELTA] = 0.0;
+        }
+        let Some(ef) = solve_iteration(a, &me) else {
+            return f64::INFINITY;
+        };
+        let mut sum = 0.0;
+        for k in 0..NDOF {
+            let atol = match k {
+                0..=2 => nm.atol_linear,
+                3..=5 => nm.atol_angular,
+                _ if k < I_SPIN => nm.atol_joint,
+                _ => nm.atol_spin,
+            };
+            let u0 = st.velocity[k].abs();
+            let u1 = (st.velocity[k] + du[k]).abs();
+            let sc = atol + nm.rtol * u0.max(u1);
+            let r = ef[k] / sc;
+            sum += r * r;
+        }
+        let n = (sum / NDOF as f64).sqrt();
+        if n.is_nan() { f64::INFINITY } else { n }
     }
 
     /// Advances `state` by the communication step `h` (s) with `input` held
-    /// constant, in `ceil(h / max_step)` equal internal steps. On error the
-    /// state is left at the last internal step that succeeded.
+    /// constant. Fixed steps (`numerics.rtol = 0`): `ceil(h / max_step)`
+    /// equal internal steps. Error control (`rtol > 0`): steps chosen by the
+    /// control (crate docs, "Step-size control"), the last one ending
+    /// exactly at `t + h`. On error the state is left at the last internal
+    /// step that succeeded.
     pub fn step(
         &self,
         state: &mut RoverState,
@@ -998,6 +1107,9 @@ impl Rover {
             return Err(RoverError::InvalidStep { h });
         }
         self.check_input(input)?;
+        if self.params.numerics.rtol > 0.0 {
+            return self.step_controlled(state, input, h);
+        }
         let n = (h / self.params.numerics.max_step - 1e-9).ceil().max(1.0) as usize;
         let dt = h / n as f64;
         let t0 = state.time;
@@ -1013,6 +1125,90 @@ impl Rover {
         Ok(())
     }
 
+    /// The error-controlled communication step (see [`Rover::step`]).
+    fn step_controlled(
+        &self,
+        st: &mut RoverState,
+        input: &RoverInput,
+        hc: f64,
+    ) -> Result<(), RoverError> {
+        // step-size factor bounds and safety factor (Hairer, Nørsett &
+        // Wanner, Solving ODEs I, §II.4, eq. (4.13): facmax 1 right after a
+        // rejection)
+        const FAC: f64 = 0.9;
+        const FACMIN: f64 = 0.2;
+        const FACMAX: f64 = 2.0;
+        let nm = &self.params.numerics;
+        let t_end = st.time + hc;
+        let h_max = nm.max_step;
+        let h_event = nm.event_step.min(h_max);
+        let h_min = nm.min_step.min(h_event);
+        let mut ev = Evaluation::empty();
+        while st.time < t_end {
+            let remaining = t_end - st.time;
+            self.evaluate_into(st, input, Jac::Reuse(&st.jacobian), None, &mut ev)?;
+            let ctl = &st.jacobian.control;
+            // first step, or the set of active contacts changed: the previous
+            // acceleration belongs to other dynamics; restart at event_step
+            let restart = !ctl.has_accel || ctl.pattern != ev.pattern;
+            let mut h_want = if ctl.next_step > 0.0 {
+                ctl.next_step
+            } else {
+                h_event
+            };
+            if restart {
+                h_want = h_want.min(h_event);
+            }
+            h_want = h_want.clamp(h_min, h_max);
+            let mut rejected = false;
+            loop {
+                // equal steps over what remains of the communication step
+                let n = (remaining / h_want - 1e-9).ceil().max(1.0);
+                let h = remaining / n;
+                let t_new = if n == 1.0 { t_end } else { st.time + h };
+                let (next, du, a) = self.advance(st, input, h, t_new, None, &ev)?;
+                let err = if check_state_finite(&next).is_err() {
+                    f64::INFINITY
+                } else if restart {
+                    0.0
+                } else {
+                    self.error_norm(st, &du, h, &a, &ev.mass)
+                };
+                if err <= 1.0 {
+                    check_state_finite(&next)?;
+                    self.check_tilt(&next)?;
+                    let fac_max = if rejected { 1.0 } else { FACMAX };
+                    let proposal = if restart {
+                        h
+                    } else if err > 0.0 {
+                        h * (FAC / err.sqrt()).clamp(FACMIN, fac_max)
+                    } else {
+                        h * fac_max
+                    };
+                    self.commit(st, next, &du, h, None, &ev);
+                    st.jacobian.control.next_step = proposal.clamp(h_min, h_max);
+                    break;
+                }
+                st.jacobian.control.rejected += 1;
+                let h_new = if err.is_finite() {
+                    h * (FAC / err.sqrt()).max(FACMIN)
+                } else {
+                    h * FACMIN
+                };
+                if h <= h_min * (1.0 + 1e-9) {
+                    check_state_finite(&next)?;
+                    return Err(RoverError::StepTooSmall {
+                        time: st.time,
+                        h: h_new,
+                        min_step: h_min,
+                    });
+                }
+                h_want = h_new.max(h_min);
+                rejected = true;
+            }
+        }
+        Ok(())
+    }
     /// Outputs at `state` with `input` (the motor torques depend on it).
     pub fn outputs(
         &self,

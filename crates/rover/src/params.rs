@@ -176,9 +176,37 @@ pub struct Limits {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Numerics {
-    /// Largest internal step, s. A communication step `H` is split into
-    /// `ceil(H / max_step)` equal steps.
+    /// Largest internal step, s. With fixed steps (`rtol = 0`) a
+    /// communication step `H` is split into `ceil(H / max_step)` equal steps;
+    /// with error control (`rtol > 0`) it bounds the controlled step.
     pub max_step: f64,
+    /// Relative tolerance of the step-size control on every velocity
+    /// (dimensionless, `0 ≤ rtol ≤ 0.1`); 0 (the default) keeps fixed steps
+    /// of `max_step`. See the crate docs, "Numerics", "Step-size control".
+    #[serde(default)]
+    pub rtol: f64,
+    /// Absolute tolerance on the chassis linear velocity, m/s (`> 0`).
+    #[serde(default = "default_atol_linear")]
+    pub atol_linear: f64,
+    /// Absolute tolerance on the chassis angular velocity, rad/s (`> 0`).
+    #[serde(default = "default_atol_angular")]
+    pub atol_angular: f64,
+    /// Absolute tolerance on the differential and bogie rates, rad/s (`> 0`).
+    #[serde(default = "default_atol_joint")]
+    pub atol_joint: f64,
+    /// Absolute tolerance on the wheel spin rates, rad/s (`> 0`).
+    #[serde(default = "default_atol_spin")]
+    pub atol_spin: f64,
+    /// Smallest controlled step, s (`0 < min_step ≤ event_step`): a step
+    /// that the error control would make smaller ends the run with
+    /// [`crate::RoverError::StepTooSmall`] instead of stalling.
+    #[serde(default = "default_min_step")]
+    pub min_step: f64,
+    /// Controlled step right after the set of active contacts changed (and
+    /// at the first step), s (`min_step ≤ event_step`; capped by
+    /// `max_step`); the error control grows it from there.
+    #[serde(default = "default_event_step")]
+    pub event_step: f64,
     /// Largest number of internal steps one contact Jacobian (the contact
     /// part of `∂f/∂u`, `∂f/∂q`, from finite differences) is reused for
     /// (simplified-Newton / W-method, see the crate docs); 1 refreshes it at
@@ -191,6 +219,30 @@ pub struct Numerics {
     /// (`0 < tol ≤ 1`).
     #[serde(default = "default_jacobian_tolerance")]
     pub jacobian_tolerance: f64,
+}
+
+fn default_atol_linear() -> f64 {
+    1e-3
+}
+
+fn default_atol_angular() -> f64 {
+    1e-3
+}
+
+fn default_atol_joint() -> f64 {
+    1e-3
+}
+
+fn default_atol_spin() -> f64 {
+    1e-2
+}
+
+fn default_min_step() -> f64 {
+    1e-6
+}
+
+fn default_event_step() -> f64 {
+    1e-3
 }
 
 fn default_jacobian_reuse() -> u32 {
@@ -390,6 +442,38 @@ impl RoverParams {
             self.numerics.max_step,
             self.numerics.max_step > 0.0 && self.numerics.max_step <= 0.01,
             "0 < max_step <= 0.01 s",
+        )?;
+        let nm = &self.numerics;
+        check(
+            "numerics.rtol",
+            nm.rtol,
+            (0.0..=0.1).contains(&nm.rtol),
+            "0 <= rtol <= 0.1 (0: fixed steps of max_step)",
+        )?;
+        for (name, v) in [
+            ("numerics.atol_linear", nm.atol_linear),
+            ("numerics.atol_angular", nm.atol_angular),
+            ("numerics.atol_joint", nm.atol_joint),
+            ("numerics.atol_spin", nm.atol_spin),
+        ] {
+            check(
+                name,
+                v,
+                v > 0.0 && v <= 100.0,
+                "0 < atol <= 100 (m/s or rad/s)",
+            )?;
+        }
+        check(
+            "numerics.min_step",
+            nm.min_step,
+            nm.min_step >= 1e-9 && nm.min_step <= nm.event_step,
+            "1e-9 s <= min_step <= event_step",
+        )?;
+        check(
+            "numerics.event_step",
+            nm.event_step,
+            nm.event_step > 0.0 && nm.event_step <= 0.01,
+            "min_step <= event_step <= 0.01 s",
         )?;
         let reuse = self.numerics.jacobian_reuse;
         check(

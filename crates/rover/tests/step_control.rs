@@ -1,0 +1,158 @@
+//! The error-controlled internal step (`numerics.rtol > 0`, crate docs
+//! "Step-size control"): accuracy against a fine fixed-step reference,
+//! communication grid, bit-identical continuation, the `min_step` floor and
+//! the parameter checks.
+
+mod common;
+
+use rover::{Rover, RoverError, RoverInput, RoverParams, RoverState};
+use terrain::Profile;
+
+/// MER (test Coulomb contact, `common::rover`) from rest over a 7 cm × 0.3 m
+/// bump centred at x = 0.4 m, wheels at 2 rad/s, with `numerics` set by `f`.
+fn bump_rover(f: impl Fn(&mut RoverParams)) -> (Rover, RoverState) {
+    let mut p = common::params("mer");
+    f(&mut p);
+    let r = common::rover(p, Profile::bump(0.07, 0.3, 0.4).unwrap());
+    let st = r.initial_state(0.0, 0.0, 0.0).unwrap();
+    (r, st)
+}
+
+const INPUT: RoverInput = RoverInput {
+    wheel: [2.0; 6],
+    steering: [0.0; 4],
+};
+
+/// Runs `total` s in `call` s communication steps; the states at every call.
+fn run(r: &Rover, st: &mut RoverState, call: f64, total: f64) -> Vec<RoverState> {
+    let n = (total / call).round() as usize;
+    (0..n)
+        .map(|_| {
+            r.step(st, &INPUT, call).unwrap();
+            st.clone()
+        })
+        .collect()
+}
+
+fn fixed(h: f64) -> impl Fn(&mut RoverParams) {
+    move |p: &mut RoverParams| {
+        p.numerics.rtol = 0.0;
+        p.numerics.max_step = h;
+    }
+}
+
+/// Largest chassis position and pitch-rate differences between two runs
+/// sampled at the same calls.
+fn max_diff(a: &[RoverState], b: &[RoverState]) -> (f64, f64) {
+    let mut dp: f64 = 0.0;
+    let mut dw: f64 = 0.0;
+    for (x, y) in a.iter().zip(b) {
+        for k in 0..3 {
+            dp = dp.max((x.position[k] - y.position[k]).abs());
+        }
+        dw = dw.max((x.velocity[4] - y.velocity[4]).abs());
+    }
+    (dp, dw)
+}
+
+#[test]
+fn controlled_steps_are_as_accurate_as_the_fixed_2_ms_step_over_a_bump_with_larger_steps() {
+    // reference: fixed 0.25 ms steps (first order: its own error is ~1/8 of
+    // the 2 ms one)
+    let (r_ref, mut s_ref) = bump_rover(fixed(2.5e-4));
+    let reference = run(&r_ref, &mut s_ref, 0.01, 6.0);
+    let rear = r_ref.wheel_centres(&s_ref, &INPUT)[2][0];
+    assert!(rear > 0.55, "every wheel crossed the bump: rear x = {rear}");
+    let (r2, mut s2) = bump_rover(fixed(2e-3));
+    let fixed2 = run(&r2, &mut s2, 0.01, 6.0);
+    // the preset's controlled step (mer.toml: rtol 1e-3, max_step 10 ms)
+    let (rc, mut sc) = bump_rover(|p| {
+        assert!(p.numerics.rtol > 0.0, "mer.toml uses the step control");
+    });
+    let controlled = run(&rc, &mut sc, 0.01, 6.0);
+    let (dp2, dw2) = max_diff(&fixed2, &reference);
+    let (dpc, dwc) = max_diff(&controlled, &reference);
+    let ctl = &sc.jacobian.control;
+    let mean = 6.0 / ctl.accepted as f64;
+    println!(
+        "vs 0.25 ms: fixed 2 ms |dpos| {dp2:e} m |dω_y| {dw2:e}; controlled |dpos| {dpc:e} m |dω_y| {dwc:e} rad/s; mean step {mean:e} s, {} rejected",
+        ctl.rejected
+    );
+    assert!(dpc <= dp2 && dwc <= dw2, "controlled at least as accurate");
+    assert!(mean > 2e-3, "and with larger steps on average: {mean}");
+    assert!(ctl.rejected > 0, "the bump made the control reject steps");
+}
+
+#[test]
+fn controlled_steps_end_on_the_communication_grid_and_continue_bit_identically() {
+    let (r, mut st) = bump_rover(|_| {});
+    let states = run(&r, &mut st, 0.01, 1.0);
+    for (k, s) in states.iter().enumerate() {
+        // the last internal step of a call ends exactly at t0 + H
+        let t0 = if k == 0 { 0.0 } else { states[k - 1].time };
+        assert_eq!(s.time, t0 + 0.01);
+    }
+    let snapshot = st.clone();
+    let text = toml::to_string(&snapshot).unwrap();
+    let restored: RoverState = toml::from_str(&text).unwrap();
+    assert_eq!(restored, snapshot);
+    assert!(snapshot.jacobian.control.next_step > 0.0);
+    let (mut a, mut b) = (st, restored);
+    let ra = run(&r, &mut a, 0.01, 1.0);
+    let rb = run(&r, &mut b, 0.01, 1.0);
+    assert_eq!(ra, rb);
+    // a different communication step gives different internal steps, but
+    // the same motion to within the controlled error (< 1 mm)
+    let (r2, mut s2) = bump_rover(|_| {});
+    let states2 = run(&r2, &mut s2, 0.0025, 1.0);
+    let dx = (states2.last().unwrap().position[0] - states.last().unwrap().position[0]).abs();
+    println!("10 ms vs 2.5 ms calls, controlled: |dx| = {dx:e} m");
+    assert!(dx < 1e-3);
+}
+
+#[test]
+fn a_step_below_min_step_ends_the_run_with_an_error_naming_it() {
+    // tolerances no step can meet: the control halves down to min_step
+    let (r, mut st) = bump_rover(|p| {
+        p.numerics.rtol = 1e-9;
+        p.numerics.atol_linear = 1e-12;
+        p.numerics.atol_angular = 1e-12;
+        p.numerics.atol_joint = 1e-12;
+        p.numerics.atol_spin = 1e-12;
+        p.numerics.min_step = 1e-5;
+    });
+    let mut err = None;
+    for _ in 0..100 {
+        if let Err(e) = r.step(&mut st, &INPUT, 0.01) {
+            err = Some(e);
+            break;
+        }
+    }
+    let e = err.expect("the step control gave up");
+    assert!(matches!(e, RoverError::StepTooSmall { .. }), "{e}");
+    let msg = e.to_string();
+    assert!(msg.contains("numerics.min_step = 0.00001 s"), "{msg}");
+    // the state stays at the last accepted step
+    assert!(st.time < 1.0 && st.position.iter().all(|v| v.is_finite()));
+}
+
+#[test]
+fn step_control_parameters_are_range_checked_naming_the_parameter() {
+    type Edit = fn(&mut RoverParams);
+    let cases: [(&str, Edit); 4] = [
+        ("numerics.rtol", |p| p.numerics.rtol = 0.5),
+        ("numerics.atol_spin", |p| p.numerics.atol_spin = 0.0),
+        ("numerics.min_step", |p| p.numerics.min_step = 2e-3),
+        ("numerics.event_step", |p| p.numerics.event_step = 0.02),
+    ];
+    for (name, f) in cases {
+        let mut p = common::params("mer");
+        f(&mut p);
+        let e = p.validate().unwrap_err().to_string();
+        assert!(e.contains(name), "{name}: {e}");
+    }
+    // absent from a parameter file: fixed steps (rtol 0)
+    let text = include_str!("../../../models/rover/tohoku.toml");
+    let p = RoverParams::from_toml_str(text).unwrap();
+    assert_eq!(p.numerics.rtol, 0.0);
+}
