@@ -34,6 +34,13 @@ fn run(r: &Rover, st: &mut RoverState, call: f64, total: f64) -> Vec<RoverState>
         .collect()
 }
 
+/// The step control at mer.toml's absolute tolerances (rtol 1e-4, up to
+/// 10 ms steps).
+fn controlled(p: &mut RoverParams) {
+    p.numerics.rtol = 1e-4;
+    p.numerics.max_step = 0.01;
+}
+
 fn fixed(h: f64) -> impl Fn(&mut RoverParams) {
     move |p: &mut RoverParams| {
         p.numerics.rtol = 0.0;
@@ -65,10 +72,8 @@ fn controlled_steps_are_as_accurate_as_the_fixed_2_ms_step_over_a_bump_with_larg
     assert!(rear > 0.55, "every wheel crossed the bump: rear x = {rear}");
     let (r2, mut s2) = bump_rover(fixed(2e-3));
     let fixed2 = run(&r2, &mut s2, 0.01, 6.0);
-    // the preset's controlled step (mer.toml: rtol 1e-3, max_step 10 ms)
-    let (rc, mut sc) = bump_rover(|p| {
-        assert!(p.numerics.rtol > 0.0, "mer.toml uses the step control");
-    });
+    // the controlled step at mer.toml's tolerances, rtol 1e-4, max_step 10 ms
+    let (rc, mut sc) = bump_rover(controlled);
     let controlled = run(&rc, &mut sc, 0.01, 6.0);
     let (dp2, dw2) = max_diff(&fixed2, &reference);
     let (dpc, dwc) = max_diff(&controlled, &reference);
@@ -85,7 +90,7 @@ fn controlled_steps_are_as_accurate_as_the_fixed_2_ms_step_over_a_bump_with_larg
 
 #[test]
 fn controlled_steps_end_on_the_communication_grid_and_continue_bit_identically() {
-    let (r, mut st) = bump_rover(|_| {});
+    let (r, mut st) = bump_rover(controlled);
     let states = run(&r, &mut st, 0.01, 1.0);
     for (k, s) in states.iter().enumerate() {
         // the last internal step of a call ends exactly at t0 + H
@@ -103,7 +108,7 @@ fn controlled_steps_end_on_the_communication_grid_and_continue_bit_identically()
     assert_eq!(ra, rb);
     // a different communication step gives different internal steps, but
     // the same motion to within the controlled error (< 1 mm)
-    let (r2, mut s2) = bump_rover(|_| {});
+    let (r2, mut s2) = bump_rover(controlled);
     let states2 = run(&r2, &mut s2, 0.0025, 1.0);
     let dx = (states2.last().unwrap().position[0] - states.last().unwrap().position[0]).abs();
     println!("10 ms vs 2.5 ms calls, controlled: |dx| = {dx:e} m");
@@ -114,6 +119,7 @@ fn controlled_steps_end_on_the_communication_grid_and_continue_bit_identically()
 fn a_step_below_min_step_ends_the_run_with_an_error_naming_it() {
     // tolerances no step can meet: the control halves down to min_step
     let (r, mut st) = bump_rover(|p| {
+        controlled(p);
         p.numerics.rtol = 1e-9;
         p.numerics.atol_linear = 1e-12;
         p.numerics.atol_angular = 1e-12;
@@ -151,7 +157,10 @@ fn step_control_parameters_are_range_checked_naming_the_parameter() {
         let e = p.validate().unwrap_err().to_string();
         assert!(e.contains(name), "{name}: {e}");
     }
-    // absent from a parameter file: fixed steps (rtol 0)
+    // absent from a parameter file: fixed steps (rtol 0), and off in every preset
+    for name in ["tohoku", "ed4060", "mer", "mtv"] {
+        assert_eq!(common::params(name).numerics.rtol, 0.0, "{name}");
+    }
     let text = include_str!("../../../models/rover/tohoku.toml");
     let p = RoverParams::from_toml_str(text).unwrap();
     assert_eq!(p.numerics.rtol, 0.0);
