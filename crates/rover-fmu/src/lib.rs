@@ -399,7 +399,7 @@ const PARAMS: &[Field<RoverParams>] = &[
         "numerics.min_step",
         "s",
         (1e-9, 0.01),
-        "Smallest controlled internal step; below it the step ends with an error instead of stalling (must be <= numerics.event_step)",
+        "Smallest controlled internal step (capped by numerics.event_step); below it the step ends with an error instead of stalling",
         |p| p.numerics.min_step
     ),
     field!(

@@ -197,13 +197,14 @@ pub struct Numerics {
     /// Absolute tolerance on the wheel spin rates, rad/s (`> 0`).
     #[serde(default = "default_atol_spin")]
     pub atol_spin: f64,
-    /// Smallest controlled step, s (`0 < min_step ≤ event_step`): a step
-    /// that the error control would make smaller ends the run with
+    /// Smallest controlled step, s (`1e-9 ≤ min_step ≤ 0.01`; the control
+    /// uses `min(min_step, event_step, max_step)`): a step that the error
+    /// control would make smaller ends the run with
     /// [`crate::RoverError::StepTooSmall`] instead of stalling.
     #[serde(default = "default_min_step")]
     pub min_step: f64,
     /// Controlled step right after the set of active contacts changed (and
-    /// at the first step), s (`min_step ≤ event_step`; capped by
+    /// at the first step), s (`1e-9 ≤ event_step ≤ 0.01`; capped by
     /// `max_step`); the error control grows it from there.
     #[serde(default = "default_event_step")]
     pub event_step: f64,
@@ -466,14 +467,14 @@ impl RoverParams {
         check(
             "numerics.min_step",
             nm.min_step,
-            nm.min_step >= 1e-9 && nm.min_step <= nm.event_step,
-            "1e-9 s <= min_step <= event_step",
+            (1e-9..=0.01).contains(&nm.min_step),
+            "1e-9 s <= min_step <= 0.01 s",
         )?;
         check(
             "numerics.event_step",
             nm.event_step,
-            nm.event_step > 0.0 && nm.event_step <= 0.01,
-            "min_step <= event_step <= 0.01 s",
+            (1e-9..=0.01).contains(&nm.event_step),
+            "1e-9 s <= event_step <= 0.01 s",
         )?;
         let reuse = self.numerics.jacobian_reuse;
         check(

@@ -148,7 +148,7 @@ fn step_control_parameters_are_range_checked_naming_the_parameter() {
     let cases: [(&str, Edit); 4] = [
         ("numerics.rtol", |p| p.numerics.rtol = 0.5),
         ("numerics.atol_spin", |p| p.numerics.atol_spin = 0.0),
-        ("numerics.min_step", |p| p.numerics.min_step = 2e-3),
+        ("numerics.min_step", |p| p.numerics.min_step = 0.02),
         ("numerics.event_step", |p| p.numerics.event_step = 0.02),
     ];
     for (name, f) in cases {
