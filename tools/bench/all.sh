@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Every benchmark of issue 10 in one run, each printing its targets next to the
-# measured value and the peer's (MuJoCo, scipy, numpy, the old figures):
+# measured value and the peer's (MuJoCo, scipy, numpy, the old figures), then
+# one summary table "target | measured | peer | met" parsed from those tables
+# (tools/bench/targets.py --from out/bench; out/bench/targets.txt):
 #   bash tools/bench/all.sh            # after `bash tools/demo.sh` (FMUs built, .venv ready)
 # Writes the printed tables to out/bench/<name>.txt as well. Benchmarks, not
 # tests: timings depend on the machine and its load (the first line of each
@@ -21,6 +23,9 @@ run contact_eval cargo bench --quiet -p contact-registry
 run runner_rtf $PY tools/bench/runner_rtf.py --repeats 5
 run rover_vs_mujoco $PY tools/bench/rover_vs_mujoco.py --repeats 5
 run simulate_vs_loop $PY tools/bench/simulate_vs_loop.py --repeats 5
+run wong_reece_vs_numpy $PY tools/bench/wong_reece_vs_numpy.py
 run wall_climb_vs_scipy $PY tools/bench/wall_climb_vs_scipy.py --runs 7
 run scaling $PY tools/bench/scaling.py --repeats 5
+run step_split cargo run --release --quiet -p fmu-bench --example step_split -- --steps 1000 --repeats 5
+run targets $PY tools/bench/targets.py --from "$OUT"
 echo "tables in $OUT/"

@@ -184,9 +184,16 @@ impl ModelDescription {
             guid: String::new(),
             xml: String::new(),
         };
-        let body = crate::xml::render(&desc, "{GUID}")?;
+        // Rendered once: the guid is the hash of the text with a placeholder
+        // in its place, then put into that one attribute (the root
+        // element's, the first `guid="` of the text; any quote inside an
+        // attribute value is escaped, so no other attribute can hold it).
+        // Rendering twice cost ≈ 1.5 ms of every process's first
+        // fmi2Instantiate (issue 10).
+        let body = crate::xml::render(&desc, GUID_PLACEHOLDER)?;
         desc.guid = guid_from(&body);
-        desc.xml = crate::xml::render(&desc, &desc.guid)?;
+        let attribute = format!("guid=\"{GUID_PLACEHOLDER}\"");
+        desc.xml = body.replacen(&attribute, &format!("guid=\"{}\"", desc.guid), 1);
         Ok(desc)
     }
 
@@ -217,6 +224,9 @@ impl ModelDescription {
     }
 }
 
+/// What the guid attribute holds while the text is hashed.
+const GUID_PLACEHOLDER: &str = "{GUID}";
+
 /// 128-bit FNV-1a of the text, formatted as a guid.
 fn guid_from(text: &str) -> String {
     const PRIME: u128 = 0x0000000001000000000000000000013B;
@@ -234,4 +244,38 @@ fn guid_from(text: &str) -> String {
         &x[16..20],
         &x[20..32]
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::variables::{Causality, Variable};
+
+    #[test]
+    fn xml_rendered_once_equals_a_render_with_its_guid_and_the_guid_hashes_the_placeholder_text() {
+        let desc = ModelDescription::new(
+            ModelInfo {
+                model_name: "guid=\"{GUID}\" in a name",
+                model_identifier: "m",
+                description: "text with {GUID} inside",
+                version: "1",
+                author: "a",
+                start_time: 0.0,
+                stop_time: 1.0,
+                step_size: 0.1,
+            },
+            Vec::new(),
+            vec![
+                Variable::real(0, "x", Causality::Parameter, "m", 1.0)
+                    .describe("a length with guid=\"{GUID}\" in its description"),
+            ],
+        )
+        .unwrap();
+        let expected = crate::xml::render(&desc, desc.guid()).unwrap();
+        assert_eq!(desc.xml(), expected);
+        let body = crate::xml::render(&desc, GUID_PLACEHOLDER).unwrap();
+        assert_eq!(desc.guid(), guid_from(&body));
+        assert!(desc.xml().contains("{GUID}"), "other text is left alone");
+        assert_eq!(desc.xml().matches(desc.guid()).count(), 1);
+    }
 }

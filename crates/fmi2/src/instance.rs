@@ -237,11 +237,19 @@ pub struct Instance<M: Model> {
     last_successful_time: f64,
     /// Strings handed out by fmi2GetString; valid until the next call.
     pub(crate) string_cache: Vec<CString>,
-    /// The last good values while the outputs are computed (kept here so
-    /// that the copy reuses its memory: no allocation per step).
-    backup: Values,
+    /// The last good values of the [`computed_slots`] while the outputs
+    /// are computed (kept here so that the copy reuses its memory: no
+    /// allocation per step).
+    backup: Vec<crate::variables::Value>,
+    /// The variables a model computes ([`computed_slots`]): the only ones
+    /// [`Model::outputs`] writes, so the only ones to save and put back.
+    slots: Vec<ValueRef>,
     /// The computed Reals that must stay finite ([`computed_reals`]).
     computed: Vec<ValueRef>,
+    /// The state before the step, reused from step to step
+    /// ([`Model::copy_state`]: no allocation per step for a model that
+    /// implements it).
+    spare: Option<M::State>,
     /// Addresses of the FMU states this instance handed out and the host has
     /// not freed yet; fmi2FreeInstance frees them.
     pub(crate) fmu_states: std::collections::HashSet<usize>,
@@ -255,6 +263,21 @@ fn time_tolerance(t: f64) -> f64 {
 /// Name of the initialization phase in messages (fmi2ExitInitializationMode
 /// and gets during initialization mode).
 const INITIALIZATION: &str = "initialization";
+
+/// The value references of every computed variable (outputs, calculated
+/// parameters and locals, of any type), listed once per instance.
+fn computed_slots(desc: &crate::ModelDescription) -> Vec<ValueRef> {
+    desc.variables
+        .iter()
+        .filter(|v| {
+            matches!(
+                v.causality,
+                Causality::Output | Causality::CalculatedParameter | Causality::Local
+            )
+        })
+        .map(|v| v.vr)
+        .collect()
+}
 
 /// The value references of the computed Reals (outputs, calculated
 /// parameters and locals), listed once per instance.
@@ -341,8 +364,10 @@ impl<M: Model> Instance<M> {
             terminated: false,
             last_successful_time: 0.0,
             string_cache: Vec::new(),
-            backup: Values::from_start(desc),
+            backup: Vec::new(),
+            slots: computed_slots(desc),
             computed: computed_reals(desc),
+            spare: None,
             fmu_states: std::collections::HashSet::new(),
         }
     }
@@ -439,7 +464,7 @@ impl<M: Model> Instance<M> {
         let (Some(model), Some(state)) = (&self.model, &self.state) else {
             return Ok(());
         };
-        self.backup.copy_from(&self.values);
+        self.values.save(&self.slots, &mut self.backup);
         let checked = model
             .outputs(state, &mut self.values)
             .map_err(|e| {
@@ -463,7 +488,7 @@ impl<M: Model> Instance<M> {
                 Ok(())
             }
             Err(f) => {
-                std::mem::swap(&mut self.values, &mut self.backup);
+                self.values.restore(&self.slots, &mut self.backup);
                 Err(f)
             }
         }
@@ -720,15 +745,23 @@ impl<M: Model> Instance<M> {
         }
         self.ensure_model_and_state()?;
         let model = self.model.as_ref().expect("refreshed");
-        let mut next = self.state.clone().expect("refreshed");
+        let current = self.state.as_ref().expect("refreshed");
+        let mut next = match self.spare.take() {
+            Some(mut spare) => {
+                M::copy_state(&mut spare, current);
+                spare
+            }
+            None => current.clone(),
+        };
         match model.do_step(&mut next, &self.values, self.time, h) {
             Ok(()) => {
                 if let Err(why) = self.outputs_of(&next) {
+                    self.spare = Some(next);
                     return Err(self.discard_step(format!(
                         "fmi2DoStep: {why} at the end of the step from t = {t} s; the state and the outputs are those of t = {t} s, the last successful time"
                     )));
                 }
-                self.state = Some(next);
+                self.spare = self.state.replace(next);
                 self.time += h;
                 self.last_successful_time = self.time;
                 Ok(Status::Ok)
@@ -779,7 +812,7 @@ impl<M: Model> Instance<M> {
     /// get reports why.
     fn outputs_of(&mut self, state: &M::State) -> Result<(), String> {
         let model = self.model.as_ref().expect("built before stepping");
-        self.backup.copy_from(&self.values);
+        self.values.save(&self.slots, &mut self.backup);
         match model.outputs(state, &mut self.values) {
             Ok(()) => match non_finite_output(M::description(), &self.computed, &self.values) {
                 None => {
@@ -787,13 +820,13 @@ impl<M: Model> Instance<M> {
                     Ok(())
                 }
                 Some(why) => {
-                    std::mem::swap(&mut self.values, &mut self.backup);
+                    self.values.restore(&self.slots, &mut self.backup);
                     self.outputs_stale = false;
                     Err(why)
                 }
             },
             Err(_) => {
-                std::mem::swap(&mut self.values, &mut self.backup);
+                self.values.restore(&self.slots, &mut self.backup);
                 self.outputs_stale = true;
                 Ok(())
             }

@@ -98,6 +98,15 @@ pub trait Model: Sized + Send + 'static {
         Vec::new()
     }
 
+    /// Makes `dst` a copy of `src`. The layer copies the state before every
+    /// step (a refused step keeps the state it had) into a buffer it reuses
+    /// from step to step; a state holding heap memory (vectors) copies it
+    /// without allocating by overriding this with `clone_from` per field.
+    /// Default: `dst.clone_from(src)` (for a derived `Clone`, a fresh clone).
+    fn copy_state(dst: &mut Self::State, src: &Self::State) {
+        dst.clone_from(src);
+    }
+
     /// Writes every output into `values` from the state and the inputs.
     /// Fails when the current inputs are outside what the model can
     /// evaluate (the get call then returns the error).

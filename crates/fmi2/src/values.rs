@@ -50,20 +50,28 @@ impl Values {
         self.set(vr, value);
     }
 
-    /// Makes `self` a copy of `src` without allocating when both hold the
-    /// same variables (String values reuse their buffers): the layer keeps
-    /// the last good values this way around every output computation, once
-    /// per step, instead of cloning the whole store.
-    pub(crate) fn copy_from(&mut self, src: &Values) {
-        if self.values.len() != src.values.len() {
-            self.values.clone_from(&src.values);
-            return;
-        }
-        for (dst, s) in self.values.iter_mut().zip(&src.values) {
-            match (dst, s) {
-                (Value::String(d), Value::String(s)) => d.clone_from(s),
-                (d, s) => *d = s.clone(),
+    /// Copies the values of `slots` into `saved` (reusing its memory: no
+    /// allocation once `saved` has held them, String buffers included).
+    pub(crate) fn save(&self, slots: &[ValueRef], saved: &mut Vec<Value>) {
+        saved.truncate(slots.len());
+        for (i, &vr) in slots.iter().enumerate() {
+            let v = &self.values[vr as usize];
+            match saved.get_mut(i) {
+                Some(Value::String(d)) if matches!(v, Value::String(_)) => {
+                    if let Value::String(s) = v {
+                        d.clone_from(s);
+                    }
+                }
+                Some(d) => *d = v.clone(),
+                None => saved.push(v.clone()),
             }
+        }
+    }
+
+    /// Puts back the values [`Values::save`] saved for the same `slots`.
+    pub(crate) fn restore(&mut self, slots: &[ValueRef], saved: &mut [Value]) {
+        for (&vr, v) in slots.iter().zip(saved.iter_mut()) {
+            std::mem::swap(&mut self.values[vr as usize], v);
         }
     }
 
@@ -134,24 +142,28 @@ mod tests {
     }
 
     #[test]
-    fn copy_from_equals_a_clone_and_reuses_string_buffers() {
-        let src = store("terrain/dem.csv", 1.5);
-        let mut dst = store("a longer path that leaves room for the other one", -2.0);
-        let buffer = match dst.get(3) {
-            Some(Value::String(s)) => s.as_ptr(),
-            _ => unreachable!(),
-        };
-        dst.copy_from(&src);
-        assert_eq!(dst, src);
-        match dst.get(3) {
-            Some(Value::String(s)) => assert_eq!(s.as_ptr(), buffer, "the String was reallocated"),
-            other => panic!("not a String: {other:?}"),
-        }
-        // a store of another shape becomes a plain copy
-        let mut short = Values {
-            values: vec![Value::Boolean(false)],
-        };
-        short.copy_from(&src);
-        assert_eq!(short, src);
+    fn save_and_restore_put_back_exactly_the_saved_slots() {
+        let original = store("terrain/dem.csv", 1.5);
+        let mut v = original.clone();
+        let slots = [0, 3];
+        let mut saved = Vec::new();
+        v.save(&slots, &mut saved);
+        assert_eq!(
+            saved,
+            vec![Value::Real(1.5), Value::String("terrain/dem.csv".into())]
+        );
+        v.set_real(0, f64::NAN);
+        v.set_string(3, "other");
+        v.set_integer(1, 7); // not a saved slot: stays as written
+        v.restore(&slots, &mut saved);
+        assert_eq!(v.real(0), 1.5);
+        assert_eq!(v.string(3), "terrain/dem.csv");
+        assert_eq!(v.integer(1), 7);
+        // saving again into the used buffer gives the current values
+        let mut w = original.clone();
+        w.set_real(0, -4.0);
+        w.save(&slots, &mut saved);
+        assert_eq!(saved[0], Value::Real(-4.0));
+        assert_eq!(saved[1], Value::String("terrain/dem.csv".into()));
     }
 }

@@ -1044,6 +1044,48 @@ impl<P: Preset> Model for RoverFmu<P> {
             })
     }
 
+    /// The state before each step is copied into a reused buffer: the
+    /// integrator's Jacobian (two 15×15 matrices and two short vectors)
+    /// copies into the vectors already there instead of four new ones per
+    /// step. Every field is named (no `..`), so a field added to
+    /// [`RoverState`] does not compile until it is copied here.
+    fn copy_state(dst: &mut RoverState, src: &RoverState) {
+        let RoverState {
+            time,
+            position,
+            orientation,
+            differential,
+            bogie,
+            spin_angle,
+            velocity,
+            motor_integral,
+            jacobian,
+        } = src;
+        dst.time = *time;
+        dst.position = *position;
+        dst.orientation = *orientation;
+        dst.differential = *differential;
+        dst.bogie = *bogie;
+        dst.spin_angle = *spin_angle;
+        dst.velocity = *velocity;
+        dst.motor_integral = *motor_integral;
+        let rover::JacobianCache {
+            damping,
+            stiffness,
+            age,
+            pattern,
+            normal_force,
+            speed,
+        } = jacobian;
+        let j = &mut dst.jacobian;
+        j.damping.clone_from(damping);
+        j.stiffness.clone_from(stiffness);
+        j.age = *age;
+        j.pattern = *pattern;
+        j.normal_force.clone_from(normal_force);
+        j.speed.clone_from(speed);
+    }
+
     fn outputs(&self, state: &RoverState, values: &mut Values) -> Result<(), ModelError> {
         let o = self
             .rover
@@ -1061,6 +1103,25 @@ impl<P: Preset> Model for RoverFmu<P> {
         }
         L.soil.write_calculated(values, &self.soil);
         Ok(())
+    }
+}
+
+/// The MER parameter set (`models/rover/mer.toml`, Pacejka, the
+/// mars_pathfinder soil: the preset `fmu/rover_mer` declares) for running
+/// the adapter in process, in tests and benchmarks, without exporting an
+/// FMU's C symbols.
+pub struct MerInProcess;
+
+impl Preset for MerInProcess {
+    const IDENTIFIER: &'static str = "rover_mer";
+    const NAME: &'static str = "MER-class rover";
+    const DESCRIPTION: &'static str = "MER-class rover (models/rover/mer.toml), in process";
+    const PARAMETERS: &'static str = include_str!("../../../models/rover/mer.toml");
+    const CONTACT: ContactChoice = ContactChoice::Pacejka;
+    const SOIL: &'static str = "mars_pathfinder";
+    fn description_cell() -> &'static OnceLock<ModelDescription> {
+        static CELL: OnceLock<ModelDescription> = OnceLock::new();
+        &CELL
     }
 }
 
@@ -1155,4 +1216,44 @@ fn inactive_drive_inputs(values: &Values, description: &fmi2::ModelDescription) 
             "torque"
         }
     )]
+}
+
+#[cfg(test)]
+mod copy_state_tests {
+    use super::*;
+
+    #[test]
+    fn copy_state_equals_a_clone_both_ways_and_reuses_the_jacobian_vectors() {
+        type M = RoverFmu<MerInProcess>;
+        let desc = M::description();
+        let vr = |n: &str| desc.by_name(n).unwrap().vr;
+        let mut values = Values::from_start(desc);
+        values.set_integer(vr("motor.mode"), 2);
+        values.set_real(vr("cmd.speed.all"), 2.0);
+        let model = M::build(&values, &Environment::default()).unwrap();
+        let fresh = model.initial_state(&values, 0.0).unwrap();
+        let mut stepped = fresh.clone();
+        for k in 0..3 {
+            model
+                .do_step(&mut stepped, &values, 0.01 * f64::from(k), 0.01)
+                .unwrap();
+        }
+        assert!(
+            !stepped.jacobian.damping.is_empty(),
+            "a Jacobian was formed"
+        );
+        assert_ne!(stepped, fresh);
+
+        let mut dst = fresh.clone();
+        M::copy_state(&mut dst, &stepped);
+        assert_eq!(dst, stepped, "filled into empty");
+        let buffer = dst.jacobian.damping.as_ptr();
+        let mut later = stepped.clone();
+        model.do_step(&mut later, &values, 0.03, 0.01).unwrap();
+        M::copy_state(&mut dst, &later);
+        assert_eq!(dst, later, "filled into filled");
+        assert_eq!(dst.jacobian.damping.as_ptr(), buffer, "no new allocation");
+        M::copy_state(&mut dst, &fresh);
+        assert_eq!(dst, fresh, "empty into filled");
+    }
 }

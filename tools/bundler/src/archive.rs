@@ -1,4 +1,14 @@
-//! The .fmu zip layout: entries with forward-slash names, written with deflate.
+//! The .fmu zip layout: entries with forward-slash names; shared libraries
+//! stored, everything else written with deflate (FMI 2.0 §2.3 allows both
+//! zip methods, "store" (0) and "deflate" (8)).
+//!
+//! Why the binaries are stored: every host unzips the FMU before loading it
+//! (fmpy's `simulate_fmu` does it on every call), and inflating a 2 MB
+//! shared library dominated that (issue 10: `fmpy.extract` of rover_mer
+//! 2.4× faster with the `.so` files stored, measured side by side on the
+//! loaded 2-core machine, README "simulate_fmu against the bare step
+//! loop"). The archive grows by the libraries' compression gain (≈ 1 MB for
+//! a rover), which matters less than the time each run pays.
 
 use std::collections::BTreeMap;
 use std::io::Write;
@@ -146,7 +156,7 @@ impl Archive {
                 0o644
             };
             let options = SimpleFileOptions::default()
-                .compression_method(CompressionMethod::Deflated)
+                .compression_method(compression(name))
                 .unix_permissions(mode);
             zip.start_file(name.as_str(), options).map_err(zip_err)?;
             match source {
@@ -167,6 +177,19 @@ impl Archive {
     }
 }
 
+/// How an entry is written: shared libraries (`binaries/…`, `*.so`,
+/// `*.dll`, `*.dylib`) stored, so that unzipping them is a copy; the text
+/// files (modelDescription.xml, documentation, terrain tables) deflated.
+pub fn compression(name: &str) -> CompressionMethod {
+    let library = name.starts_with("binaries/")
+        || [".so", ".dll", ".dylib"].iter().any(|e| name.ends_with(e));
+    if library {
+        CompressionMethod::Stored
+    } else {
+        CompressionMethod::Deflated
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -180,7 +203,7 @@ mod tests {
     }
 
     #[test]
-    fn writes_fmu_layout_with_deflate_and_recursive_resources() {
+    fn writes_fmu_layout_with_stored_libraries_deflated_text_and_recursive_resources() {
         let dir = tempfile::tempdir().unwrap();
         let res = dir.path().join("res");
         std::fs::create_dir_all(res.join("soils/dry")).unwrap();
@@ -228,7 +251,12 @@ mod tests {
             let f = zip.by_index(i).unwrap();
             let name = f.name().unwrap().into_owned();
             assert!(!name.contains('\\'));
-            assert_eq!(f.compression(), CompressionMethod::Deflated, "{name}");
+            let expected = if name.ends_with(".so") {
+                CompressionMethod::Stored
+            } else {
+                CompressionMethod::Deflated
+            };
+            assert_eq!(f.compression(), expected, "{name}");
         }
         let mut s = String::new();
         std::io::Read::read_to_string(

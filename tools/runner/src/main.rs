@@ -243,7 +243,9 @@ fn run(cli: &Cli, last: &Arc<Mutex<LastMessages>>) -> Result<Run, Failure> {
         None => simulate_partial_csv(
             &fmu,
             &options,
-            std::io::stdout().lock(),
+            // the writer thread takes it (a lock cannot move threads);
+            // its 64 KiB buffer makes the writes whole blocks anyway
+            std::io::stdout(),
             Path::new("<stdout>"),
         )
         .map_err(failure)?,

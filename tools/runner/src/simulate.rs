@@ -235,32 +235,6 @@ impl RowSink for Vec<Vec<f64>> {
     }
 }
 
-/// A [`CsvRows`] writer and the name its errors report.
-struct CsvSink<'p, W: Write> {
-    rows: CsvRows<W>,
-    target: &'p Path,
-}
-
-impl<W: Write> CsvSink<'_, W> {
-    fn error(&self, source: std::io::Error) -> Error {
-        Error::Io {
-            action: "writing",
-            path: self.target.to_path_buf(),
-            source,
-        }
-    }
-}
-
-impl<W: Write> RowSink for CsvSink<'_, W> {
-    fn push(&mut self, row: &[f64]) -> Result<()> {
-        self.rows.row(row).map_err(|e| self.error(e))
-    }
-
-    fn flush(&mut self) -> Result<()> {
-        self.rows.flush().map_err(|e| self.error(e))
-    }
-}
-
 /// An input column bound to a variable.
 struct BoundInput {
     column: usize,
@@ -415,7 +389,13 @@ pub fn simulate_partial(fmu: &Fmu, options: &SimulationOptions) -> Result<Simula
 /// stepping clock stops, so [`SimulationResult::stepping_time`] includes the
 /// writing. The bytes are those of [`SimulationResult::write_csv_to`].
 /// `target` names the destination in write errors.
-pub fn simulate_partial_csv<W: Write>(
+///
+/// The formatting and writing run on a second thread ([`ThreadedCsv`]): the
+/// stepping thread copies each row into a batch and hands full batches
+/// over, so on a machine with a free core the CSV's cost (≈ 20 µs per row
+/// of 109 numbers on the loaded 2-core machine, issue 10) overlaps the
+/// FMU's stepping instead of adding to it.
+pub fn simulate_partial_csv<W: Write + Send>(
     fmu: &Fmu,
     options: &SimulationOptions,
     writer: W,
@@ -426,13 +406,133 @@ pub fn simulate_partial_csv<W: Write>(
         path: target.to_path_buf(),
         source,
     };
-    let (result, _sink) = run(fmu, options, |columns| {
-        Ok(CsvSink {
-            rows: CsvRows::new(writer, columns).map_err(io_error)?,
+    std::thread::scope(|scope| {
+        let (result, _sink) = run(fmu, options, |columns| {
+            let rows = CsvRows::new(writer, columns).map_err(io_error)?;
+            Ok(ThreadedCsv::start(scope, rows, columns.len(), target))
+        })?;
+        Ok(result)
+    })
+}
+
+/// Rows per batch handed to the writer thread: large enough that the
+/// hand-over (a channel send, a thread wake-up) is rare against the
+/// formatting, small enough that a run's memory stays a few batches.
+const CSV_BATCH_ROWS: usize = 64;
+/// Batches in flight (filled and waiting for the writer) before the
+/// stepping thread waits for it.
+const CSV_BATCHES_IN_FLIGHT: usize = 4;
+
+/// A [`CsvRows`] writer on its own (scoped) thread. Rows are copied into a
+/// flat batch of [`CSV_BATCH_ROWS`] rows; a full batch goes to the writer
+/// through a bounded channel and an empty one comes back for reuse, so
+/// there is no allocation per row. The writer formats the rows in order:
+/// the bytes are those of the same [`CsvRows`] called row by row. A write
+/// error stops the writer; the stepping thread reports it at its next
+/// hand-over or at [`RowSink::flush`].
+struct ThreadedCsv<'scope, 'p, W: Write + Send + 'scope> {
+    columns: usize,
+    batch: Vec<f64>,
+    full: Option<std::sync::mpsc::SyncSender<Vec<f64>>>,
+    empty: std::sync::mpsc::Receiver<Vec<f64>>,
+    writer: Option<std::thread::ScopedJoinHandle<'scope, std::io::Result<()>>>,
+    target: &'p Path,
+    _rows: std::marker::PhantomData<W>,
+}
+
+impl<'scope, 'p, W: Write + Send + 'scope> ThreadedCsv<'scope, 'p, W> {
+    fn start<'env>(
+        scope: &'scope std::thread::Scope<'scope, 'env>,
+        mut rows: CsvRows<W>,
+        columns: usize,
+        target: &'p Path,
+    ) -> Self {
+        let (full_tx, full_rx) = std::sync::mpsc::sync_channel::<Vec<f64>>(CSV_BATCHES_IN_FLIGHT);
+        let (empty_tx, empty_rx) = std::sync::mpsc::channel::<Vec<f64>>();
+        let writer = scope.spawn(move || -> std::io::Result<()> {
+            for mut batch in full_rx {
+                for row in batch.chunks_exact(columns) {
+                    rows.row(row)?;
+                }
+                batch.clear();
+                // the stepping thread may have finished: then nobody reuses it
+                let _ = empty_tx.send(batch);
+            }
+            rows.flush()
+        });
+        Self {
+            columns,
+            batch: Vec::with_capacity(CSV_BATCH_ROWS * columns),
+            full: Some(full_tx),
+            empty: empty_rx,
+            writer: Some(writer),
             target,
-        })
-    })?;
-    Ok(result)
+            _rows: std::marker::PhantomData,
+        }
+    }
+
+    fn error(&self, source: std::io::Error) -> Error {
+        Error::Io {
+            action: "writing",
+            path: self.target.to_path_buf(),
+            source,
+        }
+    }
+
+    /// Ends the writer thread and returns its result (a write error, or a
+    /// panic reported as an error).
+    fn join(&mut self) -> Result<()> {
+        self.full = None;
+        match self.writer.take().map(|h| h.join()) {
+            None | Some(Ok(Ok(()))) => Ok(()),
+            Some(Ok(Err(e))) => Err(self.error(e)),
+            Some(Err(_)) => {
+                Err(self.error(std::io::Error::other("the CSV writer thread panicked")))
+            }
+        }
+    }
+
+    /// Hands the current batch to the writer and takes an empty one.
+    fn hand_over(&mut self) -> Result<()> {
+        let next = self
+            .empty
+            .try_recv()
+            .unwrap_or_else(|_| Vec::with_capacity(CSV_BATCH_ROWS * self.columns));
+        let batch = std::mem::replace(&mut self.batch, next);
+        let sent = self.full.as_ref().is_some_and(|tx| tx.send(batch).is_ok());
+        if sent {
+            Ok(())
+        } else {
+            // the writer stopped: its error says why
+            self.join()?;
+            Err(self.error(std::io::Error::other("the CSV writer thread stopped")))
+        }
+    }
+}
+
+impl<'scope, W: Write + Send + 'scope> RowSink for ThreadedCsv<'scope, '_, W> {
+    fn push(&mut self, row: &[f64]) -> Result<()> {
+        debug_assert_eq!(row.len(), self.columns);
+        self.batch.extend_from_slice(row);
+        if self.batch.len() >= CSV_BATCH_ROWS * self.columns {
+            self.hand_over()?;
+        }
+        Ok(())
+    }
+
+    fn flush(&mut self) -> Result<()> {
+        if !self.batch.is_empty() {
+            self.hand_over()?;
+        }
+        self.join()
+    }
+}
+
+impl<'scope, W: Write + Send + 'scope> Drop for ThreadedCsv<'scope, '_, W> {
+    fn drop(&mut self) {
+        // a run that ended in an error: stop the writer (the scope joins it)
+        self.full = None;
+    }
 }
 
 /// The run behind [`simulate_partial`] and [`simulate_partial_csv`]: the rows

@@ -519,3 +519,69 @@ fn cli_runs_the_fmu_and_reports_real_time_factor() {
     assert!(!bad.status.success());
     assert!(String::from_utf8_lossy(&bad.stderr).contains("'nosuch'"));
 }
+
+/// The streamed CSV (formatted on the writer thread, in batches of 64 rows)
+/// is byte for byte the table written afterwards from the rows kept in
+/// memory, over many batches and a partial last one.
+#[test]
+fn streamed_csv_equals_the_table_written_from_memory() {
+    let (_dir, fmu) = fixture();
+    let options = SimulationOptions {
+        stop_time: Some(10.0),
+        step: Some(fmu_runner::StepSchedule::Fixed(0.0125)),
+        ..Default::default()
+    };
+    let kept = fmu_runner::simulate_partial(&fmu, &options).unwrap();
+    assert_eq!(kept.rows.len(), 801, "12 full batches and a partial one");
+    let mut expected = Vec::new();
+    kept.write_csv_to(&mut expected).unwrap();
+    let mut streamed = Vec::new();
+    let r =
+        fmu_runner::simulate_partial_csv(&fmu, &options, &mut streamed, Path::new("mem")).unwrap();
+    assert_eq!(r.steps, 800);
+    assert!(r.rows.is_empty());
+    assert_eq!(
+        String::from_utf8(streamed).unwrap(),
+        String::from_utf8(expected).unwrap()
+    );
+}
+
+/// A writer that fails after `left` bytes.
+struct Failing {
+    left: usize,
+}
+
+impl Write for Failing {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        if buf.len() > self.left {
+            return Err(std::io::Error::other("disk full (test)"));
+        }
+        self.left -= buf.len();
+        Ok(buf.len())
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+/// A write error on the writer thread comes back as the run's error, naming
+/// the target and the cause.
+#[test]
+fn a_write_error_on_the_writer_thread_is_the_runs_error() {
+    let (_dir, fmu) = fixture();
+    let options = SimulationOptions {
+        stop_time: Some(100.0),
+        step: Some(fmu_runner::StepSchedule::Fixed(0.01)),
+        ..Default::default()
+    };
+    let err = fmu_runner::simulate_partial_csv(
+        &fmu,
+        &options,
+        Failing { left: 100_000 },
+        Path::new("/full/out.csv"),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(err.contains("/full/out.csv"), "{err}");
+    assert!(err.contains("disk full (test)"), "{err}");
+}
