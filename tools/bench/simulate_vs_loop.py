@@ -24,7 +24,12 @@ step_finished callback (instantiation, start values, initialization, the
 first 10 ms step); for the default case no callback is given (total only).
 Runs interleaved, --repeats times; medians with min-max.
 
-usage: .venv/bin/python tools/bench/simulate_vs_loop.py [--repeats 5] [--fmu-dir DIR]
+With ``--before-dir DIR`` (an older build's FMU directory, e.g. one made before a change) it
+instead alternates the two rover_mer.fmu, each repeat running the bare loop then simulate_fmu with
+its defaults on each, and prints the ratio before and after side by side (the interleaved
+before/after of the README).
+
+usage: .venv/bin/python tools/bench/simulate_vs_loop.py [--repeats 5] [--fmu-dir DIR] [--before-dir DIR]
 """
 from __future__ import annotations
 
@@ -146,12 +151,44 @@ def breakdown(fmu: peers.FmpyRover, repeats: int) -> None:
     s.freeInstance()
 
 
+def before_after(before: Path, after: Path, repeats: int) -> None:
+    """simulate_fmu (defaults) / bare loop stepping for two builds, interleaved."""
+    fmus = {}
+    for name, d in [("before", before), ("after", after)]:
+        peers.FMU_DIR = d
+        fmus[name] = peers.FmpyRover("rover_mer")
+    res: dict[tuple, list[float]] = {}
+    for r in range(repeats):
+        for name in (["before", "after"] if r % 2 == 0 else ["after", "before"]):
+            for c in CONTACTS:
+                res.setdefault((name, c, "loop"), []).append(loop(fmus[name], c)[1])
+                res.setdefault((name, c, "sim"), []).append(simulate(fmus[name], c, "default")[1])
+        print(f"repeat {r + 1}/{repeats} done", flush=True)
+    print(f"simulate_fmu (defaults) against the bare loop's stepping, {before} vs {after}, "
+          f"{repeats} interleaved repeats, median (min-max)")
+    print("| contact | build | loop stepping [s] | simulate_fmu [s] | ratio of medians | per-repeat ratio |")
+    print("|---|---|---|---|---|---|")
+    for c in CONTACTS:
+        for name in ["before", "after"]:
+            lp, sm = res[(name, c, "loop")], res[(name, c, "sim")]
+            per = [s_ / l_ for s_, l_ in zip(sm, lp)]
+            print(f"| {c} | {name} | {peers.summary(lp, '{:.3f}')} | {peers.summary(sm, '{:.3f}')} "
+                  f"| {statistics.median(sm) / statistics.median(lp):.2f} | {peers.summary(per, '{:.2f}')} |")
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--fmu-dir", type=Path, default=peers.FMU_DIR,
                     help="where rover_mer.fmu is (default target/fmu), e.g. an older build to compare")
+    ap.add_argument("--before-dir", type=Path,
+                    help="an older build's FMU directory: print simulate_fmu's ratio before and after, interleaved")
     args = ap.parse_args()
+    if args.before_dir:
+        print(peers.machine())
+        before_after(args.before_dir, args.fmu_dir, args.repeats)
+        print("at the end: " + peers.machine())
+        return 0
     peers.FMU_DIR = args.fmu_dir
     print(peers.machine())
     print(f"FMU: {args.fmu_dir / 'rover_mer.fmu'}")
