@@ -437,9 +437,9 @@ pub struct BekkerWong {
     /// block padded with zero weights).
     graded: Vec<Block>,
     /// Plain Gauss–Legendre nodes and weights on `[0, 1]` in blocks of
-    /// [`NODES`], for the pieces of a split arc that touch no stress edge.
+    /// [`PIECE`], for the pieces of a split arc that touch no stress edge.
     plain: Vec<WideBlock>,
-    /// The graded rule in blocks of [`NODES`], for the split arc's pieces
+    /// The graded rule in blocks of [`PIECE`], for the split arc's pieces
     /// at a stress edge.
     graded_wide: Vec<WideBlock>,
     tan_phi: f64,
@@ -455,8 +455,8 @@ struct Arc {
     cos_f: f64,
     theta_m: f64,
     theta_r: f64,
-    /// `k·rⁿ`.
-    k_rn: f64,
+    /// `k = kc/b + kphi`.
+    k: f64,
     n: f64,
     cohesion: f64,
     tan_phi: f64,
@@ -466,10 +466,14 @@ struct Arc {
     lateral_ratio: f64,
 }
 
-/// Node pairs (front node, rear node) per block of the no-split kernel.
-const PAIRS: usize = 2;
-/// Nodes per block of the stress kernel.
+/// Node pairs (front node, rear node) per block of the no-split kernel: the
+/// default order fills one block, so one evaluation is one pass over 12
+/// lanes (6 SSE2 vectors of independent multiply–add chains).
+const PAIRS: usize = DEFAULT_QUADRATURE_ORDER;
+/// Nodes per block of the no-split kernel.
 const NODES: usize = 2 * PAIRS;
+/// Nodes per block of a split arc's pieces.
+const PIECE: usize = DEFAULT_QUADRATURE_ORDER;
 
 /// Nodes `s` and weights `w` of [`PAIRS`] node pairs on `[0, 1]`.
 #[derive(Debug, Clone, Copy)]
@@ -478,11 +482,11 @@ struct Block {
     w: [f64; PAIRS],
 }
 
-/// Nodes `s` and weights `w` of [`NODES`] nodes on `[0, 1]`.
+/// Nodes `s` and weights `w` of [`PIECE`] nodes on `[0, 1]`.
 #[derive(Debug, Clone, Copy)]
 struct WideBlock {
-    s: [f64; NODES],
-    w: [f64; NODES],
+    s: [f64; PIECE],
+    w: [f64; PIECE],
 }
 
 /// Splits a rule on `[0, 1]` into blocks of `L` nodes, the last one padded
@@ -505,44 +509,53 @@ fn blocks<const L: usize>(rule: &[(f64, f64)]) -> Vec<([f64; L], [f64; L])> {
 type Sums = [[f64; NODES]; 6];
 
 impl Arc {
-    /// Normal stresses at the local depths `r(cos θ − cos θf)` given the
-    /// cosines (the front law; the rear law passes its equivalent angles').
+    /// Normal stresses `k·(r(cos θ − cos θf))ⁿ` at the local depths given
+    /// the cosines (the front law; the rear law passes its equivalent
+    /// angles').
     #[inline(always)]
     fn sigmas<const L: usize>(&self, cos: &[f64; L]) -> [f64; L] {
-        let mut sigma = [0.0; L];
+        let depth = cos.map(|c| self.r * (c - self.cos_f));
         if self.n == 1.0 {
-            for (s, c) in sigma.iter_mut().zip(cos) {
-                *s = self.k_rn * (c - self.cos_f).max(0.0);
-            }
+            depth.map(|d| self.k * d.max(0.0))
         } else {
-            for (s, c) in sigma.iter_mut().zip(cos) {
-                *s = self.k_rn * fastmath::pow(c - self.cos_f, self.n);
-            }
+            fastmath::pow(&depth, self.n).map(|p| self.k * p)
         }
-        sigma
     }
 
     /// Adds the weighted stresses at the nodes `theta` (sines, cosines,
-    /// normal stresses, weights alongside) to the lanes of the six
+    /// normal stresses, weights alongside) to the first `L` lanes of the six
     /// integrals; `LATERAL` selects the side-shear term.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    fn add<const LATERAL: bool>(
+    fn add<const L: usize, const LATERAL: bool>(
         &self,
         sums: &mut Sums,
-        theta: &[f64; NODES],
-        sin: &[f64; NODES],
-        cos: &[f64; NODES],
-        sigma: &[f64; NODES],
-        w: &[f64; NODES],
+        theta: &[f64; L],
+        sin: &[f64; L],
+        cos: &[f64; L],
+        sigma: &[f64; L],
+        w: &[f64; L],
     ) {
         let (inv_kx, inv_ky) = (1.0 / self.kx, 1.0 / self.ky);
         let jy_rate = self.r * self.lateral_ratio * inv_ky;
-        for i in 0..NODES {
+        let arc = theta.map(|t| self.theta_f - t);
+        let mut j = [0.0; L];
+        let mut shear_arg = [0.0; L];
+        let mut side_arg = [0.0; L];
+        for i in 0..L {
+            j[i] = self.r * (arc[i] - self.rho * (self.sin_f - sin[i]));
+            shear_arg[i] = -j[i].abs() * inv_kx;
+            side_arg[i] = -arc[i] * jy_rate;
+        }
+        let shear = fastmath::exp(&shear_arg);
+        let side = if LATERAL {
+            fastmath::exp(&side_arg)
+        } else {
+            [1.0; L]
+        };
+        for i in 0..L {
             let strength = self.cohesion + sigma[i] * self.tan_phi;
-            let arc = self.theta_f - theta[i];
-            let j = self.r * (arc - self.rho * (self.sin_f - sin[i]));
-            let tau = (strength * (1.0 - fastmath::exp(-j.abs() * inv_kx))).copysign(j);
+            let tau = (strength * (1.0 - shear[i])).copysign(j[i]);
             let ws = w[i] * sigma[i];
             let wt = w[i] * tau;
             sums[0][i] += ws * cos[i];
@@ -551,7 +564,7 @@ impl Arc {
             sums[3][i] += wt * sin[i];
             sums[4][i] += wt;
             if LATERAL {
-                sums[5][i] += w[i] * strength * (1.0 - fastmath::exp(-arc * jy_rate));
+                sums[5][i] += w[i] * strength * (1.0 - side[i]);
             }
         }
     }
@@ -572,17 +585,14 @@ impl Arc {
                 theta[PAIRS + i] = rear * blk.s[i] - self.theta_r;
                 w[PAIRS + i] = rear * blk.w[i];
             }
-            let (mut sin, mut cos) = ([0.0; NODES], [0.0; NODES]);
-            for i in 0..NODES {
-                (sin[i], cos[i]) = fastmath::sin_cos(theta[i]);
-            }
+            let (sin, cos) = fastmath::sin_cos(&theta);
             let mut cos_front = [0.0; PAIRS];
             cos_front.copy_from_slice(&cos[..PAIRS]);
             let half = self.sigmas(&cos_front);
             let mut sigma = [0.0; NODES];
             sigma[..PAIRS].copy_from_slice(&half);
             sigma[PAIRS..].copy_from_slice(&half);
-            self.add::<LATERAL>(sums, &theta, &sin, &cos, &sigma, &w);
+            self.add::<NODES, LATERAL>(sums, &theta, &sin, &cos, &sigma, &w);
         }
     }
 
@@ -605,8 +615,8 @@ impl Arc {
         }
         let span = self.theta_m + self.theta_r;
         for blk in rule {
-            let (mut theta, mut w) = ([0.0; NODES], [0.0; NODES]);
-            for i in 0..NODES {
+            let (mut theta, mut w) = ([0.0; PIECE], [0.0; PIECE]);
+            for i in 0..PIECE {
                 theta[i] = if from_hi {
                     hi - len * blk.s[i]
                 } else {
@@ -614,25 +624,19 @@ impl Arc {
                 };
                 w[i] = len * blk.w[i];
             }
-            let (mut sin, mut cos) = ([0.0; NODES], [0.0; NODES]);
-            for i in 0..NODES {
-                (sin[i], cos[i]) = fastmath::sin_cos(theta[i]);
-            }
+            let (sin, cos) = fastmath::sin_cos(&theta);
             let sigma = if rear {
-                let mut cos_e = [0.0; NODES];
-                for (c, t) in cos_e.iter_mut().zip(&theta) {
-                    let theta_e =
-                        self.theta_f - (t + self.theta_r) / span * (self.theta_f - self.theta_m);
-                    *c = fastmath::sin_cos(theta_e).1;
-                }
-                self.sigmas(&cos_e)
+                let theta_e = theta.map(|t| {
+                    self.theta_f - (t + self.theta_r) / span * (self.theta_f - self.theta_m)
+                });
+                self.sigmas(&fastmath::sin_cos(&theta_e).1)
             } else {
                 self.sigmas(&cos)
             };
             if self.lateral_ratio > 0.0 {
-                self.add::<true>(sums, &theta, &sin, &cos, &sigma, &w);
+                self.add::<PIECE, true>(sums, &theta, &sin, &cos, &sigma, &w);
             } else {
-                self.add::<false>(sums, &theta, &sin, &cos, &sigma, &w);
+                self.add::<PIECE, false>(sums, &theta, &sin, &cos, &sigma, &w);
             }
         }
     }
@@ -701,11 +705,11 @@ impl BekkerWong {
                 .into_iter()
                 .map(|(s, w)| Block { s, w })
                 .collect(),
-            graded_wide: blocks::<NODES>(&graded)
+            graded_wide: blocks::<PIECE>(&graded)
                 .into_iter()
                 .map(|(s, w)| WideBlock { s, w })
                 .collect(),
-            plain: blocks::<NODES>(&plain)
+            plain: blocks::<PIECE>(&plain)
                 .into_iter()
                 .map(|(s, w)| WideBlock { s, w })
                 .collect(),
@@ -739,7 +743,7 @@ impl BekkerWong {
             cos_f,
             theta_m: factor * theta_f,
             theta_r,
-            k_rn: k * fastmath::pow(r, n),
+            k,
             n,
             cohesion: soil.cohesion,
             tan_phi: self.tan_phi,
