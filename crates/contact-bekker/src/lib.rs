@@ -271,6 +271,20 @@ pub const MAX_SLIP_SINKAGE_N1: f64 = 2.0;
 /// fully developed, which is the locked-wheel limit.
 const LOCKED_WHEEL_FLOOR: f64 = 1.0e-9;
 
+/// The sinkage search (load given) stops interpolating once the product of
+/// its last two secant steps in `x = ln z`, `|Δ₁|·|Δ₂|`, is below this
+/// (dimensionless): the resultants at the secant root are then the linear
+/// interpolation in `x` between the last two iterates, whose error is
+/// `½|R''|·|Δ₁|·|Δ₂|` (the interpolation remainder, e.g. Dahlquist &
+/// Björck, *Numerical Methods*, §4.2); with `W ∝ e^((n+½)x)` (Bekker's
+/// closed form) `|W''| = (n+½)²·W`, ≤ 17·W even for the largest exponent
+/// the slip-sinkage option allows (3.6): about 1e-8·W, four orders of
+/// magnitude below the 1e-4 of the quadrature (test
+/// `load_given_resultants_equal_a_direct_evaluation_at_the_returned_sinkage`).
+/// It saves the one stress integral the secant would spend going from a
+/// 1e-6-accurate sinkage to a 1e-12-accurate one.
+const INTERPOLATION_STEPS: f64 = 1e-9;
+
 /// A parameter outside its allowed range.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ParamError {
@@ -794,10 +808,13 @@ impl BekkerWong {
     /// linear: a first step from 1.25× Bekker's closed-form sinkage with the
     /// power-law slope `n + ½`, then secant steps (superlinear, Brent 1973
     /// ch. 3 on the secant method) kept inside the bracket found so far
-    /// (bisection otherwise). Typically 3–4 stress integrals. Anything
+    /// (bisection otherwise); once the last two steps are small enough
+    /// ([`INTERPOLATION_STEPS`]) the next secant root is returned with the
+    /// resultants interpolated linearly between the last two iterates
+    /// instead of integrated once more. Typically 3 stress integrals. Anything
     /// unusual (a non-positive `W`, no convergence in 16 steps) falls back to
     /// Brent's method on `z ∈ (0, r]` ([`Self::equilibrium_sinkage_brent`]).
-    /// Stops when `|W − load| ≤ 1e-10·load`.
+    /// Stops when `|W − load| ≤ 1e-10·load` or at the interpolated root.
     fn equilibrium_sinkage(
         &self,
         load: f64,
@@ -816,7 +833,7 @@ impl BekkerWong {
         let target = load.ln();
         if z_guess.is_finite() && z_guess > 0.0 {
             let mut x0 = z_guess.ln();
-            let res0 = eval(z_guess);
+            let mut res0 = eval(z_guess);
             if (res0.normal - load).abs() <= ftol {
                 return Ok((z_guess, res0));
             }
@@ -852,7 +869,8 @@ impl BekkerWong {
                         hi = x1;
                     }
                     let secant = x1 - f1 * (x1 - x0) / (f1 - f0);
-                    let next = if secant.is_finite() && secant > lo && secant < hi {
+                    let is_secant = secant.is_finite() && secant > lo && secant < hi;
+                    let next = if is_secant {
                         secant
                     } else if lo.is_finite() {
                         0.5 * (lo + hi)
@@ -862,7 +880,26 @@ impl BekkerWong {
                     if (next - x1).abs() <= 1e-13 {
                         return Ok((z1, res1));
                     }
-                    (x0, f0, x1) = (x1, f1, next.min(x_max));
+                    if is_secant && (next - x1).abs() * (next - x0).abs() <= INTERPOLATION_STEPS {
+                        // the secant root's resultants by linear interpolation
+                        // in ln z between the last two iterates
+                        let t = (next - x1) / (x1 - x0);
+                        let lerp = |a: f64, b: f64| b + (b - a) * t;
+                        let z = next.exp().min(r);
+                        let theta_f = (1.0 - z / r).clamp(-1.0, 1.0).acos();
+                        return Ok((
+                            z,
+                            Resultants {
+                                normal: lerp(res0.normal, res1.normal),
+                                drawbar: lerp(res0.drawbar, res1.drawbar),
+                                torque: lerp(res0.torque, res1.torque),
+                                lateral: lerp(res0.lateral, res1.lateral),
+                                theta_f,
+                                theta_r: self.params.soil.rear_angle_ratio * theta_f,
+                            },
+                        ));
+                    }
+                    (x0, f0, x1, res0) = (x1, f1, next.min(x_max), res1);
                 }
             }
         }

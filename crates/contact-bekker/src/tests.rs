@@ -236,6 +236,58 @@ fn penetration_at_the_equilibrium_sinkage_gives_back_the_load() {
     );
 }
 
+/// The load-given path returns, at its last secant root, resultants
+/// interpolated between the last two iterates (`INTERPOLATION_STEPS`):
+/// they equal a direct evaluation at the returned sinkage to 1e-8 of W,
+/// and W equals the load to 1e-8, over soils from heavy clay to snow,
+/// braking to spinning, light to heavy loads, with side slip.
+#[test]
+fn load_given_resultants_equal_a_direct_evaluation_at_the_returned_sinkage() {
+    let mut worst = 0.0_f64;
+    for key in [
+        "dry_sand",
+        "lete_sand",
+        "lunar_nominal",
+        "heavy_clay_wes_25",
+        "sandy_loam_lll_22",
+        "snow_us",
+    ] {
+        let m = model(soil::by_key(key).unwrap().soil);
+        for slip in [-0.5, -0.1, 0.0, 0.2, 0.6, 0.9] {
+            for load in [20.0, 150.0, 600.0] {
+                for vy in [0.0, 0.03] {
+                    let at = |support| {
+                        m.evaluate(&ContactInput {
+                            v_y: vy,
+                            ..input(slip, support)
+                        })
+                    };
+                    let Ok(loaded) = at(Support::Load(load)) else {
+                        continue;
+                    };
+                    let pen = at(Support::Penetration {
+                        depth: loaded.sinkage,
+                        rate: 0.0,
+                    })
+                    .unwrap();
+                    let w = pen.normal_force;
+                    for (a, b) in [
+                        (loaded.normal_force, pen.normal_force),
+                        (loaded.longitudinal_force, pen.longitudinal_force),
+                        (loaded.resistance_torque / R, pen.resistance_torque / R),
+                        (loaded.lateral_force, pen.lateral_force),
+                        (loaded.normal_force, load),
+                    ] {
+                        worst = worst.max((a - b).abs() / w);
+                    }
+                    assert_eq!(loaded.entry_angle, pen.entry_angle);
+                }
+            }
+        }
+    }
+    assert!(worst < 1e-8, "{worst:e}");
+}
+
 #[test]
 fn damping_adds_damping_times_rate_to_the_normal_force_only() {
     let m = model(BekkerWongParams::DRY_SAND);
