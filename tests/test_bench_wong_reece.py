@@ -70,7 +70,9 @@ def test_rig_forces_agree_with_the_independent_numpy_integration(unzipped, key):
     for slip in SLIPS:
         for load in LOADS:
             out = rig(unzipped, key, slip, load)
-            assert out["normal_force"] == pytest.approx(load, rel=1e-9)
+            # the sinkage search's stated tolerance: its last root's forces are
+            # interpolated to <= 1e-8 of W (contact-bekker INTERPOLATION_STEPS)
+            assert out["normal_force"] == pytest.approx(load, rel=1e-8)
             # the peer's kinematics from the rig's own speeds
             sl, rho, lat = peer.kinematics(out["wheel_speed"], out["carriage_speed"], 0.0, RADIUS)
             assert float(sl) == pytest.approx(slip, abs=1e-12)

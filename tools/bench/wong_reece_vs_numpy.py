@@ -22,7 +22,7 @@ its node count is the smallest of a doubling sequence whose forces agree with
 the 2x finer peer to 1e-4 of W (our default's stated tolerance), printed
 with the convergence of both sides. Load given: the peer solves the sinkage
 of the whole batch by a vectorised secant search on ln z (to 1e-10 of the
-load, our tolerance).
+load).
 
 ``.venv/bin/python tools/bench/wong_reece_vs_numpy.py`` (about 1 min; builds
 the example with cargo first). tests/test_bench_wong_reece.py checks the

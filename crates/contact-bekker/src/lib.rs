@@ -228,7 +228,9 @@
 //! `a0 = a1 = 0` and no shear strength the model reproduces Bekker's rut
 //! integral `b∫p dz` exactly (test
 //! `motion_resistance_equals_bekker_rut_work_when_stress_peaks_at_bottom`).
-#![forbid(unsafe_code)]
+// One `unsafe` call: the AVX2 build of the stress integrals, behind the
+// processor check (`BekkerWong::resultants`).
+#![deny(unsafe_code)]
 
 use contact::{ContactError, ContactInput, ContactModel, ContactOutput, Soil, SoilError, Support};
 use serde::{Deserialize, Serialize};
@@ -741,8 +743,32 @@ impl BekkerWong {
     }
 
     /// Stress resultants at sinkage `z` (0 < z ≤ r), by the graded rule of
-    /// the crate docs ("Quadrature").
+    /// the crate docs ("Quadrature"). On an x86-64 processor with AVX2 the
+    /// same code compiled for AVX2 runs (four lanes per register instead of
+    /// SSE2's two, three-operand instructions): the same IEEE operations in
+    /// the same order (Rust never contracts a multiply and an add into an
+    /// FMA), so the results are bit for bit those of the baseline build.
     fn resultants(&self, z: f64, r: f64, b: f64, k: f64, kin: Kinematics) -> Resultants {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: `resultants_avx2` only needs AVX2, which the processor
+            // has (checked just above).
+            #[allow(unsafe_code)]
+            return unsafe { self.resultants_avx2(z, r, b, k, kin) };
+        }
+        self.resultants_portable(z, r, b, k, kin)
+    }
+
+    /// [`Self::resultants_portable`] compiled for AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn resultants_avx2(&self, z: f64, r: f64, b: f64, k: f64, kin: Kinematics) -> Resultants {
+        self.resultants_portable(z, r, b, k, kin)
+    }
+
+    /// The stress resultants (see [`Self::resultants`]).
+    #[inline(always)]
+    fn resultants_portable(&self, z: f64, r: f64, b: f64, k: f64, kin: Kinematics) -> Resultants {
         let soil = &self.params.soil;
         let n = kin.exponent;
         let cos_f = (1.0 - z / r).clamp(-1.0, 1.0);
