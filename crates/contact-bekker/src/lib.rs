@@ -112,7 +112,8 @@
 //!   method on `z ∈ (0, r]` (the vertical force balance `W(z) = load` is
 //!   bracketed by `W(0) = 0` and `W(r)`; a narrower first bracket around
 //!   1.25× Bekker's closed-form sinkage saves a few iterations) — now the
-//!   fall-back of a secant search on `ln z` (3–4 stress integrals, see
+//!   fall-back of a secant search on `ln z` (typically 3 stress integrals,
+//!   the last root's resultants interpolated to ≤ 1e-8·W, see
 //!   `equilibrium_sinkage`); if even `z = r` does not carry it,
 //!   [`ContactError::NoEquilibrium`].
 //!
@@ -157,11 +158,15 @@
 //! Gauss–Legendre. The elementary functions are series evaluations
 //! (module `fastmath`), written without float–integer conversions so that
 //! loops of them vectorise on the baseline x86-64 (SSE2); the stress kernel
-//! runs over blocks of two node pairs (front and rear node of the same `u`)
-//! with one partial sum per block lane, so no loop carries a dependency
-//! between nodes. With `N = 6` one evaluation under a given penetration
-//! is ≈ 2 500 instructions (valgrind, the MER-class wheel of the
-//! `eval_cost` example; 4 650 with the former batches and `N = 8`).
+//! runs over one block of the default order's six node pairs (front and
+//! rear node of the same `u`: 12 lanes), each series evaluated coefficient
+//! by coefficient across the lanes, with one partial sum per lane, so no
+//! loop carries a dependency between nodes and the lanes' multiply–add
+//! chains interleave; on a processor with AVX2 the same code compiled for
+//! AVX2 runs (bit-identical results). With `N = 6` one evaluation under a
+//! given penetration is ≈ 1 800 instructions with AVX2, ≈ 2 550 without
+//! (valgrind, the MER-class wheel of the `eval_cost` example; 4 650 with
+//! the former 16-node batches and `N = 8`).
 //!
 //! Convergence (`cargo run --release -p contact-bekker --example
 //! convergence_study`): wheel r = 0.25 m, b = 0.125 m, sinkage 0.02 m
