@@ -112,7 +112,8 @@
 //!   method on `z ∈ (0, r]` (the vertical force balance `W(z) = load` is
 //!   bracketed by `W(0) = 0` and `W(r)`; a narrower first bracket around
 //!   1.25× Bekker's closed-form sinkage saves a few iterations) — now the
-//!   fall-back of a secant search on `ln z` (3–4 stress integrals, see
+//!   fall-back of a secant search on `ln z` (typically 3 stress integrals,
+//!   the last root's resultants interpolated to ≤ 1e-8·W, see
 //!   `equilibrium_sinkage`); if even `z = r` does not carry it,
 //!   [`ContactError::NoEquilibrium`].
 //!
@@ -157,11 +158,15 @@
 //! Gauss–Legendre. The elementary functions are series evaluations
 //! (module `fastmath`), written without float–integer conversions so that
 //! loops of them vectorise on the baseline x86-64 (SSE2); the stress kernel
-//! runs over blocks of two node pairs (front and rear node of the same `u`)
-//! with one partial sum per block lane, so no loop carries a dependency
-//! between nodes. With `N = 6` one evaluation under a given penetration
-//! is ≈ 2 500 instructions (valgrind, the MER-class wheel of the
-//! `eval_cost` example; 4 650 with the former batches and `N = 8`).
+//! runs over one block of the default order's six node pairs (front and
+//! rear node of the same `u`: 12 lanes), each series evaluated coefficient
+//! by coefficient across the lanes, with one partial sum per lane, so no
+//! loop carries a dependency between nodes and the lanes' multiply–add
+//! chains interleave; on a processor with AVX2 the same code compiled for
+//! AVX2 runs (bit-identical results). With `N = 6` one evaluation under a
+//! given penetration is ≈ 1 800 instructions with AVX2, ≈ 2 550 without
+//! (valgrind, the MER-class wheel of the `eval_cost` example; 4 650 with
+//! the former 16-node batches and `N = 8`).
 //!
 //! Convergence (`cargo run --release -p contact-bekker --example
 //! convergence_study`): wheel r = 0.25 m, b = 0.125 m, sinkage 0.02 m
@@ -228,7 +233,9 @@
 //! `a0 = a1 = 0` and no shear strength the model reproduces Bekker's rut
 //! integral `b∫p dz` exactly (test
 //! `motion_resistance_equals_bekker_rut_work_when_stress_peaks_at_bottom`).
-#![forbid(unsafe_code)]
+// One `unsafe` call: the AVX2 build of the stress integrals, behind the
+// processor check (`BekkerWong::resultants`).
+#![deny(unsafe_code)]
 
 use contact::{ContactError, ContactInput, ContactModel, ContactOutput, Soil, SoilError, Support};
 use serde::{Deserialize, Serialize};
@@ -270,6 +277,20 @@ pub const MAX_SLIP_SINKAGE_N1: f64 = 2.0;
 /// ratio `ρ = 1/(1 + s)` stays finite; `j` is then ~1e9·r, i.e. the shear is
 /// fully developed, which is the locked-wheel limit.
 const LOCKED_WHEEL_FLOOR: f64 = 1.0e-9;
+
+/// The sinkage search (load given) stops interpolating once the product of
+/// its last two secant steps in `x = ln z`, `|Δ₁|·|Δ₂|`, is below this
+/// (dimensionless): the resultants at the secant root are then the linear
+/// interpolation in `x` between the last two iterates, whose error is
+/// `½|R''|·|Δ₁|·|Δ₂|` (the interpolation remainder, e.g. Dahlquist &
+/// Björck, *Numerical Methods*, §4.2); with `W ∝ e^((n+½)x)` (Bekker's
+/// closed form) `|W''| = (n+½)²·W`, ≤ 17·W even for the largest exponent
+/// the slip-sinkage option allows (3.6): about 1e-8·W, four orders of
+/// magnitude below the 1e-4 of the quadrature (test
+/// `load_given_resultants_equal_a_direct_evaluation_at_the_returned_sinkage`).
+/// It saves the one stress integral the secant would spend going from a
+/// 1e-6-accurate sinkage to a 1e-12-accurate one.
+const INTERPOLATION_STEPS: f64 = 1e-9;
 
 /// A parameter outside its allowed range.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -437,9 +458,9 @@ pub struct BekkerWong {
     /// block padded with zero weights).
     graded: Vec<Block>,
     /// Plain Gauss–Legendre nodes and weights on `[0, 1]` in blocks of
-    /// [`NODES`], for the pieces of a split arc that touch no stress edge.
+    /// [`PIECE`], for the pieces of a split arc that touch no stress edge.
     plain: Vec<WideBlock>,
-    /// The graded rule in blocks of [`NODES`], for the split arc's pieces
+    /// The graded rule in blocks of [`PIECE`], for the split arc's pieces
     /// at a stress edge.
     graded_wide: Vec<WideBlock>,
     tan_phi: f64,
@@ -455,8 +476,8 @@ struct Arc {
     cos_f: f64,
     theta_m: f64,
     theta_r: f64,
-    /// `k·rⁿ`.
-    k_rn: f64,
+    /// `k = kc/b + kphi`.
+    k: f64,
     n: f64,
     cohesion: f64,
     tan_phi: f64,
@@ -466,10 +487,14 @@ struct Arc {
     lateral_ratio: f64,
 }
 
-/// Node pairs (front node, rear node) per block of the no-split kernel.
-const PAIRS: usize = 2;
-/// Nodes per block of the stress kernel.
+/// Node pairs (front node, rear node) per block of the no-split kernel: the
+/// default order fills one block, so one evaluation is one pass over 12
+/// lanes (6 SSE2 vectors of independent multiply–add chains).
+const PAIRS: usize = DEFAULT_QUADRATURE_ORDER;
+/// Nodes per block of the no-split kernel.
 const NODES: usize = 2 * PAIRS;
+/// Nodes per block of a split arc's pieces.
+const PIECE: usize = DEFAULT_QUADRATURE_ORDER;
 
 /// Nodes `s` and weights `w` of [`PAIRS`] node pairs on `[0, 1]`.
 #[derive(Debug, Clone, Copy)]
@@ -478,11 +503,11 @@ struct Block {
     w: [f64; PAIRS],
 }
 
-/// Nodes `s` and weights `w` of [`NODES`] nodes on `[0, 1]`.
+/// Nodes `s` and weights `w` of [`PIECE`] nodes on `[0, 1]`.
 #[derive(Debug, Clone, Copy)]
 struct WideBlock {
-    s: [f64; NODES],
-    w: [f64; NODES],
+    s: [f64; PIECE],
+    w: [f64; PIECE],
 }
 
 /// Splits a rule on `[0, 1]` into blocks of `L` nodes, the last one padded
@@ -505,44 +530,53 @@ fn blocks<const L: usize>(rule: &[(f64, f64)]) -> Vec<([f64; L], [f64; L])> {
 type Sums = [[f64; NODES]; 6];
 
 impl Arc {
-    /// Normal stresses at the local depths `r(cos θ − cos θf)` given the
-    /// cosines (the front law; the rear law passes its equivalent angles').
+    /// Normal stresses `k·(r(cos θ − cos θf))ⁿ` at the local depths given
+    /// the cosines (the front law; the rear law passes its equivalent
+    /// angles').
     #[inline(always)]
     fn sigmas<const L: usize>(&self, cos: &[f64; L]) -> [f64; L] {
-        let mut sigma = [0.0; L];
+        let depth = cos.map(|c| self.r * (c - self.cos_f));
         if self.n == 1.0 {
-            for (s, c) in sigma.iter_mut().zip(cos) {
-                *s = self.k_rn * (c - self.cos_f).max(0.0);
-            }
+            depth.map(|d| self.k * d.max(0.0))
         } else {
-            for (s, c) in sigma.iter_mut().zip(cos) {
-                *s = self.k_rn * fastmath::pow(c - self.cos_f, self.n);
-            }
+            fastmath::pow(&depth, self.n).map(|p| self.k * p)
         }
-        sigma
     }
 
     /// Adds the weighted stresses at the nodes `theta` (sines, cosines,
-    /// normal stresses, weights alongside) to the lanes of the six
+    /// normal stresses, weights alongside) to the first `L` lanes of the six
     /// integrals; `LATERAL` selects the side-shear term.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    fn add<const LATERAL: bool>(
+    fn add<const L: usize, const LATERAL: bool>(
         &self,
         sums: &mut Sums,
-        theta: &[f64; NODES],
-        sin: &[f64; NODES],
-        cos: &[f64; NODES],
-        sigma: &[f64; NODES],
-        w: &[f64; NODES],
+        theta: &[f64; L],
+        sin: &[f64; L],
+        cos: &[f64; L],
+        sigma: &[f64; L],
+        w: &[f64; L],
     ) {
         let (inv_kx, inv_ky) = (1.0 / self.kx, 1.0 / self.ky);
         let jy_rate = self.r * self.lateral_ratio * inv_ky;
-        for i in 0..NODES {
+        let arc = theta.map(|t| self.theta_f - t);
+        let mut j = [0.0; L];
+        let mut shear_arg = [0.0; L];
+        let mut side_arg = [0.0; L];
+        for i in 0..L {
+            j[i] = self.r * (arc[i] - self.rho * (self.sin_f - sin[i]));
+            shear_arg[i] = -j[i].abs() * inv_kx;
+            side_arg[i] = -arc[i] * jy_rate;
+        }
+        let shear = fastmath::exp(&shear_arg);
+        let side = if LATERAL {
+            fastmath::exp(&side_arg)
+        } else {
+            [1.0; L]
+        };
+        for i in 0..L {
             let strength = self.cohesion + sigma[i] * self.tan_phi;
-            let arc = self.theta_f - theta[i];
-            let j = self.r * (arc - self.rho * (self.sin_f - sin[i]));
-            let tau = (strength * (1.0 - fastmath::exp(-j.abs() * inv_kx))).copysign(j);
+            let tau = (strength * (1.0 - shear[i])).copysign(j[i]);
             let ws = w[i] * sigma[i];
             let wt = w[i] * tau;
             sums[0][i] += ws * cos[i];
@@ -551,7 +585,7 @@ impl Arc {
             sums[3][i] += wt * sin[i];
             sums[4][i] += wt;
             if LATERAL {
-                sums[5][i] += w[i] * strength * (1.0 - fastmath::exp(-arc * jy_rate));
+                sums[5][i] += w[i] * strength * (1.0 - side[i]);
             }
         }
     }
@@ -572,17 +606,14 @@ impl Arc {
                 theta[PAIRS + i] = rear * blk.s[i] - self.theta_r;
                 w[PAIRS + i] = rear * blk.w[i];
             }
-            let (mut sin, mut cos) = ([0.0; NODES], [0.0; NODES]);
-            for i in 0..NODES {
-                (sin[i], cos[i]) = fastmath::sin_cos(theta[i]);
-            }
+            let (sin, cos) = fastmath::sin_cos(&theta);
             let mut cos_front = [0.0; PAIRS];
             cos_front.copy_from_slice(&cos[..PAIRS]);
             let half = self.sigmas(&cos_front);
             let mut sigma = [0.0; NODES];
             sigma[..PAIRS].copy_from_slice(&half);
             sigma[PAIRS..].copy_from_slice(&half);
-            self.add::<LATERAL>(sums, &theta, &sin, &cos, &sigma, &w);
+            self.add::<NODES, LATERAL>(sums, &theta, &sin, &cos, &sigma, &w);
         }
     }
 
@@ -605,8 +636,8 @@ impl Arc {
         }
         let span = self.theta_m + self.theta_r;
         for blk in rule {
-            let (mut theta, mut w) = ([0.0; NODES], [0.0; NODES]);
-            for i in 0..NODES {
+            let (mut theta, mut w) = ([0.0; PIECE], [0.0; PIECE]);
+            for i in 0..PIECE {
                 theta[i] = if from_hi {
                     hi - len * blk.s[i]
                 } else {
@@ -614,25 +645,19 @@ impl Arc {
                 };
                 w[i] = len * blk.w[i];
             }
-            let (mut sin, mut cos) = ([0.0; NODES], [0.0; NODES]);
-            for i in 0..NODES {
-                (sin[i], cos[i]) = fastmath::sin_cos(theta[i]);
-            }
+            let (sin, cos) = fastmath::sin_cos(&theta);
             let sigma = if rear {
-                let mut cos_e = [0.0; NODES];
-                for (c, t) in cos_e.iter_mut().zip(&theta) {
-                    let theta_e =
-                        self.theta_f - (t + self.theta_r) / span * (self.theta_f - self.theta_m);
-                    *c = fastmath::sin_cos(theta_e).1;
-                }
-                self.sigmas(&cos_e)
+                let theta_e = theta.map(|t| {
+                    self.theta_f - (t + self.theta_r) / span * (self.theta_f - self.theta_m)
+                });
+                self.sigmas(&fastmath::sin_cos(&theta_e).1)
             } else {
                 self.sigmas(&cos)
             };
             if self.lateral_ratio > 0.0 {
-                self.add::<true>(sums, &theta, &sin, &cos, &sigma, &w);
+                self.add::<PIECE, true>(sums, &theta, &sin, &cos, &sigma, &w);
             } else {
-                self.add::<false>(sums, &theta, &sin, &cos, &sigma, &w);
+                self.add::<PIECE, false>(sums, &theta, &sin, &cos, &sigma, &w);
             }
         }
     }
@@ -701,11 +726,11 @@ impl BekkerWong {
                 .into_iter()
                 .map(|(s, w)| Block { s, w })
                 .collect(),
-            graded_wide: blocks::<NODES>(&graded)
+            graded_wide: blocks::<PIECE>(&graded)
                 .into_iter()
                 .map(|(s, w)| WideBlock { s, w })
                 .collect(),
-            plain: blocks::<NODES>(&plain)
+            plain: blocks::<PIECE>(&plain)
                 .into_iter()
                 .map(|(s, w)| WideBlock { s, w })
                 .collect(),
@@ -723,8 +748,32 @@ impl BekkerWong {
     }
 
     /// Stress resultants at sinkage `z` (0 < z ≤ r), by the graded rule of
-    /// the crate docs ("Quadrature").
+    /// the crate docs ("Quadrature"). On an x86-64 processor with AVX2 the
+    /// same code compiled for AVX2 runs (four lanes per register instead of
+    /// SSE2's two, three-operand instructions): the same IEEE operations in
+    /// the same order (Rust never contracts a multiply and an add into an
+    /// FMA), so the results are bit for bit those of the baseline build.
     fn resultants(&self, z: f64, r: f64, b: f64, k: f64, kin: Kinematics) -> Resultants {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: `resultants_avx2` only needs AVX2, which the processor
+            // has (checked just above).
+            #[allow(unsafe_code)]
+            return unsafe { self.resultants_avx2(z, r, b, k, kin) };
+        }
+        self.resultants_portable(z, r, b, k, kin)
+    }
+
+    /// [`Self::resultants_portable`] compiled for AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn resultants_avx2(&self, z: f64, r: f64, b: f64, k: f64, kin: Kinematics) -> Resultants {
+        self.resultants_portable(z, r, b, k, kin)
+    }
+
+    /// The stress resultants (see [`Self::resultants`]).
+    #[inline(always)]
+    fn resultants_portable(&self, z: f64, r: f64, b: f64, k: f64, kin: Kinematics) -> Resultants {
         let soil = &self.params.soil;
         let n = kin.exponent;
         let cos_f = (1.0 - z / r).clamp(-1.0, 1.0);
@@ -739,7 +788,7 @@ impl BekkerWong {
             cos_f,
             theta_m: factor * theta_f,
             theta_r,
-            k_rn: k * fastmath::pow(r, n),
+            k,
             n,
             cohesion: soil.cohesion,
             tan_phi: self.tan_phi,
@@ -790,10 +839,13 @@ impl BekkerWong {
     /// linear: a first step from 1.25× Bekker's closed-form sinkage with the
     /// power-law slope `n + ½`, then secant steps (superlinear, Brent 1973
     /// ch. 3 on the secant method) kept inside the bracket found so far
-    /// (bisection otherwise). Typically 3–4 stress integrals. Anything
+    /// (bisection otherwise); once the last two steps are small enough
+    /// ([`INTERPOLATION_STEPS`]) the next secant root is returned with the
+    /// resultants interpolated linearly between the last two iterates
+    /// instead of integrated once more. Typically 3 stress integrals. Anything
     /// unusual (a non-positive `W`, no convergence in 16 steps) falls back to
     /// Brent's method on `z ∈ (0, r]` ([`Self::equilibrium_sinkage_brent`]).
-    /// Stops when `|W − load| ≤ 1e-10·load`.
+    /// Stops when `|W − load| ≤ 1e-10·load` or at the interpolated root.
     fn equilibrium_sinkage(
         &self,
         load: f64,
@@ -812,7 +864,7 @@ impl BekkerWong {
         let target = load.ln();
         if z_guess.is_finite() && z_guess > 0.0 {
             let mut x0 = z_guess.ln();
-            let res0 = eval(z_guess);
+            let mut res0 = eval(z_guess);
             if (res0.normal - load).abs() <= ftol {
                 return Ok((z_guess, res0));
             }
@@ -848,7 +900,8 @@ impl BekkerWong {
                         hi = x1;
                     }
                     let secant = x1 - f1 * (x1 - x0) / (f1 - f0);
-                    let next = if secant.is_finite() && secant > lo && secant < hi {
+                    let is_secant = secant.is_finite() && secant > lo && secant < hi;
+                    let next = if is_secant {
                         secant
                     } else if lo.is_finite() {
                         0.5 * (lo + hi)
@@ -858,7 +911,26 @@ impl BekkerWong {
                     if (next - x1).abs() <= 1e-13 {
                         return Ok((z1, res1));
                     }
-                    (x0, f0, x1) = (x1, f1, next.min(x_max));
+                    if is_secant && (next - x1).abs() * (next - x0).abs() <= INTERPOLATION_STEPS {
+                        // the secant root's resultants by linear interpolation
+                        // in ln z between the last two iterates
+                        let t = (next - x1) / (x1 - x0);
+                        let lerp = |a: f64, b: f64| b + (b - a) * t;
+                        let z = next.exp().min(r);
+                        let theta_f = (1.0 - z / r).clamp(-1.0, 1.0).acos();
+                        return Ok((
+                            z,
+                            Resultants {
+                                normal: lerp(res0.normal, res1.normal),
+                                drawbar: lerp(res0.drawbar, res1.drawbar),
+                                torque: lerp(res0.torque, res1.torque),
+                                lateral: lerp(res0.lateral, res1.lateral),
+                                theta_f,
+                                theta_r: self.params.soil.rear_angle_ratio * theta_f,
+                            },
+                        ));
+                    }
+                    (x0, f0, x1, res0) = (x1, f1, next.min(x_max), res1);
                 }
             }
         }
