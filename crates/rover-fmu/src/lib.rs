@@ -1125,6 +1125,7 @@ impl<P: Preset> Model for RoverFmu<P> {
             pattern,
             normal_force,
             speed,
+            control,
         } = jacobian;
         let j = &mut dst.jacobian;
         j.damping.clone_from(damping);
@@ -1133,6 +1134,7 @@ impl<P: Preset> Model for RoverFmu<P> {
         j.pattern = *pattern;
         j.normal_force.clone_from(normal_force);
         j.speed.clone_from(speed);
+        j.control = control.clone();
     }
 
     fn outputs(&self, state: &RoverState, values: &mut Values) -> Result<(), ModelError> {
