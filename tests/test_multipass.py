@@ -6,13 +6,17 @@ Checks that can fail:
 * the second pass's sinkage equals an independent reloading balance computed here with scipy
   (frictionless custom soil, stress peak at the bottom: W = b * integral of Wong's law over the
   front arc's horizontal projection, solved for the sinkage with brentq);
+* every pass's motion resistance on that soil equals the closed-form compaction work of Bekker's
+  law along Wong's reloading line (Bekker's R_c = b k z^(n+1)/(n+1) on the first pass);
 * the non-default ``rig.passes`` (with the non-default ``contact.model = bekker_wong``, an Integer
   switch) through the other hosts — ecospy, and libcosim through its API and an SSP file — gives the
   fmpy numbers;
 * out-of-range ``rig.passes`` is refused by name, and a law without memory logs that the passes do
   nothing.
-No published multi-pass measurement was reachable from this project: the figures printed by
-``test_multipass_trend_on_library_soils`` are model output, not validation.
+The sinkage and motion-resistance checks compare with the published relations (Bekker's, Wong's)
+computed independently; no published multi-pass measurement was reachable from this project, so
+the figures printed by ``test_multipass_trend_on_library_soils`` are model output, not validation
+against measurements.
 """
 from __future__ import annotations
 
@@ -91,7 +95,7 @@ def load_carried(z: float, floor: float) -> float:
     return B * val
 
 
-def test_second_pass_sinkage_equals_an_independent_reloading_balance():
+def test_second_pass_sinkage_equals_an_independent_reloading_balance(validation):
     fmu = rig(2, FRICTIONLESS)
     z1 = brentq(lambda z: load_carried(z, 0.0) - LOAD, 1e-4, 0.2, xtol=1e-15)
     # the first pass on virgin soil: the default quadrature's 1e-4 of W (crate docs)
@@ -104,6 +108,60 @@ def test_second_pass_sinkage_equals_an_independent_reloading_balance():
     assert fmu["sinkage"] == pytest.approx(z2, rel=1e-7)
     print(f"\nfrictionless dry-sand moduli, W = {LOAD} N: scipy z1 = {z1 * 1e3:.5f} mm, z2 = {z2 * 1e3:.5f} mm; "
           f"FMU {fmu['first_pass.sinkage'] * 1e3:.5f} / {fmu['sinkage'] * 1e3:.5f} mm")
+    validation.record(
+        id="issue12-multipass-rig-sinkage",
+        scenario="wheel rig r 0.25 m, b 0.125 m, W 150 N, frictionless soil (dry-sand moduli), rig.passes = 2",
+        quantity="second-pass sinkage in the first pass's rut",
+        seed=f"Wong's repetitive loading (k0 0, A_u 503 000 kN/m4), balance solved with scipy: {z2 * 1e3:.5f} mm",
+        ours=f"{fmu['sinkage'] * 1e3:.5f} mm (first pass {fmu['first_pass.sinkage'] * 1e3:.5f} mm)",
+        tolerance="1e-7 relative (first pass 2e-4)")
+
+
+def compaction_resistance(z: float, floor: float) -> float:
+    """Motion resistance of a rigid wheel at sinkage z in a flat rut of floor `floor`, in closed form:
+    the work of pressing the ground from its surface to z per unit length travelled (Bekker,
+    *Theory of Land Locomotion*, 1956: R_c = b k z^(n+1) / (n+1) on virgin soil), here along Wong's
+    repetitive loading — the reloading line from the rebounded floor up to the memory (the
+    triangle p_u^2 / (2 k_u)), then the virgin curve from the memory to z. On frictionless soil with
+    the stress peak at the bottom the Wong-Reece horizontal force is b * integral of p over the
+    local depth, which is this."""
+    n, k = FRICTIONLESS["soil.n"], FRICTIONLESS["soil.kc"] / B + FRICTIONLESS["soil.kphi"]
+    if floor <= 0.0:
+        return B * k * z ** (n + 1) / (n + 1)
+    p_u = k * floor ** n
+    k_u = max(K0 + AU * floor, p_u / floor)
+    return B * (p_u * p_u / (2.0 * k_u) + k * (z ** (n + 1) - floor ** (n + 1)) / (n + 1))
+
+
+def test_motion_resistance_of_every_pass_equals_the_compaction_work_of_wongs_law(validation):
+    """The rut's motion resistance against the published relation: on the frictionless soil (no
+    shear: the drawbar pull is minus the motion resistance, the drive torque zero) each pass's
+    drawbar pull equals minus the closed-form compaction work of Bekker's pressure-sinkage law
+    along Wong's unloading-reloading line, at the FMU's own sinkage and rut. The first pass is
+    Bekker's compaction resistance (to the default quadrature's 1e-4 of W); later passes are
+    integrated in pieces split at the law's kinks (1e-8). The resistance drops with every pass."""
+    runs = {p: rig(p, FRICTIONLESS) for p in (1, 2, 3)}
+    resist = []
+    for p, f in runs.items():
+        closed = compaction_resistance(f["sinkage"], f["rut_depth"])
+        assert f["drive_torque"] == pytest.approx(0.0, abs=1e-12)
+        tol = 1e-4 * LOAD if p == 1 else 1e-8 * closed
+        assert -f["drawbar_pull"] == pytest.approx(closed, abs=tol), p
+        resist.append(-f["drawbar_pull"])
+    assert resist[0] > resist[1] > resist[2] > 0.0
+    closed = [compaction_resistance(runs[p]["sinkage"], runs[p]["rut_depth"]) for p in runs]
+    validation.record(
+        id="issue12-multipass-rig-resistance",
+        scenario="wheel rig r 0.25 m, b 0.125 m, W 150 N, frictionless soil (dry-sand moduli), rig.passes = 1/2/3",
+        quantity="motion resistance (minus drawbar pull) of passes 1/2/3",
+        seed="Bekker's compaction work along Wong's reloading line, closed form: "
+             + "/".join(f"{c:.4f}" for c in closed) + " N",
+        ours="/".join(f"{r:.4f}" for r in resist) + " N",
+        tolerance="pass 1: 1e-4 of W; passes 2-3: 1e-8 relative")
+    print("\nfrictionless dry-sand moduli, W = 150 N: motion resistance, FMU vs closed form: "
+          + "; ".join(f"pass {p} {-runs[p]['drawbar_pull']:.6f} / "
+                      f"{compaction_resistance(runs[p]['sinkage'], runs[p]['rut_depth']):.6f} N"
+                      for p in runs))
 
 
 # ---------------------------------------------------------------- trend (model output)
