@@ -129,6 +129,11 @@ pub struct StepControl {
     /// controller.
     #[serde(default)]
     pub last_err: f64,
+    /// Controlled steps restarted at `numerics.event_step` without an error
+    /// estimate because the active-contact pattern changed (first step
+    /// included).
+    #[serde(default)]
+    pub restarts: u64,
 }
 
 /// Per-wheel outputs.
@@ -247,6 +252,17 @@ pub struct Rover {
     eval_cache: Mutex<EvalCache>,
 }
 
+/// Distance, in rut cells, ahead of a moving wheel's lowest point along its
+/// travel at which the memory `under` it is read ([`Rover::rut_reading`]:
+/// clear of the strip the wheel itself pressed at its last accepted step).
+const RUT_UNDER_LEAD: f64 = 2.5;
+
+/// Longitudinal speed band, m/s, over which the reading of the memory under
+/// a wheel moves from the point itself (at rest) to [`RUT_UNDER_LEAD`] cells
+/// ahead ([`Rover::rut_reading`]). Assumed: 5 mm/s, far below rover driving
+/// speeds (MER 5 cm/s and up); a wheel that slow crosses a 2 cm cell in 4 s.
+const RUT_TRAVEL_BLEND_SPEED: f64 = 0.005;
+
 /// The contact law's view of a rut reading.
 fn soil_memory(r: &RutReading) -> contact::SoilMemory {
     contact::SoilMemory {
@@ -305,8 +321,6 @@ struct EvalContact {
     ground: GroundContact,
     out: ContactOutput,
     v_x: f64,
-    /// What the rut memory held at the contact (zero with ruts off).
-    rut: RutReading,
 }
 
 /// Everything the integrator and the outputs need at one state.
@@ -572,6 +586,7 @@ impl RoverState {
             rejected,
             last_step,
             last_err,
+            restarts,
         } = control;
         let o = &other.jacobian;
         let oc = &o.control;
@@ -595,6 +610,7 @@ impl RoverState {
             && *rejected == oc.rejected
             && last_step.to_bits() == oc.last_step.to_bits()
             && last_err.to_bits() == oc.last_err.to_bits()
+            && *restarts == oc.restarts
             && same_f64_bits(damping, &o.damping)
             && same_f64_bits(stiffness, &o.stiffness)
             && same_rut_bits(ruts, &other.ruts)
@@ -1003,20 +1019,45 @@ impl Rover {
         }
     }
 
-    /// What the rut memory holds around contact `gc`: under its point, and
-    /// at the entry distance `L = max(r sin θe, 2·cell)` ahead of and behind
-    /// it along the heading (`θe = acos(1 − depth/r)`, the entry angle of
-    /// the penetrating wheel). `L ≥ 2 cells` keeps the wheel's own fresh rut
-    /// (written under its point, read bilinearly over ±1 cell) out of the
-    /// reading ahead.
-    fn rut_reading(&self, ruts: &RutMemory, gc: &GroundContact) -> RutReading {
+    /// What the rut memory holds around contact `gc` (`v_x` its longitudinal
+    /// speed, m/s): at the entry distance `L = max(r sin θe, 2·cell)` ahead
+    /// of and behind its point along the heading (`θe = acos(1 − depth/r)`,
+    /// the entry angle of the penetrating wheel), and, as the memory
+    /// `under` the point, what earlier passes left there: read
+    /// [`RUT_UNDER_LEAD`] cells ahead of the point along the direction of
+    /// travel (`sign(v_x)`, blended linearly across
+    /// `|v_x| <` [`RUT_TRAVEL_BLEND_SPEED`] to the point itself for a wheel
+    /// at rest).
+    ///
+    /// Why not at the point: a rolling wheel's front arc loads the ground
+    /// under its lowest point monotonically up to the sinkage it carries
+    /// there (virgin loading, Wong's law: nothing to remember from this
+    /// pass), but the grid holds the strips pressed at the accepted steps
+    /// cell by cell, and the bilinear reading at the point mixes the cell the
+    /// wheel has just pressed with the unpressed one ahead: over each cell it
+    /// read the wheel's own fresh rut at full depth, then `z → z/2`, then
+    /// jumped back to `z` when the next cell was first pressed (a sawtooth of
+    /// the cell's length; mean `7/8·z`). Where the sinkage sat below that own
+    /// reading the law took Wong's reloading line (nearly rigid: `p_u/k_u` is
+    /// microns on sand), so the wheel rode on its own imprint in one half of
+    /// each cell and not in the other, and the force jumped at every cell
+    /// edge: the step-size control rejected those steps (MER, map + ruts,
+    /// `examples/rut_control.rs`: 136 of 3 412 steps). `L ≥ 2 cells` and
+    /// the lead keep the wheel's own fresh strip (the cells its lowest-point
+    /// line crosses, centres within `½·cell·(|h_x| + |h_y|)` of that line)
+    /// out of the bilinear stencils (centres within one cell per axis of the
+    /// reading point) for every heading: `2.5 > 1.5·√2`. A wheel at rest
+    /// reads its own imprint at the point (Wong's unloading when it lifts).
+    /// Our modelling choice, from the continuous picture above.
+    fn rut_reading(&self, ruts: &RutMemory, gc: &GroundContact, v_x: f64) -> RutReading {
         let r = self.params.geometry.wheel_radius;
         let cos_e = (1.0 - gc.depth / r).clamp(-1.0, 1.0);
         let l = (r * (1.0 - cos_e * cos_e).sqrt()).max(2.0 * ruts.cell);
         let p = gc.point;
         let h = gc.heading;
+        let lead = RUT_UNDER_LEAD * ruts.cell * (v_x / RUT_TRAVEL_BLEND_SPEED).clamp(-1.0, 1.0);
         RutReading {
-            under: ruts.depth_at(p.x, p.y),
+            under: ruts.depth_at(p.x + lead * h.x, p.y + lead * h.y),
             ahead: ruts.depth_at(p.x + l * h.x, p.y + l * h.y),
             behind: ruts.depth_at(p.x - l * h.x, p.y - l * h.y),
         }
@@ -1317,7 +1358,10 @@ impl Rover {
                     ]
                 };
                 let model = self.model_index(i, gc.point.x, gc.point.y);
-                let rut = st.ruts.is_on().then(|| self.rut_reading(&st.ruts, gc));
+                let rut = st
+                    .ruts
+                    .is_on()
+                    .then(|| self.rut_reading(&st.ruts, gc, s_in[0]));
                 let out = self.eval_contact(
                     model,
                     rut.as_ref(),
@@ -1330,7 +1374,6 @@ impl Rover {
                     ground: *gc,
                     out,
                     v_x: s_in[0],
-                    rut: rut.unwrap_or_default(),
                 });
                 if out.normal_force <= 0.0 && matches!(jac_req, Jac::No) {
                     continue;
@@ -1779,6 +1822,7 @@ impl Rover {
                     ctl.next_step = proposal.clamp(h_min, h_max);
                     ctl.last_step = h;
                     ctl.last_err = if restart { 0.0 } else { err };
+                    ctl.restarts += u64::from(restart);
                     break;
                 }
                 st.jacobian.control.rejected += 1;
@@ -1866,8 +1910,10 @@ impl Rover {
                     elastic += 0.5 * p.contact.stiffness * c.ground.depth * c.ground.depth;
                 }
             }
+            // (at the point itself: the law's `under` is read ahead of a
+            // moving wheel, `rut_reading`)
             wo.rut_depth = match ev.contacts[i][0] {
-                Some(c) => c.rut.under,
+                Some(c) => state.ruts.depth_at(c.ground.point.x, c.ground.point.y),
                 None => state.ruts.depth_at(wo.centre[0], wo.centre[1]),
             };
             if let Some(c) = ev.contacts[i][0] {

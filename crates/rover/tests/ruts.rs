@@ -84,6 +84,7 @@ fn a_following_wheel_reads_the_sinkage_the_front_wheel_left() {
     let mut front: Vec<(f64, f64, f64)> = Vec::new();
     let mut checked_memory = 0;
     let mut checked_middle = 0;
+    let mut checked_steady = 0;
     for _ in 0..800 {
         let before = r.outputs(&st, &input).unwrap();
         let lf = before.wheels[0];
@@ -126,15 +127,24 @@ fn a_following_wheel_reads_the_sinkage_the_front_wheel_left() {
                 m <= hi * 1.01 && m >= lo * 0.99,
                 "memory {m} at x = {x}, front sinkage {lo} .. {hi}"
             );
-            assert!(
-                (m - z).abs() < 0.05 * z,
-                "memory {m} vs sinkage {z} at x = {x}"
-            );
+            // and, where the front wheel's sinkage was steady over those
+            // ±3 cm (sampled range within 5 %), the one sinkage sampled at x
+            // (the range above bounds it everywhere; while the middle wheels
+            // drop into the start of the rut, 4.2-4.7 s, the front wheel's
+            // sinkage swings by ±5 % within a cell)
+            if hi <= 1.05 * lo {
+                assert!(
+                    (m - z).abs() < 0.05 * z,
+                    "memory {m} vs sinkage {z} at x = {x}"
+                );
+                checked_steady += 1;
+            }
             checked_memory += 1;
         }
     }
     assert!(checked_middle > 10, "{checked_middle}");
     assert!(checked_memory > 10, "{checked_memory}");
+    assert!(checked_steady > 10, "{checked_steady}");
     let lm = r.outputs(&st, &input).unwrap().wheels[1];
     println!(
         "after 8 s: memory {} tiles, {} bytes, deepest rut {:.2} mm; middle wheel sinkage {:.2} mm over a rut of {:.2} mm",
