@@ -30,6 +30,10 @@
 //! **Reading** ([`RutMemory::depth_at`]): bilinear between the cell
 //! centres (continuous in position, so that the contact force does not
 //! jump where a wheel crosses a cell edge); cells never written read 0.
+//! The contact law of a moving wheel is given the memory under it read
+//! 2.5 cells ahead of its lowest point along its travel, clear of the strip
+//! it pressed itself (`Rover::rut_reading` in `model.rs` says why); the
+//! `rut_depth` output reads at the point.
 #![allow(clippy::cast_possible_truncation)]
 
 use std::sync::Arc;
