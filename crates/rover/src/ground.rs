@@ -145,21 +145,22 @@ pub(crate) fn find_contacts(
     } else {
         h /= hn;
     }
-    let (cand, n_cand) = match terrain.flat_height() {
+    let mut kept = Kept::NONE;
+    match terrain.flat_height() {
         // a horizontal plane: the closest point of the section is straight
         // below the centre, the one candidate (what the sampled search
         // converges to there, to rounding)
-        Some(height) => {
-            let mut cand = [(0.0, 0.0); SAMPLES * 2];
-            cand[0] = (0.0, height - c.z);
-            (cand, 1)
-        }
+        Some(height) => kept.offer(terrain, c, &h, radius, Candidate::at(0.0, height - c.z)),
         None if terrain.varies_across_wheel() => {
             return across_the_wheel(terrain, c, &h, radius, width);
         }
-        None => section_candidates(terrain, c, &h, radius),
-    };
-    keep_contacts(terrain, c, &h, radius, &cand[..n_cand])
+        None => {
+            section_scan(terrain, c, &h, radius, None, &mut |q| {
+                kept.offer(terrain, c, &h, radius, q);
+            });
+        }
+    }
+    kept.result()
 }
 
 /// Parabolic refinements of the lateral offset (module docs).
@@ -186,8 +187,8 @@ fn parabola_vertex(pts: &[(f64, f64); 3]) -> Option<f64> {
     (v > x0 && v < x2 && (v - x1).abs() > 1e-6 * (x2 - x0) && peak - top > 1e-7).then_some(v)
 }
 
-/// Contacts of one section at lateral offset `o` and its deepest signed
-/// penetration (`−∞` when no candidate).
+/// The contacts of one section at lateral offset `o` (into `out`) and its
+/// deepest signed penetration (`−∞` when no candidate).
 fn offset_section(
     terrain: &dyn Terrain,
     c: &V3,
@@ -195,24 +196,29 @@ fn offset_section(
     radius: f64,
     o: f64,
     walk: &mut Option<usize>,
-) -> ([Option<GroundContact>; 2], usize, f64) {
+    out: &mut Kept,
+) -> f64 {
     let lat = V3::new(-h.y, h.x, 0.0);
     let co = c + lat * o;
-    let (cand, n_cand, min_d2) = section_scan(terrain, &co, h, radius, walk.as_mut());
-    let (mut found, n) = keep_contacts(terrain, &co, h, radius, &cand[..n_cand]);
-    for g in found.iter_mut().flatten() {
-        g.lateral = o;
-    }
+    *out = Kept::NONE;
     // the signed penetration of the best candidate or sample (also when it
     // does not touch), for the lateral refinement
-    let mut best = radius - min_d2.sqrt();
-    for &(s, zr) in &cand[..n_cand] {
-        best = best.max(radius - (s * s + zr * zr).sqrt());
+    let mut reach = f64::NEG_INFINITY;
+    let min_d2 = section_scan(terrain, &co, h, radius, walk.as_mut(), &mut |q| {
+        reach = reach.max(radius - (q.s * q.s + q.z * q.z).sqrt());
+        out.offer(terrain, &co, h, radius, q);
+    });
+    out.finish();
+    for g in out.found.iter_mut().flatten() {
+        g.lateral = o;
     }
-    if let Some(g) = found[0] {
+    // (the maximum is that of the values whatever their order: none is
+    // −0 or NaN but where all are)
+    let mut best = (radius - min_d2.sqrt()).max(reach);
+    if let Some(g) = out.found[0] {
         best = best.max(g.depth);
     }
-    (found, n, best)
+    best
 }
 
 /// The search across the tread (module docs, "Across the wheel").
@@ -229,26 +235,29 @@ fn across_the_wheel(
     // the centre
     let mut walk = single_minimum(terrain, c, h, radius, width).then_some(SAMPLES / 2);
     let mut pen = [f64::NEG_INFINITY; LATERAL_SECTIONS];
-    let mut best: ([Option<GroundContact>; 2], usize) = ([None, None], 0);
+    // the sections' contacts: the five, then the centroid's or the edge
+    // midpoint's, then the lateral refinements'; `best` the deepest's slot
+    let mut sections = [Kept::NONE; LATERAL_SECTIONS + 1 + LATERAL_REFINEMENTS];
+    let mut best: Option<usize> = None;
     let mut best_depth = f64::NEG_INFINITY;
-    // the sections' contacts and depths (for the centroid below)
-    let mut sections: [([Option<GroundContact>; 2], usize); LATERAL_SECTIONS] =
-        [([None, None], 0); LATERAL_SECTIONS];
+    // the sections' depths (for the centroid below)
     let mut depth = [0.0; LATERAL_SECTIONS];
     for (k, pk) in pen.iter_mut().enumerate() {
         let o = -0.5 * width + step * k as f64;
-        let (found, n, p) = offset_section(terrain, c, h, radius, o, &mut walk);
-        *pk = p;
+        *pk = offset_section(terrain, c, h, radius, o, &mut walk, &mut sections[k]);
+        let (found, n) = (sections[k].found, sections[k].n);
         let d = found[0].map_or(f64::NEG_INFINITY, |g| g.depth);
         if n > 0 {
             depth[k] = d.max(0.0);
         }
-        sections[k] = (found, n);
         if n > 0 && d > best_depth {
-            best = (found, n);
+            best = Some(k);
             best_depth = d;
         }
     }
+    let result =
+        |sections: &[Kept], best: Option<usize>| best.map_or(Kept::NONE, |k| sections[k]).result();
+    let extra = LATERAL_SECTIONS;
     // several sections touch within LEVEL_BAND of the deepest (level ground
     // across the tread, or a slope shallower than the band over the width):
     // the contact is at the centroid of those sections weighted by how far
@@ -283,10 +292,22 @@ fn across_the_wheel(
         let near = (0..LATERAL_SECTIONS)
             .find(|&k| (centroid - (-0.5 * width + step * k as f64)).abs() <= 1e-9 * width);
         return match near {
-            Some(k) => sections[k],
+            Some(k) => sections[k].result(),
             None => {
-                let (found, n, _) = offset_section(terrain, c, h, radius, centroid, &mut walk);
-                if n > 0 { (found, n) } else { best }
+                offset_section(
+                    terrain,
+                    c,
+                    h,
+                    radius,
+                    centroid,
+                    &mut walk,
+                    &mut sections[extra],
+                );
+                if sections[extra].n > 0 {
+                    sections[extra].result()
+                } else {
+                    result(&sections, best)
+                }
             }
         };
     }
@@ -314,13 +335,14 @@ fn across_the_wheel(
             };
             let second = pen[e] - 2.0 * pen[nb] + pen[nb2];
             if !(second.is_finite() && second.abs() > 1e-7) {
-                return best;
+                return result(&sections, best);
             }
             let om = 0.5 * (at(e).0 + at(nb).0);
-            let (found, n, pm) = offset_section(terrain, c, h, radius, om, &mut walk);
+            let pm = offset_section(terrain, c, h, radius, om, &mut walk, &mut sections[extra]);
+            let (found, n) = (sections[extra].found, sections[extra].n);
             if n > 0 && found[0].is_some_and(|g| g.depth > best_depth) {
                 best_depth = found[0].map_or(best_depth, |g| g.depth);
-                best = (found, n);
+                best = Some(extra);
             }
             if best_k == 0 {
                 [at(0), (om, pm), at(1)]
@@ -328,14 +350,16 @@ fn across_the_wheel(
                 [at(last - 1), (om, pm), at(last)]
             }
         };
-        for _ in 0..LATERAL_REFINEMENTS {
+        for r in 0..LATERAL_REFINEMENTS {
             let Some(o) = parabola_vertex(&pts) else {
                 break;
             };
-            let (found, n, p) = offset_section(terrain, c, h, radius, o, &mut walk);
+            let slot = extra + 1 + r;
+            let p = offset_section(terrain, c, h, radius, o, &mut walk, &mut sections[slot]);
+            let (found, n) = (sections[slot].found, sections[slot].n);
             if n > 0 && found[0].is_some_and(|g| g.depth > best_depth) {
                 best_depth = found[0].map_or(best_depth, |g| g.depth);
-                best = (found, n);
+                best = Some(slot);
             }
             // the new point becomes the middle if it is deeper than the
             // middle one (the bracket shrinks to its neighbours), else it
@@ -353,7 +377,7 @@ fn across_the_wheel(
             }
         }
     }
-    best
+    result(&sections, best)
 }
 
 /// Largest `|g − c_z|·|g''|` (along the section) for which
@@ -392,21 +416,37 @@ fn single_minimum(terrain: &dyn Terrain, c: &V3, h: &V3, radius: f64, width: f64
     b.slope_max < SLOPE_MARGIN && reach * b.curvature_max <= CONVEX_MARGIN
 }
 
-/// Candidate closest points `(s, z − c_z)` of the section through `c` along
-/// the horizontal heading `h` (see the module docs): refined local minima of
-/// the sampled distance and faces.
-fn section_candidates(
-    terrain: &dyn Terrain,
-    c: &V3,
-    h: &V3,
-    radius: f64,
-) -> ([(f64, f64); SAMPLES * 2], usize) {
-    let (cand, n, _) = section_scan(terrain, c, h, radius, None);
-    (cand, n)
+/// A candidate closest point of a section: `s` along the heading, `z` the
+/// ground's height above the centre (`g − c_z`), and the ground's
+/// gradient there if the search already evaluated it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Candidate {
+    s: f64,
+    z: f64,
+    grad: Option<(f64, f64)>,
 }
 
-/// [`section_candidates`] and the smallest sampled squared distance.
-/// With `walk` (a section proved to have one closest point, see
+impl Candidate {
+    /// At `(s, z)`, its gradient not known.
+    const fn at(s: f64, z: f64) -> Candidate {
+        Candidate { s, z, grad: None }
+    }
+}
+
+/// Candidate closest points `(s, z − c_z)` of the section through `c` along
+/// the horizontal heading `h` (see the module docs): refined local minima of
+/// the sampled distance and faces (the full scan, in the order
+/// [`section_scan`] gives them).
+#[cfg(test)]
+fn section_candidates(terrain: &dyn Terrain, c: &V3, h: &V3, radius: f64) -> Vec<Candidate> {
+    let mut cand = Vec::new();
+    section_scan(terrain, c, h, radius, None, &mut |q| cand.push(q));
+    cand
+}
+
+/// The candidate closest points of a section (see `section_candidates`),
+/// each handed to `sink` in turn, and the smallest sampled squared
+/// distance. With `walk` (a section proved to have one closest point, see
 /// [`single_minimum`]) only the samples from `walk.start` down to the
 /// smallest one and its neighbours are taken; the others are NaN, which no
 /// comparison below selects, so the candidates are those of the full scan.
@@ -416,7 +456,8 @@ fn section_scan(
     h: &V3,
     radius: f64,
     walk: Option<&mut usize>,
-) -> ([(f64, f64); SAMPLES * 2], usize, f64) {
+    sink: &mut impl FnMut(Candidate),
+) -> f64 {
     let h = *h;
     let ds = 2.0 * radius / (SAMPLES - 1) as f64;
     let s_of = |k: usize| -radius + ds * k as f64;
@@ -461,8 +502,6 @@ fn section_scan(
     // intervals across which the ground is steeper than 45 deg: a face
     let steep = |k: usize| k + 1 < SAMPLES && (z[k + 1] - z[k]).abs() > ds;
     // candidates (s, z − c_z) in the section plane
-    let mut cand = [(0.0, 0.0); SAMPLES * 2];
-    let mut n_cand = 0;
     for k in scan {
         // smooth local minimum of the samples, refined by golden section
         let left = if k > 0 { d2[k - 1] } else { f64::INFINITY };
@@ -500,8 +539,14 @@ fn section_scan(
             } else {
                 golden(terrain, c, &h, a, b).0
             };
-            cand[n_cand] = (sm, terrain.height(c.x + sm * h.x, c.y + sm * h.y) - c.z);
-            n_cand += 1;
+            // the height and, for the contact's normal, the gradient there
+            // (`keep_contacts` evaluates it at this same point)
+            let (zm, grad) = terrain.height_and_gradient(c.x + sm * h.x, c.y + sm * h.y);
+            sink(Candidate {
+                s: sm,
+                z: zm - c.z,
+                grad: Some(grad),
+            });
         }
         // a face: treated as vertical at its mid-height crossing, located by
         // bisection; the closest point is at the centre's height, clamped to
@@ -521,31 +566,36 @@ fn section_scan(
                 }
             }
             let sf = 0.5 * (a + b);
-            cand[n_cand] = (sf, 0.0f64.clamp(lo, hi));
-            n_cand += 1;
+            sink(Candidate::at(sf, 0.0f64.clamp(lo, hi)));
         }
     }
-    let min_d2 = d2.iter().fold(f64::INFINITY, |m, &v| m.min(v));
-    (cand, n_cand, min_d2)
+    d2.iter().fold(f64::INFINITY, |m, &v| m.min(v))
 }
 
-/// The contacts among the candidates `(s, z − c_z)`: closer than `radius`,
-/// near-duplicates merged, at most the two deepest, deepest first.
-fn keep_contacts(
-    terrain: &dyn Terrain,
-    c: &V3,
-    h: &V3,
-    radius: f64,
-    cand: &[(f64, f64)],
-) -> ([Option<GroundContact>; 2], usize) {
-    let h = *h;
-    let r2 = radius * radius;
-    let mut found: [Option<GroundContact>; 2] = [None, None];
-    let mut n_found = 0;
-    for &(s, zr) in cand {
+/// The contacts kept from a section's candidates as they come: closer
+/// than `radius`, near-duplicates merged, at most the two deepest, deepest
+/// first once [`Kept::finish`]ed.
+#[derive(Debug, Clone, Copy)]
+struct Kept {
+    found: [Option<GroundContact>; 2],
+    n: usize,
+}
+
+impl Kept {
+    const NONE: Kept = Kept {
+        found: [None, None],
+        n: 0,
+    };
+
+    /// Takes candidate `q` (`(s, z − c_z)` in the section through `c`
+    /// along `h`) if it touches.
+    fn offer(&mut self, terrain: &dyn Terrain, c: &V3, h: &V3, radius: f64, q: Candidate) {
+        let h = *h;
+        let r2 = radius * radius;
+        let Candidate { s, z: zr, grad } = q;
         let f = s * s + zr * zr;
         if f >= r2 {
-            continue;
+            return;
         }
         let d = f.sqrt();
         let px = c.x + s * h.x;
@@ -554,8 +604,9 @@ fn keep_contacts(
         let point = V3::new(px, py, pz);
         let to_c = c - point;
         let n_geo = if d > 1e-12 { to_c / d } else { V3::z() };
-        // lateral slope from the gradient
-        let (gx, gy) = terrain.gradient(px, py);
+        // lateral slope from the gradient (the search's, at this point, if
+        // it evaluated it)
+        let (gx, gy) = grad.unwrap_or_else(|| terrain.gradient(px, py));
         let lat = V3::new(-h.y, h.x, 0.0);
         let g_lat = gx * lat.x + gy * lat.y;
         let n_h = n_geo.dot(&h);
@@ -566,7 +617,7 @@ fn keep_contacts(
         // a plane), so the force k·depth·n derives from ½k·depth²
         let depth = (radius - d) * normal.dot(&n_geo).max(0.0);
         if depth <= 0.0 {
-            continue;
+            return;
         }
         let contact = GroundContact {
             point,
@@ -575,16 +626,17 @@ fn keep_contacts(
             heading: h,
             lateral: 0.0,
         };
+        let found = &mut self.found;
         // merge near-duplicates (keep the deeper), else keep the two deepest
-        let near = (0..n_found)
+        let near = (0..self.n)
             .find(|&j| found[j].is_some_and(|g| (g.point - point).norm() < 0.05 * radius));
         if let Some(j) = near {
             if found[j].is_some_and(|g| g.depth < contact.depth) {
                 found[j] = Some(contact);
             }
-        } else if n_found < 2 {
-            found[n_found] = Some(contact);
-            n_found += 1;
+        } else if self.n < 2 {
+            found[self.n] = Some(contact);
+            self.n += 1;
         } else {
             let depth = |j: usize| found[j].map_or(0.0, |g| g.depth);
             let weakest = if depth(0) < depth(1) { 0 } else { 1 };
@@ -593,11 +645,36 @@ fn keep_contacts(
             }
         }
     }
-    // order: deepest first
-    if n_found == 2 && found[0].map_or(0.0, |g| g.depth) < found[1].map_or(0.0, |g| g.depth) {
-        found.swap(0, 1);
+
+    /// Puts the deepest first.
+    fn finish(&mut self) {
+        let found = &mut self.found;
+        if self.n == 2 && found[0].map_or(0.0, |g| g.depth) < found[1].map_or(0.0, |g| g.depth) {
+            found.swap(0, 1);
+        }
     }
-    (found, n_found)
+
+    /// The contacts, deepest first.
+    fn result(mut self) -> ([Option<GroundContact>; 2], usize) {
+        self.finish();
+        (self.found, self.n)
+    }
+}
+
+/// The contacts among the candidates `cand` ([`Kept`]).
+#[cfg(test)]
+fn keep_contacts(
+    terrain: &dyn Terrain,
+    c: &V3,
+    h: &V3,
+    radius: f64,
+    cand: &[Candidate],
+) -> ([Option<GroundContact>; 2], usize) {
+    let mut kept = Kept::NONE;
+    for &q in cand {
+        kept.offer(terrain, c, h, radius, q);
+    }
+    kept.result()
 }
 
 #[cfg(test)]
@@ -784,10 +861,10 @@ mod tests {
             assert!(g.depth > 0.0029 && g.depth <= 0.003 + 1e-9, "{}", g.depth);
             // on the centre line the rock is lower: the centre section alone
             // would see less penetration
-            let (cand, n_cand) = section_candidates(&t, &c, &V3::x(), r);
-            let d_centre = cand[..n_cand]
+            let cand = section_candidates(&t, &c, &V3::x(), r);
+            let d_centre = cand
                 .iter()
-                .map(|(s, z)| r - s.hypot(*z))
+                .map(|q| r - q.s.hypot(q.z))
                 .fold(f64::NEG_INFINITY, f64::max);
             if off.abs() > 0.02 {
                 assert!(d_centre < g.depth - 1e-4, "{d_centre} vs {}", g.depth);
@@ -928,8 +1005,8 @@ mod tests {
             let c = V3::new(1.7, -0.4, cz);
             let (fast, n_fast) = find_contacts(&t, &c, &heading, r, 0.1);
             let h = V3::new(heading.x, heading.y, 0.0).normalize();
-            let (cand, n_cand) = section_candidates(&t, &c, &h, r);
-            let (slow, n_slow) = keep_contacts(&t, &c, &h, r, &cand[..n_cand]);
+            let cand = section_candidates(&t, &c, &h, r);
+            let (slow, n_slow) = keep_contacts(&t, &c, &h, r, &cand);
             assert_eq!(n_fast, n_slow, "centre height {cz}");
             for (a, b) in fast.iter().zip(&slow).take(n_fast) {
                 let (a, b) = (a.unwrap(), b.unwrap());

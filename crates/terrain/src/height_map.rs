@@ -69,6 +69,10 @@ pub struct HeightMap {
     blocks: Vec<[f64; 4]>,
     /// Blocks along x.
     blocks_x: usize,
+    /// Padded row width, `nx + 2`.
+    w: usize,
+    /// `(nx − 1, ny − 1)` as f64: the far edges in node units.
+    last: (f64, f64),
 }
 
 /// Cells per side of a bounds block (module docs, "Bounds").
@@ -248,6 +252,8 @@ impl HeightMap {
             padded,
             blocks,
             blocks_x,
+            w,
+            last: ((nx - 1) as f64, (ny - 1) as f64),
         })
     }
 
@@ -323,13 +329,14 @@ impl HeightMap {
     /// Cell index and position in the cell along one axis, with the clamp
     /// to the map: `(index of p₀, t, inside)`; `inside` is false where the
     /// coordinate was clamped (the derivative across the edge is then zero).
+    /// `u` is in node units from the first node, `last = n − 1` (as f64).
     #[inline(always)]
-    fn locate(u: f64, n: usize) -> (usize, f64, bool) {
-        // u in node units from the first node.
-        let last = (n - 1) as f64;
+    fn locate(u: f64, last: f64, n: usize) -> (usize, f64, bool) {
         if u >= 0.0 && u < last {
-            let i = u as usize; // floor, u >= 0
-            (i, u - i as f64, true)
+            // floor: 0 <= u < n − 1 < 2^28, so the conversion is exact and
+            // i64 converts in one instruction each way (usize does not)
+            let i = u as i64;
+            (i as usize, u - i as f64, true)
         } else if u >= last {
             // On or beyond the far edge: the last cell at t = 1 is the last
             // node; use cell n - 2 with t = 1.
@@ -341,17 +348,36 @@ impl HeightMap {
         }
     }
 
+    /// The cell of `(x, y)`: `(i, tx, inside x)`, `(j, ty, inside y)`.
+    #[inline(always)]
+    fn cell_of(&self, x: f64, y: f64) -> ((usize, f64, bool), (usize, f64, bool)) {
+        (
+            Self::locate((x - self.at.x0) * self.at.inv_cell, self.last.0, self.at.nx),
+            Self::locate((y - self.at.y0) * self.at.inv_cell, self.last.1, self.at.ny),
+        )
+    }
+
+    /// The 4 × 4 padded nodes of the stencil of cell `(i, j)`: row `b` is
+    /// nodes `(i − 1 … i + 2, j − 1 + b)`, read from one slice of the grid.
     #[inline(always)]
     fn stencil(&self, i: usize, j: usize) -> [[f64; 4]; 4] {
-        let w = self.at.nx + 2;
-        let mut s = [[0.0; 4]; 4];
-        for (b, row) in s.iter_mut().enumerate() {
-            // padded index of node (i - 1 + a, j - 1 + b) is (j + b) * w + i + a
-            let start = (j + b) * w + i;
-            row.copy_from_slice(&self.padded[start..start + 4]);
-        }
-        s
+        let w = self.w;
+        // padded index of node (i - 1 + a, j - 1 + b) is (j + b) * w + i + a
+        let start = j * w + i;
+        let p = &self.padded[start..start + 3 * w + 4];
+        let row = |b: usize| -> [f64; 4] {
+            let r = &p[b * w..b * w + 4];
+            [r[0], r[1], r[2], r[3]]
+        };
+        [row(0), row(1), row(2), row(3)]
     }
+}
+
+/// `Σ wₐ rₐ`, left to right (the order every evaluation below keeps, so
+/// that height, gradient and both together agree bit for bit).
+#[inline(always)]
+fn along(w: &[f64; 4], r: &[f64; 4]) -> f64 {
+    w[0] * r[0] + w[1] * r[1] + w[2] * r[2] + w[3] * r[3]
 }
 
 impl Terrain for HeightMap {
@@ -394,36 +420,41 @@ impl Terrain for HeightMap {
     }
 
     fn height(&self, x: f64, y: f64) -> f64 {
-        let (i, tx, _) = Self::locate((x - self.at.x0) * self.at.inv_cell, self.at.nx);
-        let (j, ty, _) = Self::locate((y - self.at.y0) * self.at.inv_cell, self.at.ny);
+        let ((i, tx, _), (j, ty, _)) = self.cell_of(x, y);
         let wx = weights_only(tx);
         let wy = weights_only(ty);
         let s = self.stencil(i, j);
         let mut h = 0.0;
         for b in 0..4 {
-            let r = &s[b];
-            h += wy[b] * (wx[0] * r[0] + wx[1] * r[1] + wx[2] * r[2] + wx[3] * r[3]);
+            h += wy[b] * along(&wx, &s[b]);
         }
         h
     }
 
     fn gradient(&self, x: f64, y: f64) -> (f64, f64) {
-        let (i, tx, in_x) = Self::locate((x - self.at.x0) * self.at.inv_cell, self.at.nx);
-        let (j, ty, in_y) = Self::locate((y - self.at.y0) * self.at.inv_cell, self.at.ny);
+        self.height_and_gradient(x, y).1
+    }
+
+    /// Both from one stencil, bit for bit [`Terrain::height`] and
+    /// [`Terrain::gradient`] (the same sums in the same order).
+    fn height_and_gradient(&self, x: f64, y: f64) -> (f64, (f64, f64)) {
+        let ((i, tx, in_x), (j, ty, in_y)) = self.cell_of(x, y);
         let (wx, dx) = weights(tx);
         let (wy, dy) = weights(ty);
         let s = self.stencil(i, j);
-        let (mut gx, mut gy) = (0.0, 0.0);
+        let (mut h, mut gx, mut gy) = (0.0, 0.0, 0.0);
         for b in 0..4 {
-            let r = &s[b];
-            let along = wx[0] * r[0] + wx[1] * r[1] + wx[2] * r[2] + wx[3] * r[3];
-            let deriv = dx[0] * r[0] + dx[1] * r[1] + dx[2] * r[2] + dx[3] * r[3];
-            gx += wy[b] * deriv;
-            gy += dy[b] * along;
+            let a = along(&wx, &s[b]);
+            h += wy[b] * a;
+            gx += wy[b] * along(&dx, &s[b]);
+            gy += dy[b] * a;
         }
         (
-            if in_x { gx * self.at.inv_cell } else { 0.0 },
-            if in_y { gy * self.at.inv_cell } else { 0.0 },
+            h,
+            (
+                if in_x { gx * self.at.inv_cell } else { 0.0 },
+                if in_y { gy * self.at.inv_cell } else { 0.0 },
+            ),
         )
     }
 }

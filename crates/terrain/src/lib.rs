@@ -78,6 +78,13 @@ pub trait Terrain: Send + Sync + Debug {
     /// Gradient `(∂g/∂x, ∂g/∂y)` at `(x, y)`, dimensionless.
     fn gradient(&self, x: f64, y: f64) -> (f64, f64);
 
+    /// `(height(x, y), gradient(x, y))`, the same values bit for bit; a
+    /// terrain that can evaluate both at once (a [`HeightMap`]: one cell
+    /// lookup and one stencil) overrides it.
+    fn height_and_gradient(&self, x: f64, y: f64) -> (f64, (f64, f64)) {
+        (self.height(x, y), self.gradient(x, y))
+    }
+
     /// Outward unit normal at `(x, y)`, from the gradient.
     fn normal(&self, x: f64, y: f64) -> [f64; 3] {
         let (gx, gy) = self.gradient(x, y);
