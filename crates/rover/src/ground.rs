@@ -910,10 +910,10 @@ mod tests {
         }
     }
 
-    /// A terrain that forwards a map's heights and gradients but gives no
+    /// A terrain that forwards another's heights and gradients but gives no
     /// bounds: the full 17-sample scan of every section.
     #[derive(Debug)]
-    struct NoBounds<'a>(&'a terrain::HeightMap);
+    struct NoBounds<'a>(&'a dyn Terrain);
 
     impl Terrain for NoBounds<'_> {
         fn height(&self, x: f64, y: f64) -> f64 {
@@ -973,6 +973,66 @@ mod tests {
         // off the map: no bounds, the full scan
         let c = V3::new(0.05, 0.4, map.height(0.05, 0.4) + r - 0.01);
         assert!(!single_minimum(&map, &c, &V3::x(), r, w));
+    }
+
+    /// Rocks on the undulating map and on flat ground: where no rock
+    /// stands on the wheel's footprint the search descends (the ground is
+    /// the base there, `WithRocks::bounds_in`), elsewhere it scans; the
+    /// contacts are the full scan's bit for bit either way, at positions
+    /// on, beside and between the rocks (both counted).
+    #[test]
+    fn on_rock_fields_the_descent_gives_the_full_scans_contacts_bit_for_bit() {
+        let (r, w) = (0.125, 0.16);
+        let (cell, nx, ny) = (0.02, 201, 101);
+        let z: Vec<f64> = (0..nx * ny)
+            .map(|k| {
+                let (x, y) = ((k % nx) as f64 * cell, (k / nx) as f64 * cell);
+                0.03 * (x / 0.48).sin() * (y / 0.32).cos() + 0.005 * (x / 0.2 + y / 0.4).sin()
+            })
+            .collect();
+        let rocks = || {
+            terrain::RockField::generate(&terrain::RockFieldParams {
+                k: 0.1,
+                x_min: 0.0,
+                x_max: 4.0,
+                y_min: 0.0,
+                y_max: 2.0,
+                ..Default::default()
+            })
+            .unwrap()
+        };
+        let map = terrain::HeightMap::new(0.0, 0.0, cell, nx, ny, z).unwrap();
+        let on_map = terrain::WithRocks::new(Box::new(map), rocks());
+        let on_flat = terrain::WithRocks::new(Box::new(Profile::flat(0.02).unwrap()), rocks());
+        assert!(on_map.rocks().rocks().len() > 20);
+        for ground in [&on_map as &dyn Terrain, &on_flat] {
+            let full = NoBounds(ground);
+            let (mut walked, mut scanned, mut on_rock) = (0, 0, 0);
+            for k in 0..400 {
+                let x = 0.4 + 3.2 * ((k * 37) % 400) as f64 / 400.0;
+                let y = 0.4 + 1.2 * ((k * 91) % 400) as f64 / 400.0;
+                let yaw = -3.0 + 6.0 * ((k * 13) % 400) as f64 / 400.0;
+                let sink = [0.002, 0.02, 0.05, -0.01][k % 4];
+                let c = V3::new(x, y, ground.height(x, y) + r - sink);
+                let h = V3::new(yaw.cos(), yaw.sin(), 0.0);
+                if single_minimum(ground, &c, &h, r, w) {
+                    walked += 1;
+                } else {
+                    scanned += 1;
+                }
+                let a = find_contacts(ground, &c, &h, r, w);
+                if a.0[0].is_some_and(|g| on_flat.rocks().rock_height(g.point.x, g.point.y) > 0.0) {
+                    on_rock += 1;
+                }
+                let b = find_contacts(&full, &c, &h, r, w);
+                assert_eq!(a, b, "at {c:?} heading {yaw}");
+            }
+            assert!(
+                walked > 100 && scanned > 40,
+                "{walked} descents, {scanned} scans"
+            );
+            assert!(on_rock > 20, "{on_rock} contacts on rocks");
+        }
     }
 
     #[test]

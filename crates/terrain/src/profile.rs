@@ -3,7 +3,7 @@
 use serde::{Deserialize, Serialize};
 use std::f64::consts::{FRAC_PI_2, PI};
 
-use crate::{Terrain, TerrainError, check};
+use crate::{GroundBounds, Terrain, TerrainError, check};
 
 /// Default horizontal width of the ramp that stands for a vertical face, m.
 pub const DEFAULT_EDGE_WIDTH: f64 = 1.0e-3;
@@ -440,5 +440,17 @@ impl Terrain for Profile {
 
     fn varies_across_wheel(&self) -> bool {
         false
+    }
+
+    /// A horizontal plane (as [`Terrain::flat_height`]) is its own bounds:
+    /// one height, no slope, no curvature; other profiles give none.
+    fn bounds_in(&self, x0: f64, y0: f64, x1: f64, y1: f64) -> Option<GroundBounds> {
+        let z = self.flat_height()?;
+        (x0 <= x1 && y0 <= y1).then_some(GroundBounds {
+            z_min: z,
+            z_max: z,
+            slope_max: 0.0,
+            curvature_max: 0.0,
+        })
     }
 }

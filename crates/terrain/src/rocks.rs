@@ -61,7 +61,7 @@
 
 use std::f64::consts::PI;
 
-use crate::{Terrain, TerrainError, check};
+use crate::{GroundBounds, Terrain, TerrainError, check};
 
 /// `q(k) = 1.79 + 0.152/k` (1/m) of Golombek & Rapp (1997).
 pub fn golombek_rapp_q(k: f64) -> f64 {
@@ -449,6 +449,50 @@ impl RockField {
         &self.entries[self.start[b] as usize..self.start[b + 1] as usize]
     }
 
+    /// Whether a rock may stand anywhere on the rectangle `[x0, x1] × [y0, y1]`
+    /// (`false`: [`RockField::rock_height`] is 0 at every point of it, and
+    /// the gradient too). Every bucket a point of the rectangle can read
+    /// is searched for a disc that comes within `R·(1 + 10⁻⁶)` of the
+    /// rectangle (a margin over the rounding of the points' own test);
+    /// `true` for a rectangle not finite or empty.
+    pub fn may_touch(&self, x0: f64, y0: f64, x1: f64, y1: f64) -> bool {
+        if self.rocks.is_empty() {
+            return false;
+        }
+        if !(x0 <= x1
+            && y0 <= y1
+            && x0.is_finite()
+            && y0.is_finite()
+            && x1.is_finite()
+            && y1.is_finite())
+        {
+            return true;
+        }
+        // the buckets of the rectangle's corners, clamped to the grid (a
+        // point off the grid reads no bucket): the floors of the points'
+        // bucket coordinates lie between the corners'
+        let index = |v: f64, v0: f64, n: usize| {
+            let u = (v - v0) * self.inv_bucket;
+            if u > 0.0 { (u as usize).min(n - 1) } else { 0 }
+        };
+        let (i0, i1) = (index(x0, self.bx0, self.nbx), index(x1, self.bx0, self.nbx));
+        let (j0, j1) = (index(y0, self.by0, self.nby), index(y1, self.by0, self.nby));
+        for j in j0..=j1 {
+            for i in i0..=i1 {
+                let b = j * self.nbx + i;
+                for e in &self.entries[self.start[b] as usize..self.start[b + 1] as usize] {
+                    // squared distance from the centre to the rectangle
+                    let dx = (x0 - e.x).max(e.x - x1).max(0.0);
+                    let dy = (y0 - e.y).max(e.y - y1).max(0.0);
+                    if (dx * dx + dy * dy) * e.inv_r2 < 1.0 + 1e-6 {
+                        return true;
+                    }
+                }
+            }
+        }
+        false
+    }
+
     /// Height of the tallest rock at `(x, y)` above the ground (0 off rocks), m.
     #[inline]
     pub fn rock_height(&self, x: f64, y: f64) -> f64 {
@@ -543,6 +587,17 @@ impl Terrain for WithRocks {
 
     fn varies_across_wheel(&self) -> bool {
         !self.rocks.rocks.is_empty() || self.base.varies_across_wheel()
+    }
+
+    /// The base's bounds where no rock stands on the rectangle (there the
+    /// ground is the base plus 0, [`RockField::may_touch`]); none where one
+    /// may (the rocks' domes are left to the full search).
+    fn bounds_in(&self, x0: f64, y0: f64, x1: f64, y1: f64) -> Option<GroundBounds> {
+        if self.rocks.may_touch(x0, y0, x1, y1) {
+            None
+        } else {
+            self.base.bounds_in(x0, y0, x1, y1)
+        }
     }
 }
 
