@@ -1625,7 +1625,7 @@ impl Rover {
         next.jacobian = std::mem::take(&mut st.jacobian);
         next.ruts = std::mem::take(&mut st.ruts);
         if settle.is_none() && next.ruts.is_on() {
-            self.press_ruts(&mut next.ruts, ev);
+            self.press_ruts(&mut next.ruts, ev, h);
         }
         let cache = &mut next.jacobian;
         if settle.is_some() {
@@ -1658,13 +1658,20 @@ impl Rover {
         *st = next;
     }
 
-    /// The rut update of an accepted step from the contacts of its
+    /// The rut update of an accepted step `h` from the contacts of its
     /// evaluation `ev` (the contacts that acted over the step): every wheel
-    /// whose deepest contact carries load presses the strip its width covers
-    /// through that contact point, across the heading, to the sinkage its
-    /// law reports ([`RutMemory::press`]; 0 on rigid ground: no rut).
-    fn press_ruts(&self, ruts: &mut RutMemory, ev: &Evaluation) {
+    /// whose deepest contact carries load presses, to the sinkage its law
+    /// reports ([`RutMemory::press`]; 0 on rigid ground: no rut), the strips
+    /// its width covers across the heading along the way its lowest point
+    /// travelled over the step — from the contact point to `v_x·h` further
+    /// along the heading, strips at most half a cell apart. The ground the
+    /// lowest point swept carried that sinkage; pressing the start point
+    /// only would leave the memory under a moving wheel one step behind it,
+    /// by more the longer the step (the step-size control's 10 ms: 2.5 mm
+    /// at MER's 0.25 m/s).
+    fn press_ruts(&self, ruts: &mut RutMemory, ev: &Evaluation, h: f64) {
         let b = self.params.geometry.wheel_width;
+        let half_cell = 0.5 * ruts.cell;
         for cs in &ev.contacts {
             let Some(c) = cs[0] else { continue };
             if c.out.normal_force <= 0.0 {
@@ -1677,7 +1684,15 @@ impl Rover {
                 g.point.x - g.lateral * lat[0],
                 g.point.y - g.lateral * lat[1],
             );
-            ruts.press(x, y, lat, b, c.out.sinkage);
+            let travel = c.v_x * h;
+            let travel = if travel.is_finite() { travel } else { 0.0 };
+            // (a finite step is far below 1000 half cells; the cap only
+            // bounds the loop)
+            let n = (travel.abs() / half_cell).ceil().clamp(1.0, 1e3) as usize;
+            for k in 0..=n {
+                let t = travel * k as f64 / n as f64;
+                ruts.press(x + t * g.heading.x, y + t * g.heading.y, lat, b, c.out.sinkage);
+            }
         }
     }
 
