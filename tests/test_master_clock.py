@@ -27,7 +27,10 @@ ROVER = str(fmu_path("rover_mer"))
 CONTROLLER = str(fmu_path("rover_controller"))
 FOLLOWERS = {f"rover.wheel.{w}.motor_torque" for w in scl.WHEELS}
 MIXED = {"rover.drive_power"}  # torque x spin rate: on libcosim one factor late, the other not
-NUMERICS = {"fixed 2 ms": {}, "step-size control": {"numerics.rtol": 1e-4, "numerics.max_step": 0.01}}
+# Both settings spelled out, so the cases stay what their names say whichever is MER's default
+# (models/rover/mer.toml: the step-size control since team15-h5; fixed 2 ms before).
+NUMERICS = {"fixed 2 ms": {"numerics.rtol": 0.0, "numerics.max_step": 0.002},
+            "step-size control": {"numerics.rtol": 1e-4, "numerics.max_step": 0.01}}
 
 
 def exp1(work, numerics: dict, master: str) -> dict:
