@@ -237,15 +237,21 @@ pub struct Instance<M: Model> {
     last_successful_time: f64,
     /// Strings handed out by fmi2GetString; valid until the next call.
     pub(crate) string_cache: Vec<CString>,
-    /// The last good values of the [`computed_slots`] while the outputs
-    /// are computed (kept here so that the copy reuses its memory: no
-    /// allocation per step).
+    /// The last good values of the computed variables other than Reals
+    /// ([`computed_slots`]) while the outputs are computed (kept here so
+    /// that the copy reuses its memory: no allocation per step).
     backup: Vec<crate::variables::Value>,
-    /// The variables a model computes ([`computed_slots`]): the only ones
-    /// [`Model::outputs`] writes, so the only ones to save and put back.
+    /// The last good values of the computed Reals, likewise.
+    real_backup: Vec<f64>,
+    /// The computed variables other than Reals ([`computed_slots`]): with
+    /// `computed`, the only ones [`Model::outputs`] writes, so the only ones
+    /// to save and put back.
     slots: Vec<ValueRef>,
-    /// The computed Reals that must stay finite ([`computed_reals`]).
+    /// The computed Reals, which must stay finite ([`computed_reals`]).
     computed: Vec<ValueRef>,
+    /// The FMI type of every variable, by value reference ([`type_tag`]):
+    /// a get checks its value references against it, one load each.
+    tags: Vec<u8>,
     /// The state before the step, reused from step to step
     /// ([`Model::copy_state`]: no allocation per step for a model that
     /// implements it).
@@ -265,18 +271,32 @@ fn time_tolerance(t: f64) -> f64 {
 const INITIALIZATION: &str = "initialization";
 
 /// The value references of every computed variable (outputs, calculated
-/// parameters and locals, of any type), listed once per instance.
+/// parameters and locals) that is not a Real (those are
+/// [`computed_reals`]), listed once per instance.
 fn computed_slots(desc: &crate::ModelDescription) -> Vec<ValueRef> {
     desc.variables
         .iter()
         .filter(|v| {
-            matches!(
-                v.causality,
-                Causality::Output | Causality::CalculatedParameter | Causality::Local
-            )
+            !matches!(v.kind, Kind::Real { .. })
+                && matches!(
+                    v.causality,
+                    Causality::Output | Causality::CalculatedParameter | Causality::Local
+                )
         })
         .map(|v| v.vr)
         .collect()
+}
+
+/// The FMI type a get or set of `kind` must name, as one byte: the
+/// functions' type names `Real`, `Integer` (Enumerations included),
+/// `Boolean`, `String` by their first letter.
+fn type_tag(kind: &Kind) -> u8 {
+    match kind {
+        Kind::Real { .. } => b'R',
+        Kind::Integer { .. } | Kind::Enumeration { .. } => b'I',
+        Kind::Boolean => b'B',
+        Kind::String => b'S',
+    }
 }
 
 /// The value references of the computed Reals (outputs, calculated
@@ -401,8 +421,10 @@ impl<M: Model> Instance<M> {
             last_successful_time: 0.0,
             string_cache: Vec::new(),
             backup: Vec::new(),
+            real_backup: Vec::new(),
             slots: computed_slots(desc),
             computed: computed_reals(desc),
+            tags: desc.variables.iter().map(|v| type_tag(&v.kind)).collect(),
             spare: None,
             fmu_states: std::collections::HashSet::new(),
         }
@@ -500,6 +522,9 @@ impl<M: Model> Instance<M> {
         let (Some(model), Some(state)) = (&self.model, &self.state) else {
             return Ok(());
         };
+        // (as Instance::save_computed, field by field: `model` is borrowed)
+        self.values
+            .save_reals(&self.computed, &mut self.real_backup);
         self.values.save(&self.slots, &mut self.backup);
         let checked = model
             .outputs(state, &mut self.values)
@@ -524,7 +549,7 @@ impl<M: Model> Instance<M> {
                 Ok(())
             }
             Err(f) => {
-                self.values.restore(&self.slots, &mut self.backup);
+                self.restore_computed();
                 Err(f)
             }
         }
@@ -602,6 +627,23 @@ impl<M: Model> Instance<M> {
         }
     }
 
+    /// Checks that every value reference names a variable of type
+    /// `expected`: one table look-up each ([`Instance::tags`]); a refusal
+    /// names the first bad one (as [`Instance::check_type`] words it).
+    fn check_types(&self, func: &str, expected: &str, vrs: &[ValueRef]) -> Result<(), Failure> {
+        let tag = expected.as_bytes().first().copied().unwrap_or(0);
+        if vrs
+            .iter()
+            .all(|&vr| self.tags.get(vr as usize) == Some(&tag))
+        {
+            return Ok(());
+        }
+        for &vr in vrs {
+            Self::check_type(func, Self::variable(func, vr)?, expected)?;
+        }
+        Ok(())
+    }
+
     /// Reads values of one FMI type straight into the host's array (no
     /// intermediate copy): every value reference is checked first, then the
     /// outputs are brought up to date once, then `convert` fills `out`.
@@ -613,9 +655,7 @@ impl<M: Model> Instance<M> {
         out: &mut [T],
         convert: impl Fn(&Value) -> T,
     ) -> Result<(), Failure> {
-        for &vr in vrs {
-            Self::check_type(func, Self::variable(func, vr)?, expected)?;
-        }
+        self.check_types(func, expected, vrs)?;
         self.prepare_get()?;
         for (slot, &vr) in out.iter_mut().zip(vrs) {
             *slot = convert(self.values.get(vr).expect("checked above"));
@@ -630,9 +670,7 @@ impl<M: Model> Instance<M> {
         expected: &str,
         vrs: &[ValueRef],
     ) -> Result<Vec<Value>, Failure> {
-        for &vr in vrs {
-            Self::check_type(func, Self::variable(func, vr)?, expected)?;
-        }
+        self.check_types(func, expected, vrs)?;
         self.prepare_get()?;
         Ok(vrs
             .iter()
@@ -850,8 +888,8 @@ impl<M: Model> Instance<M> {
     /// that cannot evaluate its outputs leaves them stale, so that the next
     /// get reports why.
     fn outputs_of(&mut self, state: &M::State) -> Result<(), String> {
+        self.save_computed();
         let model = self.model.as_ref().expect("built before stepping");
-        self.values.save(&self.slots, &mut self.backup);
         match model.outputs(state, &mut self.values) {
             Ok(()) => match non_finite_output(M::description(), &self.computed, &self.values) {
                 None => {
@@ -859,17 +897,32 @@ impl<M: Model> Instance<M> {
                     Ok(())
                 }
                 Some(why) => {
-                    self.values.restore(&self.slots, &mut self.backup);
+                    self.restore_computed();
                     self.outputs_stale = false;
                     Err(why)
                 }
             },
             Err(_) => {
-                self.values.restore(&self.slots, &mut self.backup);
+                self.restore_computed();
                 self.outputs_stale = true;
                 Ok(())
             }
         }
+    }
+
+    /// Saves the computed variables' values (the last good outputs) before
+    /// the model writes new ones: the Reals as numbers, the few others as
+    /// values.
+    fn save_computed(&mut self) {
+        self.values
+            .save_reals(&self.computed, &mut self.real_backup);
+        self.values.save(&self.slots, &mut self.backup);
+    }
+
+    /// Puts back what [`Instance::save_computed`] saved.
+    fn restore_computed(&mut self) {
+        self.values.restore_reals(&self.computed, &self.real_backup);
+        self.values.restore(&self.slots, &mut self.backup);
     }
 
     /// fmi2Terminate.

@@ -68,6 +68,19 @@ impl Values {
         }
     }
 
+    /// Copies the Real values of `slots` into `saved` (reusing its memory).
+    pub(crate) fn save_reals(&self, slots: &[ValueRef], saved: &mut Vec<f64>) {
+        saved.clear();
+        saved.extend(slots.iter().map(|&vr| self.real(vr)));
+    }
+
+    /// Puts back the Reals [`Values::save_reals`] saved for the same `slots`.
+    pub(crate) fn restore_reals(&mut self, slots: &[ValueRef], saved: &[f64]) {
+        for (&vr, &x) in slots.iter().zip(saved) {
+            self.set_real(vr, x);
+        }
+    }
+
     /// Puts back the values [`Values::save`] saved for the same `slots`.
     pub(crate) fn restore(&mut self, slots: &[ValueRef], saved: &mut [Value]) {
         for (&vr, v) in slots.iter().zip(saved.iter_mut()) {
@@ -105,14 +118,23 @@ impl Values {
         }
     }
 
-    /// Writes a Real output.
+    /// Writes a Real output (in place when the slot holds a Real: no drop
+    /// of the former value, the common case of every output at every step).
     pub fn set_real(&mut self, vr: ValueRef, x: f64) {
-        self.set(vr, Value::Real(x));
+        match self.values.get_mut(vr as usize) {
+            Some(Value::Real(slot)) => *slot = x,
+            Some(slot) => *slot = Value::Real(x),
+            None => {}
+        }
     }
 
     /// Writes an Integer output.
     pub fn set_integer(&mut self, vr: ValueRef, x: i32) {
-        self.set(vr, Value::Integer(x));
+        match self.values.get_mut(vr as usize) {
+            Some(Value::Integer(slot)) => *slot = x,
+            Some(slot) => *slot = Value::Integer(x),
+            None => {}
+        }
     }
 
     /// Writes a String output.
@@ -122,7 +144,11 @@ impl Values {
 
     /// Writes a Boolean output.
     pub fn set_boolean(&mut self, vr: ValueRef, x: bool) {
-        self.set(vr, Value::Boolean(x));
+        match self.values.get_mut(vr as usize) {
+            Some(Value::Boolean(slot)) => *slot = x,
+            Some(slot) => *slot = Value::Boolean(x),
+            None => {}
+        }
     }
 }
 
@@ -139,6 +165,45 @@ mod tests {
                 Value::String(text.to_owned()),
             ],
         }
+    }
+
+    #[test]
+    fn typed_writes_replace_a_value_of_another_type_and_ignore_unknown_slots() {
+        let mut v = store("a", 1.5);
+        v.set_real(1, 2.5); // an Integer slot becomes a Real
+        assert_eq!(v.get(1), Some(&Value::Real(2.5)));
+        v.set_integer(3, 4); // a String slot becomes an Integer
+        assert_eq!(v.get(3), Some(&Value::Integer(4)));
+        v.set_boolean(0, false);
+        assert_eq!(v.get(0), Some(&Value::Boolean(false)));
+        v.set_real(9, 1.0); // beyond the table: nothing
+        v.set_integer(9, 1);
+        v.set_boolean(9, true);
+        assert_eq!(v.len(), 4);
+        v.set_real(1, -0.5); // in place
+        v.set_integer(3, -7);
+        v.set_boolean(0, true);
+        assert_eq!(
+            v.values,
+            vec![
+                Value::Boolean(true),
+                Value::Real(-0.5),
+                Value::Boolean(true),
+                Value::Integer(-7)
+            ]
+        );
+    }
+
+    #[test]
+    fn save_reals_and_restore_reals_put_back_the_saved_bits() {
+        let mut v = store("x", -0.0);
+        let slots = [0];
+        let mut saved = vec![7.0, 8.0]; // a used buffer: cleared first
+        v.save_reals(&slots, &mut saved);
+        assert_eq!(saved.len(), 1);
+        v.set_real(0, f64::INFINITY);
+        v.restore_reals(&slots, &saved);
+        assert_eq!(v.real(0).to_bits(), (-0.0f64).to_bits());
     }
 
     #[test]

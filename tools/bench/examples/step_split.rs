@@ -18,13 +18,17 @@
 //! blocks of `--steps` steps; per part the median of each block, printed as
 //! the median (min–max) of the block medians. A benchmark, not a test.
 //!
-//! `cargo run --release -p fmu-bench --example step_split -- [--steps 1000] [--repeats 5]`
+//! `--control` runs both sides with the error-controlled internal step
+//! (`numerics.rtol` = 1e-4, `numerics.max_step` = 10 ms; the other numerics at
+//! their start values) instead of the preset's fixed steps.
+//!
+//! `cargo run --release -p fmu-bench --example step_split -- [--steps 1000] [--repeats 5] [--control]`
 //! (after `cargo run --release -p fmu-bundler -- rover_mer`).
 
 use std::time::Instant;
 
 use fmi2::{Environment, Model, Values};
-use fmu_bench::{initialized, load, real_outputs, vr};
+use fmu_bench::{initialized_with, load, real_outputs, vr};
 use fmu_runner::csv_out::CsvRows;
 use rover_fmu::{ContactChoice, MerInProcess, RoverFmu};
 
@@ -32,6 +36,8 @@ type M = RoverFmu<MerInProcess>;
 
 const H: f64 = 0.01;
 const SPEED: f64 = 2.0;
+/// `--control`: the step-size control's settings (name, value).
+const CONTROL: [(&str, f64); 2] = [("numerics.rtol", 1e-4), ("numerics.max_step", 0.01)];
 const PARTS: [&str; 5] = [
     "physics",
     "outputs",
@@ -68,6 +74,8 @@ fn summary(xs: &[f64]) -> String {
 fn main() {
     let steps = arg("--steps", 1000);
     let repeats = arg("--repeats", 5);
+    let control = std::env::args().any(|a| a == "--control");
+    let reals: &[(&str, f64)] = if control { &CONTROL } else { &[] };
 
     // in process: the adapter on its start values with the bench's settings
     let t_desc = Instant::now();
@@ -79,6 +87,9 @@ fn main() {
     values.set_integer(by("terrain.profile"), 1);
     values.set_integer(by("motor.mode"), 2);
     values.set_real(by("cmd.speed.all"), SPEED);
+    for (name, x) in reals {
+        values.set_real(by(name), *x);
+    }
     let model = M::build(&values, &Environment::default()).expect("build");
     let mut state = model.initial_state(&values, 0.0).expect("initial state");
 
@@ -86,13 +97,14 @@ fn main() {
     let fmu = load("rover_mer");
     let outs = real_outputs(&fmu);
     let speed = vr(&fmu, "cmd.speed.all");
-    let mut inst = initialized(
+    let mut inst = initialized_with(
         &fmu,
         &[
             ("contact.model", ContactChoice::Pacejka as i32),
             ("terrain.profile", 1),
             ("motor.mode", 2),
         ],
+        reals,
     );
     let mut columns = vec!["time".to_string()];
     columns.extend(outs.iter().map(|v| format!("v{v}")));
@@ -142,8 +154,13 @@ fn main() {
 
     let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
     println!(
-        "rover_mer, Pacejka, flat, speed mode, 10 ms communication step; {repeats} blocks of {steps} steps, \
+        "rover_mer, Pacejka, flat, speed mode, 10 ms communication step, {}; {repeats} blocks of {steps} steps, \
          per part the median of each block: median (min–max) over blocks, µs per step; load average {}",
+        if control {
+            "step-size control (rtol 1e-4, max_step 10 ms)"
+        } else {
+            "the preset's fixed internal steps"
+        },
         load.split_whitespace()
             .take(3)
             .collect::<Vec<_>>()

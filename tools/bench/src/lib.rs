@@ -49,11 +49,24 @@ pub fn real_outputs(fmu: &Fmu) -> Vec<u32> {
 /// An instance with the given Integer/Enumeration start values, initialized
 /// at t = 0.
 pub fn initialized<'a>(fmu: &'a Fmu, integers: &[(&str, i32)]) -> Instance<'a> {
+    initialized_with(fmu, integers, &[])
+}
+
+/// [`initialized`] with Real start values as well.
+pub fn initialized_with<'a>(
+    fmu: &'a Fmu,
+    integers: &[(&str, i32)],
+    reals: &[(&str, f64)],
+) -> Instance<'a> {
     let mut inst = fmu
         .instantiate("bench", &InstanceOptions::default())
         .expect("instantiate");
     for (name, value) in integers {
         inst.set_integer(&[vr(fmu, name)], &[*value])
+            .expect("start value");
+    }
+    for (name, value) in reals {
+        inst.set_real(&[vr(fmu, name)], &[*value])
             .expect("start value");
     }
     inst.setup_experiment(None, 0.0, None).expect("setup");

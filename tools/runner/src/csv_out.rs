@@ -6,33 +6,53 @@
 //! The cost of writing ~100 Real outputs per step used to be about that of a
 //! rover's physics: Rust's `Display` for `f64` (Grisu with a Dragon4
 //! fallback), a `String` per cell and the `csv` crate's quoting checks. Here
-//! the shortest digits come from Ryū (Ulf Adams, "Ryū: fast float-to-string
-//! conversion", PLDI 2018, via the `ryu` crate), are rewritten into `Display`'s
+//! the shortest digits come from Żmij (Victor Zverovich's algorithm after
+//! Schubfach, R. Giulietti, "The Schubfach way to render doubles", 2020, via
+//! the `zmij` crate, which prints what Ryū prints: Ulf Adams, "Ryū: fast
+//! float-to-string conversion", PLDI 2018), are rewritten into `Display`'s
 //! positional form in a reused line buffer, and whole lines go through one
-//! `BufWriter`. Numbers never need CSV quoting; the header still goes through
-//! the `csv` crate, once, so names with commas or quotes are quoted as before.
+//! `BufWriter`. Integers (a quarter of a rover row: flags, zeros) skip the
+//! digit search, and a cell whose value has the same bits as in the previous
+//! row copies that row's bytes (another quarter: constants, parameters).
+//! Numbers never need CSV quoting; the header still goes through the `csv`
+//! crate, once, so names with commas or quotes are quoted as before.
 
 use std::io::{self, Write};
+
+/// 2^53: every integer below it in magnitude is a double, exactly.
+const EXACT_INTEGERS: f64 = 9_007_199_254_740_992.0;
 
 /// Appends `v` to `out` exactly as `format!("{v}")` writes it: the shortest
 /// digits that round-trip to `v`, positional notation, never an exponent
 /// (`1e-7` is `0.0000001`, `1e20` is `100000000000000000000`), no `.0` on
 /// integers, `-0` for negative zero, `NaN`, `inf`, `-inf`.
 ///
-/// Both Ryū and Rust's `Display` produce the shortest digit string that reads
-/// back as `v` and, among those, the one closest to `v`; the notation differs
-/// (Ryū writes `1.0`, `1e-7`, `1.5e22`), and that is rewritten here. They
-/// differ in one more place: when `v` lies exactly halfway between the two
-/// closest shortest candidates (1500000000000000.25 between …0.2 and …0.3),
-/// Ryū rounds the last digit to even, `Display` up. Such a tie needs `v`'s
-/// exact decimal expansion to be only one digit longer than the shortest (at
-/// most 18 significant digits, see [`may_tie`]), which the values a
-/// simulation writes almost never are; those few go through `Display`
-/// itself. The unit tests check the bytes against `format!` on special
-/// values, every power of ten and two with neighbours, integers, tie
-/// candidates and a million random bit patterns.
+/// An integer below 2^53 in magnitude is its own shortest form (its
+/// neighbours are at most 1 apart, so no shorter digit string reads back as
+/// it) and is written as an integer. Otherwise Żmij and Rust's `Display`
+/// both produce the shortest digit string that reads back as `v` and, among
+/// those, the one closest to `v`; the notation differs (Żmij writes `1e-7`,
+/// `1.5e+22`), and that is rewritten here. They differ in one more place:
+/// when `v` lies exactly halfway between the two closest shortest candidates
+/// (1500000000000000.25 between …0.2 and …0.3), Żmij rounds the last digit to
+/// even, `Display` up. Such a tie needs `v`'s exact decimal expansion to be
+/// only one digit longer than the shortest (at most 18 significant digits,
+/// see [`may_tie`]), which the values a simulation writes almost never are;
+/// those few go through `Display` itself. The unit tests check the bytes
+/// against `format!` on special values, every power of ten and two with
+/// neighbours, integers, tie candidates and a million random bit patterns.
 pub fn push_f64(out: &mut Vec<u8>, v: f64) {
-    if !v.is_finite() {
+    // (NaN and ±inf fail the first test)
+    if v.abs() < EXACT_INTEGERS {
+        let i = v as i64;
+        if i as f64 == v {
+            if i == 0 && v.is_sign_negative() {
+                out.push(b'-');
+            }
+            push_integer(out, i);
+            return;
+        }
+    } else if !v.is_finite() {
         out.extend_from_slice(if v.is_nan() {
             b"NaN"
         } else if v > 0.0 {
@@ -48,23 +68,18 @@ pub fn push_f64(out: &mut Vec<u8>, v: f64) {
         let _ = write!(out, "{v}");
         return;
     }
-    // Ryū's shortest digits (safe API: a 24-byte stack buffer, copied); its
-    // positional forms `ddd.0`, `dd.ddd`, `0.000ddd` (with a sign) are
-    // Display's but for the `.0` of integers.
-    let start = out.len();
-    out.extend_from_slice(ryu::Buffer::new().format_finite(v).as_bytes());
-    let Some(e) = out[start..].iter().position(|&b| b == b'e') else {
-        if out.ends_with(b".0") {
-            out.truncate(out.len() - 2);
-        }
+    // Żmij's shortest digits (safe API: a stack buffer); its positional
+    // forms `dd.ddd`, `0.000ddd` (with a sign) are Display's.
+    let mut buffer = zmij::Buffer::new();
+    let s = buffer.format_finite(v).as_bytes();
+    // An exponent is `e`, an optional sign and at most three digits: look
+    // for the `e` among the last five bytes only.
+    let tail = s.len().saturating_sub(5);
+    let Some(e) = s[tail..].iter().rposition(|&b| b == b'e').map(|k| tail + k) else {
+        out.extend_from_slice(s.strip_suffix(b".0").unwrap_or(s));
         return;
     };
-    let mut copy = [0u8; 24];
-    let len = out.len() - start;
-    copy[..len].copy_from_slice(&out[start..]);
-    out.truncate(start);
-    let s = &copy[..len];
-    // Ryū's exponential form: `[-]d[.ddd]e[-]NN`, value d.ddd × 10^NN.
+    // The exponential form: `[-]d[.ddd]e[+-]NN`, value d.ddd × 10^NN.
     let (mantissa, exponent) = (&s[..e], &s[e + 1..]);
     let (negative, mantissa) = match mantissa.split_first() {
         Some((b'-', rest)) => (true, rest),
@@ -72,21 +87,17 @@ pub fn push_f64(out: &mut Vec<u8>, v: f64) {
     };
     let (exp_negative, exp_digits) = match exponent.split_first() {
         Some((b'-', rest)) => (true, rest),
+        Some((b'+', rest)) => (false, rest),
         _ => (false, exponent),
     };
     let magnitude = exp_digits
         .iter()
         .fold(0i32, |acc, &d| acc * 10 + i32::from(d - b'0'));
     let exp10 = if exp_negative { -magnitude } else { magnitude };
-    let mut digits = [0u8; 17];
-    let mut n = 0usize;
-    for &b in mantissa {
-        if b != b'.' {
-            digits[n] = b;
-            n += 1;
-        }
-    }
-    let digits = &digits[..n];
+    // the digits: the leading one, then those after the point (if any)
+    let (lead, rest) = mantissa.split_at(1);
+    let rest = rest.get(1..).unwrap_or_default();
+    let n = 1 + rest.len();
     // Number of digits before the decimal point (value = 0.digits × 10^point).
     let point = exp10 + 1;
     if negative {
@@ -95,21 +106,55 @@ pub fn push_f64(out: &mut Vec<u8>, v: f64) {
     if point <= 0 {
         out.extend_from_slice(b"0.");
         out.resize(out.len() + point.unsigned_abs() as usize, b'0');
-        out.extend_from_slice(digits);
+        out.extend_from_slice(lead);
+        out.extend_from_slice(rest);
     } else if point as usize >= n {
-        out.extend_from_slice(digits);
+        out.extend_from_slice(lead);
+        out.extend_from_slice(rest);
         out.resize(out.len() + (point as usize - n), b'0');
     } else {
-        let (int, frac) = digits.split_at(point as usize);
+        // (Żmij writes 1 ≤ |v| < 10^16 positionally: kept for completeness)
+        let (int, frac) = rest.split_at(point as usize - 1);
+        out.extend_from_slice(lead);
         out.extend_from_slice(int);
         out.push(b'.');
         out.extend_from_slice(frac);
     }
 }
 
+/// Appends the decimal digits of `i` (with a `-` when negative).
+fn push_integer(out: &mut Vec<u8>, i: i64) {
+    if i < 0 {
+        out.push(b'-');
+    }
+    let mut m = i.unsigned_abs();
+    let mut digits = [0u8; 20];
+    let mut at = digits.len();
+    loop {
+        at -= 1;
+        digits[at] = b'0' + (m % 10) as u8;
+        m /= 10;
+        if m == 0 {
+            break;
+        }
+    }
+    out.extend_from_slice(&digits[at..]);
+}
+
+/// 5^k for k = 0..=25 (the exact decimal expansions [`may_tie`] looks at).
+const POW5: [u128; 26] = {
+    let mut p = [1u128; 26];
+    let mut k = 1;
+    while k < 26 {
+        p[k] = p[k - 1] * 5;
+        k += 1;
+    }
+    p
+};
+
 /// Whether the shortest round-trip digits of the finite `v` could be a tie
-/// (`v` exactly halfway between two shortest candidates), where Ryū and
-/// `Display` round differently.
+/// (`v` exactly halfway between two shortest candidates), where Żmij (as Ryū)
+/// and `Display` round differently.
 ///
 /// `v = m·2^e` with `m` odd. A tie needs the exact decimal expansion of `v`
 /// to end one digit (a 5) after the shortest, which has at most 17
@@ -131,10 +176,10 @@ pub fn may_tie(v: f64) -> bool {
     let zeros = m.trailing_zeros();
     let (m, e) = (m >> zeros, e + zeros as i32);
     if e >= 0 {
-        return e > 0 && v.abs() >= 9_007_199_254_740_992.0;
+        return e > 0 && v.abs() >= EXACT_INTEGERS;
     }
-    let k = e.unsigned_abs();
-    k <= 25 && u128::from(m) * 5u128.pow(k) < 1_000_000_000_000_000_000
+    let k = e.unsigned_abs() as usize;
+    k < POW5.len() && u128::from(m) * POW5[k] < 1_000_000_000_000_000_000
 }
 
 /// The header line as the `csv` crate writes it (quoting names that need it).
@@ -144,12 +189,24 @@ fn header_bytes(columns: &[String]) -> io::Result<Vec<u8>> {
     w.into_inner().map_err(|e| io::Error::other(e.to_string()))
 }
 
+/// One cell of the previous row: the value's bits and where its bytes are.
+#[derive(Debug, Clone, Copy)]
+struct Cell {
+    bits: u64,
+    start: u32,
+    end: u32,
+}
+
 /// Writes a numeric table as CSV, one line per [`CsvRows::row`], through a
 /// 64 KiB buffer; [`CsvRows::finish`] flushes. Same bytes as the `csv`
 /// crate writing the header and then `format!("{v}")` of every cell.
 pub struct CsvRows<W: Write> {
     out: io::BufWriter<W>,
     line: Vec<u8>,
+    /// The previous line and its cells: a value with the same bits in the
+    /// same column copies its bytes (the same value prints the same).
+    previous: Vec<u8>,
+    cells: Vec<Cell>,
 }
 
 impl<W: Write> CsvRows<W> {
@@ -157,23 +214,56 @@ impl<W: Write> CsvRows<W> {
     pub fn new(writer: W, columns: &[String]) -> io::Result<Self> {
         let mut out = io::BufWriter::with_capacity(1 << 16, writer);
         out.write_all(&header_bytes(columns)?)?;
+        let capacity = 32 * columns.len() + 1;
         Ok(Self {
             out,
-            line: Vec::with_capacity(32 * columns.len() + 1),
+            line: Vec::with_capacity(capacity),
+            previous: Vec::with_capacity(capacity),
+            cells: Vec::with_capacity(columns.len()),
         })
     }
 
     /// Writes one row of numbers.
     pub fn row(&mut self, values: &[f64]) -> io::Result<()> {
         self.line.clear();
-        for (i, &v) in values.iter().enumerate() {
+        // a row of another width than the last one starts afresh
+        if self.cells.len() != values.len() {
+            self.cells.clear();
+            self.cells.resize(
+                values.len(),
+                Cell {
+                    bits: 0,
+                    start: 0,
+                    end: 0,
+                },
+            );
+            // (no cell of `previous` is valid: make every bits test fail)
+            for (c, v) in self.cells.iter_mut().zip(values) {
+                c.bits = !v.to_bits();
+            }
+        }
+        for (i, (cell, &v)) in self.cells.iter_mut().zip(values).enumerate() {
             if i > 0 {
                 self.line.push(b',');
             }
-            push_f64(&mut self.line, v);
+            let start = self.line.len();
+            let bits = v.to_bits();
+            if bits == cell.bits {
+                self.line
+                    .extend_from_slice(&self.previous[cell.start as usize..cell.end as usize]);
+            } else {
+                push_f64(&mut self.line, v);
+            }
+            *cell = Cell {
+                bits,
+                start: start as u32,
+                end: self.line.len() as u32,
+            };
         }
         self.line.push(b'\n');
-        self.out.write_all(&self.line)
+        self.out.write_all(&self.line)?;
+        std::mem::swap(&mut self.line, &mut self.previous);
+        Ok(())
     }
 
     /// Flushes the buffer into the writer (and flushes the writer).
@@ -322,6 +412,40 @@ mod tests {
             w.write_record(row.iter().map(|v| v.to_string())).unwrap();
         }
         w.into_inner().unwrap()
+    }
+
+    #[test]
+    fn repeated_cells_print_as_display_whatever_the_row_before() {
+        // Cells equal to the previous row's (copied bytes) next to cells
+        // that differ only in the sign of zero, in the NaN payload or in the
+        // last bit, constant columns, and rows of another width (the copy
+        // must not outlive a change of width).
+        let columns: Vec<String> = (0..6).map(|j| format!("c{j}")).collect();
+        let nan2 = f64::from_bits(f64::NAN.to_bits() ^ 1);
+        let mut rows: Vec<Vec<f64>> = Vec::new();
+        for k in 0..300 {
+            let t = f64::from(k) * 0.01;
+            let flip = if k % 2 == 0 { 0.0 } else { -0.0 };
+            let nan = if k % 3 == 0 { f64::NAN } else { nan2 };
+            let x = if k % 5 < 3 { 0.1 } else { 0.1f64.next_up() };
+            rows.push(vec![t, flip, nan, x, 1e-7, 0.6000000000000001]);
+            if k % 50 == 49 {
+                rows.push(vec![t, 1e-7, x]);
+                rows.push(vec![x]);
+            }
+        }
+        let mut w = CsvRows::new(Vec::new(), &columns).unwrap();
+        for row in &rows {
+            w.row(row).unwrap();
+        }
+        let ours = String::from_utf8(w.finish().unwrap()).unwrap();
+        let mut expected = String::from_utf8(header_bytes(&columns).unwrap()).unwrap();
+        for row in &rows {
+            let cells: Vec<String> = row.iter().map(|v| format!("{v}")).collect();
+            expected.push_str(&cells.join(","));
+            expected.push('\n');
+        }
+        assert_eq!(ours, expected);
     }
 
     #[test]

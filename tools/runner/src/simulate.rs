@@ -194,6 +194,9 @@ struct Recorder {
     bool_cols: Vec<usize>,
     bool_vrs: Vec<u32>,
     bool_values: Vec<std::ffi::c_int>,
+    /// Where the Reals start in the row when they are one run of columns
+    /// (the usual case): then fmi2GetReal writes straight into the row.
+    real_run: Option<usize>,
     row: Vec<f64>,
 }
 
@@ -201,7 +204,10 @@ impl Recorder {
     /// Reads the recorded variables at `time` into [`Recorder::row`]'s buffer.
     fn read(&mut self, inst: &mut Instance<'_>, time: f64) -> Result<&[f64]> {
         self.row[0] = time;
-        if !self.real_vrs.is_empty() {
+        if let Some(first) = self.real_run {
+            let n = self.real_vrs.len();
+            inst.get_real_into(&self.real_vrs, &mut self.row[first + 1..first + 1 + n])?;
+        } else if !self.real_vrs.is_empty() {
             inst.get_real_into(&self.real_vrs, &mut self.real_values)?;
             for (&col, &v) in self.real_cols.iter().zip(&self.real_values) {
                 self.row[col + 1] = v;
@@ -323,6 +329,7 @@ fn recorder(fmu: &Fmu, names: &[String]) -> Result<Recorder> {
         bool_cols: Vec::new(),
         bool_vrs: Vec::new(),
         bool_values: Vec::new(),
+        real_run: None,
         row: vec![0.0; names.len() + 1],
     };
     for (col, name) in names.iter().enumerate() {
@@ -351,6 +358,12 @@ fn recorder(fmu: &Fmu, names: &[String]) -> Result<Recorder> {
         }
     }
     r.real_values = vec![0.0; r.real_vrs.len()];
+    r.real_run = r.real_cols.first().copied().filter(|&first| {
+        r.real_cols
+            .iter()
+            .enumerate()
+            .all(|(k, &col)| col == first + k)
+    });
     r.int_values = vec![0; r.int_vrs.len()];
     r.bool_values = vec![0; r.bool_vrs.len()];
     Ok(r)
