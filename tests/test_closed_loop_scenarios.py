@@ -186,7 +186,7 @@ def trapezoid_end(distance: float, v_max: float, accel: float) -> float:
 
 # a. Seed 000's move, as printed by the demo (model output, fmpy; asserted at
 # the printed rounding, 0.1 mm, so the README figures cannot go stale).
-MOVE_FIGURES = {"flat": (-5.9, 73.1), "rough": (-11.0, -11.0)}  # final error, overshoot (mm)
+MOVE_FIGURES = {"flat": (-5.8, 72.3), "rough": (-11.0, -11.0)}  # final error, overshoot (mm)
 
 
 _MOVES: dict[str, dict] = {}

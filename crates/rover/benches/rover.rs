@@ -4,7 +4,7 @@
 //! on a 5 cm / 1 m sinusoid as well), with the parameter files' contact
 //! Jacobian reuse and, for comparison, with a fresh Jacobian at every step
 //! (`_fresh_jacobian`, the integrator before the reuse); MER on flat dry
-//! sand with Bekker–Wong; MER at its parameter file's 2 ms step. `examples/rtf.rs` prints the same figure for
+//! sand with Bekker–Wong; MER at fixed 2 ms (the step-size control, MER's default since 17 Dec, is measured by `examples/rtf.rs` with its `rtol` argument and through the runner). `examples/rtf.rs` prints the same figure for
 //! every parameter set, contact model and ground, at any internal step.
 //! Criterion reports the wall time of one simulated second; the real-time
 //! factor is its inverse.
@@ -22,7 +22,10 @@ fn rover(terrain: Profile, name: &str, max_step: f64, reuse: Option<u32>, soft: 
         _ => include_str!("../../../models/rover/mer.toml"),
     };
     let mut p = RoverParams::from_toml_str(text).unwrap();
+    // fixed internal steps of `max_step` (the labels' figure), whatever the
+    // preset's step-size control
     p.numerics.max_step = max_step;
+    p.numerics.rtol = 0.0;
     if let Some(n) = reuse {
         p.numerics.jacobian_reuse = n;
     }

@@ -64,8 +64,9 @@
 //! integrals and time) lives in [`RoverState`], so restoring a cloned state
 //! continues bit-identically.
 //!
-//! **Step-size control** (`numerics.rtol > 0`; 0, the default of every
-//! preset, keeps the fixed steps).
+//! **Step-size control** (`numerics.rtol > 0`: MER's preset, `mer.toml`,
+//! uses rtol 1e-4 with `max_step` 10 ms; the Tohoku and ED4060 presets, and
+//! a parameter file without `rtol`, keep the fixed steps, `rtol = 0`).
 //! The local error `½ h² u̇'` of the step is estimated without an extra force
 //! evaluation from the accelerations `a_k = Δu_k / h_k` of this and the
 //! previous step: `u̇' ≈ (a_k − a_{k−1}) / (½(h_k + h_{k−1}))`, so

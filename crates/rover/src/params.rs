@@ -181,8 +181,10 @@ pub struct Numerics {
     /// with error control (`rtol > 0`) it bounds the controlled step.
     pub max_step: f64,
     /// Relative tolerance of the step-size control on every velocity
-    /// (dimensionless, `0 ≤ rtol ≤ 0.1`); 0 (the default) keeps fixed steps
-    /// of `max_step`. See the crate docs, "Numerics", "Step-size control".
+    /// (dimensionless, `0 ≤ rtol ≤ 0.1`); 0 (the default when a parameter
+    /// file leaves it out; the Tohoku and ED4060 presets) keeps fixed steps
+    /// of `max_step`; MER's preset uses 1e-4. See the crate docs,
+    /// "Numerics", "Step-size control".
     #[serde(default)]
     pub rtol: f64,
     /// Absolute tolerance on the chassis linear velocity, m/s (`> 0`).

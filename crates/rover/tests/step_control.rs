@@ -161,10 +161,13 @@ fn step_control_parameters_are_range_checked_naming_the_parameter() {
         let e = p.validate().unwrap_err().to_string();
         assert!(e.contains(name), "{name}: {e}");
     }
-    // absent from a parameter file: fixed steps (rtol 0), and off in every preset
-    for name in ["tohoku", "ed4060", "mer", "mtv"] {
+    // absent from a parameter file: fixed steps (rtol 0); off in every preset
+    // but MER's, whose default is the control at 10 ms (models/rover/mer.toml)
+    for name in ["tohoku", "ed4060", "mtv"] {
         assert_eq!(common::params(name).numerics.rtol, 0.0, "{name}");
     }
+    let mer = common::params("mer").numerics;
+    assert_eq!((mer.rtol, mer.max_step), (1e-4, 0.01));
     let text = include_str!("../../../models/rover/tohoku.toml");
     let p = RoverParams::from_toml_str(text).unwrap();
     assert_eq!(p.numerics.rtol, 0.0);
