@@ -1691,7 +1691,13 @@ impl Rover {
             let n = (travel.abs() / half_cell).ceil().clamp(1.0, 1e3) as usize;
             for k in 0..=n {
                 let t = travel * k as f64 / n as f64;
-                ruts.press(x + t * g.heading.x, y + t * g.heading.y, lat, b, c.out.sinkage);
+                ruts.press(
+                    x + t * g.heading.x,
+                    y + t * g.heading.y,
+                    lat,
+                    b,
+                    c.out.sinkage,
+                );
             }
         }
     }
