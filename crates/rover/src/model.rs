@@ -250,6 +250,19 @@ pub struct Rover {
     /// The last evaluation made for [`Rover::outputs`], kept for the next
     /// internal step (see [`EvalCache`]).
     eval_cache: Mutex<EvalCache>,
+    /// Scratch evaluation of [`Rover::step`], kept between calls so that a
+    /// communication step does not zero a fresh one (its contents on entry
+    /// never matter: every internal step evaluates into it first).
+    scratch: Scratch,
+}
+
+/// [`Rover::step`]'s scratch evaluation (see the field).
+struct Scratch(Mutex<Evaluation>);
+
+impl std::fmt::Debug for Scratch {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("Scratch")
+    }
 }
 
 /// Distance, in rut cells, ahead of a moving wheel's lowest point along its
@@ -814,6 +827,18 @@ impl Rover {
     }
 }
 
+/// The rover's scratch evaluation if its lock was free, else a fresh one
+/// made in `own`.
+fn scratch_of<'a>(
+    guard: &'a mut Option<std::sync::MutexGuard<'_, Evaluation>>,
+    own: &'a mut Option<Box<Evaluation>>,
+) -> &'a mut Evaluation {
+    match guard {
+        Some(g) => g,
+        None => own.insert(Box::new(Evaluation::empty())),
+    }
+}
+
 /// Number of body (non-spin) coordinates: chassis, differential, bogies.
 const NBODY: usize = I_SPIN;
 
@@ -898,6 +923,7 @@ impl Rover {
             wheel_model: [None; 6],
             rut_cell: 0.0,
             eval_cache: Mutex::new(EvalCache::empty()),
+            scratch: Scratch(Mutex::new(Evaluation::empty())),
         })
     }
 
@@ -1772,14 +1798,17 @@ impl Rover {
         let n = (h / self.params.numerics.max_step - 1e-9).ceil().max(1.0) as usize;
         let dt = h / n as f64;
         let t0 = state.time;
-        let mut ev = Evaluation::empty();
+        // (another thread stepping with this rover: a scratch of its own)
+        let mut guard = self.scratch.0.try_lock().ok();
+        let mut own = None;
+        let ev = scratch_of(&mut guard, &mut own);
         for k in 0..n {
             let t_new = if k + 1 == n {
                 t0 + h
             } else {
                 t0 + dt * (k + 1) as f64
             };
-            self.internal_step(state, input, dt, t_new, None, &mut ev)?;
+            self.internal_step(state, input, dt, t_new, None, ev)?;
         }
         Ok(())
     }
@@ -1796,13 +1825,15 @@ impl Rover {
         let h_max = nm.max_step;
         let h_event = nm.event_step.min(h_max);
         let h_min = nm.min_step.min(h_event);
-        let mut ev = Evaluation::empty();
+        let mut guard = self.scratch.0.try_lock().ok();
+        let mut own = None;
+        let ev = scratch_of(&mut guard, &mut own);
         while st.time < t_end {
             let remaining = t_end - st.time;
             // a fresh contact Jacobian at every controlled step (crate docs,
             // "Step-size control": a reused one makes the estimate jump at
             // each refresh); `step_jac_request` says so for rtol > 0
-            self.evaluate_step(st, input, self.step_jac_request(st), None, &mut ev)?;
+            self.evaluate_step(st, input, self.step_jac_request(st), None, ev)?;
             let ctl = &st.jacobian.control;
             // first step, or the set of active contacts changed: the previous
             // acceleration belongs to other dynamics; restart at event_step
@@ -1822,7 +1853,7 @@ impl Rover {
                 let n = (remaining / h_want - 1e-9).ceil().max(1.0);
                 let h = remaining / n;
                 let t_new = if n == 1.0 { t_end } else { st.time + h };
-                let (next, du, a) = self.advance(st, input, h, t_new, None, &ev)?;
+                let (next, du, a) = self.advance(st, input, h, t_new, None, ev)?;
                 let err = if check_state_finite(&next).is_err() {
                     f64::INFINITY
                 } else if restart {
@@ -1838,7 +1869,7 @@ impl Rover {
                     } else {
                         h * accepted_step_factor(err, h, &st.jacobian.control, rejected)
                     };
-                    self.commit(st, next, &du, h, None, &ev);
+                    self.commit(st, next, &du, h, None, ev);
                     let ctl = &mut st.jacobian.control;
                     ctl.next_step = proposal.clamp(h_min, h_max);
                     ctl.last_step = h;
