@@ -292,8 +292,9 @@
 //! `a0 = a1 = 0` and no shear strength the model reproduces Bekker's rut
 //! integral `b∫p dz` exactly (test
 //! `motion_resistance_equals_bekker_rut_work_when_stress_peaks_at_bottom`).
-// One `unsafe` block: the AVX2 builds of the stress integrals, behind the
-// processor check (`BekkerWong::resultants`).
+// Two `unsafe` blocks: the AVX2 builds of the stress integrals, behind the
+// processor check (`BekkerWong::resultants`, and the partials' pass in
+// module `partials`).
 #![deny(unsafe_code)]
 
 use contact::{
@@ -303,6 +304,7 @@ use serde::{Deserialize, Serialize};
 
 mod closed_form;
 mod fastmath;
+mod partials;
 
 pub use closed_form::{
     bekker_compaction_resistance, bekker_plate_sinkage, bekker_pressure, bekker_static_sinkage,
@@ -743,6 +745,29 @@ fn blocks<const L: usize>(rule: &[(f64, f64)]) -> Vec<([f64; L], [f64; L])> {
         .collect()
 }
 
+/// The graded no-split nodes and weights of one block (crate docs,
+/// "Quadrature"): `θ = top − front·u²`, weight `front·2u·w` in front,
+/// `θ = rear·u² − bottom`, weight `rear·2u·w` behind (`top = θf`, `front =
+/// θf − θm`, `rear = θm + θr`, `bottom = θr`; the partials pass the same
+/// map their tangents, since it is linear in them).
+#[inline(always)]
+fn graded_nodes(
+    top: f64,
+    front: f64,
+    rear: f64,
+    bottom: f64,
+    blk: &Block,
+) -> ([f64; NODES], [f64; NODES]) {
+    let (mut theta, mut w) = ([0.0; NODES], [0.0; NODES]);
+    for i in 0..PAIRS {
+        theta[i] = top - front * blk.s[i];
+        w[i] = front * blk.w[i];
+        theta[PAIRS + i] = rear * blk.s[i] - bottom;
+        w[PAIRS + i] = rear * blk.w[i];
+    }
+    (theta, w)
+}
+
 /// Six per-lane running sums (∫σcos, ∫σsin, ∫τcos, ∫τsin, ∫τ, ∫τy): one
 /// partial sum per node position of a block, so the loops carry no
 /// dependency between lanes and vectorise; added up once at the end.
@@ -821,13 +846,7 @@ impl Arc {
         let front = self.theta_f - self.theta_m;
         let rear = self.theta_m + self.theta_r;
         for blk in rule {
-            let (mut theta, mut w) = ([0.0; NODES], [0.0; NODES]);
-            for i in 0..PAIRS {
-                theta[i] = self.theta_f - front * blk.s[i];
-                w[i] = front * blk.w[i];
-                theta[PAIRS + i] = rear * blk.s[i] - self.theta_r;
-                w[PAIRS + i] = rear * blk.w[i];
-            }
+            let (theta, w) = graded_nodes(self.theta_f, front, rear, self.theta_r, blk);
             let (sin, cos) = fastmath::sin_cos(&theta);
             let mut cos_front = [0.0; PAIRS];
             cos_front.copy_from_slice(&cos[..PAIRS]);
@@ -882,6 +901,15 @@ impl Arc {
                 self.add::<PIECE, false>(sums, &theta, &sin, &cos, &sigma, &w);
             }
         }
+    }
+
+    /// The shear sign change ([`Self::shear_sign_change`]) when it lies
+    /// strictly inside one of the two regions (it splits that region).
+    #[inline(always)]
+    fn split(&self) -> Option<f64> {
+        let (theta_f, theta_m, theta_r) = (self.theta_f, self.theta_m, self.theta_r);
+        self.shear_sign_change()
+            .filter(|t| (-theta_r < *t && *t < theta_m) || (theta_m < *t && *t < theta_f))
     }
 
     /// The angle in `(−θr, θf)` where the shear displacement `j` changes
@@ -1065,32 +1093,10 @@ impl BekkerWong {
                 }
             }
         };
-        let theta_f = cos_f.acos();
-        let theta_r = soil.rear_angle_ratio * theta_f;
-        let factor = (soil.a0 + soil.a1 * kin.slip.max(0.0)).clamp(0.0, 1.0);
-        let arc = Arc {
-            r,
-            theta_f,
-            // sin θf = √(1 − cos²θf) = √((z/r)(2 − z/r)), no cancellation
-            sin_f: ((1.0 - cos_f) * (1.0 + cos_f)).max(0.0).sqrt(),
-            cos_f,
-            theta_m: factor * theta_f,
-            theta_r,
-            k,
-            n,
-            cohesion: soil.cohesion,
-            tan_phi: self.tan_phi,
-            kx: soil.shear_modulus,
-            ky: self.lateral_k,
-            rho: kin.travel_ratio,
-            lateral_ratio: kin.lateral_ratio,
-            memory,
-        };
-        let theta_m = arc.theta_m;
+        let arc = self.arc(r, k, cos_f, kin, memory);
+        let (theta_f, theta_m, theta_r) = (arc.theta_f, arc.theta_m, arc.theta_r);
         let mut sums: Sums = [[0.0; NODES]; 6];
-        let split = arc
-            .shear_sign_change()
-            .filter(|t| (-theta_r < *t && *t < theta_m) || (theta_m < *t && *t < theta_f));
+        let split = arc.split();
         match split {
             _ if MEMORY && arc.memory.is_some() => self.memory_pieces(&arc, split, &mut sums),
             None if arc.lateral_ratio > 0.0 => arc.graded::<true>(&self.graded, &mut sums),
@@ -1119,6 +1125,34 @@ impl BekkerWong {
             lateral: rb * acc[5],
             theta_f,
             theta_r,
+        }
+    }
+
+    /// The arc with entry cosine `cos_f` (the undeformed surface's `cos θv`
+    /// on virgin soil, the rebounded rut surface's with `memory`).
+    #[inline(always)]
+    fn arc(&self, r: f64, k: f64, cos_f: f64, kin: Kinematics, memory: Option<ArcMemory>) -> Arc {
+        let soil = &self.params.soil;
+        let theta_f = cos_f.acos();
+        let theta_r = soil.rear_angle_ratio * theta_f;
+        let factor = (soil.a0 + soil.a1 * kin.slip.max(0.0)).clamp(0.0, 1.0);
+        Arc {
+            r,
+            theta_f,
+            // sin θf = √(1 − cos²θf) = √((z/r)(2 − z/r)), no cancellation
+            sin_f: ((1.0 - cos_f) * (1.0 + cos_f)).max(0.0).sqrt(),
+            cos_f,
+            theta_m: factor * theta_f,
+            theta_r,
+            k,
+            n: kin.exponent,
+            cohesion: soil.cohesion,
+            tan_phi: self.tan_phi,
+            kx: soil.shear_modulus,
+            ky: self.lateral_k,
+            rho: kin.travel_ratio,
+            lateral_ratio: kin.lateral_ratio,
+            memory,
         }
     }
 
@@ -1555,6 +1589,24 @@ impl ContactModel for BekkerWong {
     fn has_memory(&self) -> bool {
         true
     }
+
+    /// The chain rule through the sinkage, the slip, the lateral ratio and
+    /// the damping, with the stress resultants differentiated in the
+    /// quadrature pass on virgin ground (module `partials`: exact
+    /// derivatives of the computed wrench) and by differences of the
+    /// resultants on remembered ground and a split arc. `at` is not read.
+    /// Under [`Support::Load`] the default (forward differences).
+    fn partials(
+        &self,
+        input: &ContactInput,
+        memory: Option<&SoilMemory>,
+        at: &ContactOutput,
+    ) -> Result<contact::ContactPartials, ContactError> {
+        match input.support {
+            Support::Penetration { .. } => self.wrench_partials(input, memory),
+            Support::Load(_) => contact::forward_difference_partials(self, input, memory, at, true),
+        }
+    }
 }
 
 impl BekkerWong {
@@ -1609,14 +1661,9 @@ impl BekkerWong {
 }
 
 impl BekkerWong {
-    fn evaluate_directed(
-        &self,
-        input: &ContactInput,
-        reverse: bool,
-        memory: Option<&SoilMemory>,
-    ) -> Result<ContactOutput, ContactError> {
-        let r = input.radius;
-        let b = input.width;
+    /// `k = kc/b + kphi` of a wheel of width `b`, or the error when it is
+    /// not positive.
+    fn modulus(&self, b: f64) -> Result<f64, ContactError> {
         let k = self.params.soil.bekker_modulus(b);
         if k.is_nan() || k <= 0.0 {
             return Err(ContactError::InvalidInput {
@@ -1625,23 +1672,28 @@ impl BekkerWong {
                 rule: "kc/b + kphi must be > 0 for this soil (wheel too narrow for a negative kc)",
             });
         }
-        let r_omega = r * input.omega;
-        let (r_omega, v_x) = if reverse {
-            (-r_omega, -input.v_x)
-        } else {
-            (r_omega, input.v_x)
-        };
-        let slip = contact::slip_ratio_drive_positive(r_omega, v_x);
+        Ok(k)
+    }
+
+    /// The kinematics of one directed evaluation at the drive-positive slip
+    /// `slip` of its direction of travel (`reverse`: the mirrored motion).
+    fn kinematics(
+        &self,
+        slip: f64,
+        lateral_ratio: f64,
+        reverse: bool,
+        memory: Option<&SoilMemory>,
+    ) -> Kinematics {
         let travel_ratio = if slip >= 0.0 {
             1.0 - slip
         } else {
             1.0 / (1.0 + slip).max(LOCKED_WHEEL_FLOOR)
         };
         let n1 = self.params.slip_sinkage_n1;
-        let kin = Kinematics {
+        Kinematics {
             slip,
             travel_ratio,
-            lateral_ratio: input.v_y.abs() / r_omega.abs().max(contact::SLIP_VELOCITY_FLOOR),
+            lateral_ratio,
             // n1 = 0 takes the soil's n untouched (bit-identical results).
             exponent: if n1 == 0.0 {
                 self.params.soil.n
@@ -1653,7 +1705,27 @@ impl BekkerWong {
                 floor: if reverse { m.behind } else { m.ahead },
                 under: m.under,
             }),
+        }
+    }
+
+    fn evaluate_directed(
+        &self,
+        input: &ContactInput,
+        reverse: bool,
+        memory: Option<&SoilMemory>,
+    ) -> Result<ContactOutput, ContactError> {
+        let r = input.radius;
+        let b = input.width;
+        let k = self.modulus(b)?;
+        let r_omega = r * input.omega;
+        let (r_omega, v_x) = if reverse {
+            (-r_omega, -input.v_x)
+        } else {
+            (r_omega, input.v_x)
         };
+        let slip = contact::slip_ratio_drive_positive(r_omega, v_x);
+        let lateral_ratio = input.v_y.abs() / r_omega.abs().max(contact::SLIP_VELOCITY_FLOOR);
+        let kin = self.kinematics(slip, lateral_ratio, reverse, memory);
 
         let (z, res, damping_force) = match input.support {
             Support::Penetration { depth, rate } => {
