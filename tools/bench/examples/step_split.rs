@@ -18,9 +18,11 @@
 //! blocks of `--steps` steps; per part the median of each block, printed as
 //! the median (min–max) of the block medians. A benchmark, not a test.
 //!
-//! `--control` runs both sides with the error-controlled internal step
-//! (`numerics.rtol` = 1e-4, `numerics.max_step` = 10 ms; the other numerics at
-//! their start values) instead of the preset's fixed steps.
+//! Without `--control` both sides run MER's default numerics (mer.toml
+//! `[numerics]`: since the sixth pass of issue 10 the error-controlled step,
+//! rtol 1e-4, max_step 10 ms). `--control` sets `numerics.rtol` = 1e-4 and
+//! `numerics.max_step` = 10 ms explicitly (the same as the default now; kept
+//! for comparing builds from before that change).
 //!
 //! `cargo run --release -p fmu-bench --example step_split -- [--steps 1000] [--repeats 5] [--control]`
 //! (after `cargo run --release -p fmu-bundler -- rover_mer`).
@@ -159,7 +161,7 @@ fn main() {
         if control {
             "step-size control (rtol 1e-4, max_step 10 ms)"
         } else {
-            "the preset's fixed internal steps"
+            "MER's default numerics (mer.toml [numerics])"
         },
         load.split_whitespace()
             .take(3)
