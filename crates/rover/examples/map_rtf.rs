@@ -14,7 +14,10 @@
 
 use contact_bekker::{BekkerWong, BekkerWongParams};
 use rover::{Rover, RoverInput, RoverParams};
-use terrain::{MapOptions, Profile, Terrain, read_height_map};
+use terrain::{Profile, Terrain};
+
+#[path = "../tests/common/mod.rs"]
+mod common;
 
 fn rover(case: &str) -> Rover {
     let p = RoverParams::from_toml_str(include_str!("../../../models/rover/mer.toml")).unwrap();
@@ -25,18 +28,7 @@ fn rover(case: &str) -> Rover {
     let ground: Box<dyn Terrain> = if case == "flat" {
         Box::new(Profile::flat(0.0).unwrap())
     } else {
-        let path = concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../../models/terrain/traverse_20x5.png"
-        );
-        let options = MapOptions {
-            cell: 0.02,
-            z_scale: 1e-5,
-            z_offset: -0.3,
-            x0: -2.0,
-            y0: -2.5,
-        };
-        Box::new(read_height_map(std::path::Path::new(path), &options).unwrap())
+        common::traverse_map()
     };
     let r = Rover::new(p, Box::new(law), ground).unwrap();
     if case == "ruts" {

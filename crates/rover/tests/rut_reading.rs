@@ -8,30 +8,13 @@ mod common;
 
 use contact_bekker::{BekkerWong, BekkerWongParams};
 use rover::{Rover, RoverInput, RoverState};
-use terrain::{MapOptions, Profile, Terrain, read_height_map};
+use terrain::{Profile, Terrain};
 
 fn mer(ground: Box<dyn Terrain>, ruts: bool) -> Rover {
     let s = soil::by_key("dry_sand").expect("soil").soil;
     let law = BekkerWong::new(BekkerWongParams::with_soil(s)).expect("law");
     let r = Rover::new(common::params("mer"), Box::new(law), ground).unwrap();
     if ruts { r.with_ruts(0.02).unwrap() } else { r }
-}
-
-/// The shipped 20 m × 5 m map at 2 cm, placed as in the README's issue-12
-/// runner benchmark.
-fn traverse() -> Box<dyn Terrain> {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../models/terrain/traverse_20x5.png"
-    );
-    let options = MapOptions {
-        cell: 0.02,
-        z_scale: 1e-5,
-        z_offset: -0.3,
-        x0: -2.0,
-        y0: -2.5,
-    };
-    Box::new(read_height_map(std::path::Path::new(path), &options).unwrap())
 }
 
 const SPEED: RoverInput = RoverInput {
@@ -50,8 +33,8 @@ const SPEED: RoverInput = RoverInput {
 /// own reading.
 #[test]
 fn on_ground_no_earlier_pass_touched_ruts_change_nothing() {
-    let on = mer(traverse(), true);
-    let off = mer(traverse(), false);
+    let on = mer(common::traverse_map(), true);
+    let off = mer(common::traverse_map(), false);
     let mut a = on.initial_state(0.0, 0.0, 0.0).unwrap();
     let mut b = off.initial_state(0.0, 0.0, 0.0).unwrap();
     let centres = |r: &Rover, s: &RoverState| r.wheel_centres(s, &SPEED);

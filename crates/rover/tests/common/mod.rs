@@ -4,7 +4,7 @@
 
 use contact::{ContactError, ContactInput, ContactModel, ContactOutput, NormalCompliance};
 use rover::{Rover, RoverParams};
-use terrain::Profile;
+use terrain::{MapOptions, Profile, Terrain, read_height_map};
 
 /// Regularised Coulomb friction on a linear spring–damper normal law
 /// (seed 004 eq. 3): `F_t = −μ F_n v_s / √(|v_s|² + v_reg²)`, with the slip
@@ -60,4 +60,24 @@ pub fn params(name: &str) -> RoverParams {
 pub fn rover(p: RoverParams, terrain: Profile) -> Rover {
     let c = TestCoulomb::from_params(&p);
     Rover::new(p, Box::new(c), Box::new(terrain)).expect("valid rover")
+}
+
+/// The shipped 20 m × 5 m map at 2 cm (`models/terrain/traverse_20x5.png`),
+/// placed as in the README's issue-12 runner benchmark
+/// (`tools/bench/runner_cases_ab.sh`; the placement is
+/// `tools/terrain/make_maps.py`'s): shared by the map tests and the
+/// `map_rtf` / `rut_control` examples (`#[path]` module).
+pub fn traverse_map() -> Box<dyn Terrain> {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../models/terrain/traverse_20x5.png"
+    );
+    let options = MapOptions {
+        cell: 0.02,
+        z_scale: 1e-5,
+        z_offset: -0.3,
+        x0: -2.0,
+        y0: -2.5,
+    };
+    Box::new(read_height_map(std::path::Path::new(path), &options).unwrap())
 }
