@@ -12,30 +12,12 @@
 //! something), the accepted internal steps and, with ruts, the rut grid's
 //! memory.
 
-use contact_bekker::{BekkerWong, BekkerWongParams};
-use rover::{Rover, RoverInput, RoverParams};
-use terrain::{Profile, Terrain};
-
+use rover::{Rover, RoverInput};
 #[path = "../tests/common/mod.rs"]
 mod common;
 
 fn rover(case: &str) -> Rover {
-    let p = RoverParams::from_toml_str(include_str!("../../../models/rover/mer.toml")).unwrap();
-    let law = BekkerWong::new(BekkerWongParams::with_soil(
-        soil::by_key("dry_sand").unwrap().soil,
-    ))
-    .unwrap();
-    let ground: Box<dyn Terrain> = if case == "flat" {
-        Box::new(Profile::flat(0.0).unwrap())
-    } else {
-        common::traverse_map()
-    };
-    let r = Rover::new(p, Box::new(law), ground).unwrap();
-    if case == "ruts" {
-        r.with_ruts(0.02).unwrap()
-    } else {
-        r
-    }
+    common::dry_sand_case(case, common::params("mer"))
 }
 
 fn main() {

@@ -14,32 +14,15 @@
 //! taken at `event_step` because the active-contact pattern changed), the
 //! mean accepted step and, with ruts, the rut grid's memory.
 
-use contact_bekker::{BekkerWong, BekkerWongParams};
-use rover::{Rover, RoverInput, RoverParams};
-use terrain::{Profile, Terrain};
-
+use rover::{Rover, RoverInput};
 #[path = "../tests/common/mod.rs"]
 mod common;
 
 fn rover(case: &str, rtol: f64, max_step: f64) -> Rover {
-    let mut p = RoverParams::from_toml_str(include_str!("../../../models/rover/mer.toml")).unwrap();
+    let mut p = common::params("mer");
     p.numerics.rtol = rtol;
     p.numerics.max_step = max_step;
-    let law = BekkerWong::new(BekkerWongParams::with_soil(
-        soil::by_key("dry_sand").unwrap().soil,
-    ))
-    .unwrap();
-    let ground: Box<dyn Terrain> = if case == "flat" {
-        Box::new(Profile::flat(0.0).unwrap())
-    } else {
-        common::traverse_map()
-    };
-    let r = Rover::new(p, Box::new(law), ground).unwrap();
-    if case == "ruts" {
-        r.with_ruts(0.02).unwrap()
-    } else {
-        r
-    }
+    common::dry_sand_case(case, p)
 }
 
 fn main() {

@@ -81,3 +81,25 @@ pub fn traverse_map() -> Box<dyn Terrain> {
     };
     Box::new(read_height_map(std::path::Path::new(path), &options).unwrap())
 }
+
+/// The rover of `p` on Bekker/Wong–Reece over LLL dry sand in one of the
+/// README's issue-12 runner cases: `flat` (a level profile), `map`
+/// ([`traverse_map`]) or `ruts` (the map with 2 cm rut cells); shared by
+/// the `map_rtf` and `rut_control` examples.
+pub fn dry_sand_case(case: &str, p: RoverParams) -> Rover {
+    let law = contact_bekker::BekkerWong::new(contact_bekker::BekkerWongParams::with_soil(
+        soil::by_key("dry_sand").unwrap().soil,
+    ))
+    .unwrap();
+    let ground: Box<dyn Terrain> = if case == "flat" {
+        Box::new(Profile::flat(0.0).unwrap())
+    } else {
+        traverse_map()
+    };
+    let r = Rover::new(p, Box::new(law), ground).unwrap();
+    if case == "ruts" {
+        r.with_ruts(0.02).unwrap()
+    } else {
+        r
+    }
+}
