@@ -1,20 +1,21 @@
 //! Robustness sweep of the integrator: 48 runs of 40 simulated seconds
 //! (10 ms calls) on split sinusoids (left and right differ: amplitude ×0.7,
 //! wavelength ×1.3), amplitudes 5-25 mm and wavelengths 0.2-0.5 m (×2.5 for
-//! MER), wheel speeds 1, 4, 8 rad/s (÷√2.5 for MER), with and without 0.3 rad
+//! MER, ×5 for ED4060), wheel speeds 1, 4, 8 rad/s (÷√scale), with and without 0.3 rad
 //! of front steering; prints each run's distance and largest tilt, tip-overs,
 //! and placements that did not settle.
-//! `cargo run --release -p rover --example robustness -- <max_step> <jacobian_reuse> <tohoku|mer> <pacejka|coulomb|bekker_wong> [rtol]`
+//! `cargo run --release -p rover --example robustness -- <max_step> <jacobian_reuse> <tohoku|mer|ed4060> <pacejka|coulomb|bekker_wong> [rtol]`
 //! (`ROBUSTNESS_CASE="<amp> <wl> <w> <steer>"`, e.g. `"0.025 0.5 4 0"`, runs
 //! only that case; bekker_wong: on the FMUs' default soils, dry sand for the Tohoku and
-//! Mars Pathfinder soil for MER)
+//! ED4060, Mars Pathfinder soil for MER)
+//! (`ROBUSTNESS_MIN_STEP`: `numerics.min_step`, default the parameter file's)
 //! (`rtol`: `numerics.rtol`, 0 = fixed steps of `max_step`; default the
 //! parameter file's).
 use contact::{ContactModel, NormalCompliance};
 use contact_bekker::{BekkerWong, BekkerWongParams};
 use contact_coulomb::{Coulomb, CoulombParams};
 use contact_pacejka::{Pacejka, PacejkaParams};
-use rover::{Rover, RoverInput, RoverParams};
+use rover::{DriveMode, Rover, RoverInput, RoverParams};
 use terrain::Profile;
 fn main() {
     let a: Vec<String> = std::env::args().collect();
@@ -25,9 +26,15 @@ fn main() {
     let rtol: Option<f64> = a.get(5).and_then(|x| x.parse().ok());
     let text = match name {
         "tohoku" => include_str!("../../../models/rover/tohoku.toml"),
+        "ed4060" => include_str!("../../../models/rover/ed4060.toml"),
         _ => include_str!("../../../models/rover/mer.toml"),
     };
-    let scale = if name == "tohoku" { 1.0 } else { 2.5 };
+    // lengths scale with the wheel radius (Tohoku 45 mm, MER 125 mm, ED4060 250 mm)
+    let scale = match name {
+        "tohoku" => 1.0,
+        "ed4060" => 5.0,
+        _ => 2.5,
+    };
     let mut fails = 0;
     let (mut accepted, mut rejected, mut sim) = (0u64, 0u64, 0.0);
     for amp in [0.005, 0.01, 0.02, 0.025] {
@@ -42,8 +49,16 @@ fn main() {
                     let mut p = RoverParams::from_toml_str(text).unwrap();
                     p.numerics.max_step = h;
                     p.numerics.jacobian_reuse = reuse;
+                    // wheel-speed commands for every rover (ED4060's file drives with torques)
+                    p.motor.mode = DriveMode::Speed;
                     if let Some(r) = rtol {
                         p.numerics.rtol = r;
+                    }
+                    if let Some(m) = std::env::var("ROBUSTNESS_MIN_STEP")
+                        .ok()
+                        .and_then(|m| m.parse().ok())
+                    {
+                        p.numerics.min_step = m;
                     }
                     let comp = NormalCompliance {
                         stiffness: p.contact.stiffness,
@@ -51,7 +66,7 @@ fn main() {
                     };
                     let c: Box<dyn ContactModel> = if model == "bekker_wong" {
                         // the FMUs' default soils (fmu/rover_*/src/lib.rs)
-                        let key = if name == "tohoku" {
+                        let key = if name != "mer" {
                             "dry_sand"
                         } else {
                             "mars_pathfinder"

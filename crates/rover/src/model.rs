@@ -2117,7 +2117,8 @@ impl Rover {
     /// friction pre-stress is locked in, and the contact model sees zero
     /// tangential velocity and spin, see the crate docs), the chassis held in
     /// `x`, `y`, yaw by a soft pin (2 rad/s, undamped) and mass-proportional
-    /// damping (8 1/s), until every
+    /// damping (8 1/s), with fixed steps of `numerics.max_step` (at most
+    /// 1 ms when the parameter file uses the step-size control), until every
     /// velocity is below 1e-7 (at most 30 s of simulated time). The result has
     /// zero velocities, zero controller integrals and time 0.
     pub fn settle_dynamically(&self, x: f64, y: f64, yaw: f64) -> Result<RoverState, RoverError> {
@@ -2148,7 +2149,15 @@ impl Rover {
             alpha: 8.0,
             omega: 2.0,
         };
-        let h = self.params.numerics.max_step;
+        // fixed steps: those of the parameter file, or at most 1 ms when it
+        // uses the step-size control (a fixed 10 ms step does not settle the
+        // light Tohoku wheels on their stiff contacts)
+        let nm = &self.params.numerics;
+        let h = if nm.rtol > 0.0 {
+            nm.max_step.min(1e-3)
+        } else {
+            nm.max_step
+        };
         let max_steps = (30.0 / h) as usize;
         let min_steps = (0.5 / h) as usize;
         let mut ev = Evaluation::empty();

@@ -182,8 +182,8 @@ pub struct Numerics {
     pub max_step: f64,
     /// Relative tolerance of the step-size control on every velocity
     /// (dimensionless, `0 ≤ rtol ≤ 0.1`); 0 (the default when a parameter
-    /// file leaves it out; the Tohoku and ED4060 presets) keeps fixed steps
-    /// of `max_step`; MER's preset uses 1e-4. See the crate docs,
+    /// file leaves it out; the MTV preset) keeps fixed steps of `max_step`;
+    /// the MER, Tohoku and ED4060 presets use 1e-4. See the crate docs,
     /// "Numerics", "Step-size control".
     #[serde(default)]
     pub rtol: f64,

@@ -18,6 +18,7 @@ fn conservative_rover(max_step: f64) -> (Rover, RoverState) {
     p.contact.friction = 0.0;
     p.motor.mode = rover::DriveMode::Torque;
     p.numerics.max_step = max_step;
+    p.numerics.rtol = 0.0; // fixed steps of max_step (the preset uses the control)
     let terrain = Profile::split(
         Profile::sinusoid(0.01, 0.4).unwrap(),
         Profile::sinusoid(0.008, 0.25).unwrap(),
@@ -83,6 +84,7 @@ fn free_flying_rover_conserves_energy_to_first_order_in_the_step() {
         p.damping.wheel = 0.0;
         p.motor.mode = rover::DriveMode::Torque;
         p.numerics.max_step = max_step;
+        p.numerics.rtol = 0.0; // fixed steps
         let r = common::rover(p, Profile::flat(-10.0).unwrap());
         let mut st = r.initial_state(0.0, 0.0, 0.0).unwrap();
         st.position[2] = 0.0;
@@ -144,6 +146,7 @@ fn bump_run(call: f64, total: f64) -> RoverState {
 fn bump_run_with(call: f64, total: f64, reuse: Option<u32>) -> RoverState {
     let mut p = common::params("tohoku");
     p.numerics.max_step = 1e-3;
+    p.numerics.rtol = 0.0; // fixed 1 ms steps (the preset uses the control)
     if let Some(n) = reuse {
         p.numerics.jacobian_reuse = n;
     }

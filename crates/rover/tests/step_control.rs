@@ -161,15 +161,16 @@ fn step_control_parameters_are_range_checked_naming_the_parameter() {
         let e = p.validate().unwrap_err().to_string();
         assert!(e.contains(name), "{name}: {e}");
     }
-    // absent from a parameter file: fixed steps (rtol 0); off in every preset
-    // but MER's, whose default is the control at 10 ms (models/rover/mer.toml)
-    for name in ["tohoku", "ed4060", "mtv"] {
-        assert_eq!(common::params(name).numerics.rtol, 0.0, "{name}");
+    // absent from a parameter file: fixed steps (rtol 0), as in the MTV
+    // preset; MER, the Tohoku and ED4060 default to the control at 10 ms
+    // (models/rover/*.toml [numerics])
+    assert_eq!(common::params("mtv").numerics.rtol, 0.0);
+    for name in ["mer", "tohoku", "ed4060"] {
+        let n = common::params(name).numerics;
+        assert_eq!((n.rtol, n.max_step), (1e-4, 0.01), "{name}");
     }
-    let mer = common::params("mer").numerics;
-    assert_eq!((mer.rtol, mer.max_step), (1e-4, 0.01));
-    let text = include_str!("../../../models/rover/tohoku.toml");
-    let p = RoverParams::from_toml_str(text).unwrap();
+    let text = include_str!("../../../models/rover/tohoku.toml").replace("rtol = 1e-4", "");
+    let p = RoverParams::from_toml_str(&text).unwrap();
     assert_eq!(p.numerics.rtol, 0.0);
 }
 
@@ -247,4 +248,95 @@ fn on_rough_ground_the_control_rejects_few_steps() {
     );
     assert!(frac < REJECTED_MAX, "rejected fraction {frac}");
     assert!(mean > 3e-3, "mean step {mean}");
+}
+
+/// Chassis pitch, rad (Z-Y-X Euler angles of the orientation quaternion).
+fn pitch(s: &RoverState) -> f64 {
+    let [w, x, y, z] = s.orientation;
+    (2.0 * (w * y - z * x)).clamp(-1.0, 1.0).asin()
+}
+
+/// The Tohoku test bed and ED4060 with their presets' numerics (the control,
+/// rtol 1e-4, max_step 10 ms, since 17 Dec 2026) over a bump scaled to the
+/// wheel (0.56 r high, 2.4 r wide, centred at 3.2 r: MER's 7 cm × 0.3 m at
+/// 0.4 m), test Coulomb contact, speed mode, 2 rad/s for 6 s, against a fixed
+/// 0.25 ms reference. The control costs accuracy against the fixed 1 ms step
+/// these presets used before (measured: Tohoku |dpos| 1.2e-4 m vs 7.6e-5 m
+/// at fixed 1 ms and 1.7e-4 m at fixed 2 ms; ED4060 1.6e-3 m vs 2.3e-4 m and
+/// 6.0e-4 m). The pitch rate differs most where the chassis' pitching stops
+/// against the bump within a few ms (Tohoku at 0.46 s: 0.235 → 0.077 rad/s
+/// in one 10 ms call): the filtered error estimate does not see that stiff
+/// event, so the control places it to within its step (Tohoku 0.156 rad/s of
+/// a 0.25 rad/s peak, fixed 1 ms 0.019). Asserted: the position within 0.1 %
+/// of the distance driven, the pitch angle within 2 % of its range, larger
+/// steps on average than 1 ms, and 10 ms and 2.5 ms calls agreeing within
+/// 0.05 % of the distance driven (measured: Tohoku 56 µm of 0.54 m, ED4060
+/// 1.0 mm of 2.9 m; MER's control test above asserts 1 mm over 0.25 m,
+/// tests/numerics.rs 2 mm for the Tohoku's fixed 1 ms step).
+#[test]
+fn the_tohoku_and_ed4060_presets_control_stays_within_stated_bounds_over_a_bump() {
+    for name in ["tohoku", "ed4060"] {
+        let make = |f: &dyn Fn(&mut RoverParams)| {
+            let mut p = common::params(name);
+            p.motor.mode = DriveMode::Speed;
+            f(&mut p);
+            let r0 = p.geometry.wheel_radius;
+            let r = common::rover(p, Profile::bump(0.56 * r0, 2.4 * r0, 3.2 * r0).unwrap());
+            let st = r.initial_state(0.0, 0.0, 0.0).unwrap();
+            (r, st, r0)
+        };
+        let (r_ref, mut s_ref, r0) = make(&fixed(2.5e-4));
+        let x0 = s_ref.position[0];
+        let reference = run(&r_ref, &mut s_ref, 0.01, 6.0);
+        let rear = r_ref.wheel_centres(&s_ref, &INPUT)[2][0];
+        assert!(
+            rear > 4.4 * r0,
+            "{name}: every wheel crossed the bump: rear x = {rear}"
+        );
+        let distance = s_ref.position[0] - x0;
+        let peak = reference
+            .iter()
+            .fold(0.0f64, |m, s| m.max(s.velocity[4].abs()));
+        let range = reference.iter().fold(0.0f64, |m, s| m.max(pitch(s)))
+            - reference.iter().fold(0.0f64, |m, s| m.min(pitch(s)));
+        let dpitch = |a: &[RoverState]| {
+            a.iter()
+                .zip(&reference)
+                .fold(0.0f64, |m, (x, y)| m.max((pitch(x) - pitch(y)).abs()))
+        };
+        let (r1, mut s1, _) = make(&fixed(1e-3));
+        let run1 = run(&r1, &mut s1, 0.01, 6.0);
+        let (dp1, dw1) = max_diff(&run1, &reference);
+        let (r2, mut s2, _) = make(&fixed(2e-3));
+        let run2 = run(&r2, &mut s2, 0.01, 6.0);
+        let (dp2, dw2) = max_diff(&run2, &reference);
+        let (rc, mut sc, _) = make(&|_: &mut RoverParams| {});
+        assert_eq!(
+            rc.params().numerics.rtol,
+            1e-4,
+            "{name}: the preset's control"
+        );
+        let ctl_run = run(&rc, &mut sc, 0.01, 6.0);
+        let (dpc, dwc) = max_diff(&ctl_run, &reference);
+        let (da1, da2, dac) = (dpitch(&run1), dpitch(&run2), dpitch(&ctl_run));
+        let ctl = &sc.jacobian.control;
+        let mean = 6.0 / ctl.accepted as f64;
+        let (rq, mut sq, _) = make(&|_: &mut RoverParams| {});
+        let quarter = run(&rq, &mut sq, 0.0025, 6.0);
+        let dx = (quarter.last().unwrap().position[0] - ctl_run.last().unwrap().position[0]).abs();
+        println!(
+            "{name}, {distance:.3} m, pitch range {range:.4} rad, peak pitch rate {peak:.3} rad/s; vs 0.25 ms |dpos| m / |dpitch| rad / |dω_y| rad/s: fixed 1 ms {dp1:.2e} / {da1:.2e} / {dw1:.2e}; fixed 2 ms {dp2:.2e} / {da2:.2e} / {dw2:.2e}; controlled {dpc:.2e} / {dac:.2e} / {dwc:.2e}, mean step {mean:.2e} s, {} rejected; 10 ms vs 2.5 ms calls |dx| {dx:.2e} m",
+            ctl.rejected
+        );
+        assert!(
+            dpc <= 1e-3 * distance,
+            "{name}: position {dpc} m over {distance} m"
+        );
+        assert!(
+            dac <= 0.02 * range,
+            "{name}: pitch {dac} rad of a {range} rad range"
+        );
+        assert!(mean > 1e-3, "{name}: with larger steps on average: {mean}");
+        assert!(dx < 5e-4 * distance, "{name}: 10 ms vs 2.5 ms calls {dx} m");
+    }
 }
