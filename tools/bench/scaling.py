@@ -3,14 +3,23 @@
 ground, 10 ms communication step, wheel-speed command 1 rad/s, every default
 output written to CSV through `fmu-run`:
 
-1. cost linear in simulated time: runs of 10, 20 and 40 s; the stepping wall
-   time per simulated second (from fmu-run's "wall time:" line) should not
-   grow with the length;
+1. cost linear in simulated time: runs of 50, 100 and 200 s (10, 20 and 40 s
+   before 17 Dec 2026: at today's speed a 10 s run is ~15 ms of stepping,
+   short enough for a cold cache to show); the stepping wall time per
+   simulated second (from fmu-run's "wall time:" line) should not grow with
+   the length;
 2. N instances on N processes: 1 and 2 fmu-run processes started together
-   (each 20 s simulated); throughput = simulated seconds of all processes /
+   (each --batch-stop simulated seconds, default 600 s: about a second of
+   stepping at this FMU's speed, so process start-up and initialization do
+   not dominate as they did with the 20 s runs of earlier passes, ~40 ms of
+   stepping); throughput = simulated seconds of all processes /
    wall time until the last one ends (measured here, process start and
    initialization included) and from the stepping times alone; on a 2-core
    machine the ratio should be ~2;
+   Peer, same repeats: a CPU-bound pure-Python loop (no memory traffic, no
+   output, ~1 s) run as 1 and 2 processes, the ratio this machine gives a
+   workload that shares nothing (about 1.8-1.95 on the 2-core VM of 17 Dec
+   2026: the second vCPU is not a full core's worth either);
 3. memory per instance: a host process (fmpy) with 1, 2 and 8 instances of
    rover_mer instantiated and initialized; resident set size (psutil) after
    the library is loaded and after the instances are initialized; the
@@ -43,6 +52,18 @@ def stepping_time(stderr: str) -> float:
     if not m:
         raise SystemExit(f"no 'wall time:' line (a current fmu-run is needed):\n{stderr}")
     return float(m.group(3))
+
+
+BUSY = "s = 0\nfor i in range(5_000_000):\n    s += i * i\n"
+
+
+def busy_batch(n: int) -> float:
+    """Wall time of n CPU-bound Python loops started together."""
+    t0 = time.perf_counter()
+    procs = [subprocess.Popen([sys.executable, "-c", BUSY]) for _ in range(n)]
+    for p in procs:
+        p.wait()
+    return time.perf_counter() - t0
 
 
 def run_batch(runner: Path, fmu: Path, stop: float, n: int, tmp: Path) -> tuple[float, list[float]]:
@@ -95,10 +116,14 @@ def memory(fmu: Path, n: int) -> dict:
 def main() -> None:
     ap = arguments(__doc__)
     ap.add_argument("--fmu", type=Path, default=ROOT / "target" / "fmu" / "rover_mer.fmu")
+    ap.add_argument("--batch-stop", type=float, default=600.0,
+                    help="simulated seconds of each process in item 2 (default 600)")
     args = ap.parse_args()
-    lengths = [10.0, 20.0, 40.0]
+    batch_stop = args.batch_stop
+    lengths = [50.0, 100.0, 200.0]
     per_second: dict[float, list[float]] = {s: [] for s in lengths}
     batch: dict[int, list[tuple[float, list[float]]]] = {1: [], 2: []}
+    busy: dict[int, list[float]] = {1: [], 2: []}
     mem: dict[int, list[dict]] = {1: [], 2: [], 8: []}
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
@@ -107,7 +132,8 @@ def main() -> None:
                 _, (step,) = run_batch(args.runner, args.fmu, stop, 1, tmp)
                 per_second[stop].append(step / stop)
             for n in (1, 2):
-                batch[n].append(run_batch(args.runner, args.fmu, 20.0, n, tmp))
+                batch[n].append(run_batch(args.runner, args.fmu, batch_stop, n, tmp))
+                busy[n].append(busy_batch(n))
             for n in mem:
                 mem[n].append(memory(args.fmu, n))
             print(f"repeat {rep + 1}/{args.repeats} done", file=sys.stderr)
@@ -118,12 +144,12 @@ def main() -> None:
     for stop in lengths:
         v = [x * 1e3 for x in per_second[stop]]
         print(f"   {stop:4.0f} s run: {fmt(v, '.2f')} ms per simulated s")
-    ratio = [a / b for a, b in zip(per_second[40.0], per_second[10.0])]
-    print(f"   40 s / 10 s cost per simulated second: {fmt(ratio, '.2f')} (1 = linear)")
+    ratio = [a / b for a, b in zip(per_second[200.0], per_second[50.0])]
+    print(f"   200 s / 50 s cost per simulated second: {fmt(ratio, '.2f')} (1 = linear)")
 
-    print("\n2. N processes at once, 20 s simulated each")
-    thr_wall = {n: [n * 20.0 / w for w, _ in batch[n]] for n in batch}
-    thr_step = {n: [sum(20.0 / s for s in steps) for _, steps in batch[n]] for n in batch}
+    print(f"\n2. N processes at once, {batch_stop:.0f} s simulated each")
+    thr_wall = {n: [n * batch_stop / w for w, _ in batch[n]] for n in batch}
+    thr_step = {n: [sum(batch_stop / s for s in steps) for _, steps in batch[n]] for n in batch}
     for n in batch:
         print(f"   {n} process{'es' if n > 1 else ''}: {fmt(thr_wall[n], '.0f')} simulated s per wall s "
               f"(batch wall time); {fmt(thr_step[n], '.0f')} from the stepping times")
@@ -131,6 +157,9 @@ def main() -> None:
     r_step = [b / a for a, b in zip(thr_step[1], thr_step[2])]
     print(f"   throughput ratio 2 : 1 processes: {fmt(r_wall, '.2f')} (batch wall), "
           f"{fmt(r_step, '.2f')} (stepping); target ~2")
+    r_busy = [2 * a / b for a, b in zip(busy[1], busy[2])]
+    print(f"   peer, a CPU-bound Python loop: 2 : 1 processes {fmt(r_busy, '.2f')} "
+          f"(1 process {fmt(busy[1], '.2f')} s, 2 processes {fmt(busy[2], '.2f')} s)")
 
     print("\n3. Memory of a host process (fmpy) with N instances of rover_mer initialized (RSS)")
     for n in mem:

@@ -138,13 +138,15 @@ def wall_climb_rows(text: str) -> list[Row]:
 
 def scaling_rows(text: str) -> list[Row]:
     rows = []
-    if m := re.search(r"40 s / 10 s cost per simulated second: ([0-9.]+) \(([0-9.]+)-([0-9.]+)\)", text):
+    if m := re.search(r"(?:200 s / 50 s|40 s / 10 s) cost per simulated second: ([0-9.]+) \(([0-9.]+)-([0-9.]+)\)", text):
         r = float(m[1])
-        rows.append(("cost linear in simulated time (40 s / 10 s per simulated s)", m[0].split(": ")[1], "linear = 1",
+        rows.append(("cost linear in simulated time (long / short run, per simulated s)", m[0].split(": ")[1], "linear = 1",
                      "yes" if 0.8 <= r <= 1.25 else "no"))
     if m := re.search(r"throughput ratio 2 : 1 processes: ([0-9.]+ \([0-9.]+-[0-9.]+\))", text):
         r = float(m[1].split()[0])
-        rows.append(("2 processes ≈ 2× the throughput of 1", m[1], "2", "yes" if r >= 1.7 else "no"))
+        peer = re.search(r"peer, a CPU-bound Python loop: 2 : 1 processes ([0-9.]+ \([0-9.]+-[0-9.]+\))", text)
+        rows.append(("2 processes ≈ 2× the throughput of 1", m[1],
+                     f"2 (a CPU-bound Python loop here: {peer[1]})" if peer else "2", "yes" if r >= 1.7 else "no"))
     if m := re.search(r"increment per further instance \(8 vs 1, / 7\): ([0-9.]+ \([0-9.]+-[0-9.]+\)) KiB", text):
         rows.append(("memory per instance reported", f"{m[1]} KiB per further rover_mer instance", "—", "yes"))
     return rows
