@@ -16,7 +16,7 @@ output written to CSV through `fmu-run`:
    wall time until the last one ends (measured here, process start and
    initialization included) and from the stepping times alone; on a 2-core
    machine the ratio should be ~2;
-   Peer, same repeats: a CPU-bound pure-Python loop (no memory traffic, no
+   The same with the CSV written to /dev/null (no page cache to fill). Peer, same repeats: a CPU-bound pure-Python loop (no memory traffic, no
    output, ~1 s) run as 1 and 2 processes, the ratio this machine gives a
    workload that shares nothing (about 1.8-1.95 on the 2-core VM of 17 Dec
    2026: the second vCPU is not a full core's worth either);
@@ -66,10 +66,17 @@ def busy_batch(n: int) -> float:
     return time.perf_counter() - t0
 
 
-def run_batch(runner: Path, fmu: Path, stop: float, n: int, tmp: Path) -> tuple[float, list[float]]:
-    """n processes started together: (wall time of the batch, stepping times)."""
+def run_batch(runner: Path, fmu: Path, stop: float, n: int, tmp: Path | None) -> tuple[float, list[float]]:
+    """n processes started together: (wall time of the batch, stepping times).
+    Each writes its CSV to a fresh file in tmp (a file left by an earlier run is deleted first,
+    untimed: truncating tens of MB of dirty page cache showed as a slower next run), or to
+    /dev/null when tmp is None."""
+    outs = [Path("/dev/null") if tmp is None else tmp / f"out{i}.csv" for i in range(n)]
+    for o in outs:
+        if tmp is not None:
+            o.unlink(missing_ok=True)
     t0 = time.perf_counter()
-    procs = [subprocess.Popen(command(runner, fmu, stop, tmp / f"out{i}.csv"),
+    procs = [subprocess.Popen(command(runner, fmu, stop, outs[i]),
                               stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
              for i in range(n)]
     errs = [p.communicate()[1] for p in procs]
@@ -123,6 +130,7 @@ def main() -> None:
     lengths = [50.0, 100.0, 200.0]
     per_second: dict[float, list[float]] = {s: [] for s in lengths}
     batch: dict[int, list[tuple[float, list[float]]]] = {1: [], 2: []}
+    nullb: dict[int, list[tuple[float, list[float]]]] = {1: [], 2: []}
     busy: dict[int, list[float]] = {1: [], 2: []}
     mem: dict[int, list[dict]] = {1: [], 2: [], 8: []}
     with tempfile.TemporaryDirectory() as tmp:
@@ -133,6 +141,7 @@ def main() -> None:
                 per_second[stop].append(step / stop)
             for n in (1, 2):
                 batch[n].append(run_batch(args.runner, args.fmu, batch_stop, n, tmp))
+                nullb[n].append(run_batch(args.runner, args.fmu, batch_stop, n, None))
                 busy[n].append(busy_batch(n))
             for n in mem:
                 mem[n].append(memory(args.fmu, n))
@@ -157,6 +166,9 @@ def main() -> None:
     r_step = [b / a for a, b in zip(thr_step[1], thr_step[2])]
     print(f"   throughput ratio 2 : 1 processes: {fmt(r_wall, '.2f')} (batch wall), "
           f"{fmt(r_step, '.2f')} (stepping); target ~2")
+    r_null = [sum(batch_stop / s for s in b[1]) / sum(batch_stop / s for s in a[1])
+              for a, b in zip(nullb[1], nullb[2])]
+    print(f"   the same with the CSV to /dev/null: throughput ratio {fmt(r_null, '.2f')} (stepping)")
     r_busy = [2 * a / b for a, b in zip(busy[1], busy[2])]
     print(f"   peer, a CPU-bound Python loop: 2 : 1 processes {fmt(r_busy, '.2f')} "
           f"(1 process {fmt(busy[1], '.2f')} s, 2 processes {fmt(busy[2], '.2f')} s)")
