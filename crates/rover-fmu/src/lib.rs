@@ -95,7 +95,9 @@ const MAX_SPEED: f64 = 20.0;
 const MAX_TORQUE: f64 = 1e5;
 /// Largest wheel speed command, rad/s.
 const MAX_WHEEL_SPEED: f64 = 1e3;
-/// Smallest `numerics.max_step`, s (the Tohoku and ED4060 defaults): one
+/// Smallest `numerics.max_step`, s (the fixed step the Tohoku and ED4060
+/// used by default until 17 Dec 2026; their presets now use the
+/// error-controlled step up to 10 ms): one
 /// internal step costs up to about 0.2 ms (Bekker-Wong), so a 10 ms
 /// communication step is at most 10 of them (2 ms). Initialization is a
 /// static solve (`rover::equilibrium`, tens of force evaluations, no time
