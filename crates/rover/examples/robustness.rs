@@ -1,4 +1,4 @@
-//! Robustness sweep of the integrator: 48 runs of 40 simulated seconds
+//! Robustness sweep of the integrator: 72 runs of 40 simulated seconds
 //! (10 ms calls) on split sinusoids (left and right differ: amplitude ×0.7,
 //! wavelength ×1.3), amplitudes 5-25 mm and wavelengths 0.2-0.5 m (×2.5 for
 //! MER, ×5 for ED4060), wheel speeds 1, 4, 8 rad/s (÷√scale), with and without 0.3 rad

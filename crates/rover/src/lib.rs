@@ -277,9 +277,10 @@
 //! **Presets' numerics (17 Dec 2026).** The history above is of fixed
 //! steps. The error-controlled step (rtol 1e-4, `max_step` 10 ms, atol as
 //! MER's, `min_step` 1e-7) is now the default of the Tohoku and ED4060
-//! presets too. `examples/robustness.rs` (48 Tohoku / 72 ED4060 split-sinusoid
-//! runs of 40 s, speed mode) tips over no more often than fixed 1 ms: Tohoku
-//! Pacejka 12 → 6, Coulomb 1 → 2, Bekker–Wong 4 → 4 (the same runs, within
+//! presets too. `examples/robustness.rs` (72 split-sinusoid cases of 40 s,
+//! speed mode; the Tohoku places on 66 of them on rigid ground) tips over
+//! about as often as fixed 1 ms (Tohoku 17 → 12 runs in total, ED4060
+//! 2 → 3): Tohoku Pacejka 12 → 6, Coulomb 1 → 2, Bekker–Wong 4 → 4 (the same runs, within
 //! 0.03 s); ED4060 0 → 1, 1 → 2, 1 → 0 (the extra ones in its most violent
 //! case, 12.5 cm / 1.5 m waves at 3.6 rad/s with steering). At the 1e-6
 //! default of `min_step` two Tohoku runs that tip over at 1 ms ended with
