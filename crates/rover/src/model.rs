@@ -1902,7 +1902,7 @@ impl Rover {
     /// The evaluation they need is the one the next internal step from
     /// `state` with `input` starts with: it is made as that step would make
     /// it (the contact Jacobian formed if the state's may not serve that
-    /// step) and kept for it ([`EvalCache`]), so outputs after every
+    /// step) and kept for it (a private cache inside the [`Rover`]), so outputs after every
     /// communication step cost no evaluation of their own. Outputs asked
     /// twice at one state are evaluated once.
     pub fn outputs(
