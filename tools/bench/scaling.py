@@ -15,10 +15,10 @@ output written to CSV through `fmu-run`:
    stepping); throughput = simulated seconds of all processes /
    wall time until the last one ends (measured here, process start and
    initialization included) and from the stepping times alone; on a 2-core
-   machine the ratio should be ~2;
-   The same with the CSV written to /dev/null (no page cache to fill). Peer, same repeats: a CPU-bound pure-Python loop (no memory traffic, no
-   output, ~1 s) run as 1 and 2 processes, the ratio this machine gives a
-   workload that shares nothing (about 1.8-1.95 on the 2-core VM of 17 Dec
+   machine the ratio should be ~2. The same with the CSV written to
+   /dev/null (no page cache to fill). Peer, same repeats: a CPU-bound
+   pure-Python loop (no memory traffic, no output, ~1 s) run as 1 and 2
+   processes, the ratio this machine gives a workload that shares nothing (about 1.8-1.95 on the 2-core VM of 17 Dec
    2026: the second vCPU is not a full core's worth either);
 3. memory per instance: a host process (fmpy) with 1, 2 and 8 instances of
    rover_mer instantiated and initialized; resident set size (psutil) after
@@ -72,8 +72,8 @@ def run_batch(runner: Path, fmu: Path, stop: float, n: int, tmp: Path | None) ->
     untimed: truncating tens of MB of dirty page cache showed as a slower next run), or to
     /dev/null when tmp is None."""
     outs = [Path("/dev/null") if tmp is None else tmp / f"out{i}.csv" for i in range(n)]
-    for o in outs:
-        if tmp is not None:
+    if tmp is not None:
+        for o in outs:
             o.unlink(missing_ok=True)
     t0 = time.perf_counter()
     procs = [subprocess.Popen(command(runner, fmu, stop, outs[i]),
@@ -158,7 +158,10 @@ def main() -> None:
 
     print(f"\n2. N processes at once, {batch_stop:.0f} s simulated each")
     thr_wall = {n: [n * batch_stop / w for w, _ in batch[n]] for n in batch}
-    thr_step = {n: [sum(batch_stop / s for s in steps) for _, steps in batch[n]] for n in batch}
+    def stepping_throughput(steps: list[float]) -> float:
+        return sum(batch_stop / s for s in steps)
+
+    thr_step = {n: [stepping_throughput(steps) for _, steps in batch[n]] for n in batch}
     for n in batch:
         print(f"   {n} process{'es' if n > 1 else ''}: {fmt(thr_wall[n], '.0f')} simulated s per wall s "
               f"(batch wall time); {fmt(thr_step[n], '.0f')} from the stepping times")
@@ -166,8 +169,8 @@ def main() -> None:
     r_step = [b / a for a, b in zip(thr_step[1], thr_step[2])]
     print(f"   throughput ratio 2 : 1 processes: {fmt(r_wall, '.2f')} (batch wall), "
           f"{fmt(r_step, '.2f')} (stepping); target ~2")
-    r_null = [sum(batch_stop / s for s in b[1]) / sum(batch_stop / s for s in a[1])
-              for a, b in zip(nullb[1], nullb[2])]
+    r_null = [stepping_throughput(b) / stepping_throughput(a)
+              for (_, a), (_, b) in zip(nullb[1], nullb[2])]
     print(f"   the same with the CSV to /dev/null: throughput ratio {fmt(r_null, '.2f')} (stepping)")
     r_busy = [2 * a / b for a, b in zip(busy[1], busy[2])]
     print(f"   peer, a CPU-bound Python loop: 2 : 1 processes {fmt(r_busy, '.2f')} "

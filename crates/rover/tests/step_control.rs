@@ -321,8 +321,8 @@ fn the_tohoku_and_ed4060_presets_control_stays_within_stated_bounds_over_a_bump(
         let (da1, da2, dac) = (dpitch(&run1), dpitch(&run2), dpitch(&ctl_run));
         let ctl = &sc.jacobian.control;
         let mean = 6.0 / ctl.accepted as f64;
-        let (rq, mut sq, _) = make(&|_: &mut RoverParams| {});
-        let quarter = run(&rq, &mut sq, 0.0025, 6.0);
+        let mut sq = rc.initial_state(0.0, 0.0, 0.0).unwrap();
+        let quarter = run(&rc, &mut sq, 0.0025, 6.0);
         let dx = (quarter.last().unwrap().position[0] - ctl_run.last().unwrap().position[0]).abs();
         println!(
             "{name}, {distance:.3} m, pitch range {range:.4} rad, peak pitch rate {peak:.3} rad/s; vs 0.25 ms |dpos| m / |dpitch| rad / |dω_y| rad/s: fixed 1 ms {dp1:.2e} / {da1:.2e} / {dw1:.2e}; fixed 2 ms {dp2:.2e} / {da2:.2e} / {dw2:.2e}; controlled {dpc:.2e} / {dac:.2e} / {dwc:.2e}, mean step {mean:.2e} s, {} rejected; 10 ms vs 2.5 ms calls |dx| {dx:.2e} m",
