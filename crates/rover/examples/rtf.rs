@@ -11,7 +11,10 @@
 //! `tohoku/pacejka/sinusoid`, runs only the cases containing it; `rtol`
 //! sets `numerics.rtol`, 0 = fixed steps). Each row also prints the mean
 //! internal step (simulated time / accepted internal steps) and the number of
-//! steps the error control rejected.
+//! steps the error control rejected. With `RTF_EXACT=1` in the environment
+//! each row is followed by the final state's position, orientation and
+//! velocity in full (round-trip) precision: the check that a change meant to
+//! be only faster leaves every result bit-identical.
 
 use contact::{ContactModel, NormalCompliance};
 use contact_bekker::{BekkerWong, BekkerWongParams};
@@ -102,6 +105,7 @@ fn main() {
                 };
                 let t0 = std::time::Instant::now();
                 let mut err = None;
+                let exact = std::env::var_os("RTF_EXACT").is_some();
                 for _ in 0..2000 {
                     if let Err(e) = r.step(&mut st, &input, 0.01) {
                         err = Some(e);
@@ -114,11 +118,19 @@ fn main() {
                 let mean_ms = 1e3 * sim / ctl.accepted.max(1) as f64;
                 let rej = ctl.rejected;
                 match err {
-                    None => println!(
-                        "{name:7} {model:12} {ground:9} max_step {h} s reuse {n:2} rtol {tol}: real-time factor {:5.0} (x = {:.2} m) mean step {mean_ms:.3} ms, {rej} rejected",
-                        sim / wall,
-                        st.position[0]
-                    ),
+                    None => {
+                        println!(
+                            "{name:7} {model:12} {ground:9} max_step {h} s reuse {n:2} rtol {tol}: real-time factor {:5.0} (x = {:.2} m) mean step {mean_ms:.3} ms, {rej} rejected",
+                            sim / wall,
+                            st.position[0]
+                        );
+                        if exact {
+                            println!(
+                                "  final state: position {:?} orientation {:?} velocity {:?}",
+                                st.position, st.orientation, st.velocity
+                            );
+                        }
+                    }
                     Some(e) => println!(
                         "{name:7} {model:12} {ground:9} max_step {h} s reuse {n:2} rtol {tol}: FAILED after {sim:.2} s: {e} (mean step {mean_ms:.3} ms, {rej} rejected)"
                     ),

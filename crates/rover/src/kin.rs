@@ -135,29 +135,33 @@ pub(crate) fn side_sign(side: usize) -> f64 {
     if side == 0 { 1.0 } else { -1.0 }
 }
 
+/// The most non-zero columns of a [`BodyJac`]: the six chassis columns, the
+/// differential, a bogie, a spin and a spare.
+pub(crate) const MAX_COLUMNS: usize = 10;
+
 /// A sparse 6×15 body Jacobian (rows: linear velocity of the body point,
 /// angular velocity of the body, chassis coordinates).
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct BodyJac {
-    pub idx: [usize; 10],
-    pub lin: [V3; 10],
-    pub ang: [V3; 10],
+    pub idx: [usize; MAX_COLUMNS],
+    pub lin: [V3; MAX_COLUMNS],
+    pub ang: [V3; MAX_COLUMNS],
     pub n: usize,
 }
 
 impl BodyJac {
     const ZERO: BodyJac = BodyJac {
-        idx: [0; 10],
-        lin: [V3::new(0.0, 0.0, 0.0); 10],
-        ang: [V3::new(0.0, 0.0, 0.0); 10],
+        idx: [0; MAX_COLUMNS],
+        lin: [V3::new(0.0, 0.0, 0.0); MAX_COLUMNS],
+        ang: [V3::new(0.0, 0.0, 0.0); MAX_COLUMNS],
         n: 0,
     };
 
     fn base(r: V3) -> BodyJac {
         let mut j = BodyJac {
-            idx: [0; 10],
-            lin: [V3::zeros(); 10],
-            ang: [V3::zeros(); 10],
+            idx: [0; MAX_COLUMNS],
+            lin: [V3::zeros(); MAX_COLUMNS],
+            ang: [V3::zeros(); MAX_COLUMNS],
             n: 6,
         };
         for k in 0..3 {

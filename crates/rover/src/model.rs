@@ -775,15 +775,22 @@ impl Rover {
         stiffness: &mut MatN,
     ) -> Result<(), RoverError> {
         let [t_x, t_y, n_c] = pj.dirs;
-        // B rows (4×15): s = B u
-        let mut b_rows = [[0.0; NDOF]; 4];
-        for k in 0..jac.n {
-            let idx = jac.idx[k];
-            b_rows[0][idx] += t_x.dot(&jac.lin[k]);
-            b_rows[1][idx] += t_y.dot(&jac.lin[k]);
-            b_rows[3][idx] -= n_c.dot(&jac.lin[k]);
+        // B (4×15, s = B u) on the wheel Jacobian's non-zero columns only
+        // (distinct, `jac.idx[..n]`): column `c` here is column `idx[c]`
+        let n = jac.n;
+        let idx = &jac.idx[..n];
+        let mut b_rows = [[0.0; kin::MAX_COLUMNS]; 4];
+        for c in 0..n {
+            // (`0.0 +`, `0.0 −`: the sums the dense rows were, signed zeros alike)
+            b_rows[0][c] = 0.0 + t_x.dot(&jac.lin[c]);
+            b_rows[1][c] = 0.0 + t_y.dot(&jac.lin[c]);
+            b_rows[2][c] = if idx[c] == I_SPIN + pj.wheel {
+                1.0
+            } else {
+                0.0
+            };
+            b_rows[3][c] = 0.0 - n_c.dot(&jac.lin[c]);
         }
-        b_rows[2][I_SPIN + pj.wheel] = 1.0;
         let ci = self.contact_input(&pj.s_in, pj.depth);
         let law = self.model(pj.model);
         let memory = pj.rut.as_ref().map(soil_memory);
@@ -802,8 +809,9 @@ impl Rover {
                 .map_err(RoverError::Contact)?
         };
         let (dw_ds, dw_dd) = (&partials.d_slip, &partials.d_depth);
-        // over the wheel Jacobian's non-zero columns only
-        let idx = &jac.idx[..jac.n];
+        // G (∂w/∂s) B and G (∂w/∂d) b_d on those columns, added in place
+        // (column-major storage: (r, c) at c·NDOF + r)
+        let (damp, stiff) = (damping.as_mut_slice(), stiffness.as_mut_slice());
         for &ia in idx {
             let mut gd = [0.0; 4]; // row ia of G·D
             let mut gk = 0.0;
@@ -814,13 +822,17 @@ impl Rover {
                 }
                 gk += gm * dw_dd[m];
             }
-            for &ic in idx {
-                let mut v = 0.0;
-                for k in 0..4 {
-                    v += gd[k] * b_rows[k][ic];
+            // (over all MAX_COLUMNS lanes, zero past n: one vector loop per k)
+            let mut row = [0.0; kin::MAX_COLUMNS];
+            for (g, b) in gd.iter().zip(&b_rows) {
+                for (v, bc) in row.iter_mut().zip(b) {
+                    *v += g * bc;
                 }
-                damping[(ia, ic)] += v;
-                stiffness[(ia, ic)] += gk * b_rows[3][ic];
+            }
+            for ((&ic, v), b3) in idx.iter().zip(&row).zip(&b_rows[3]) {
+                let at = ic * NDOF + ia;
+                damp[at] += v;
+                stiff[at] += gk * b3;
             }
         }
         Ok(())
@@ -841,61 +853,119 @@ fn scratch_of<'a>(
 
 /// Number of body (non-spin) coordinates: chassis, differential, bogies.
 const NBODY: usize = I_SPIN;
+/// Number of spin coordinates (one per wheel).
+const NSPIN: usize = NDOF - NBODY;
 
-/// Solves the iteration matrix's system `A x = b` by block elimination of
-/// the six spin unknowns: a spin row couples only to its own wheel body's
-/// coordinates (its mass-matrix row is the wheel's spin-axis inertia times
-/// the wheel Jacobian, and the motor, joint damping and contact derivatives
-/// of a wheel's spin touch only that wheel), so the spin–spin block `D` is
-/// diagonal and `x_b` solves the 9×9 Schur complement
+/// The iteration matrix `A` factored for [`IterationLu::solve`]: the step
+/// and its error estimate solve with the same `A` (crate docs, "Step-size
+/// control"), so it is factored once.
+///
+/// The six spin unknowns are eliminated first: a spin row couples only to
+/// its own wheel body's coordinates (its mass-matrix row is the wheel's
+/// spin-axis inertia times the wheel Jacobian, and the motor, joint damping
+/// and contact derivatives of a wheel's spin touch only that wheel), so the
+/// spin–spin block `D` is diagonal and `x_b` solves the 9×9 Schur complement
 /// `(A_bb − A_bs D⁻¹ A_sb) x_b = b_b − A_bs D⁻¹ b_s` (LU with partial
 /// pivoting), then `x_s = D⁻¹ (b_s − A_sb x_b)` (Golub & Van Loan, *Matrix
 /// Computations*, 4th ed., §3.2.10, block LU). If the spin block is not
 /// diagonal or a pivot `D_ii` is not a normal number, the full 15×15 LU
-/// solves it. `None`: singular.
-fn solve_iteration(a: &MatN, b: &VecN) -> Option<VecN> {
-    let mut d_inv = [0.0; NDOF - NBODY];
-    for i in 0..NDOF - NBODY {
-        for j in 0..NDOF - NBODY {
-            if i != j && a[(NBODY + i, NBODY + j)] != 0.0 {
-                return a.lu().solve(b);
-            }
-        }
-        let d = a[(NBODY + i, NBODY + i)];
-        if !d.is_normal() {
-            return a.lu().solve(b);
-        }
-        d_inv[i] = 1.0 / d;
-    }
-    let mut s = SMatrix::<f64, NBODY, NBODY>::from_fn(|r, c| a[(r, c)]);
-    let mut rhs = SVector::<f64, NBODY>::from_fn(|r, _| b[r]);
-    for (i, di) in d_inv.iter().enumerate() {
-        let k = NBODY + i;
-        // column k of A_bs times D⁻¹, and row k of A_sb
-        for r in 0..NBODY {
-            let l = a[(r, k)] * di;
-            if l != 0.0 {
-                for c in 0..NBODY {
-                    s[(r, c)] -= l * a[(k, c)];
+/// solves it.
+// (the common variant inline: no allocation per step; the rare full LU boxed)
+#[allow(clippy::large_enum_variant)]
+enum IterationLu {
+    /// The block elimination: `A_bs`, `A_sb`, `D⁻¹` and the LU of the Schur
+    /// complement.
+    Block {
+        a_bs: SMatrix<f64, NBODY, NSPIN>,
+        a_sb: SMatrix<f64, NSPIN, NBODY>,
+        d_inv: [f64; NSPIN],
+        schur: nalgebra::linalg::LU<f64, nalgebra::Const<NBODY>, nalgebra::Const<NBODY>>,
+    },
+    /// The full LU (no diagonal spin block).
+    Full(Box<nalgebra::linalg::LU<f64, nalgebra::Const<NDOF>, nalgebra::Const<NDOF>>>),
+}
+
+impl IterationLu {
+    fn new(a: &MatN) -> Self {
+        let mut d_inv = [0.0; NSPIN];
+        for i in 0..NSPIN {
+            for j in 0..NSPIN {
+                if i != j && a[(NBODY + i, NBODY + j)] != 0.0 {
+                    return Self::Full(Box::new(a.lu()));
                 }
-                rhs[r] -= l * b[k];
+            }
+            let d = a[(NBODY + i, NBODY + i)];
+            if !d.is_normal() {
+                return Self::Full(Box::new(a.lu()));
+            }
+            d_inv[i] = 1.0 / d;
+        }
+        let mut s = SMatrix::<f64, NBODY, NBODY>::from_fn(|r, c| a[(r, c)]);
+        for (i, di) in d_inv.iter().enumerate() {
+            let k = NBODY + i;
+            // column k of A_bs times D⁻¹, and row k of A_sb
+            for r in 0..NBODY {
+                let l = a[(r, k)] * di;
+                if l != 0.0 {
+                    for c in 0..NBODY {
+                        s[(r, c)] -= l * a[(k, c)];
+                    }
+                }
             }
         }
-    }
-    let xb = s.lu().solve(&rhs)?;
-    let mut x = VecN::zeros();
-    for r in 0..NBODY {
-        x[r] = xb[r];
-    }
-    for (i, di) in d_inv.iter().enumerate() {
-        let k = NBODY + i;
-        let mut v = b[k];
-        for c in 0..NBODY {
-            v -= a[(k, c)] * xb[c];
+        Self::Block {
+            a_bs: SMatrix::from_fn(|r, c| a[(r, NBODY + c)]),
+            a_sb: SMatrix::from_fn(|r, c| a[(NBODY + r, c)]),
+            d_inv,
+            schur: s.lu(),
         }
-        x[k] = v * di;
     }
-    Some(x)
+
+    /// `x` with `A x = b`; `None`: `A` is singular.
+    fn solve(&self, b: &VecN) -> Option<VecN> {
+        let (a_bs, a_sb, d_inv, schur) = match self {
+            Self::Full(lu) => return lu.solve(b),
+            Self::Block {
+                a_bs,
+                a_sb,
+                d_inv,
+                schur,
+            } => (a_bs, a_sb, d_inv, schur),
+        };
+        // the right-hand side of the Schur complement, the same
+        // eliminations (in the same order) as its matrix
+        let mut rhs = SVector::<f64, NBODY>::from_fn(|r, _| b[r]);
+        for (i, di) in d_inv.iter().enumerate() {
+            let k = NBODY + i;
+            for r in 0..NBODY {
+                let l = a_bs[(r, i)] * di;
+                if l != 0.0 {
+                    rhs[r] -= l * b[k];
+                }
+            }
+        }
+        let xb = schur.solve(&rhs)?;
+        let mut x = VecN::zeros();
+        for r in 0..NBODY {
+            x[r] = xb[r];
+        }
+        for (i, di) in d_inv.iter().enumerate() {
+            let k = NBODY + i;
+            let mut v = b[k];
+            for c in 0..NBODY {
+                v -= a_sb[(i, c)] * xb[c];
+            }
+            x[k] = v * di;
+        }
+        Some(x)
+    }
+}
+
+/// Solves `A x = b` for the iteration matrix `A` ([`IterationLu`]).
+/// `None`: singular.
+#[cfg(test)]
+fn solve_iteration(a: &MatN, b: &VecN) -> Option<VecN> {
+    IterationLu::new(a).solve(b)
 }
 
 fn quat(o: &[f64; 4]) -> UnitQuaternion<f64> {
@@ -1532,7 +1602,7 @@ impl Rover {
         t_new: f64,
         settle: Option<&Settle>,
         ev: &Evaluation,
-    ) -> Result<(RoverState, VecN, MatN), RoverError> {
+    ) -> Result<(RoverState, VecN, IterationLu), RoverError> {
         let u = VecN::from_column_slice(&st.velocity);
         // the contact Jacobian, column-major: fresh, or the cached one (which
         // `cache_still_valid` checked to be NDOF × NDOF)
@@ -1581,7 +1651,8 @@ impl Rover {
             a[(I_DELTA, I_DELTA)] = 1.0;
             b[I_DELTA] = -u[I_DELTA];
         }
-        let du = solve_iteration(&a, &b).ok_or(RoverError::NonFinite {
+        let lu = IterationLu::new(&a);
+        let du = lu.solve(&b).ok_or(RoverError::NonFinite {
             time: st.time,
             what: "singular iteration matrix".into(),
         })?;
@@ -1621,7 +1692,7 @@ impl Rover {
                 next.motor_integral[i] += h * (input.wheel[i] - u_new[I_SPIN + i]);
             }
         }
-        Ok((next, du, a))
+        Ok((next, du, lu))
     }
 
     /// `TippedOver` if `next` exceeds `limits.max_tilt` in roll or pitch.
@@ -1740,7 +1811,7 @@ impl Rover {
     /// hK))⁻¹` so that the stiff contact modes the implicit step damps do
     /// not count (Hairer & Wanner, *Solving ODEs II*, §IV.8, the filtered
     /// estimate `(I − hγJ)⁻¹ err`).
-    fn error_norm(&self, st: &RoverState, du: &VecN, h: f64, a: &MatN, mass: &MatN) -> f64 {
+    fn error_norm(&self, st: &RoverState, du: &VecN, h: f64, a: &IterationLu, mass: &MatN) -> f64 {
         let nm = &self.params.numerics;
         let ctl = &st.jacobian.control;
         let prev = &ctl.accel;
@@ -1755,7 +1826,7 @@ impl Rover {
         if self.params.differential == Differential::Locked {
             me[I_DELTA] = 0.0;
         }
-        let Some(ef) = solve_iteration(a, &me) else {
+        let Some(ef) = a.solve(&me) else {
             return f64::INFINITY;
         };
         let mut sum = 0.0;
