@@ -122,8 +122,10 @@ class FmpyRover:
         outputs: tuple[str, ...] = ("chassis.x", "chassis.y", "chassis.z"),
         extra_integers: dict[str, int] | None = None,
         extra_reals: dict[str, float] | None = None,
+        step: float = STEP,
     ) -> Run:
-        """10 ms step loop: set cmd.speed.all, fmi2DoStep, read ``outputs``."""
+        """Step loop at the communication step ``step`` (10 ms): set
+        cmd.speed.all, fmi2DoStep, read ``outputs``."""
         ints = {"contact.model": CONTACT[contact], "terrain.profile": PROFILE[terrain], "motor.mode": 2}
         ints.update(extra_integers or {})
         t0 = time.perf_counter()
@@ -132,11 +134,11 @@ class FmpyRover:
         vrs = [self.vr[o] for o in outputs]
         u = [self.vr["cmd.speed.all"]]
         x0 = s.getReal([self.vr["chassis.x"]])[0]
-        n = int(round(stop / STEP))
+        n = int(round(stop / step))
         t2 = time.perf_counter()
         for k in range(n):
             s.setReal(u, [WHEEL_SPEED])
-            s.doStep(k * STEP, STEP)
+            s.doStep(k * step, step)
             y = s.getReal(vrs)
         t3 = time.perf_counter()
         x1 = s.getReal([self.vr["chassis.x"]])[0]
@@ -154,8 +156,9 @@ _STEPPING = re.compile(r"stepping\s*([0-9.eE+-]+)\s*s\b")
 
 
 def runner(contact: str, terrain: str, stop: float = STOP, quiet: bool = False,
-           extra_reals: dict[str, float] | None = None) -> Run:
-    """The Rust runner (fmu-run) over the same scenario, recording chassis.x.
+           extra_reals: dict[str, float] | None = None, step: float = STEP) -> Run:
+    """The Rust runner (fmu-run) over the same scenario, recording chassis.x,
+    at the communication step ``step`` (10 ms).
     Its printed summary (stderr) is parsed: the stepping real-time factor and
     the initialization time when it prints them (issue 10 item 3), else its
     whole-run real-time factor (initialization included)."""
@@ -166,7 +169,7 @@ def runner(contact: str, terrain: str, stop: float = STOP, quiet: bool = False,
         cmd = [
             str(RUNNER),
             str(FMU_DIR / "rover_mer.fmu"),
-            "--stop", str(stop), "--step", str(STEP),
+            "--stop", str(stop), "--step", str(step),
             "--set", f"contact.model={CONTACT[contact]}",
             "--set", f"terrain.profile={PROFILE[terrain]}",
             "--set", "motor.mode=2",
@@ -207,13 +210,14 @@ def mujoco_run(
     stop: float = STOP,
     friction: float | None = None,
     hfield_dx: float = 0.01,
+    interval: float = STEP,
 ) -> Run:
     """The MuJoCo rover: settle 1 s (untimed, the "initialization"), then
     ``stop`` seconds at the wheel-speed command. ``batched``: one
-    ``mj_step(m, d, nstep)`` per 10 ms communication interval reading the
-    chassis position (the fair counterpart of an FMU step); else one Python
-    ``mj_step`` call per time step. ``hfield_dx``: the sinusoid's height-field
-    sample spacing along x."""
+    ``mj_step(m, d, nstep)`` per communication interval ``interval`` (10 ms)
+    reading the chassis position (the fair counterpart of an FMU step); else
+    one Python ``mj_step`` call per time step. ``hfield_dx``: the sinusoid's
+    height-field sample spacing along x."""
     import mujoco
 
     from mujoco_rover import Rover, Sinusoid
@@ -225,13 +229,13 @@ def mujoco_run(
     m, d = r.model, r.data
     x0 = r.chassis_x()
     r.command(WHEEL_SPEED)
-    n = int(round(stop / STEP))
-    # time steps per 10 ms interval: a fixed nstep when h divides 10 ms, else
-    # as many as keep MuJoCo's clock at or just past each communication point
-    # (4 ms: 3, 2, 3, 2, ...)
+    n = int(round(stop / interval))
+    # time steps per interval: a fixed nstep when h divides it, else as many
+    # as keep MuJoCo's clock at or just past each communication point (4 ms
+    # in 10 ms: 3, 2, 3, 2, ...)
     counts, t_mj = [], 0.0
     for k in range(n):
-        c = max(0, math.ceil(((k + 1) * STEP - t_mj) / timestep - 1e-9))
+        c = max(0, math.ceil(((k + 1) * interval - t_mj) / timestep - 1e-9))
         counts.append(c)
         t_mj += c * timestep
     qa = r.chassis_qpos

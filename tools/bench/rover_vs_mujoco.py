@@ -24,12 +24,24 @@ tools/bench/mujoco_rover.py, which lists what MuJoCo's model simplifies).
    MuJoCo, both driven from Python per 10 ms), target >= 5, distances.
    Exits 1 when the two rovers' distances differ by more than 2 %.
 
+4. Where the time of a 10 ms step goes on the host side: per communication
+   step, the fmpy loop's time minus the runner's (the FMU's doStep is the
+   same in both, so the difference is fmpy's own Python/ctypes cost of
+   setReal + doStep + getReal), against the budget 5x MuJoCo leaves (MuJoCo's
+   time per 10 ms interval / 5). Where fmpy's own cost alone exceeds that
+   budget, no FMU can meet the target through that loop at 10 ms.
+5. The same side by side at a longer communication interval (--long-interval,
+   default 100 ms: a constant command needs no finer one; MuJoCo one
+   mj_step(m, d, nstep) call per interval at its chosen step, ours one
+   fmi2DoStep per interval with its own internal steps), where the host's
+   per-call cost no longer hides the engines' speed.
+
 With --compare-control our side also runs with fixed 2 ms steps
 (numerics.rtol = 0, numerics.max_step = 0.002: MER's fixed step before the
 step-size control became its default), interleaved with the rest, and a
 second table shows fixed against the FMU's default.
 
-usage: .venv/bin/python tools/bench/rover_vs_mujoco.py [--repeats 5] [--compare-control]
+usage: .venv/bin/python tools/bench/rover_vs_mujoco.py [--repeats 5] [--compare-control] [--long-interval 0.1]
 """
 from __future__ import annotations
 
@@ -81,7 +93,10 @@ def main() -> int:
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--compare-control", action="store_true",
                     help="also time our side with fixed 2 ms steps (numerics.rtol = 0)")
+    ap.add_argument("--long-interval", type=float, default=0.1,
+                    help="the second communication interval, s (0: none)")
     args = ap.parse_args()
+    long_h = args.long_interval
     fixed = {"numerics.rtol": 0.0, "numerics.max_step": 0.002}
     print(peers.machine())
     fmu = peers.FmpyRover("rover_mer")
@@ -108,6 +123,12 @@ def main() -> int:
         cases.append((("mujoco 2 ms per-step", t, ""), lambda t=t: peers.mujoco_run(t, 0.002, batched=False)))
         if steps[t] != (0.002, 0.01):
             cases.append((("mujoco chosen", t, ""), lambda t=t: peers.mujoco_run(t, steps[t][0], hfield_dx=steps[t][1])))
+        if long_h > 0:
+            for c in CONTACTS:
+                cases.append((("ours fmpy long", t, c), lambda t=t, c=c: fmu.run(c, t, step=long_h)))
+                cases.append((("ours runner long", t, c), lambda t=t, c=c: peers.runner(c, t, step=long_h)))
+            cases.append((("mujoco chosen long", t, ""),
+                          lambda t=t: peers.mujoco_run(t, steps[t][0], hfield_dx=steps[t][1], interval=long_h)))
     runs: dict[tuple, list] = {k: [] for k, _ in cases}
     print(f"2. timed runs: {args.repeats} repeats x {len(cases)} cases, interleaved", flush=True)
     for r in range(args.repeats):
@@ -162,9 +183,46 @@ def main() -> int:
     print(f"ours: initialization printed by fmu-run, ms: {init_rn}")
     for t in TERRAINS:
         print(f"MuJoCo {t}: contacts at the end {runs[('mujoco chosen', t, '')][0].extra['ncon']}")
+    print()
+    print(f"4. host side of a {peers.STEP * 1e3:g} ms communication step, µs per step (medians of the runs above)")
+    print("| case | ours, fmpy loop | ours, runner | fmpy's own (loop - runner) | MuJoCo at its step, per interval "
+          "| budget for 5x MuJoCo (its time / 5) | fmpy's own cost within the budget |")
+    print("|---|---|---|---|---|---|---|")
+    for t in TERRAINS:
+        mj = ("mujoco chosen", t, "")
+        per = lambda key: peers.STEP / med(key) * 1e6  # noqa: E731
+        for c in CONTACTS:
+            f, rn = ("ours fmpy", t, c), ("ours runner", t, c)
+            own = per(f) - per(rn)
+            budget = per(mj) / 5
+            print(f"| {t}, {c} | {per(f):.1f} | {per(rn):.1f} | {own:.1f} | {per(mj):.1f} | {budget:.1f} "
+                  f"| {'yes' if own < budget else 'no: unreachable through this loop at this step'} |")
+    if long_h > 0:
+        print()
+        print(f"5. at a {long_h * 1e3:g} ms communication interval (one call per interval on both sides), "
+              f"real-time factor, median (min-max) of {args.repeats}")
+        print("| case | ours, fmpy loop | ours, runner | MuJoCo at its step (nstep per interval) "
+              "| ratio ours/MuJoCo (fmpy; runner) | target | distance ours / MuJoCo |")
+        print("|---|---|---|---|---|---|---|")
+        for t in TERRAINS:
+            mj = ("mujoco chosen long", t, "")
+            d_mj = statistics.median(x.distance for x in runs[mj])
+            for c in CONTACTS:
+                f, rn = ("ours fmpy long", t, c), ("ours runner long", t, c)
+                d_ours = statistics.median(x.distance for x in runs[f])
+                ratio_f, ratio_r = med(f) / med(mj), med(rn) / med(mj)
+                dev = d_mj / d_ours - 1
+                print(
+                    f"| {t}, {c} | {peers.summary(rtf(f))} | {peers.summary(rtf(rn))} "
+                    f"| {peers.summary(rtf(mj), '{:.1f}')} at {steps[t][0] * 1e3:g} ms "
+                    f"| {ratio_f:.1f}; {ratio_r:.1f} | >= 5 ({'met' if ratio_f >= 5 else 'NOT met'}) "
+                    f"| {d_ours:.3f} / {d_mj:.3f} m ({dev * 100:+.1f} %) |"
+                )
+                if abs(dev) > TOLERANCE:
+                    failed.append((t, c, d_ours, d_mj))
     if args.compare_control:
         print()
-        print("4. ours: the FMU's default against fixed 2 ms steps (numerics.rtol = 0), same run")
+        print("6. ours: the FMU's default against fixed 2 ms steps (numerics.rtol = 0), same run")
         print("| case | fmpy: fixed 2 ms | fmpy: default | ratio | runner: fixed 2 ms | runner: default | ratio "
               "| default / MuJoCo at its step (fmpy; runner) | fixed / MuJoCo (fmpy; runner) | distance fixed / default |")
         print("|---|---|---|---|---|---|---|---|---|---|")

@@ -91,8 +91,19 @@ def runner_rows(text: str) -> list[Row]:
 
 def mujoco_rows(text: str) -> list[Row]:
     rows = []
+    interval = None
     for line in text.splitlines():
+        m = re.match(r"5\. at a ([0-9.]+) ms communication interval", line)
+        if m:
+            interval = m[1]
         c = cells(line)
+        if interval and len(c) == 7 and re.match(r"(flat|sinusoid), \w+$", c[0]) and ">= 5" in c[5]:
+            rows.append((
+                f"rover ≥ 5× MuJoCo, {c[0]}, {interval} ms communication interval (fmpy loop; runner)",
+                f"{c[4]} (ours {c[1]} fmpy, {c[2]} runner)",
+                f"MuJoCo {c[3]}",
+                "yes" if "NOT" not in c[5] and "met" in c[5] else "no",
+            ))
         if len(c) >= 10 and re.match(r"(flat|sinusoid), \w+$", c[0]):
             rows.append((
                 f"rover ≥ 5× MuJoCo, {c[0]} (fmpy loop; runner)",

@@ -432,16 +432,23 @@ pub fn simulate_partial_csv<W: Write + Send>(
     })
 }
 
-/// Rows per batch handed to the writer thread: large enough that the
-/// hand-over (a channel send, a thread wake-up) is rare against the
-/// formatting, small enough that a run's memory stays a few batches.
-const CSV_BATCH_ROWS: usize = 64;
+/// Values (rows × columns) per batch handed to the writer thread: large
+/// enough that the hand-over (a channel send, a thread wake-up) is rare
+/// against the stepping and formatting, small enough that a run's memory
+/// stays a few batches (64 KiB each). By values, not rows: with batches of
+/// 64 rows a run recording one output woke the writer every 64 steps, and
+/// on this project's VM those wake-ups (a futex wake, an inter-processor
+/// interrupt through the hypervisor) took 7 % of a `rover_mer` run's wall
+/// time (`perf`, 17 Dec 2026).
+const CSV_BATCH_VALUES: usize = 8192;
+/// The fewest rows per batch (wide tables).
+const CSV_BATCH_MIN_ROWS: usize = 64;
 /// Batches in flight (filled and waiting for the writer) before the
 /// stepping thread waits for it.
 const CSV_BATCHES_IN_FLIGHT: usize = 4;
 
 /// A [`CsvRows`] writer on its own (scoped) thread. Rows are copied into a
-/// flat batch of [`CSV_BATCH_ROWS`] rows; a full batch goes to the writer
+/// flat batch of whole rows ([`CSV_BATCH_VALUES`] values); a full batch goes to the writer
 /// through a bounded channel and an empty one comes back for reuse, so
 /// there is no allocation per row. The writer formats the rows in order:
 /// the bytes are those of the same [`CsvRows`] called row by row. A write
@@ -449,6 +456,8 @@ const CSV_BATCHES_IN_FLIGHT: usize = 4;
 /// hand-over or at [`RowSink::flush`].
 struct ThreadedCsv<'scope, 'p, W: Write + Send + 'scope> {
     columns: usize,
+    /// Values per batch ([`CSV_BATCH_VALUES`], whole rows).
+    capacity: usize,
     batch: Vec<f64>,
     full: Option<std::sync::mpsc::SyncSender<Vec<f64>>>,
     empty: std::sync::mpsc::Receiver<Vec<f64>>,
@@ -464,6 +473,7 @@ impl<'scope, 'p, W: Write + Send + 'scope> ThreadedCsv<'scope, 'p, W> {
         columns: usize,
         target: &'p Path,
     ) -> Self {
+        let capacity = (CSV_BATCH_VALUES / columns.max(1)).max(CSV_BATCH_MIN_ROWS) * columns;
         let (full_tx, full_rx) = std::sync::mpsc::sync_channel::<Vec<f64>>(CSV_BATCHES_IN_FLIGHT);
         let (empty_tx, empty_rx) = std::sync::mpsc::channel::<Vec<f64>>();
         let writer = scope.spawn(move || -> std::io::Result<()> {
@@ -479,7 +489,8 @@ impl<'scope, 'p, W: Write + Send + 'scope> ThreadedCsv<'scope, 'p, W> {
         });
         Self {
             columns,
-            batch: Vec::with_capacity(CSV_BATCH_ROWS * columns),
+            capacity,
+            batch: Vec::with_capacity(capacity),
             full: Some(full_tx),
             empty: empty_rx,
             writer: Some(writer),
@@ -514,7 +525,7 @@ impl<'scope, 'p, W: Write + Send + 'scope> ThreadedCsv<'scope, 'p, W> {
         let next = self
             .empty
             .try_recv()
-            .unwrap_or_else(|_| Vec::with_capacity(CSV_BATCH_ROWS * self.columns));
+            .unwrap_or_else(|_| Vec::with_capacity(self.capacity));
         let batch = std::mem::replace(&mut self.batch, next);
         let sent = self.full.as_ref().is_some_and(|tx| tx.send(batch).is_ok());
         if sent {
@@ -531,7 +542,7 @@ impl<'scope, W: Write + Send + 'scope> RowSink for ThreadedCsv<'scope, '_, W> {
     fn push(&mut self, row: &[f64]) -> Result<()> {
         debug_assert_eq!(row.len(), self.columns);
         self.batch.extend_from_slice(row);
-        if self.batch.len() >= CSV_BATCH_ROWS * self.columns {
+        if self.batch.len() >= self.capacity {
             self.hand_over()?;
         }
         Ok(())

@@ -520,25 +520,33 @@ fn cli_runs_the_fmu_and_reports_real_time_factor() {
     assert!(String::from_utf8_lossy(&bad.stderr).contains("'nosuch'"));
 }
 
-/// The streamed CSV (formatted on the writer thread, in batches of 64 rows)
-/// is byte for byte the table written afterwards from the rows kept in
-/// memory, over many batches and a partial last one.
+/// The streamed CSV (formatted on the writer thread, in batches of 8192
+/// values: whole rows, at least 64) is byte for byte the table written
+/// afterwards from the rows kept in memory, over many batches and a partial
+/// last one.
 #[test]
 fn streamed_csv_equals_the_table_written_from_memory() {
     let (_dir, fmu) = fixture();
     let options = SimulationOptions {
-        stop_time: Some(10.0),
+        stop_time: Some(100.0),
         step: Some(fmu_runner::StepSchedule::Fixed(0.0125)),
         ..Default::default()
     };
     let kept = fmu_runner::simulate_partial(&fmu, &options).unwrap();
-    assert_eq!(kept.rows.len(), 801, "12 full batches and a partial one");
+    assert_eq!(kept.rows.len(), 8001);
+    let per_batch = (8192 / kept.columns.len()).max(64);
+    assert!(
+        kept.rows.len() > 3 * per_batch && kept.rows.len() % per_batch != 0,
+        "{} rows of {} columns: several full batches of {per_batch} rows and a partial one",
+        kept.rows.len(),
+        kept.columns.len()
+    );
     let mut expected = Vec::new();
     kept.write_csv_to(&mut expected).unwrap();
     let mut streamed = Vec::new();
     let r =
         fmu_runner::simulate_partial_csv(&fmu, &options, &mut streamed, Path::new("mem")).unwrap();
-    assert_eq!(r.steps, 800);
+    assert_eq!(r.steps, 8000);
     assert!(r.rows.is_empty());
     assert_eq!(
         String::from_utf8(streamed).unwrap(),
