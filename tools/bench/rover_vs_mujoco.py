@@ -155,14 +155,22 @@ def main() -> int:
     )
     print("|---|---|---|---|---|---|---|---|---|---|")
     failed = []
-    for t in TERRAINS:
-        mj = ("mujoco chosen", t, "")
+
+    def compare(t: str, c: str, suffix: str = ""):
+        """(fmpy key, runner key, MuJoCo key, ratio fmpy, ratio runner,
+        our distance, MuJoCo's, deviation) of one case; a distance more than
+        2 % apart is recorded in ``failed``."""
+        f, rn, mj = (f"ours fmpy{suffix}", t, c), (f"ours runner{suffix}", t, c), (f"mujoco chosen{suffix}", t, "")
+        d_ours = statistics.median(x.distance for x in runs[f])
         d_mj = statistics.median(x.distance for x in runs[mj])
+        dev = d_mj / d_ours - 1
+        if abs(dev) > TOLERANCE:
+            failed.append((t, c, d_ours, d_mj))
+        return f, rn, mj, med(f) / med(mj), med(rn) / med(mj), d_ours, d_mj, dev
+
+    for t in TERRAINS:
         for c in CONTACTS:
-            f, rn = ("ours fmpy", t, c), ("ours runner", t, c)
-            d_ours = statistics.median(x.distance for x in runs[f])
-            ratio_f, ratio_r = med(f) / med(mj), med(rn) / med(mj)
-            dev = d_mj / d_ours - 1
+            f, rn, mj, ratio_f, ratio_r, d_ours, d_mj, dev = compare(t, c)
             print(
                 f"| {t}, {c} | {peers.summary(rtf(f))} | {peers.summary(rtf(rn))} "
                 f"| {peers.summary(rtf(('mujoco 2 ms', t, '')), '{:.1f}')} "
@@ -173,8 +181,6 @@ def main() -> int:
                 f"| {med(f) / med(('mujoco 2 ms', t, '')):.1f} "
                 f"| {d_ours:.3f} / {d_mj:.3f} m ({dev * 100:+.1f} %) |"
             )
-            if abs(dev) > TOLERANCE:
-                failed.append((t, c, d_ours, d_mj))
     init = {t: peers.summary([x.init * 1e3 for c in CONTACTS for x in runs[("ours fmpy", t, c)]], "{:.0f}") for t in TERRAINS}
     print(f"ours: initialization (fmi2Instantiate .. fmi2ExitInitializationMode, fmpy) ms: {init}")
     init_rn = {
@@ -205,21 +211,14 @@ def main() -> int:
               "| ratio ours/MuJoCo (fmpy; runner) | target | distance ours / MuJoCo |")
         print("|---|---|---|---|---|---|---|")
         for t in TERRAINS:
-            mj = ("mujoco chosen long", t, "")
-            d_mj = statistics.median(x.distance for x in runs[mj])
             for c in CONTACTS:
-                f, rn = ("ours fmpy long", t, c), ("ours runner long", t, c)
-                d_ours = statistics.median(x.distance for x in runs[f])
-                ratio_f, ratio_r = med(f) / med(mj), med(rn) / med(mj)
-                dev = d_mj / d_ours - 1
+                f, rn, mj, ratio_f, ratio_r, d_ours, d_mj, dev = compare(t, c, " long")
                 print(
                     f"| {t}, {c} | {peers.summary(rtf(f))} | {peers.summary(rtf(rn))} "
                     f"| {peers.summary(rtf(mj), '{:.1f}')} at {steps[t][0] * 1e3:g} ms "
                     f"| {ratio_f:.1f}; {ratio_r:.1f} | >= 5 ({'met' if ratio_f >= 5 else 'NOT met'}) "
                     f"| {d_ours:.3f} / {d_mj:.3f} m ({dev * 100:+.1f} %) |"
                 )
-                if abs(dev) > TOLERANCE:
-                    failed.append((t, c, d_ours, d_mj))
     if args.compare_control:
         print()
         print("6. ours: the FMU's default against fixed 2 ms steps (numerics.rtol = 0), same run")

@@ -536,7 +536,7 @@ fn streamed_csv_equals_the_table_written_from_memory() {
     assert_eq!(kept.rows.len(), 8001);
     let per_batch = (8192 / kept.columns.len()).max(64);
     assert!(
-        kept.rows.len() > 3 * per_batch && kept.rows.len() % per_batch != 0,
+        kept.rows.len() > 3 * per_batch && !kept.rows.len().is_multiple_of(per_batch),
         "{} rows of {} columns: several full batches of {per_batch} rows and a partial one",
         kept.rows.len(),
         kept.columns.len()
