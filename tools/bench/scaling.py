@@ -16,7 +16,12 @@ output written to CSV through `fmu-run`:
    wall time until the last one ends (measured here, process start and
    initialization included) and from the stepping times alone; on a 2-core
    machine the ratio should be ~2. The same with the CSV written to
-   /dev/null (no page cache to fill). Peer, same repeats: a CPU-bound
+   /dev/null (no page cache to fill), and with one output (chassis.x) to
+   /dev/null (almost no CSV to format). The CPU time of the processes
+   (user + system, from getrusage of the children) over the batch wall time
+   says how many cores one fmu-run keeps busy: its CSV writer thread formats
+   beside the stepping thread, so one process already uses more than one
+   core and the 2-core ceiling for two is 2 / that. Peer, same repeats: a CPU-bound
    pure-Python loop (no memory traffic, no output, ~1 s) run as 1 and 2
    processes, the ratio this machine gives a workload that shares nothing (about 1.8-1.95 on the 2-core VM of 17 Dec
    2026: the second vCPU is not a full core's worth either);
@@ -32,6 +37,7 @@ usage: .venv/bin/python tools/bench/scaling.py [--repeats 5] [--runner PATH] [--
 from __future__ import annotations
 
 import json
+import resource
 import subprocess
 import sys
 import tempfile
@@ -41,10 +47,17 @@ from pathlib import Path
 from runner_rtf import PHASES, ROOT, arguments, fmt
 
 
-def command(runner: Path, fmu: Path, stop: float, out: Path) -> list[str]:
+def command(runner: Path, fmu: Path, stop: float, out: Path, outputs: str | None = None) -> list[str]:
     return [str(runner), str(fmu), "--start", "0", "--stop", str(stop), "--step", "0.01",
             "--set", "contact.model=pacejka", "--set", "terrain.profile=flat",
-            "--set", "motor.mode=speed", "--set", "cmd.speed.all=1", "--output", str(out)]
+            "--set", "motor.mode=speed", "--set", "cmd.speed.all=1", "--output", str(out)] + (
+                ["--outputs", outputs] if outputs else [])
+
+
+def children_cpu() -> float:
+    """User + system CPU seconds of every waited-for child so far."""
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
 
 
 def stepping_time(stderr: str) -> float:
@@ -66,25 +79,28 @@ def busy_batch(n: int) -> float:
     return time.perf_counter() - t0
 
 
-def run_batch(runner: Path, fmu: Path, stop: float, n: int, tmp: Path | None) -> tuple[float, list[float]]:
-    """n processes started together: (wall time of the batch, stepping times).
-    Each writes its CSV to a fresh file in tmp (a file left by an earlier run is deleted first,
-    untimed: truncating tens of MB of dirty page cache showed as a slower next run), or to
-    /dev/null when tmp is None."""
+def run_batch(runner: Path, fmu: Path, stop: float, n: int, tmp: Path | None,
+              outputs: str | None = None) -> tuple[float, list[float], float]:
+    """n processes started together: (wall time of the batch, stepping times, CPU seconds of
+    the processes). Each writes its CSV (every default output, or ``outputs``) to a fresh file
+    in tmp (a file left by an earlier run is deleted first, untimed: truncating tens of MB of
+    dirty page cache showed as a slower next run), or to /dev/null when tmp is None."""
     outs = [Path("/dev/null") if tmp is None else tmp / f"out{i}.csv" for i in range(n)]
     if tmp is not None:
         for o in outs:
             o.unlink(missing_ok=True)
+    cpu0 = children_cpu()
     t0 = time.perf_counter()
-    procs = [subprocess.Popen(command(runner, fmu, stop, outs[i]),
+    procs = [subprocess.Popen(command(runner, fmu, stop, outs[i], outputs),
                               stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
              for i in range(n)]
     errs = [p.communicate()[1] for p in procs]
     wall = time.perf_counter() - t0
+    cpu = children_cpu() - cpu0
     for p, e in zip(procs, errs):
         if p.returncode != 0:
             raise SystemExit(f"fmu-run failed ({p.returncode}):\n{e}")
-    return wall, [stepping_time(e) for e in errs]
+    return wall, [stepping_time(e) for e in errs], cpu
 
 
 MEMORY_CHILD = r"""
@@ -129,19 +145,21 @@ def main() -> None:
     batch_stop = args.batch_stop
     lengths = [50.0, 100.0, 200.0]
     per_second: dict[float, list[float]] = {s: [] for s in lengths}
-    batch: dict[int, list[tuple[float, list[float]]]] = {1: [], 2: []}
-    nullb: dict[int, list[tuple[float, list[float]]]] = {1: [], 2: []}
+    batch: dict[int, list[tuple[float, list[float], float]]] = {1: [], 2: []}
+    nullb: dict[int, list[tuple[float, list[float], float]]] = {1: [], 2: []}
+    oneb: dict[int, list[tuple[float, list[float], float]]] = {1: [], 2: []}
     busy: dict[int, list[float]] = {1: [], 2: []}
     mem: dict[int, list[dict]] = {1: [], 2: [], 8: []}
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         for rep in range(args.repeats):
             for stop in lengths:
-                _, (step,) = run_batch(args.runner, args.fmu, stop, 1, tmp)
+                _, (step,), _ = run_batch(args.runner, args.fmu, stop, 1, tmp)
                 per_second[stop].append(step / stop)
             for n in (1, 2):
                 batch[n].append(run_batch(args.runner, args.fmu, batch_stop, n, tmp))
                 nullb[n].append(run_batch(args.runner, args.fmu, batch_stop, n, None))
+                oneb[n].append(run_batch(args.runner, args.fmu, batch_stop, n, None, "chassis.x"))
                 busy[n].append(busy_batch(n))
             for n in mem:
                 mem[n].append(memory(args.fmu, n))
@@ -157,11 +175,11 @@ def main() -> None:
     print(f"   200 s / 50 s cost per simulated second: {fmt(ratio, '.2f')} (1 = linear)")
 
     print(f"\n2. N processes at once, {batch_stop:.0f} s simulated each")
-    thr_wall = {n: [n * batch_stop / w for w, _ in batch[n]] for n in batch}
+    thr_wall = {n: [n * batch_stop / w for w, _, _ in batch[n]] for n in batch}
     def stepping_throughput(steps: list[float]) -> float:
         return sum(batch_stop / s for s in steps)
 
-    thr_step = {n: [stepping_throughput(steps) for _, steps in batch[n]] for n in batch}
+    thr_step = {n: [stepping_throughput(steps) for _, steps, _ in batch[n]] for n in batch}
     for n in batch:
         print(f"   {n} process{'es' if n > 1 else ''}: {fmt(thr_wall[n], '.0f')} simulated s per wall s "
               f"(batch wall time); {fmt(thr_step[n], '.0f')} from the stepping times")
@@ -169,9 +187,17 @@ def main() -> None:
     r_step = [b / a for a, b in zip(thr_step[1], thr_step[2])]
     print(f"   throughput ratio 2 : 1 processes: {fmt(r_wall, '.2f')} (batch wall), "
           f"{fmt(r_step, '.2f')} (stepping); target ~2")
-    r_null = [stepping_throughput(b) / stepping_throughput(a)
-              for (_, a), (_, b) in zip(nullb[1], nullb[2])]
-    print(f"   the same with the CSV to /dev/null: throughput ratio {fmt(r_null, '.2f')} (stepping)")
+    def ratio_and_cores(runs: dict) -> tuple[list[float], list[float]]:
+        """The 2 : 1 stepping-throughput ratios, and the cores one process kept busy."""
+        ratios = [stepping_throughput(b) / stepping_throughput(a) for (_, a, _), (_, b, _) in zip(runs[1], runs[2])]
+        return ratios, [cpu / wall for wall, _, cpu in runs[1]]
+
+    for label, runs in (("every output to a file", batch), ("every output to /dev/null", nullb),
+                        ("one output (chassis.x) to /dev/null", oneb)):
+        ratios, cores = ratio_and_cores(runs)
+        ceiling = [2 / c for c in cores]
+        print(f"   {label}: throughput ratio {fmt(ratios, '.2f')} (stepping); one process keeps "
+              f"{fmt(cores, '.2f')} cores busy, so 2 cores allow at most {fmt(ceiling, '.2f')}")
     r_busy = [2 * a / b for a, b in zip(busy[1], busy[2])]
     print(f"   peer, a CPU-bound Python loop: 2 : 1 processes {fmt(r_busy, '.2f')} "
           f"(1 process {fmt(busy[1], '.2f')} s, 2 processes {fmt(busy[2], '.2f')} s)")

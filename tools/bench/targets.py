@@ -158,6 +158,11 @@ def scaling_rows(text: str) -> list[Row]:
         peer = re.search(r"peer, a CPU-bound Python loop: 2 : 1 processes ([0-9.]+ \([0-9.]+-[0-9.]+\))", text)
         rows.append(("2 processes ≈ 2× the throughput of 1", m[1],
                      f"2 (a CPU-bound Python loop here: {peer[1]})" if peer else "2", "yes" if r >= 1.7 else "no"))
+    if m := re.search(r"one output \(chassis\.x\) to /dev/null: throughput ratio ([0-9.]+ \([0-9.]+-[0-9.]+\)) "
+                      r"\(stepping\); one process keeps ([0-9.]+ \([0-9.]+-[0-9.]+\)) cores busy", text):
+        r = float(m[1].split()[0])
+        rows.append(("2 processes ≈ 2× the throughput of 1, one output to /dev/null (almost no CSV thread)", m[1],
+                     f"one process keeps {m[2]} cores busy", "yes" if r >= 1.7 else "no"))
     if m := re.search(r"increment per further instance \(8 vs 1, / 7\): ([0-9.]+ \([0-9.]+-[0-9.]+\)) KiB", text):
         rows.append(("memory per instance reported", f"{m[1]} KiB per further rover_mer instance", "—", "yes"))
     return rows

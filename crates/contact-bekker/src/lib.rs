@@ -1607,6 +1607,21 @@ impl ContactModel for BekkerWong {
             Support::Load(_) => contact::forward_difference_partials(self, input, memory, at, true),
         }
     }
+
+    /// Under a penetration the answer comes out of the partials' quadrature
+    /// pass (one pass per direction instead of two: the resultants it
+    /// computes on the way are the evaluation's, bit for bit, tested);
+    /// under an imposed load the two calls.
+    fn evaluate_with_partials(
+        &self,
+        input: &ContactInput,
+        memory: Option<&SoilMemory>,
+    ) -> Result<(ContactOutput, contact::ContactPartials), ContactError> {
+        match input.support {
+            Support::Penetration { .. } => self.wrench_with_partials(input, memory),
+            Support::Load(_) => contact::evaluate_then_partials(self, input, memory),
+        }
+    }
 }
 
 impl BekkerWong {
@@ -1644,19 +1659,25 @@ impl BekkerWong {
         } else {
             let f = self.evaluate_directed(input, false, memory)?;
             let b = self.evaluate_directed(input, true, memory)?;
-            let (a, c) = (0.5 * (1.0 + w), 0.5 * (1.0 - w));
-            let mix = |x: f64, y: f64| a * x + c * y;
-            ContactOutput {
-                normal_force: mix(f.normal_force, b.normal_force),
-                longitudinal_force: mix(f.longitudinal_force, b.longitudinal_force),
-                lateral_force: mix(f.lateral_force, b.lateral_force),
-                resistance_torque: mix(f.resistance_torque, b.resistance_torque),
-                sinkage: mix(f.sinkage, b.sinkage),
-                entry_angle: mix(f.entry_angle, b.entry_angle),
-                exit_angle: mix(f.exit_angle, b.exit_angle),
-            }
+            BekkerWong::blend(&f, &b, w)
         };
         out.check_finite(self.name())
+    }
+
+    /// The forward answer `f` and the mirrored one `b` blended with the
+    /// forward weight `w` in (−1, 1): `½(1 + w)·f + ½(1 − w)·b`, field by field.
+    fn blend(f: &ContactOutput, b: &ContactOutput, w: f64) -> ContactOutput {
+        let (a, c) = (0.5 * (1.0 + w), 0.5 * (1.0 - w));
+        let mix = |x: f64, y: f64| a * x + c * y;
+        ContactOutput {
+            normal_force: mix(f.normal_force, b.normal_force),
+            longitudinal_force: mix(f.longitudinal_force, b.longitudinal_force),
+            lateral_force: mix(f.lateral_force, b.lateral_force),
+            resistance_torque: mix(f.resistance_torque, b.resistance_torque),
+            sinkage: mix(f.sinkage, b.sinkage),
+            entry_angle: mix(f.entry_angle, b.entry_angle),
+            exit_angle: mix(f.exit_angle, b.exit_angle),
+        }
     }
 }
 
@@ -1747,34 +1768,51 @@ impl BekkerWong {
             }
         };
         let res = res.unwrap_or_else(|| self.resultants(z, r, b, k, kin));
+        Ok(BekkerWong::directed_output(
+            input,
+            reverse,
+            z,
+            &res,
+            damping_force,
+        ))
+    }
+
+    /// One directed evaluation's answer from its resultants `res` at the
+    /// sinkage `z` with the damping force `damping_force` added to the
+    /// normal force (no forces when that sum is not positive).
+    fn directed_output(
+        input: &ContactInput,
+        reverse: bool,
+        z: f64,
+        res: &Resultants,
+        damping_force: f64,
+    ) -> ContactOutput {
         let normal = res.normal + damping_force;
-        let out = if normal <= 0.0 {
-            ContactOutput {
+        if normal <= 0.0 {
+            return ContactOutput {
                 sinkage: z,
                 entry_angle: res.theta_f,
                 exit_angle: res.theta_r,
                 ..ContactOutput::NONE
-            }
-        } else {
-            let dir = if reverse { -1.0 } else { 1.0 };
-            let lateral = if input.v_y > 0.0 {
-                -res.lateral
-            } else if input.v_y < 0.0 {
-                res.lateral
-            } else {
-                0.0
             };
-            ContactOutput {
-                normal_force: normal,
-                longitudinal_force: dir * res.drawbar,
-                lateral_force: lateral,
-                resistance_torque: dir * res.torque,
-                sinkage: z,
-                entry_angle: res.theta_f,
-                exit_angle: res.theta_r,
-            }
+        }
+        let dir = if reverse { -1.0 } else { 1.0 };
+        let lateral = if input.v_y > 0.0 {
+            -res.lateral
+        } else if input.v_y < 0.0 {
+            res.lateral
+        } else {
+            0.0
         };
-        Ok(out)
+        ContactOutput {
+            normal_force: normal,
+            longitudinal_force: dir * res.drawbar,
+            lateral_force: lateral,
+            resistance_torque: dir * res.torque,
+            sinkage: z,
+            entry_angle: res.theta_f,
+            exit_angle: res.theta_r,
+        }
     }
 }
 

@@ -52,8 +52,8 @@
 //! load the default (forward differences) is kept: the rover never asks.
 
 use contact::{
-    ContactError, ContactInput, ContactModel, ContactPartials, SLIP_VELOCITY_FLOOR, SoilMemory,
-    Support,
+    ContactError, ContactInput, ContactModel, ContactOutput, ContactPartials, SLIP_VELOCITY_FLOOR,
+    SoilMemory, Support,
 };
 
 use crate::{
@@ -67,6 +67,9 @@ use crate::{
 struct Tangents {
     value: [f64; 4],
     d: [[f64; 3]; 4],
+    /// The arc's entry and exit angles (as [`crate::Resultants`]), rad.
+    theta_f: f64,
+    theta_r: f64,
 }
 
 /// How the arc's scalars move along each of the three directions
@@ -221,6 +224,21 @@ impl BekkerWong {
         input: &ContactInput,
         memory: Option<&SoilMemory>,
     ) -> Result<ContactPartials, ContactError> {
+        self.wrench_with_partials(input, memory).map(|(_, p)| p)
+    }
+
+    /// The answer under a penetration (that of
+    /// [`ContactModel::evaluate_with_memory`], or of
+    /// [`ContactModel::evaluate`] without memory, bit for bit: the same
+    /// lead weight, the same directed answers from the same resultants,
+    /// which the quadrature pass with tangents computes as the evaluation's
+    /// own pass does, and the same blend) with the partials of
+    /// [`BekkerWong::wrench_partials`], from one pass per direction.
+    pub(crate) fn wrench_with_partials(
+        &self,
+        input: &ContactInput,
+        memory: Option<&SoilMemory>,
+    ) -> Result<(ContactOutput, ContactPartials), ContactError> {
         input.validate()?;
         if let Some(m) = memory {
             m.validate()?;
@@ -255,13 +273,13 @@ impl BekkerWong {
                 raw.clamp(-1.0, 1.0)
             }
         };
-        let out = if w >= 1.0 {
+        let (answer, out) = if w >= 1.0 {
             self.directed_partials(input, false, memory)?
         } else if w <= -1.0 {
             self.directed_partials(input, true, memory)?
         } else {
-            let f = self.directed_partials(input, false, memory)?;
-            let b = self.directed_partials(input, true, memory)?;
+            let (fo, f) = self.directed_partials(input, false, memory)?;
+            let (bo, b) = self.directed_partials(input, true, memory)?;
             let (a, c) = (0.5 * (1.0 + w), 0.5 * (1.0 - w));
             let mut out = WrenchPartials::default();
             #[allow(clippy::needless_range_loop)] // m, k index the three tables alike
@@ -272,29 +290,30 @@ impl BekkerWong {
                         a * f.d[m][k] + c * b.d[m][k] + 0.5 * dw[k] * (f.value[m] - b.value[m]);
                 }
             }
-            out
+            (BekkerWong::blend(&fo, &bo, w), out)
         };
-        ContactPartials {
+        let partials = ContactPartials {
             d_slip: out.d.map(|row| [row[0], row[1], row[2], row[3]]),
             d_depth: out.d.map(|row| row[4]),
         }
-        .check_finite(self.name())
+        .check_finite(self.name())?;
+        Ok((answer.check_finite(self.name())?, partials))
     }
 
-    /// One directed evaluation's wrench and partials (the forward motion,
-    /// or with `reverse` the mirrored one), as
-    /// [`BekkerWong::evaluate_directed`] under a penetration.
+    /// One directed evaluation's answer (that of
+    /// [`BekkerWong::evaluate_directed`] under a penetration), wrench and
+    /// partials (the forward motion, or with `reverse` the mirrored one).
     fn directed_partials(
         &self,
         input: &ContactInput,
         reverse: bool,
         memory: Option<&SoilMemory>,
-    ) -> Result<WrenchPartials, ContactError> {
+    ) -> Result<(ContactOutput, WrenchPartials), ContactError> {
         let Support::Penetration { depth, rate } = input.support else {
-            return Ok(WrenchPartials::default());
+            return Ok((ContactOutput::NONE, WrenchPartials::default()));
         };
         if depth <= 0.0 {
-            return Ok(WrenchPartials::default());
+            return Ok((ContactOutput::NONE, WrenchPartials::default()));
         }
         let r = input.radius;
         let b = input.width;
@@ -334,9 +353,23 @@ impl BekkerWong {
         let dz_depth = if depth < r { 1.0 } else { 0.0 };
         let t = self.resultant_tangents(z, r, b, k, kin, reverse, memory);
         let damping = self.params.damping;
+        let answer = BekkerWong::directed_output(
+            input,
+            reverse,
+            z,
+            &crate::Resultants {
+                normal: t.value[0],
+                drawbar: t.value[1],
+                torque: t.value[2],
+                lateral: t.value[3],
+                theta_f: t.theta_f,
+                theta_r: t.theta_r,
+            },
+            damping * rate,
+        );
         let normal = t.value[0] + damping * rate;
         if normal <= 0.0 {
-            return Ok(WrenchPartials::default());
+            return Ok((answer, WrenchPartials::default()));
         }
         // ∂q/∂(inputs) of a resultant q through (z, s, l), l's v_y column
         // left out (Fy's alone depends on it, below)
@@ -362,15 +395,18 @@ impl BekkerWong {
         let mut dfy = grad(3).map(|d| sign_y * d);
         // Fy = −sgn(v_y)·L(|v_y|/D): ∂Fy/∂v_y = −L_l/D on both sides of 0
         dfy[1] = -t.d[3][2] / floor_d;
-        Ok(WrenchPartials {
-            value: [
-                dir * t.value[1],
-                sign_y * t.value[3],
-                normal,
-                dir * t.value[2],
-            ],
-            d: [grad(1).map(|d| dir * d), dfy, dn, grad(2).map(|d| dir * d)],
-        })
+        Ok((
+            answer,
+            WrenchPartials {
+                value: [
+                    dir * t.value[1],
+                    sign_y * t.value[3],
+                    normal,
+                    dir * t.value[2],
+                ],
+                d: [grad(1).map(|d| dir * d), dfy, dn, grad(2).map(|d| dir * d)],
+            },
+        ))
     }
 
     /// The resultants at sinkage `z` (`0 < z ≤ r`) and their partials in
@@ -418,6 +454,8 @@ impl BekkerWong {
         let w0 = at(&value);
         let mut out = Tangents {
             value: w0,
+            theta_f: value.theta_f,
+            theta_r: value.theta_r,
             ..Tangents::default()
         };
         let mut column = |col: usize, h: f64, res: crate::Resultants| {
@@ -494,6 +532,8 @@ impl BekkerWong {
         Tangents {
             value,
             d: std::array::from_fn(|q| [dd[0][q], dd[1][q], dd[2][q]]),
+            theta_f: arc.theta_f,
+            theta_r: arc.theta_r,
         }
     }
 
@@ -520,6 +560,164 @@ impl BekkerWong {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn output_bits(o: &ContactOutput) -> [u64; 7] {
+        [
+            o.normal_force,
+            o.longitudinal_force,
+            o.lateral_force,
+            o.resistance_torque,
+            o.sinkage,
+            o.entry_angle,
+            o.exit_angle,
+        ]
+        .map(f64::to_bits)
+    }
+
+    fn partials_bits(p: &ContactPartials) -> Vec<u64> {
+        p.d_slip
+            .iter()
+            .flatten()
+            .chain(&p.d_depth)
+            .map(|x| x.to_bits())
+            .collect()
+    }
+
+    /// `evaluate_with_partials` is `evaluate` (or `evaluate_with_memory`)
+    /// and `partials` bit for bit, on every path of the law: driving,
+    /// braking (a split arc), sliding sideways, at rest and inside the
+    /// travel blend (both directions), sunk to the axle, leaving the soil
+    /// faster than the damping allows (no normal force), off the ground, on
+    /// virgin, uniform and one-sided remembered ground, with and without
+    /// slip-sinkage, under a penetration and an imposed load; and it fails
+    /// where they fail.
+    #[test]
+    fn evaluate_with_partials_is_evaluate_and_partials_bit_for_bit() {
+        let mut cases = 0;
+        let mut blended = 0;
+        // (slip-sinkage n1, rear angle ratio θr/θf)
+        for (n1, rear) in [(0.0, 0.0), (0.5, 0.0), (0.0, 0.3)] {
+            let defaults = crate::BekkerWongParams::default();
+            let law = BekkerWong::new(crate::BekkerWongParams {
+                slip_sinkage_n1: n1,
+                soil: crate::Soil {
+                    rear_angle_ratio: rear,
+                    ..defaults.soil
+                },
+                ..defaults
+            })
+            .unwrap();
+            let memories = [
+                None,
+                Some(SoilMemory::VIRGIN),
+                Some(SoilMemory::uniform(0.02)),
+                Some(SoilMemory {
+                    under: 0.03,
+                    ahead: 0.0,
+                    behind: 0.03,
+                }),
+                Some(SoilMemory {
+                    under: 0.001,
+                    ahead: 0.04,
+                    behind: 0.0,
+                }),
+            ];
+            let supports = [
+                Support::Penetration {
+                    depth: 0.02,
+                    rate: 0.0,
+                },
+                Support::Penetration {
+                    depth: 0.05,
+                    rate: 0.1,
+                },
+                Support::Penetration {
+                    depth: 0.004,
+                    rate: -2.0,
+                },
+                Support::Penetration {
+                    depth: 0.3,
+                    rate: 0.0,
+                },
+                Support::Penetration {
+                    depth: -0.001,
+                    rate: 0.0,
+                },
+                Support::Load(300.0),
+            ];
+            // (ω, v_x, v_y): driving, braking, reversing, side slip, at
+            // rest, inside the blend band, locked and sliding
+            let motions = [
+                (2.0, 0.3, 0.0),
+                (0.5, 0.4, 0.0),
+                (-1.5, -0.2, 0.05),
+                (1.0, 0.2, -0.1),
+                (0.0, 0.0, 0.0),
+                (0.02, 0.001, 0.0),
+                (0.05, -0.004, 0.01),
+                (0.0, 0.3, 0.0),
+            ];
+            for memory in &memories {
+                for &support in &supports {
+                    for &(omega, v_x, v_y) in &motions {
+                        let input = ContactInput {
+                            radius: 0.25,
+                            width: 0.125,
+                            omega,
+                            v_x,
+                            v_y,
+                            support,
+                        };
+                        let m = memory.as_ref();
+                        let both = law.evaluate_with_partials(&input, m).unwrap();
+                        let out = match m {
+                            Some(m) => law.evaluate_with_memory(&input, m).unwrap(),
+                            None => law.evaluate(&input).unwrap(),
+                        };
+                        let p = law.partials(&input, m, &out).unwrap();
+                        let case = format!(
+                            "n1 {n1} θr/θf {rear} memory {memory:?} {support:?} ω {omega} v ({v_x}, {v_y})"
+                        );
+                        assert_eq!(output_bits(&both.0), output_bits(&out), "{case}: answer");
+                        assert_eq!(
+                            partials_bits(&both.1),
+                            partials_bits(&p),
+                            "{case}: partials"
+                        );
+                        cases += 1;
+                        let w = law.tuned_lead_weight(&input);
+                        blended += usize::from(w > -1.0 && w < 1.0);
+                    }
+                }
+            }
+        }
+        assert_eq!(cases, 3 * 5 * 6 * 8);
+        assert!(
+            blended >= 3 * 5 * 6 * 3,
+            "{blended} cases in the travel blend"
+        );
+        // invalid input and memory fail on both paths
+        let law = BekkerWong::new(crate::BekkerWongParams::default()).unwrap();
+        let bad = ContactInput {
+            radius: 0.25,
+            width: 0.125,
+            omega: f64::NAN,
+            v_x: 0.0,
+            v_y: 0.0,
+            support: Support::Penetration {
+                depth: 0.01,
+                rate: 0.0,
+            },
+        };
+        assert!(law.evaluate_with_partials(&bad, None).is_err());
+        let ok = ContactInput { omega: 1.0, ..bad };
+        let bad_memory = SoilMemory {
+            ahead: -1.0,
+            ..SoilMemory::VIRGIN
+        };
+        assert!(law.evaluate_with_partials(&ok, Some(&bad_memory)).is_err());
+        assert!(law.evaluate_with_memory(&ok, &bad_memory).is_err());
+    }
 
     /// The quadrature pass's tangents against central differences of the
     /// resultants (`BekkerWong::resultants`, the evaluation's own kernel:

@@ -331,6 +331,40 @@ pub trait ContactModel: Send + Sync + std::fmt::Debug {
     ) -> Result<ContactPartials, ContactError> {
         forward_difference_partials(self, input, memory, at, true)
     }
+
+    /// The answer at `input` and its [`ContactModel::partials`] together,
+    /// for a vehicle that needs both at every step (an implicit integrator
+    /// forming its contact Jacobian afresh). `memory` is read as by
+    /// [`ContactModel::evaluate_with_memory`] when the law
+    /// [`ContactModel::has_memory`], else [`ContactModel::evaluate`] answers.
+    /// The result must be those two calls' results bit for bit; the default
+    /// makes the two calls, and a law whose partials already compute the
+    /// answer on the way (Bekker–Wong's quadrature pass with tangents)
+    /// overrides it to compute it once.
+    fn evaluate_with_partials(
+        &self,
+        input: &ContactInput,
+        memory: Option<&SoilMemory>,
+    ) -> Result<(ContactOutput, ContactPartials), ContactError> {
+        evaluate_then_partials(self, input, memory)
+    }
+}
+
+/// The default [`ContactModel::evaluate_with_partials`]: the answer
+/// ([`ContactModel::evaluate_with_memory`] when the law
+/// [`ContactModel::has_memory`] and `memory` is given, else
+/// [`ContactModel::evaluate`]), then [`ContactModel::partials`] at it.
+pub fn evaluate_then_partials<M: ContactModel + ?Sized>(
+    law: &M,
+    input: &ContactInput,
+    memory: Option<&SoilMemory>,
+) -> Result<(ContactOutput, ContactPartials), ContactError> {
+    let out = match memory {
+        Some(m) if law.has_memory() => law.evaluate_with_memory(input, m)?,
+        _ => law.evaluate(input)?,
+    };
+    let partials = law.partials(input, memory, &out)?;
+    Ok((out, partials))
 }
 
 impl ContactInput {

@@ -141,7 +141,15 @@
 //! six spin unknowns first (a wheel's spin row couples only to its own
 //! body's coordinates, so the spin–spin block is diagonal) and an LU of the
 //! 9×9 Schur complement; it falls back to the full LU if that structure is
-//! ever absent (a unit test compares the two to 1e-10).
+//! ever absent (a unit test compares the two to 1e-10). Under the step-size
+//! control the step and its filtered error estimate solve with the same
+//! iteration matrix, which is factored once for both; the contact part of
+//! `C` and `K` is assembled on each wheel Jacobian's non-zero columns (at
+//! most ten) in vector loops. Both changes (eighth pass of issue 10) leave
+//! every result bit-identical (`examples/rtf.rs` with `RTF_EXACT=1`, every
+//! case, fixed and controlled steps) and cut the instructions of a 20 s MER
+//! Pacejka run by 6 % (160.9 → 150.7 million, `valgrind --tool=cachegrind`,
+//! start-up and static solve included), of a Tohoku Bekker–Wong run by 4 %.
 //!
 //! **Initialization** ([`Rover::initial_state`]) is a static solve, not a
 //! simulation (module [`equilibrium`]): damped Newton on the generalized-force

@@ -1,7 +1,7 @@
 //! The configured rover, its state, inputs, outputs and the integrator.
 
 use contact::{
-    ContactInput, ContactModel, ContactOutput, Support, slip_ratio_drive_negative,
+    ContactInput, ContactModel, ContactOutput, ContactPartials, Support, slip_ratio_drive_negative,
     slip_ratio_drive_positive,
 };
 use nalgebra::{Matrix3, Quaternion, SMatrix, SVector, UnitQuaternion};
@@ -670,6 +670,8 @@ struct PendingJac {
     depth: f64,
     /// The law's answer at `s_in`, `depth`.
     out: ContactOutput,
+    /// Its partials, when the evaluation made them with the answer.
+    partials: Option<ContactPartials>,
     /// Generalized force columns of the wrench components.
     g_cols: [[f64; NDOF]; 4],
     /// Contact axes `t_x`, `t_y`, `n` in the chassis frame.
@@ -708,6 +710,13 @@ impl Rover {
     /// rut reading (ruts on) a model that has memory is given it
     /// ([`Rover::evaluate_model`]), any other model ignores it.
     #[allow(clippy::too_many_arguments)]
+    /// The law's answer at the contact-law inputs `s` and `depth` (with the
+    /// rut memory `rut`) and, with `with_partials`, its partials for the
+    /// contact Jacobian from the same call
+    /// ([`ContactModel::evaluate_with_partials`]: the two calls' results bit
+    /// for bit, cheaper for a law whose partials compute the answer on the
+    /// way).
+    #[allow(clippy::too_many_arguments)]
     fn eval_contact(
         &self,
         model: usize,
@@ -716,10 +725,20 @@ impl Rover {
         depth: f64,
         checked: bool,
         settling: bool,
-    ) -> Result<ContactOutput, RoverError> {
+        with_partials: bool,
+    ) -> Result<(ContactOutput, Option<ContactPartials>), RoverError> {
         let ci = self.contact_input(s, depth);
         let law = self.model(model);
-        let mut out = Self::evaluate_model(law, &ci, rut).map_err(RoverError::Contact)?;
+        let (mut out, partials) = if with_partials {
+            let memory = rut.map(soil_memory);
+            let (out, p) = law
+                .evaluate_with_partials(&ci, memory.as_ref())
+                .map_err(RoverError::Contact)?;
+            (out, Some(p))
+        } else {
+            let out = Self::evaluate_model(law, &ci, rut).map_err(RoverError::Contact)?;
+            (out, None)
+        };
         if checked {
             out = out.check_finite(law.name()).map_err(RoverError::Contact)?;
         }
@@ -728,7 +747,7 @@ impl Rover {
             out.lateral_force = 0.0;
             out.resistance_torque = 0.0;
         }
-        Ok(out)
+        Ok((out, partials))
     }
 
     /// Whether `cache` may serve one more internal step: it exists, is
@@ -804,6 +823,8 @@ impl Rover {
                 d.d_depth[m] = 0.0;
             }
             d
+        } else if let Some(p) = pj.partials {
+            p
         } else {
             law.partials(&ci, memory.as_ref(), &pj.out)
                 .map_err(RoverError::Contact)?
@@ -1458,13 +1479,16 @@ impl Rover {
                     .ruts
                     .is_on()
                     .then(|| self.rut_reading(&st.ruts, gc, s_in[0]));
-                let out = self.eval_contact(
+                // a fresh Jacobian needs every contact's partials: from the
+                // same call as the answer
+                let (out, partials) = self.eval_contact(
                     model,
                     rut.as_ref(),
                     &s_in,
                     gc.depth,
                     true,
                     settle.is_some(),
+                    matches!(jac_req, Jac::Fresh) && settle.is_none(),
                 )?;
                 contacts[i][slot] = Some(EvalContact {
                     ground: *gc,
@@ -1504,6 +1528,7 @@ impl Rover {
                         s_in,
                         depth: gc.depth,
                         out,
+                        partials,
                         g_cols,
                         dirs: [t_x, t_y, n_c],
                     });
