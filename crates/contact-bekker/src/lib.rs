@@ -1622,6 +1622,10 @@ impl ContactModel for BekkerWong {
             Support::Load(_) => contact::evaluate_then_partials(self, input, memory),
         }
     }
+
+    fn shares_partials_work(&self) -> bool {
+        true
+    }
 }
 
 impl BekkerWong {

@@ -691,6 +691,11 @@ mod tests {
                 }
             }
         }
+        assert!(
+            BekkerWong::new(crate::BekkerWongParams::default())
+                .unwrap()
+                .shares_partials_work()
+        );
         assert_eq!(cases, 3 * 5 * 6 * 8);
         assert!(
             blended >= 3 * 5 * 6 * 3,

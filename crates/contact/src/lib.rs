@@ -348,6 +348,14 @@ pub trait ContactModel: Send + Sync + std::fmt::Debug {
     ) -> Result<(ContactOutput, ContactPartials), ContactError> {
         evaluate_then_partials(self, input, memory)
     }
+
+    /// `true` when [`ContactModel::evaluate_with_partials`] costs less than
+    /// the two calls it replaces (a law that overrides it to share work), so
+    /// that a vehicle should ask for both at once; the default `false` keeps
+    /// the two calls (the combined default only adds a copy of the result).
+    fn shares_partials_work(&self) -> bool {
+        false
+    }
 }
 
 /// The default [`ContactModel::evaluate_with_partials`]: the answer
@@ -557,6 +565,36 @@ mod tests {
         fn evaluate(&self, input: &ContactInput) -> Result<ContactOutput, ContactError> {
             Ok(ContactOutput::on_rigid_ground(input.omega, 0.0, 0.0, 1.0))
         }
+    }
+
+    /// The default `evaluate_with_partials` is `evaluate` and `partials`
+    /// (forward differences here), and says it shares no work.
+    #[test]
+    fn the_default_evaluate_with_partials_makes_the_two_calls() {
+        let input = ContactInput {
+            radius: 0.1,
+            width: 0.05,
+            omega: 3.0,
+            v_x: 0.1,
+            v_y: 0.0,
+            support: Support::Penetration {
+                depth: 0.01,
+                rate: 0.0,
+            },
+        };
+        let m = Forgetful;
+        assert!(!m.shares_partials_work());
+        let (out, p) = m.evaluate_with_partials(&input, None).unwrap();
+        let alone = m.evaluate(&input).unwrap();
+        assert_eq!(out, alone);
+        assert_eq!(p, m.partials(&input, None, &alone).unwrap());
+        // Forgetful's Fn = ω: ∂Fn/∂ω = 1 (forward difference), the rest 0
+        assert!((p.d_slip[2][2] - 1.0).abs() < 1e-6, "{:?}", p.d_slip);
+        let deep = SoilMemory::uniform(0.05);
+        assert_eq!(
+            m.evaluate_with_partials(&input, Some(&deep)).unwrap().0,
+            alone
+        );
     }
 
     #[test]

@@ -670,8 +670,6 @@ struct PendingJac {
     depth: f64,
     /// The law's answer at `s_in`, `depth`.
     out: ContactOutput,
-    /// Its partials, when the evaluation made them with the answer.
-    partials: Option<ContactPartials>,
     /// Generalized force columns of the wrench components.
     g_cols: [[f64; NDOF]; 4],
     /// Contact axes `t_x`, `t_y`, `n` in the chassis frame.
@@ -711,8 +709,8 @@ impl Rover {
     /// ([`Rover::evaluate_model`]), any other model ignores it.
     #[allow(clippy::too_many_arguments)]
     /// The law's answer at the contact-law inputs `s` and `depth` (with the
-    /// rut memory `rut`) and, with `with_partials`, its partials for the
-    /// contact Jacobian from the same call
+    /// rut memory `rut`); with `partials`, its partials for the contact
+    /// Jacobian are written there from the same call
     /// ([`ContactModel::evaluate_with_partials`]: the two calls' results bit
     /// for bit, cheaper for a law whose partials compute the answer on the
     /// way).
@@ -725,19 +723,19 @@ impl Rover {
         depth: f64,
         checked: bool,
         settling: bool,
-        with_partials: bool,
-    ) -> Result<(ContactOutput, Option<ContactPartials>), RoverError> {
+        partials: Option<&mut Option<ContactPartials>>,
+    ) -> Result<ContactOutput, RoverError> {
         let ci = self.contact_input(s, depth);
         let law = self.model(model);
-        let (mut out, partials) = if with_partials {
+        let mut out = if let Some(slot) = partials {
             let memory = rut.map(soil_memory);
             let (out, p) = law
                 .evaluate_with_partials(&ci, memory.as_ref())
                 .map_err(RoverError::Contact)?;
-            (out, Some(p))
+            *slot = Some(p);
+            out
         } else {
-            let out = Self::evaluate_model(law, &ci, rut).map_err(RoverError::Contact)?;
-            (out, None)
+            Self::evaluate_model(law, &ci, rut).map_err(RoverError::Contact)?
         };
         if checked {
             out = out.check_finite(law.name()).map_err(RoverError::Contact)?;
@@ -747,7 +745,7 @@ impl Rover {
             out.lateral_force = 0.0;
             out.resistance_torque = 0.0;
         }
-        Ok((out, partials))
+        Ok(out)
     }
 
     /// Whether `cache` may serve one more internal step: it exists, is
@@ -788,6 +786,7 @@ impl Rover {
     fn contact_jacobian(
         &self,
         pj: &PendingJac,
+        made: Option<&ContactPartials>,
         jac: &kin::BodyJac,
         settling: bool,
         damping: &mut MatN,
@@ -823,8 +822,8 @@ impl Rover {
                 d.d_depth[m] = 0.0;
             }
             d
-        } else if let Some(p) = pj.partials {
-            p
+        } else if let Some(p) = made {
+            *p
         } else {
             law.partials(&ci, memory.as_ref(), &pj.out)
                 .map_err(RoverError::Contact)?
@@ -1430,6 +1429,9 @@ impl Rover {
         let contacts = &mut ev.contacts;
         *contacts = [[None; 2]; 6];
         let mut pending: [Option<PendingJac>; 12] = [None; 12];
+        // the contacts' partials when the answer came with them (written in
+        // place: kept out of `PendingJac`, which is moved)
+        let mut partials_of: [Option<ContactPartials>; 12] = [None; 12];
         let mut pattern = 0u32;
         let mut normal_force = [0.0; 12];
         let mut speed = [0.0; 12];
@@ -1480,15 +1482,19 @@ impl Rover {
                     .is_on()
                     .then(|| self.rut_reading(&st.ruts, gc, s_in[0]));
                 // a fresh Jacobian needs every contact's partials: from the
-                // same call as the answer
-                let (out, partials) = self.eval_contact(
+                // same call as the answer where the law computes them on the way
+                let c = 2 * i + slot;
+                let out = self.eval_contact(
                     model,
                     rut.as_ref(),
                     &s_in,
                     gc.depth,
                     true,
                     settle.is_some(),
-                    matches!(jac_req, Jac::Fresh) && settle.is_none(),
+                    (matches!(jac_req, Jac::Fresh)
+                        && settle.is_none()
+                        && self.model(model).shares_partials_work())
+                    .then_some(&mut partials_of[c]),
                 )?;
                 contacts[i][slot] = Some(EvalContact {
                     ground: *gc,
@@ -1498,7 +1504,6 @@ impl Rover {
                 if out.normal_force <= 0.0 && matches!(jac_req, Jac::No) {
                     continue;
                 }
-                let c = 2 * i + slot;
                 if out.normal_force > 0.0 {
                     pattern |= 1 << c;
                 }
@@ -1528,7 +1533,6 @@ impl Rover {
                         s_in,
                         depth: gc.depth,
                         out,
-                        partials,
                         g_cols,
                         dirs: [t_x, t_y, n_c],
                     });
@@ -1543,9 +1547,11 @@ impl Rover {
         if refreshed {
             ev.contact_damping.as_mut_slice().fill(0.0);
             ev.stiffness.as_mut_slice().fill(0.0);
-            for pj in pending.iter().flatten() {
+            for (pj, partials) in pending.iter().zip(&partials_of) {
+                let Some(pj) = pj else { continue };
                 self.contact_jacobian(
                     pj,
+                    partials.as_ref(),
                     &bodies[pj.body].jac,
                     settle.is_some(),
                     &mut ev.contact_damping,
