@@ -567,21 +567,26 @@ mod tests {
         }
     }
 
-    /// The default `evaluate_with_partials` is `evaluate` and `partials`
-    /// (forward differences here), and says it shares no work.
-    #[test]
-    fn the_default_evaluate_with_partials_makes_the_two_calls() {
-        let input = ContactInput {
+    /// A wheel of radius 0.1 m turning at 3 rad/s and moving at 0.1 m/s.
+    fn turning_wheel(support: Support) -> ContactInput {
+        ContactInput {
             radius: 0.1,
             width: 0.05,
             omega: 3.0,
             v_x: 0.1,
             v_y: 0.0,
-            support: Support::Penetration {
-                depth: 0.01,
-                rate: 0.0,
-            },
-        };
+            support,
+        }
+    }
+
+    /// The default `evaluate_with_partials` is `evaluate` and `partials`
+    /// (forward differences here), and says it shares no work.
+    #[test]
+    fn the_default_evaluate_with_partials_makes_the_two_calls() {
+        let input = turning_wheel(Support::Penetration {
+            depth: 0.01,
+            rate: 0.0,
+        });
         let m = Forgetful;
         assert!(!m.shares_partials_work());
         let (out, p) = m.evaluate_with_partials(&input, None).unwrap();
@@ -599,14 +604,7 @@ mod tests {
 
     #[test]
     fn the_default_memory_methods_ignore_the_memory() {
-        let input = ContactInput {
-            radius: 0.1,
-            width: 0.05,
-            omega: 3.0,
-            v_x: 0.1,
-            v_y: 0.0,
-            support: Support::Load(10.0),
-        };
+        let input = turning_wheel(Support::Load(10.0));
         let m = Forgetful;
         assert!(!m.has_memory());
         let deep = SoilMemory::uniform(0.05);
