@@ -197,7 +197,7 @@ def main() -> None:
         ratios, cores = ratio_and_cores(runs)
         ceiling = [2 / c for c in cores]
         print(f"   {label}: throughput ratio {fmt(ratios, '.2f')} (stepping); one process keeps "
-              f"{fmt(cores, '.2f')} cores busy, so 2 cores allow at most {fmt(ceiling, '.2f')}")
+              f"{fmt(cores, '.2f')} cores busy, so at the same CPU time per run 2 cores give at most {fmt(ceiling, '.2f')}")
     r_busy = [2 * a / b for a, b in zip(busy[1], busy[2])]
     print(f"   peer, a CPU-bound Python loop: 2 : 1 processes {fmt(r_busy, '.2f')} "
           f"(1 process {fmt(busy[1], '.2f')} s, 2 processes {fmt(busy[2], '.2f')} s)")
