@@ -41,6 +41,14 @@
 //!   the five full evaluations, ten in the blend band, of
 //!   [`contact::forward_difference_partials`]), steps as there.
 //!
+//! The same pass gives the answer itself
+//! ([`ContactModel::evaluate_with_partials`], overridden here): its values
+//! are the evaluation's resultants bit for bit (on virgin ground the graded
+//! rule's lanes are computed by the same operations in the same order; on
+//! remembered ground and a split arc the differences start from the
+//! evaluation's kernel), so a vehicle that needs both at every step pays one
+//! pass per direction instead of two.
+//!
 //! Kinks (one-sided, as forward differences of the state take them): the
 //! `max(s, 0)` of `θm` and the `|s|` of the slip-sinkage exponent take the
 //! driving side at `s = 0`; the clamps of the slip (`|s| = 1`), of the

@@ -145,11 +145,16 @@
 //! control the step and its filtered error estimate solve with the same
 //! iteration matrix, which is factored once for both; the contact part of
 //! `C` and `K` is assembled on each wheel Jacobian's non-zero columns (at
-//! most ten) in vector loops. Both changes (eighth pass of issue 10) leave
-//! every result bit-identical (`examples/rtf.rs` with `RTF_EXACT=1`, every
-//! case, fixed and controlled steps) and cut the instructions of a 20 s MER
-//! Pacejka run by 6 % (160.9 → 150.7 million, `valgrind --tool=cachegrind`,
-//! start-up and static solve included), of a Tohoku Bekker–Wong run by 4 %.
+//! most ten) in vector loops; and a contact law whose partials compute its
+//! answer on the way ([`contact::ContactModel::shares_partials_work`]:
+//! Bekker–Wong) is asked for both in one call
+//! ([`contact::ContactModel::evaluate_with_partials`]) when the Jacobian is
+//! formed afresh. These changes (eighth pass of issue 10) leave every result
+//! bit-identical (`examples/rtf.rs` with `RTF_EXACT=1`, every case, fixed
+//! and controlled steps) and cut the instructions of a 20 s run
+//! (`valgrind --tool=cachegrind`, start-up and static solve included) by
+//! 6 % for MER on Pacejka (160.9 → 151.3 million), 11 % for MER on
+//! Bekker–Wong over the sinusoid and 18 % for the Tohoku on Bekker–Wong.
 //!
 //! **Initialization** ([`Rover::initial_state`]) is a static solve, not a
 //! simulation (module [`equilibrium`]): damped Newton on the generalized-force
