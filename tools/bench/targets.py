@@ -84,8 +84,10 @@ def runner_rows(text: str) -> list[Row]:
         rows.append((f"runner: {rover} {model} ≥ {target}× (stepping RTF)", measured, "—", met))
     bw = [r for r in rows if "bekker_wong" in r[0]]
     if bw:
-        rows.append(("runner: any rover on Bekker–Wong ≥ 300×", "; ".join(r[0].split()[1] + ": " + r[1] for r in bw),
-                     "—", "yes" if any(r[3] == "yes" for r in bw) else "no"))
+        met = [r[0].split()[1] for r in bw if r[3] == "yes"]
+        verdict = "yes, every rover" if len(met) == len(bw) else (f"{', '.join(met)} only" if met else "no")
+        rows.append(("runner: any rover on Bekker–Wong ≥ 300× (met per rover: both terrains)",
+                     "; ".join(r[0].split()[1] + ": " + r[1] for r in bw), "—", verdict))
     return rows
 
 
