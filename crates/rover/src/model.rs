@@ -706,14 +706,11 @@ impl Rover {
     ///
     /// `model` is the index of the contact model ([`Rover::model`]); with a
     /// rut reading (ruts on) a model that has memory is given it
-    /// ([`Rover::evaluate_model`]), any other model ignores it.
-    #[allow(clippy::too_many_arguments)]
-    /// The law's answer at the contact-law inputs `s` and `depth` (with the
-    /// rut memory `rut`); with `partials`, its partials for the contact
-    /// Jacobian are written there from the same call
-    /// ([`ContactModel::evaluate_with_partials`]: the two calls' results bit
-    /// for bit, cheaper for a law whose partials compute the answer on the
-    /// way).
+    /// ([`Rover::evaluate_model`]), any other model ignores it. With
+    /// `partials`, the law's partials for the contact Jacobian are written
+    /// there from the same call ([`ContactModel::evaluate_with_partials`]:
+    /// the two calls' results bit for bit, cheaper for a law whose partials
+    /// compute the answer on the way).
     #[allow(clippy::too_many_arguments)]
     fn eval_contact(
         &self,
@@ -809,24 +806,33 @@ impl Rover {
             };
             b_rows[3][c] = 0.0 - n_c.dot(&jac.lin[c]);
         }
-        let ci = self.contact_input(&pj.s_in, pj.depth);
-        let law = self.model(pj.model);
-        let memory = pj.rut.as_ref().map(soil_memory);
-        let partials = if settling {
-            let mut d =
-                contact::forward_difference_partials(law, &ci, memory.as_ref(), &pj.out, false)
+        let partials = match made {
+            // (the evaluation makes none while settling)
+            Some(p) => *p,
+            None => {
+                let ci = self.contact_input(&pj.s_in, pj.depth);
+                let law = self.model(pj.model);
+                let memory = pj.rut.as_ref().map(soil_memory);
+                if settling {
+                    let mut d = contact::forward_difference_partials(
+                        law,
+                        &ci,
+                        memory.as_ref(),
+                        &pj.out,
+                        false,
+                    )
                     .map_err(RoverError::Contact)?;
-            // the tangential forces and the torque are off while settling
-            for m in [0, 1, 3] {
-                d.d_slip[m] = [0.0; 4];
-                d.d_depth[m] = 0.0;
+                    // the tangential forces and the torque are off while settling
+                    for m in [0, 1, 3] {
+                        d.d_slip[m] = [0.0; 4];
+                        d.d_depth[m] = 0.0;
+                    }
+                    d
+                } else {
+                    law.partials(&ci, memory.as_ref(), &pj.out)
+                        .map_err(RoverError::Contact)?
+                }
             }
-            d
-        } else if let Some(p) = made {
-            *p
-        } else {
-            law.partials(&ci, memory.as_ref(), &pj.out)
-                .map_err(RoverError::Contact)?
         };
         let (dw_ds, dw_dd) = (&partials.d_slip, &partials.d_depth);
         // G (∂w/∂s) B and G (∂w/∂d) b_d on those columns, added in place
