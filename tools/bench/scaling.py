@@ -21,7 +21,7 @@ output written to CSV through `fmu-run`:
    (user + system, from getrusage of the children) over the batch wall time
    says how many cores one fmu-run keeps busy: its CSV writer thread formats
    beside the stepping thread, so one process already uses more than one
-   core and the 2-core ceiling for two is 2 / that. Peer, same repeats: a CPU-bound
+   core and, at the same CPU time per run, the 2-core ceiling for two is 2 / that. Peer, same repeats: a CPU-bound
    pure-Python loop (no memory traffic, no output, ~1 s) run as 1 and 2
    processes, the ratio this machine gives a workload that shares nothing (about 1.8-1.95 on the 2-core VM of 17 Dec
    2026: the second vCPU is not a full core's worth either);

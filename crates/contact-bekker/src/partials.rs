@@ -375,7 +375,9 @@ impl BekkerWong {
             },
             damping * rate,
         );
-        let normal = t.value[0] + damping * rate;
+        // (the answer's normal force: the resultant plus the damping, or 0
+        // when that is not positive)
+        let normal = answer.normal_force;
         if normal <= 0.0 {
             return Ok((answer, WrenchPartials::default()));
         }
