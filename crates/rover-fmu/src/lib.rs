@@ -1543,6 +1543,10 @@ mod copy_state_tests {
         let mut values = Values::from_start(desc);
         values.set_integer(vr("motor.mode"), 2);
         values.set_real(vr("cmd.speed.all"), 2.0);
+        // fixed steps: the state keeps the contact Jacobian (the step-size
+        // control, MER's default, keeps none)
+        values.set_real(vr("numerics.rtol"), 0.0);
+        values.set_real(vr("numerics.max_step"), 0.002);
         let model = M::build(&values, &Environment::default()).unwrap();
         let fresh = model.initial_state(&values, 0.0).unwrap();
         let mut stepped = fresh.clone();

@@ -17,7 +17,10 @@
 //! On a terrain that reports itself a horizontal plane
 //! (`Terrain::flat_height`) the closest point is straight below the centre
 //! and is taken directly (the sampled search converges to it; a test checks
-//! the two agree). Otherwise the distance is sampled at 17 points over `[−r, r]`. Every sampled local
+//! the two agree). Otherwise the distance is sampled at 17 points over `[−r, r]`
+//! (where the terrain's bounds prove one closest point, as on a gentle
+//! sinusoid, a descent from the centre sample takes only the samples down to
+//! the smallest, with the same result bit for bit: [`single_minimum`]). Every sampled local
 //! minimum on a smooth stretch is refined by two parabolic-interpolation
 //! steps (golden-section search at the ends of the section). Every sample
 //! interval across which the ground is steeper than 45° is a *face* (wall,
@@ -155,7 +158,11 @@ pub(crate) fn find_contacts(
             return across_the_wheel(terrain, c, &h, radius, width);
         }
         None => {
-            section_scan(terrain, c, &h, radius, None, &mut |q| {
+            // one closest point proved (a gentle sinusoid, [`single_minimum`]):
+            // descend to it from below the centre, the full scan's contacts
+            // bit for bit with a third of its height evaluations
+            let mut walk = single_minimum(terrain, c, &h, radius, width).then_some(SAMPLES / 2);
+            section_scan(terrain, c, &h, radius, walk.as_mut(), &mut |q| {
                 kept.offer(terrain, c, &h, radius, q);
             });
         }
@@ -400,8 +407,8 @@ const SLOPE_MARGIN: f64 = 0.5;
 /// twice). The full scan's candidates are then
 /// its one sampled local minimum and nothing else, which a descent finds
 /// (`section_scan`); the contacts are the same, bit for bit (unit test).
-/// `false` (the full scan) when the terrain gives no bounds (profiles, rock
-/// fields, off the map) or they do not prove it (rough ground, a wheel far
+/// `false` (the full scan) when the terrain gives no bounds (profiles other
+/// than a plane or a sinusoid, rock fields, off the map) or they do not prove it (rough ground, a wheel far
 /// above the ground where `|g − c_z|` is large).
 fn single_minimum(terrain: &dyn Terrain, c: &V3, h: &V3, radius: f64, width: f64) -> bool {
     // the footprint: the centre ± r along the heading and ± b/2 across,
@@ -922,6 +929,72 @@ mod tests {
         fn gradient(&self, x: f64, y: f64) -> (f64, f64) {
             self.0.gradient(x, y)
         }
+    }
+
+    /// A profile without bounds: [`find_contacts`]' full scan of the centre
+    /// section (as a profile, it does not vary across the wheel).
+    #[derive(Debug)]
+    struct ProfileNoBounds<'a>(&'a dyn Terrain);
+
+    impl Terrain for ProfileNoBounds<'_> {
+        fn height(&self, x: f64, y: f64) -> f64 {
+            self.0.height(x, y)
+        }
+        fn gradient(&self, x: f64, y: f64) -> (f64, f64) {
+            self.0.gradient(x, y)
+        }
+        fn varies_across_wheel(&self) -> bool {
+            false
+        }
+    }
+
+    /// On sinusoids (the benchmarks' and seeds' bumpy grounds and steeper
+    /// ones) the descent of the centre section, where the sinusoid's bounds
+    /// prove one closest point, gives the full scan's contacts bit for bit
+    /// at many positions, headings and sinkages (the descent counted), and
+    /// the bounds refuse it where the ground curves too much for the wheel
+    /// (the Tohoku's 2 cm / 0.3 m sinusoid: `reach·A k²` above the margin).
+    #[test]
+    fn on_sinusoids_the_descent_gives_the_full_scans_contacts_bit_for_bit() {
+        let w = 0.16;
+        let (mut compared, mut walked, mut refused) = (0, 0, 0);
+        for (amp, wl) in [
+            (0.02, 1.0),
+            (0.05, 1.0),
+            (0.02, 0.3),
+            (0.03, 0.7),
+            (0.01, 2.5),
+        ] {
+            let ground = terrain::Profile::sinusoid(amp, wl).unwrap();
+            let full = ProfileNoBounds(&ground);
+            for r in [0.09, 0.125, 0.25] {
+                for k in 0..200 {
+                    let x = -1.0 + 4.0 * ((k * 37) % 200) as f64 / 200.0;
+                    let y = -0.5 + ((k * 91) % 200) as f64 / 200.0;
+                    let yaw = -3.0 + 6.0 * ((k * 13) % 200) as f64 / 200.0;
+                    let sink = [0.002, 0.02, 0.05, -0.01, 0.0][k % 5];
+                    let c = V3::new(x, y, ground.height(x, y) + r - sink);
+                    let h = V3::new(yaw.cos(), yaw.sin(), 0.0);
+                    if single_minimum(&ground, &c, &h, r, w) {
+                        walked += 1;
+                    } else {
+                        refused += 1;
+                    }
+                    let a = find_contacts(&ground, &c, &h, r, w);
+                    let b = find_contacts(&full, &c, &h, r, w);
+                    assert_eq!(a, b, "A {amp} λ {wl} r {r} at {c:?} heading {yaw}");
+                    compared += 1;
+                }
+            }
+        }
+        assert_eq!(compared, 5 * 3 * 200);
+        assert!(
+            walked > 2000 && refused > 200,
+            "descent {walked}, scan {refused}"
+        );
+        let tohoku = terrain::Profile::sinusoid(0.02, 0.3).unwrap();
+        let c = V3::new(0.1, 0.0, tohoku.height(0.1, 0.0) + 0.09 - 0.01);
+        assert!(!single_minimum(&tohoku, &c, &V3::x(), 0.09, w));
     }
 
     /// The descent to the single closest point ([`single_minimum`]) gives

@@ -83,9 +83,12 @@ pub struct RoverState {
 /// (mapped onto `u`), kept between internal steps (simplified Newton).
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct JacobianCache {
-    /// Contact damping `∂f/∂u`, column-major `NDOF × NDOF`; empty: none yet.
+    /// Contact damping `∂f/∂u`, column-major `NDOF × NDOF`; empty: none yet,
+    /// or the step-size control (`numerics.rtol > 0`), which forms a fresh
+    /// one at every step and keeps none.
     pub damping: Vec<f64>,
-    /// Contact stiffness `∂f/∂q`, column-major `NDOF × NDOF`.
+    /// Contact stiffness `∂f/∂q`, column-major `NDOF × NDOF` (empty with
+    /// `damping`).
     pub stiffness: Vec<f64>,
     /// Internal steps taken with it so far.
     pub age: u32,
@@ -257,7 +260,7 @@ pub struct Rover {
 }
 
 /// [`Rover::step`]'s scratch evaluation (see the field).
-struct Scratch(Mutex<Evaluation>);
+struct Scratch(Mutex<Box<Evaluation>>);
 
 impl std::fmt::Debug for Scratch {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -392,54 +395,6 @@ impl Evaluation {
     }
 }
 
-impl Evaluation {
-    /// Makes `self` what [`Rover::evaluate_into`] would have made of it from
-    /// the same arguments as `src`: every field a step or the outputs read,
-    /// the contact Jacobians only when `src` formed them (otherwise the step
-    /// reads the state's cached Jacobian and `self`'s are never looked at),
-    /// not the kinematics scratch (`bodies`, `wheels`: read only inside
-    /// [`Rover::evaluate_into`]). Every field is named (no `..`), so a field
-    /// added to [`Evaluation`] does not compile until it is decided here.
-    fn copy_from(&mut self, src: &Evaluation) {
-        let Evaluation {
-            body_mass_centre,
-            mass,
-            force,
-            damping,
-            contact_damping,
-            refreshed,
-            pattern,
-            normal_force,
-            speed,
-            stiffness,
-            contacts,
-            motor,
-            motor_saturated,
-            rotation,
-            wheel_centre,
-            bodies: _,
-            wheels: _,
-        } = src;
-        self.body_mass_centre = *body_mass_centre;
-        self.mass = *mass;
-        self.force = *force;
-        self.damping = *damping;
-        if *refreshed {
-            self.contact_damping = *contact_damping;
-            self.stiffness = *stiffness;
-        }
-        self.refreshed = *refreshed;
-        self.pattern = *pattern;
-        self.normal_force = *normal_force;
-        self.speed = *speed;
-        self.contacts = *contacts;
-        self.motor = *motor;
-        self.motor_saturated = *motor_saturated;
-        self.rotation = *rotation;
-        self.wheel_centre = *wheel_centre;
-    }
-}
-
 /// The evaluation [`Rover::outputs`] made, with the state and input it was
 /// made at: the outputs after a communication step need the evaluation at
 /// its end state, which is exactly the evaluation the next communication
@@ -464,7 +419,8 @@ struct EvalCache {
     /// The state and input `ev` was made at (kept, and copied into, once
     /// there is one: no allocation per step).
     key: Option<(RoverState, RoverInput)>,
-    ev: Evaluation,
+    /// (boxed: a hit hands it to the step by swapping pointers)
+    ev: Box<Evaluation>,
 }
 
 impl std::fmt::Debug for EvalCache {
@@ -482,7 +438,7 @@ impl EvalCache {
             valid: false,
             fresh: false,
             key: None,
-            ev: Evaluation::empty(),
+            ev: Box::new(Evaluation::empty()),
         }
     }
 
@@ -868,9 +824,9 @@ impl Rover {
 /// The rover's scratch evaluation if its lock was free, else a fresh one
 /// made in `own`.
 fn scratch_of<'a>(
-    guard: &'a mut Option<std::sync::MutexGuard<'_, Evaluation>>,
+    guard: &'a mut Option<std::sync::MutexGuard<'_, Box<Evaluation>>>,
     own: &'a mut Option<Box<Evaluation>>,
-) -> &'a mut Evaluation {
+) -> &'a mut Box<Evaluation> {
     match guard {
         Some(g) => g,
         None => own.insert(Box::new(Evaluation::empty())),
@@ -1019,7 +975,7 @@ impl Rover {
             wheel_model: [None; 6],
             rut_cell: 0.0,
             eval_cache: Mutex::new(EvalCache::empty()),
-            scratch: Scratch(Mutex::new(Evaluation::empty())),
+            scratch: Scratch(Mutex::new(Box::new(Evaluation::empty()))),
         })
     }
 
@@ -1256,24 +1212,28 @@ impl Rover {
 
     /// [`Rover::evaluate_into`] for an internal step, taking the
     /// evaluation [`Rover::outputs`] made at this very state and input when
-    /// there is one ([`EvalCache`]): the same numbers, evaluated once.
+    /// there is one ([`EvalCache`]): the same numbers, evaluated once. The
+    /// cached evaluation is handed over (the two boxes swapped, the cache
+    /// emptied), not copied: the step leaves this state, and the outputs at
+    /// the next one evaluate into the cache afresh.
     fn evaluate_step(
         &self,
         st: &RoverState,
         input: &RoverInput,
         jac_req: Jac<'_>,
         settle: Option<&Settle>,
-        ev: &mut Evaluation,
+        ev: &mut Box<Evaluation>,
     ) -> Result<(), RoverError> {
         // (the outputs evaluate with `step_jac_request`, the request of
         // every internal step that is not settling: a hit needs the same)
         if settle.is_none()
             && !matches!(jac_req, Jac::No)
-            && let Ok(cache) = self.eval_cache.try_lock()
+            && let Ok(mut cache) = self.eval_cache.try_lock()
             && cache.holds(st, input)
             && cache.fresh == matches!(jac_req, Jac::Fresh)
         {
-            ev.copy_from(&cache.ev);
+            std::mem::swap(ev, &mut cache.ev);
+            cache.valid = false;
             return Ok(());
         }
         self.evaluate_into(st, input, jac_req, settle, ev)
@@ -1610,7 +1570,7 @@ impl Rover {
         h: f64,
         t_new: f64,
         settle: Option<&Settle>,
-        ev: &mut Evaluation,
+        ev: &mut Box<Evaluation>,
     ) -> Result<(), RoverError> {
         let req = if settle.is_some() {
             Jac::Fresh
@@ -1767,11 +1727,16 @@ impl Rover {
         } else {
             if ev.refreshed {
                 cache.damping.clear();
-                cache
-                    .damping
-                    .extend_from_slice(ev.contact_damping.as_slice());
                 cache.stiffness.clear();
-                cache.stiffness.extend_from_slice(ev.stiffness.as_slice());
+                // (the step-size control forms a fresh Jacobian at every
+                // step and never reads a kept one: it keeps none, which
+                // spares copying and comparing 2·15² numbers per step)
+                if self.params.numerics.rtol <= 0.0 {
+                    cache
+                        .damping
+                        .extend_from_slice(ev.contact_damping.as_slice());
+                    cache.stiffness.extend_from_slice(ev.stiffness.as_slice());
+                }
                 cache.normal_force.clear();
                 cache.normal_force.extend_from_slice(&ev.normal_force);
                 cache.speed.clear();
@@ -2268,7 +2233,7 @@ impl Rover {
         };
         let max_steps = (30.0 / h) as usize;
         let min_steps = (0.5 / h) as usize;
-        let mut ev = Evaluation::empty();
+        let mut ev = Box::new(Evaluation::empty());
         for k in 0..max_steps {
             self.internal_step(&mut st, &input, h, 0.0, Some(&settle), &mut ev)?;
             let vmax = st.velocity.iter().fold(0.0f64, |m, v| m.max(v.abs()));

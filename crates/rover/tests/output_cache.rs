@@ -31,9 +31,21 @@ impl ContactModel for Counted {
 }
 
 /// MER on a 5 cm / 1 m sinusoid (contacts move, so the contact Jacobian is
-/// formed again now and then), with a counter of contact-law calls.
+/// formed again now and then), with a counter of contact-law calls: the
+/// parameter file's step-size control.
 fn counted_mer() -> (Rover, Arc<AtomicUsize>) {
-    let p = common::params("mer");
+    counted_mer_with(false)
+}
+
+/// [`counted_mer`], with `fixed`: fixed 2 ms steps (`numerics.rtol = 0`),
+/// where the state keeps the contact Jacobian and reuses it.
+fn counted_mer_with(fixed: bool) -> (Rover, Arc<AtomicUsize>) {
+    let mut p = common::params("mer");
+    assert!(p.numerics.rtol > 0.0, "mer.toml's default is the control");
+    if fixed {
+        p.numerics.rtol = 0.0;
+        p.numerics.max_step = 0.002;
+    }
     let calls = Arc::new(AtomicUsize::new(0));
     let law = Counted {
         law: common::TestCoulomb::from_params(&p),
@@ -59,6 +71,13 @@ const STEPS: usize = 150;
 
 #[test]
 fn outputs_after_every_step_change_no_state_and_cost_no_contact_evaluation() {
+    for fixed in [false, true] {
+        outputs_change_no_state_and_cost_no_contact_evaluation(fixed);
+    }
+}
+
+fn outputs_change_no_state_and_cost_no_contact_evaluation(fixed: bool) {
+    let counted_mer = || counted_mer_with(fixed);
     let input = drive();
     // without outputs
     let (bare, bare_calls) = counted_mer();
@@ -126,6 +145,13 @@ fn outputs_after_every_step_change_no_state_and_cost_no_contact_evaluation() {
 
 #[test]
 fn a_changed_restored_or_other_input_state_never_uses_the_kept_evaluation() {
+    for fixed in [false, true] {
+        changed_restored_or_other_input_never_uses_the_kept_evaluation(fixed);
+    }
+}
+
+fn changed_restored_or_other_input_never_uses_the_kept_evaluation(fixed: bool) {
+    let counted_mer = || counted_mer_with(fixed);
     let input = drive();
     let (r, _) = counted_mer();
     let mut st = r.initial_state(0.0, 0.0, 0.0).unwrap();
@@ -180,18 +206,39 @@ fn a_changed_restored_or_other_input_state_never_uses_the_kept_evaluation() {
     r.step(&mut x, &minus_zero, 0.01).unwrap();
     fresh().step(&mut y, &minus_zero, 0.01).unwrap();
     assert!(x.same_bits(&y));
+
+    // (e) two steps from one state after its outputs (a host that steps,
+    // restores the state with fmi2SetFMUstate and steps again): the first
+    // takes the kept evaluation, the second evaluates again, and both
+    // equal a fresh rover's step
+    r.outputs(&st, &input).unwrap();
+    let (mut x, mut y, mut z) = (st.clone(), st.clone(), st.clone());
+    r.step(&mut x, &input, 0.01).unwrap();
+    r.step(&mut y, &input, 0.01).unwrap();
+    fresh().step(&mut z, &input, 0.01).unwrap();
+    assert!(x.same_bits(&z) && y.same_bits(&z));
 }
 
 #[test]
 fn copy_from_equals_a_clone_and_same_bits_sees_every_field() {
     let input = drive();
-    let (r, _) = counted_mer();
+    // the step-size control keeps no contact Jacobian in the state (it forms
+    // a fresh one at every step); fixed steps keep theirs, which the copy
+    // and the comparison below must carry
+    let (controlled, _) = counted_mer();
+    let mut st = controlled.initial_state(0.0, 0.0, 0.0).unwrap();
+    for _ in 0..5 {
+        controlled.step(&mut st, &input, 0.01).unwrap();
+    }
+    assert!(st.jacobian.damping.is_empty() && st.jacobian.stiffness.is_empty());
+    assert!(st.jacobian.control.accepted >= 5);
+    let (r, _) = counted_mer_with(true);
     let fresh = r.initial_state(0.0, 0.0, 0.0).unwrap();
     let mut st = fresh.clone();
     for _ in 0..5 {
         r.step(&mut st, &input, 0.01).unwrap();
     }
-    assert!(!st.jacobian.damping.is_empty());
+    assert_eq!(st.jacobian.damping.len(), 15 * 15);
     let mut dst = fresh.clone();
     dst.copy_from(&st);
     assert_eq!(dst, st);

@@ -443,10 +443,34 @@ impl Terrain for Profile {
     }
 
     /// A horizontal plane (as [`Terrain::flat_height`]) is its own bounds:
-    /// one height, no slope, no curvature; other profiles give none.
+    /// one height, no slope, no curvature. A sinusoid `g = A sin(kx)`,
+    /// `k = 2π/λ`, has `|g| ≤ |A|`, `|g'| ≤ |A| k` and `|g''| ≤ |A| k²`
+    /// everywhere (along a horizontal line of unit speed at angle `φ` to `x`
+    /// the second derivative is `g''·cos²φ`, no larger), widened by one part
+    /// in 10⁹ for the rounding of `k`, `A k` and `A k²`; the rectangle does
+    /// not narrow them (the contact search needs them only to be true).
+    /// Other profiles (steps, walls, kinks between pieces) give none.
     fn bounds_in(&self, x0: f64, y0: f64, x1: f64, y1: f64) -> Option<GroundBounds> {
+        if !(x0 <= x1 && y0 <= y1) {
+            return None;
+        }
+        if let Profile::Sinusoid {
+            amplitude,
+            wavelength,
+        } = self
+        {
+            let a = amplitude.abs();
+            let k = 2.0 * PI / wavelength;
+            let widen = 1.0 + 1e-9;
+            return Some(GroundBounds {
+                z_min: -a * widen,
+                z_max: a * widen,
+                slope_max: a * k * widen,
+                curvature_max: a * k * k * widen,
+            });
+        }
         let z = self.flat_height()?;
-        (x0 <= x1 && y0 <= y1).then_some(GroundBounds {
+        Some(GroundBounds {
             z_min: z,
             z_max: z,
             slope_max: 0.0,

@@ -98,3 +98,70 @@ fn the_bounds_hold_for_the_interpolant_on_every_rectangle_sampled() {
     assert!(m.bounds_in(0.0, 0.2, 0.0, 0.95).is_none());
     assert!(m.bounds_in(0.0, 0.2, f64::NAN, 0.3).is_none());
 }
+
+/// A sinusoid's bounds (`|A|`, `|A| k`, `|A| k²`) hold for its own heights,
+/// gradients and second differences of its heights along lines at several
+/// angles, sampled over two wavelengths (the closed form's extremes are
+/// reached there: the bounds are tight to 1e-6), and no bounds come from
+/// a profile with edges or an empty rectangle.
+#[test]
+fn a_sinusoids_bounds_hold_and_are_tight() {
+    use terrain::Profile;
+    for (a, wl) in [(0.02, 1.0), (0.05, 1.0), (0.02, 0.3), (0.001, 5.0)] {
+        let p = Profile::sinusoid(a, wl).unwrap();
+        let b = p
+            .bounds_in(-0.4, -0.2, 0.4, 0.3)
+            .expect("a sinusoid has bounds");
+        let (mut z_hi, mut g_hi, mut k_hi) = (0.0f64, 0.0f64, 0.0f64);
+        let n = 4000;
+        let dh = wl * 1e-4;
+        for i in 0..=n {
+            let x = -wl + 2.0 * wl * i as f64 / n as f64;
+            for (phi, y) in [(0.0f64, 0.0), (0.5, 0.1), (1.2, -0.2)] {
+                let z = p.height(x, y);
+                assert!(b.z_min <= z && z <= b.z_max, "{b:?} vs z {z}");
+                z_hi = z_hi.max(z.abs());
+                let (gx, gy) = p.gradient(x, y);
+                g_hi = g_hi.max(gx.hypot(gy));
+                let (dx, dy) = (phi.cos() * dh, phi.sin() * dh);
+                let dd =
+                    (p.height(x + dx, y + dy) - 2.0 * z + p.height(x - dx, y - dy)) / (dh * dh);
+                k_hi = k_hi.max(dd.abs());
+            }
+        }
+        assert!(
+            g_hi <= b.slope_max && k_hi <= b.curvature_max,
+            "{b:?} vs {g_hi}, {k_hi}"
+        );
+        let k = 2.0 * std::f64::consts::PI / wl;
+        assert!((z_hi - a).abs() <= 1e-6 * a && (g_hi - a * k).abs() <= 1e-6 * a * k);
+        assert!(
+            (k_hi - a * k * k).abs() <= 1e-4 * a * k * k,
+            "{k_hi} vs {}",
+            a * k * k
+        );
+    }
+    assert!(
+        Profile::step(0.1, 1.0)
+            .unwrap()
+            .bounds_in(0.0, 0.0, 1.0, 1.0)
+            .is_none()
+    );
+    assert!(
+        Profile::slope(0.1, 0.0)
+            .unwrap()
+            .bounds_in(0.0, 0.0, 1.0, 1.0)
+            .is_none()
+    );
+    let s = Profile::sinusoid(0.02, 1.0).unwrap();
+    assert!(s.bounds_in(1.0, 0.0, 0.0, 1.0).is_none());
+    assert!(s.bounds_in(0.0, 0.0, f64::NAN, 1.0).is_none());
+    let flat = Profile::flat(0.3)
+        .unwrap()
+        .bounds_in(0.0, 0.0, 1.0, 1.0)
+        .unwrap();
+    assert_eq!(
+        (flat.z_min, flat.z_max, flat.slope_max, flat.curvature_max),
+        (0.3, 0.3, 0.0, 0.0)
+    );
+}
