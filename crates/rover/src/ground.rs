@@ -917,8 +917,9 @@ mod tests {
         }
     }
 
-    /// A terrain that forwards another's heights and gradients but gives no
-    /// bounds: the full 17-sample scan of every section.
+    /// A terrain that forwards another's heights, gradients and whether it
+    /// varies across the wheel, but gives no bounds: the full 17-sample scan
+    /// of every section (the centre section's alone for a profile).
     #[derive(Debug)]
     struct NoBounds<'a>(&'a dyn Terrain);
 
@@ -929,22 +930,8 @@ mod tests {
         fn gradient(&self, x: f64, y: f64) -> (f64, f64) {
             self.0.gradient(x, y)
         }
-    }
-
-    /// A profile without bounds: [`find_contacts`]' full scan of the centre
-    /// section (as a profile, it does not vary across the wheel).
-    #[derive(Debug)]
-    struct ProfileNoBounds<'a>(&'a dyn Terrain);
-
-    impl Terrain for ProfileNoBounds<'_> {
-        fn height(&self, x: f64, y: f64) -> f64 {
-            self.0.height(x, y)
-        }
-        fn gradient(&self, x: f64, y: f64) -> (f64, f64) {
-            self.0.gradient(x, y)
-        }
         fn varies_across_wheel(&self) -> bool {
-            false
+            self.0.varies_across_wheel()
         }
     }
 
@@ -966,7 +953,7 @@ mod tests {
             (0.01, 2.5),
         ] {
             let ground = terrain::Profile::sinusoid(amp, wl).unwrap();
-            let full = ProfileNoBounds(&ground);
+            let full = NoBounds(&ground);
             for r in [0.09, 0.125, 0.25] {
                 for k in 0..200 {
                     let x = -1.0 + 4.0 * ((k * 37) % 200) as f64 / 200.0;
