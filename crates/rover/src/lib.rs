@@ -155,6 +155,15 @@
 //! (`valgrind --tool=cachegrind`, start-up and static solve included) by
 //! 6 % for MER on Pacejka (160.9 → 151.3 million), 11 % for MER on
 //! Bekker–Wong over the sinusoid and 18 % for the Tohoku on Bekker–Wong.
+//! Since the ninth pass, again bit for bit: under the step-size control the
+//! state keeps no contact Jacobian ([`JacobianCache`]'s matrices stay empty:
+//! every controlled step forms its own, so copying and comparing them was
+//! waste); a step that finds the outputs' evaluation at its start takes it
+//! by swapping two boxes instead of copying it; and the contact search
+//! descends to the closest point on a sinusoid whose bounds prove it single
+//! (module `ground`) instead of sampling all 17 points. A `fmi2DoStep` costs
+//! 4–6 % fewer instructions on flat ground and 13–18 % fewer on the 2 cm /
+//! 1 m sinusoid (every rover, Pacejka and Bekker–Wong; README, Benchmarks).
 //!
 //! **Initialization** ([`Rover::initial_state`]) is a static solve, not a
 //! simulation (module [`equilibrium`]): damped Newton on the generalized-force
