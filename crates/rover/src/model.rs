@@ -348,7 +348,9 @@ struct Evaluation {
     force: VecN,
     /// ∂force/∂u of the joints and motors (a diagonal, always fresh).
     damping: VecN,
-    /// ∂force/∂u of the contacts (fresh when `refreshed`, else zero).
+    /// ∂force/∂u of the contacts (formed here when `refreshed`; otherwise
+    /// whatever an earlier evaluation left, never read: the step takes the
+    /// state's kept Jacobian then).
     contact_damping: MatN,
     /// Whether the contact Jacobian was formed at this evaluation.
     refreshed: bool,
@@ -356,8 +358,8 @@ struct Evaluation {
     pattern: u32,
     normal_force: [f64; 12],
     speed: [f64; 12],
-    /// ∂force/∂q mapped onto u (contact penetration stiffness; fresh when
-    /// `refreshed`, else zero).
+    /// ∂force/∂q mapped onto u (contact penetration stiffness; formed here
+    /// when `refreshed`, like `contact_damping`).
     stiffness: MatN,
     contacts: [[Option<EvalContact>; 2]; 6],
     motor: [f64; 6],
