@@ -102,7 +102,8 @@ fn the_bounds_hold_for_the_interpolant_on_every_rectangle_sampled() {
 /// A sinusoid's bounds (`|A|`, `|A| k`, `|A| k²`) hold for its own heights,
 /// gradients and second differences of its heights along lines at several
 /// angles, sampled over two wavelengths (the closed form's extremes are
-/// reached there: the bounds are tight to 1e-6), and no bounds come from
+/// reached there: the bounds are tight, to 1e-6 in height and slope and
+/// 1e-4 in curvature), and no bounds come from
 /// a profile with edges or an empty rectangle.
 #[test]
 fn a_sinusoids_bounds_hold_and_are_tight() {
