@@ -1247,12 +1247,18 @@ impl Rover {
     /// while [`Rover::cache_still_valid`] allows it. The one place that
     /// decides it for `internal_step`, `step_controlled` and `outputs`.
     fn step_jac_request<'a>(&self, st: &'a RoverState) -> Jac<'a> {
-        if self.params.numerics.rtol > 0.0 {
-            // the error-controlled step forms a fresh one every step
-            Jac::Fresh
-        } else {
+        if self.reuses_jacobian() {
             Jac::Reuse(&st.jacobian)
+        } else {
+            Jac::Fresh
         }
+    }
+
+    /// Whether internal steps reuse a kept contact Jacobian (fixed steps,
+    /// `numerics.rtol = 0`); the error-controlled step forms a fresh one at
+    /// every step, so its states keep none ([`Rover::commit`]).
+    fn reuses_jacobian(&self) -> bool {
+        self.params.numerics.rtol <= 0.0
     }
 
     /// Fills `ev` with everything at `st`. The contact Jacobians
@@ -1730,10 +1736,10 @@ impl Rover {
             if ev.refreshed {
                 cache.damping.clear();
                 cache.stiffness.clear();
-                // (the step-size control forms a fresh Jacobian at every
-                // step and never reads a kept one: it keeps none, which
-                // spares copying and comparing 2·15² numbers per step)
-                if self.params.numerics.rtol <= 0.0 {
+                // (a kept one only where a step reuses it: under the
+                // step-size control none, which spares copying and
+                // comparing 2·15² numbers per step)
+                if self.reuses_jacobian() {
                     cache
                         .damping
                         .extend_from_slice(ev.contact_damping.as_slice());
