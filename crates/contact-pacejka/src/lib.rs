@@ -307,6 +307,38 @@ impl ContactModel for Pacejka {
         _at: &ContactOutput,
     ) -> Result<ContactPartials, ContactError> {
         input.validate()?;
+        let (_, partials) = self.answer_and_partials(input);
+        partials.check_finite(self.name())
+    }
+
+    /// The answer and its partials from one pass: the partials compute the
+    /// slip ratio, the slip angle, both magic-formula values and the
+    /// ellipse's scaling on the way, so the answer costs a few
+    /// multiplications more (no second evaluation of the four arctangents
+    /// and two sines). The answer is [`Pacejka::evaluate`]'s bit for bit:
+    /// the same operations in the same order (tested).
+    fn evaluate_with_partials(
+        &self,
+        input: &ContactInput,
+        _memory: Option<&SoilMemory>,
+    ) -> Result<(ContactOutput, ContactPartials), ContactError> {
+        input.validate()?;
+        let (out, partials) = self.answer_and_partials(input);
+        Ok((
+            out.check_finite(self.name())?,
+            partials.check_finite(self.name())?,
+        ))
+    }
+
+    fn shares_partials_work(&self) -> bool {
+        true
+    }
+}
+
+impl Pacejka {
+    /// [`Pacejka::evaluate`]'s answer and its analytic partials at a
+    /// validated `input`, unchecked for finiteness (the callers check).
+    fn answer_and_partials(&self, input: &ContactInput) -> (ContactOutput, ContactPartials) {
         let p = &self.params;
         let r = input.radius;
         // Fn = Kw·d + Dw·ḋ where positive (seed 004 eq. 3), else 0
@@ -373,7 +405,12 @@ impl ContactModel for Pacejka {
         let nx = if dxc > 0.0 { fx0 / dxc } else { 0.0 };
         let ny = if dyc > 0.0 { fy0 / dyc } else { 0.0 };
         let rho = nx.hypot(ny);
+        // the answer, as `evaluate` forms it
+        let (mut fx, mut fy) = (fx0, fy0);
         if rho > normal_force {
+            let scale = normal_force / rho;
+            fx *= scale;
+            fy *= scale;
             let (inv_x, inv_y) = (
                 if dxc > 0.0 { 1.0 / dxc } else { 0.0 },
                 if dyc > 0.0 { 1.0 / dyc } else { 0.0 },
@@ -401,11 +438,14 @@ impl ContactModel for Pacejka {
             d_fy_d = b;
         }
         // Mres = Fx·r
-        let out = ContactPartials {
+        let partials = ContactPartials {
             d_slip: [d_fx, d_fy, dn, std::array::from_fn(|k| d_fx[k] * r)],
             d_depth: [d_fx_d, d_fy_d, dn_depth, d_fx_d * r],
         };
-        out.check_finite(self.name())
+        (
+            ContactOutput::on_rigid_ground(normal_force, fx, fy, r),
+            partials,
+        )
     }
 }
 
@@ -423,6 +463,109 @@ mod tests {
             v_x,
             v_y,
             support: Support::Load(load),
+        }
+    }
+
+    /// The combined call's answer is `evaluate`'s and its partials are
+    /// `partials`', bit for bit, over inputs that reach every branch: the
+    /// slip clamp, the speed floor, the ellipse's scaling, a wheel off the
+    /// ground and a rebounding one (normal force floored at 0), load and
+    /// penetration support, every preset.
+    #[test]
+    fn the_combined_call_gives_evaluate_and_partials_bit_for_bit() {
+        // xorshift64*: a fixed, reproducible spread of inputs
+        let mut x = 0x9E37_79B9_7F4A_7C15_u64;
+        let mut uniform = |lo: f64, hi: f64| {
+            x ^= x >> 12;
+            x ^= x << 25;
+            x ^= x >> 27;
+            let u = (x.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64;
+            lo + (hi - lo) * u
+        };
+        let laws: Vec<Pacejka> = [
+            Preset::DryTarmac,
+            Preset::WetTarmac,
+            Preset::Snow,
+            Preset::Ice,
+        ]
+        .into_iter()
+        .map(Pacejka::preset)
+        .chain([Pacejka::new(PacejkaParams::default()).unwrap()])
+        .collect();
+        let (mut scaled, mut clamped, mut floored, mut off) = (0, 0, 0, 0);
+        for k in 0..20_000 {
+            let law = &laws[k % laws.len()];
+            // speeds from creeping (below the 1 mm/s floor) to 2 m/s
+            let speed = |u: &mut dyn FnMut(f64, f64) -> f64| {
+                let v = 10f64.powf(u(-4.0, 0.3));
+                if u(0.0, 1.0) < 0.5 { -v } else { v }
+            };
+            let v_x = speed(&mut uniform);
+            let v_y = speed(&mut uniform) * uniform(0.0, 1.0);
+            let omega = speed(&mut uniform) * 10.0;
+            let support = if k % 3 == 0 {
+                Support::Load(uniform(0.0, 500.0))
+            } else {
+                Support::Penetration {
+                    depth: uniform(-1e-3, 5e-3),
+                    rate: uniform(-0.5, 0.5),
+                }
+            };
+            let ci = ContactInput {
+                radius: uniform(0.05, 0.3),
+                width: 0.1,
+                omega,
+                v_x,
+                v_y,
+                support,
+            };
+            let one = law.evaluate(&ci).unwrap();
+            let two = law.partials(&ci, None, &one).unwrap();
+            let (out, partials) = law.evaluate_with_partials(&ci, None).unwrap();
+            let bits = |o: &ContactOutput| {
+                [
+                    o.normal_force,
+                    o.longitudinal_force,
+                    o.lateral_force,
+                    o.resistance_torque,
+                    o.sinkage,
+                    o.entry_angle,
+                    o.exit_angle,
+                ]
+                .map(f64::to_bits)
+            };
+            let partial_bits = |d: &ContactPartials| {
+                let mut b = [0u64; 20];
+                for (m, row) in d.d_slip.iter().enumerate() {
+                    for (j, v) in row.iter().enumerate() {
+                        b[4 * m + j] = v.to_bits();
+                    }
+                    b[16 + m] = d.d_depth[m].to_bits();
+                }
+                b
+            };
+            assert_eq!(bits(&out), bits(&one), "answer at {ci:?}");
+            assert_eq!(
+                partial_bits(&partials),
+                partial_bits(&two),
+                "partials at {ci:?}"
+            );
+            let p = law.params();
+            let sigma = slip_ratio_drive_positive(ci.radius * ci.omega, ci.v_x);
+            let unscaled = p.longitudinal.eval(sigma) * one.normal_force;
+            scaled += usize::from(one.normal_force > 0.0 && unscaled != one.longitudinal_force);
+            clamped += usize::from(sigma.abs() == 1.0);
+            floored += usize::from(ci.v_x.abs() < SLIP_VELOCITY_FLOOR);
+            off += usize::from(one.normal_force == 0.0);
+        }
+        // every branch was reached, often
+        for (what, n) in [
+            ("scaled", scaled),
+            ("clamped", clamped),
+            ("floored", floored),
+            ("off", off),
+        ] {
+            assert!(n > 500, "{what}: {n}");
         }
     }
 
