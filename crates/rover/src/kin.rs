@@ -147,6 +147,10 @@ pub(crate) struct BodyJac {
     pub lin: [V3; MAX_COLUMNS],
     pub ang: [V3; MAX_COLUMNS],
     pub n: usize,
+    /// The body point of [`BodyJac::base`]: the six chassis columns come
+    /// first and are `lin = e_k, ang = 0` (k < 3), `lin = e_k × r, ang =
+    /// e_k` (k = 3..6); only joint columns are pushed after them.
+    pub r: V3,
 }
 
 impl BodyJac {
@@ -155,6 +159,7 @@ impl BodyJac {
         lin: [V3::new(0.0, 0.0, 0.0); MAX_COLUMNS],
         ang: [V3::new(0.0, 0.0, 0.0); MAX_COLUMNS],
         n: 0,
+        r: V3::new(0.0, 0.0, 0.0),
     };
 
     fn base(r: V3) -> BodyJac {
@@ -163,6 +168,7 @@ impl BodyJac {
             lin: [V3::zeros(); MAX_COLUMNS],
             ang: [V3::zeros(); MAX_COLUMNS],
             n: 6,
+            r,
         };
         for k in 0..3 {
             j.idx[k] = k;
@@ -192,7 +198,18 @@ impl BodyJac {
     }
     /// Adds `J_linᵀ f + J_angᵀ m` to `q`.
     pub fn add_transpose(&self, f: &V3, m: &V3, q: &mut [f64; NDOF]) {
-        for k in 0..self.n {
+        // The chassis columns from their structure (see `r`): `f` and
+        // `r × f + m`. These are the products and sums of the dot products
+        // `lin·f + ang·m` without the terms that are products with an exact
+        // zero (nalgebra's 3-vector dot and cross are `(a + b) + c` and
+        // `a·b − c·d`, so e.g. `(e_x × r)·f = (−r_z f_y) + r_y f_z`, which is
+        // `(r × f)_x` bit for bit); only a zero's sign may differ.
+        let rf = self.r.cross(f);
+        for k in 0..3 {
+            q[k] += f[k];
+            q[3 + k] += rf[k] + m[k];
+        }
+        for k in 6..self.n {
             q[self.idx[k]] += self.lin[k].dot(f) + self.ang[k].dot(m);
         }
     }
@@ -409,6 +426,63 @@ pub(crate) fn bodies_into(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `add_transpose` from the chassis columns' structure equals the
+    /// plain `Σ_k e_idx[k] (lin_k·f + ang_k·m)` bit for bit (up to a zero's
+    /// sign) for every body of posed rovers, and every Jacobian starts with
+    /// the structure it relies on.
+    #[test]
+    fn add_transpose_from_the_structure_equals_the_dot_products() {
+        let text = include_str!("../../../models/rover/mer.toml");
+        let p = RoverParams::from_toml_str(text).unwrap();
+        let geo = Geom::new(&p);
+        let mut x = 0x2545_F491_4F6C_DD1D_u64;
+        let mut uniform = |lo: f64, hi: f64| {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            lo + (hi - lo) * ((x >> 11) as f64 / (1u64 << 53) as f64)
+        };
+        let mut compared = 0;
+        for _ in 0..200 {
+            let u: [f64; NDOF] = std::array::from_fn(|_| uniform(-2.0, 2.0));
+            let cfg = Config {
+                delta: uniform(-0.3, 0.3),
+                bogie: [uniform(-0.4, 0.4), uniform(-0.4, 0.4)],
+                steer: std::array::from_fn(|_| uniform(-0.5, 0.5)),
+                u: &u,
+            };
+            let (bodies, _) = bodies(&p, &geo, &cfg);
+            for b in &bodies {
+                let j = &b.jac;
+                for k in 0..3 {
+                    let mut e = V3::zeros();
+                    e[k] = 1.0;
+                    assert_eq!((j.idx[k], j.lin[k], j.ang[k]), (k, e, V3::zeros()));
+                    assert_eq!(
+                        (j.idx[3 + k], j.lin[3 + k], j.ang[3 + k]),
+                        (3 + k, e.cross(&j.r), e)
+                    );
+                }
+                let f = V3::new(uniform(-9.0, 9.0), uniform(-9.0, 9.0), uniform(-9.0, 9.0));
+                let m = V3::new(uniform(-9.0, 9.0), uniform(-9.0, 9.0), uniform(-9.0, 9.0));
+                let mut q = std::array::from_fn(|_| uniform(-1.0, 1.0));
+                let mut plain = q;
+                j.add_transpose(&f, &m, &mut q);
+                for k in 0..j.n {
+                    plain[j.idx[k]] += j.lin[k].dot(&f) + j.ang[k].dot(&m);
+                }
+                for (a, b) in q.iter().zip(&plain) {
+                    assert!(
+                        a.to_bits() == b.to_bits() || (*a == 0.0 && *b == 0.0),
+                        "{a} vs {b}"
+                    );
+                }
+                compared += 1;
+            }
+        }
+        assert_eq!(compared, 200 * 11);
+    }
 
     /// Against the definition of the parameters: arm lengths `l1`, `lb`,
     /// `l2`, included angles `γ`, `β`, arms symmetric about the downward
