@@ -348,19 +348,22 @@ struct Evaluation {
     force: VecN,
     /// ∂force/∂u of the joints and motors (a diagonal, always fresh).
     damping: VecN,
-    /// ∂force/∂u of the contacts (formed here when `refreshed`; otherwise
-    /// whatever an earlier evaluation left, never read: the step takes the
-    /// state's kept Jacobian then).
-    contact_damping: MatN,
+    /// The transpose of ∂force/∂u of the contacts (formed here when
+    /// `refreshed`; otherwise whatever an earlier evaluation left, never
+    /// read: the step takes the state's kept Jacobian then). Transposed so
+    /// that a row of the Jacobian is contiguous in the column-major storage:
+    /// a contact adds a row's six chassis columns as one run
+    /// ([`Rover::contact_jacobian`]).
+    contact_damping_t: MatN,
     /// Whether the contact Jacobian was formed at this evaluation.
     refreshed: bool,
     /// Contact pattern, normal forces and speed scales (see [`JacobianCache`]).
     pattern: u32,
     normal_force: [f64; 12],
     speed: [f64; 12],
-    /// ∂force/∂q mapped onto u (contact penetration stiffness; formed here
-    /// when `refreshed`, like `contact_damping`).
-    stiffness: MatN,
+    /// The transpose of ∂force/∂q mapped onto u (contact penetration
+    /// stiffness; formed here when `refreshed`, like `contact_damping_t`).
+    stiffness_t: MatN,
     contacts: [[Option<EvalContact>; 2]; 6],
     motor: [f64; 6],
     motor_saturated: [bool; 6],
@@ -380,12 +383,12 @@ impl Evaluation {
             mass: MatN::zeros(),
             force: VecN::zeros(),
             damping: VecN::zeros(),
-            contact_damping: MatN::zeros(),
+            contact_damping_t: MatN::zeros(),
             refreshed: false,
             pattern: 0,
             normal_force: [0.0; 12],
             speed: [0.0; 12],
-            stiffness: MatN::zeros(),
+            stiffness_t: MatN::zeros(),
             contacts: [[None; 2]; 6],
             motor: [0.0; 6],
             motor_saturated: [false; 6],
@@ -732,8 +735,8 @@ impl Rover {
         })
     }
 
-    /// Adds one contact's `G (∂w/∂s) B` to `damping` and `G (∂w/∂d) b_d` to
-    /// `stiffness`, `∂w/∂·` from the law's [`ContactModel::partials`]
+    /// Adds one contact's `G (∂w/∂s) B` to `damping_t` and `G (∂w/∂d) b_d`
+    /// to `stiffness_t` (both transposed, see [`Evaluation`]), `∂w/∂·` from the law's [`ContactModel::partials`]
     /// (analytic for the laws that have them, else forward differences).
     /// While settling only the normal force acts and only its rate and depth
     /// partials are formed (forward differences, as the tangential forces
@@ -744,8 +747,8 @@ impl Rover {
         made: Option<&ContactPartials>,
         jac: &kin::BodyJac,
         settling: bool,
-        damping: &mut MatN,
-        stiffness: &mut MatN,
+        damping_t: &mut MatN,
+        stiffness_t: &mut MatN,
     ) -> Result<(), RoverError> {
         let [t_x, t_y, n_c] = pj.dirs;
         // B (4×15, s = B u) on the wheel Jacobian's non-zero columns only
@@ -794,8 +797,16 @@ impl Rover {
         };
         let (dw_ds, dw_dd) = (&partials.d_slip, &partials.d_depth);
         // G (∂w/∂s) B and G (∂w/∂d) b_d on those columns, added in place
-        // (column-major storage: (r, c) at c·NDOF + r)
-        let (damp, stiff) = (damping.as_mut_slice(), stiffness.as_mut_slice());
+        // into the transposes (entry (r, c) of the Jacobian at r·NDOF + c:
+        // a row contiguous). Every body's six chassis columns come first
+        // (`kin::BodyJac`): they are one run of six of a row, added as such.
+        const CHASSIS: usize = 6;
+        let run = if idx.len() >= CHASSIS && (0..CHASSIS).all(|k| idx[k] == k) {
+            CHASSIS
+        } else {
+            0
+        };
+        let (damp, stiff) = (damping_t.as_mut_slice(), stiffness_t.as_mut_slice());
         for &ia in idx {
             let mut gd = [0.0; 4]; // row ia of G·D
             let mut gk = 0.0;
@@ -813,10 +824,19 @@ impl Rover {
                     *v += g * bc;
                 }
             }
-            for ((&ic, v), b3) in idx.iter().zip(&row).zip(&b_rows[3]) {
-                let at = ic * NDOF + ia;
-                damp[at] += v;
-                stiff[at] += gk * b3;
+            let (d_row, s_row) = (
+                &mut damp[ia * NDOF..(ia + 1) * NDOF],
+                &mut stiff[ia * NDOF..(ia + 1) * NDOF],
+            );
+            if run == CHASSIS {
+                for k in 0..CHASSIS {
+                    d_row[k] += row[k];
+                    s_row[k] += gk * b_rows[3][k];
+                }
+            }
+            for ((&ic, v), b3) in idx[run..].iter().zip(&row[run..]).zip(&b_rows[3][run..]) {
+                d_row[ic] += v;
+                s_row[ic] += gk * b3;
             }
         }
         Ok(())
@@ -1262,7 +1282,7 @@ impl Rover {
     }
 
     /// Fills `ev` with everything at `st`. The contact Jacobians
-    /// (`contact_damping`, `stiffness`) are written only when `ev.refreshed`
+    /// (`contact_damping_t`, `stiffness_t`) are written only when `ev.refreshed`
     /// and otherwise keep whatever `ev` held (zero for
     /// [`Evaluation::empty`]).
     ///
@@ -1519,8 +1539,8 @@ impl Rover {
             Jac::Reuse(cache) => !self.cache_still_valid(cache, pattern, &normal_force, &speed),
         };
         if refreshed {
-            ev.contact_damping.as_mut_slice().fill(0.0);
-            ev.stiffness.as_mut_slice().fill(0.0);
+            ev.contact_damping_t.as_mut_slice().fill(0.0);
+            ev.stiffness_t.as_mut_slice().fill(0.0);
             for (pj, partials) in pending.iter().zip(&partials_of) {
                 let Some(pj) = pj else { continue };
                 self.contact_jacobian(
@@ -1528,8 +1548,8 @@ impl Rover {
                     partials.as_ref(),
                     &bodies[pj.body].jac,
                     settle.is_some(),
-                    &mut ev.contact_damping,
-                    &mut ev.stiffness,
+                    &mut ev.contact_damping_t,
+                    &mut ev.stiffness_t,
                 )?;
             }
         }
@@ -1609,14 +1629,21 @@ impl Rover {
         ev: &Evaluation,
     ) -> Result<(RoverState, VecN, IterationLu), RoverError> {
         let u = VecN::from_column_slice(&st.velocity);
-        // the contact Jacobian, column-major: fresh, or the cached one (which
-        // `cache_still_valid` checked to be NDOF × NDOF)
-        let (c_damp, c_stiff): (&[f64], &[f64]) = if ev.refreshed {
-            (ev.contact_damping.as_slice(), ev.stiffness.as_slice())
+        // the contact Jacobian: fresh (the evaluation's transposes), or the
+        // cached one (column-major; `cache_still_valid` checked it to be
+        // NDOF × NDOF)
+        let (c_damp, c_stiff, transposed): (&[f64], &[f64], bool) = if ev.refreshed {
+            (
+                ev.contact_damping_t.as_slice(),
+                ev.stiffness_t.as_slice(),
+                true,
+            )
         } else {
-            (&st.jacobian.damping, &st.jacobian.stiffness)
+            (&st.jacobian.damping, &st.jacobian.stiffness, false)
         };
-        // A = M − h (D + C) − h² K, D the diagonal joint and motor damping
+        // A = M − h (D + C) − h² K, D the diagonal joint and motor damping;
+        // from the transposes Aᵀ = M − h Cᵀ − h² Kᵀ (M is symmetric bit for
+        // bit: its lower triangle is the mirrored upper one), transposed
         let h2 = h * h;
         // (column-major slices zipped: no per-element index arithmetic)
         let mut a = MatN::zeros();
@@ -1629,15 +1656,26 @@ impl Rover {
         {
             *ai = mi - ci * h - ki * h2;
         }
+        if transposed {
+            a.transpose_mut();
+        }
         for r in 0..NDOF {
             let i = r * NDOF + r;
             a[(r, r)] = ev.mass[(r, r)] - (ev.damping[r] + c_damp[i]) * h - c_stiff[i] * h2;
         }
-        // b = h (f + h K u)
+        // b = h (f + h K u), (K u)_r summed over the columns in order
         let mut ku = VecN::zeros();
-        for (col, uc) in c_stiff.chunks_exact(NDOF).zip(u.iter()) {
-            for (kr, kc) in ku.iter_mut().zip(col) {
-                *kr += kc * uc;
+        if transposed {
+            for (row, kr) in c_stiff.chunks_exact(NDOF).zip(ku.iter_mut()) {
+                for (kc, uc) in row.iter().zip(u.iter()) {
+                    *kr += kc * uc;
+                }
+            }
+        } else {
+            for (col, uc) in c_stiff.chunks_exact(NDOF).zip(u.iter()) {
+                for (kr, kc) in ku.iter_mut().zip(col) {
+                    *kr += kc * uc;
+                }
             }
         }
         let mut b = (ev.force + ku * h) * h;
@@ -1739,11 +1777,14 @@ impl Rover {
                 // (a kept one only where a step reuses it: under the
                 // step-size control none, which spares copying and
                 // comparing 2·15² numbers per step)
+                // (column-major: the evaluation's transposes transposed back)
                 if self.reuses_jacobian() {
-                    cache
-                        .damping
-                        .extend_from_slice(ev.contact_damping.as_slice());
-                    cache.stiffness.extend_from_slice(ev.stiffness.as_slice());
+                    for (to, from) in [
+                        (&mut cache.damping, &ev.contact_damping_t),
+                        (&mut cache.stiffness, &ev.stiffness_t),
+                    ] {
+                        to.extend_from_slice(from.transpose().as_slice());
+                    }
                 }
                 cache.normal_force.clear();
                 cache.normal_force.extend_from_slice(&ev.normal_force);
@@ -2411,7 +2452,9 @@ mod tests {
         let h = 2e-3;
         let a = MatN::from_fn(|r, c| {
             let d = if r == c { ev.damping[r] } else { 0.0 };
-            ev.mass[(r, c)] - (d + ev.contact_damping[(r, c)]) * h - ev.stiffness[(r, c)] * h * h
+            ev.mass[(r, c)]
+                - (d + ev.contact_damping_t[(c, r)]) * h
+                - ev.stiffness_t[(c, r)] * h * h
         });
         for i in NBODY..NDOF {
             assert!(a[(i, i)] > 0.0);
