@@ -130,6 +130,7 @@ impl ContactOutput {
     /// `Ok(self)` when every field is finite, otherwise an error naming the
     /// first non-finite field. Vehicles call it on every answer of a model
     /// they do not control (plugins), models call it before returning.
+    #[inline]
     pub fn check_finite(self, model: &str) -> Result<Self, ContactError> {
         let fields = [
             ("normal_force", self.normal_force),

@@ -19,6 +19,7 @@ pub struct ContactPartials {
 impl ContactPartials {
     /// `Ok(self)` when every partial is finite, otherwise an error naming
     /// `model` (a law's analytic partials call it before returning).
+    #[inline]
     pub fn check_finite(self, model: &str) -> Result<Self, ContactError> {
         match self
             .d_slip

@@ -907,13 +907,14 @@ impl IterationLu {
         let mut s = SMatrix::<f64, NBODY, NBODY>::from_fn(|r, c| a[(r, c)]);
         for (i, di) in d_inv.iter().enumerate() {
             let k = NBODY + i;
-            // column k of A_bs times D⁻¹, and row k of A_sb
-            for r in 0..NBODY {
-                let l = a[(r, k)] * di;
-                if l != 0.0 {
-                    for c in 0..NBODY {
-                        s[(r, c)] -= l * a[(k, c)];
-                    }
+            // column k of A_bs times D⁻¹ (a row whose factor is 0 is left
+            // alone: subtracting the +0 below is exact, where 0·a might be
+            // −0 or NaN), and row k of A_sb; column by column, contiguous
+            let l: [f64; NBODY] = std::array::from_fn(|r| a[(r, k)] * di);
+            for c in 0..NBODY {
+                let akc = a[(k, c)];
+                for (sr, &lr) in s.column_mut(c).iter_mut().zip(&l) {
+                    *sr -= if lr != 0.0 { lr * akc } else { 0.0 };
                 }
             }
         }
