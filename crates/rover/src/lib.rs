@@ -147,7 +147,7 @@
 //! `C` and `K` is assembled on each wheel Jacobian's non-zero columns (at
 //! most ten) in vector loops; and a contact law whose partials compute its
 //! answer on the way ([`contact::ContactModel::shares_partials_work`]:
-//! Bekker–Wong) is asked for both in one call
+//! Bekker–Wong, and Pacejka since the tenth pass) is asked for both in one call
 //! ([`contact::ContactModel::evaluate_with_partials`]) when the Jacobian is
 //! formed afresh. These changes (eighth pass of issue 10) leave every result
 //! bit-identical (`examples/rtf.rs` with `RTF_EXACT=1`, every case, fixed
@@ -164,6 +164,17 @@
 //! (module `ground`) instead of sampling all 17 points. A `fmi2DoStep` costs
 //! 4–6 % fewer instructions on flat ground and 13–18 % fewer on the 2 cm /
 //! 1 m sinusoid (every rover, Pacejka and Bekker–Wong; README, Benchmarks).
+//! Since the tenth pass, bit for bit again: Pacejka gives its answer with
+//! its analytic partials from one pass (`shares_partials_work`); a body
+//! Jacobian's six chassis columns (`e_k`, `e_k × r` and `0`, `e_k`) are
+//! applied from that structure in `add_transpose` (`f`, `r × f + m`: the
+//! dot products' own non-zero products and sums); the contact Jacobians
+//! are formed transposed, so that each contact row's six chassis columns
+//! are one contiguous run, and the iteration matrix is assembled from the
+//! transposes (`Aᵀ = M − h Cᵀ − h² Kᵀ`, `M` symmetric bit for bit); the
+//! Schur complement's rank-one updates run column by column. A
+//! `fmi2DoStep` costs 11–12.5 % fewer instructions on Pacejka and 7–10 %
+//! fewer on Bekker–Wong.
 //!
 //! **Initialization** ([`Rover::initial_state`]) is a static solve, not a
 //! simulation (module [`equilibrium`]): damped Newton on the generalized-force
