@@ -324,10 +324,10 @@ impl ContactModel for Pacejka {
     ) -> Result<(ContactOutput, ContactPartials), ContactError> {
         input.validate()?;
         let (out, partials) = self.answer_and_partials(input);
-        Ok((
-            out.check_finite(self.name())?,
-            partials.check_finite(self.name())?,
-        ))
+        // (checked in place, then moved once)
+        out.check_finite(self.name())?;
+        partials.check_finite(self.name())?;
+        Ok((out, partials))
     }
 
     fn shares_partials_work(&self) -> bool {
@@ -338,6 +338,7 @@ impl ContactModel for Pacejka {
 impl Pacejka {
     /// [`Pacejka::evaluate`]'s answer and its analytic partials at a
     /// validated `input`, unchecked for finiteness (the callers check).
+    #[inline]
     fn answer_and_partials(&self, input: &ContactInput) -> (ContactOutput, ContactPartials) {
         let p = &self.params;
         let r = input.radius;

@@ -147,7 +147,7 @@ pub(crate) struct BodyJac {
     pub lin: [V3; MAX_COLUMNS],
     pub ang: [V3; MAX_COLUMNS],
     pub n: usize,
-    /// The body point of [`BodyJac::base`]: the six chassis columns come
+    /// The body point of [`BodyJac::set_base`]: the six chassis columns come
     /// first and are `lin = e_k, ang = 0` (k < 3), `lin = e_k × r, ang =
     /// e_k` (k = 3..6); only joint columns are pushed after them.
     pub r: V3,
@@ -162,25 +162,24 @@ impl BodyJac {
         r: V3::new(0.0, 0.0, 0.0),
     };
 
-    fn base(r: V3) -> BodyJac {
-        let mut j = BodyJac {
-            idx: [0; MAX_COLUMNS],
-            lin: [V3::zeros(); MAX_COLUMNS],
-            ang: [V3::zeros(); MAX_COLUMNS],
-            n: 6,
-            r,
-        };
+    /// Makes `self` the six chassis columns at the body point `r` (and no
+    /// joint column yet), in place: the columns past them keep what they
+    /// held, which nothing reads (every use stops at `n`; a body of the
+    /// kinematics pushes the same columns at every evaluation).
+    fn set_base(&mut self, r: V3) {
+        self.n = 6;
+        self.r = r;
         for k in 0..3 {
-            j.idx[k] = k;
-            j.lin[k][k] = 1.0;
-            j.idx[3 + k] = 3 + k;
             let mut e = V3::zeros();
             e[k] = 1.0;
+            self.idx[k] = k;
+            self.lin[k] = e;
+            self.ang[k] = V3::zeros();
+            self.idx[3 + k] = 3 + k;
             // ω_b × r = −r × ω_b: column k is e_k × r
-            j.lin[3 + k] = e.cross(&r);
-            j.ang[3 + k] = e;
+            self.lin[3 + k] = e.cross(&r);
+            self.ang[3 + k] = e;
         }
-        j
     }
     fn push(&mut self, index: usize, lin: V3, ang: V3) {
         self.idx[self.n] = index;
@@ -308,34 +307,36 @@ pub(crate) fn bodies_into(
     let w_b = V3::new(u[3], u[4], u[5]);
     let ey = V3::y();
     let diag = |i: [f64; 3]| Matrix3::from_diagonal(&V3::new(i[0], i[1], i[2]));
-    let finish = |r: V3,
+    // (every body is written in place, its Jacobian built in its slot: no
+    // 600-byte Jacobian built and moved per body)
+    #[allow(clippy::too_many_arguments)]
+    let finish = |b: &mut BodyState,
+                  r: V3,
                   rdot: V3,
                   rdd0: V3,
                   mass: f64,
                   inertia: Matrix3<f64>,
-                  jac: BodyJac,
                   omega_rel: V3,
-                  alpha_rel0: V3| BodyState {
-        r,
-        mass,
-        inertia,
-        jac,
-        a0: w_b.cross(&v_c) + w_b.cross(&w_b.cross(&r)) + 2.0 * w_b.cross(&rdot) + rdd0,
-        omega: w_b + omega_rel,
-        alpha0: w_b.cross(&omega_rel) + alpha_rel0,
+                  alpha_rel0: V3| {
+        b.r = r;
+        b.mass = mass;
+        b.inertia = inertia;
+        b.a0 = w_b.cross(&v_c) + w_b.cross(&w_b.cross(&r)) + 2.0 * w_b.cross(&rdot) + rdd0;
+        b.omega = w_b + omega_rel;
+        b.alpha0 = w_b.cross(&omega_rel) + alpha_rel0;
     };
     let zero = V3::zeros();
-    let chassis = finish(
+    list[0].jac.set_base(zero);
+    finish(
+        &mut list[0],
         zero,
         zero,
         zero,
         p.chassis.mass,
         diag(p.chassis.inertia),
-        BodyJac::base(zero),
         zero,
         zero,
     );
-    list[0] = chassis;
     // the wheel is axisymmetric: diag(It, Is, It) = It 1 + (Is − It) e_y e_yᵀ
     // in its own axes, so about any axle direction a it is It 1 + (Is − It) a aᵀ
     let (i_t, i_s) = (p.wheel.transverse_inertia, p.wheel.spin_inertia);
@@ -353,15 +354,13 @@ pub(crate) fn bodies_into(
         let b_dot = om_r.cross(&(b_piv - p_piv));
         let b_dd0 = om_r.cross(&b_dot);
         // Jacobian builders
-        let rocker_jac = |r: V3| {
-            let mut j = BodyJac::base(r);
+        let rocker_jac = |j: &mut BodyJac, r: V3| {
+            j.set_base(r);
             j.push(I_DELTA, (ey * s).cross(&(r - p_piv)), ey * s);
-            j
         };
-        let bogie_jac = |r: V3| {
-            let mut j = rocker_jac(r);
+        let bogie_jac = |j: &mut BodyJac, r: V3| {
+            rocker_jac(j, r);
             j.push(I_BOGIE + side, ey.cross(&(r - b_piv)), ey);
-            j
         };
         let on_rocker = |r: V3| {
             let rd = om_r.cross(&(r - p_piv));
@@ -375,41 +374,64 @@ pub(crate) fn bodies_into(
         let rc = p_piv + rot_y(sc_r, sg.rocker_com);
         let (rd, rdd) = on_rocker(rc);
         let ri = rot_y_mat(sc_r) * diag(p.rocker.inertia) * rot_y_mat(sc_r).transpose();
-        list[1 + side] = finish(rc, rd, rdd, p.rocker.mass, ri, rocker_jac(rc), om_r, zero);
+        rocker_jac(&mut list[1 + side].jac, rc);
+        finish(
+            &mut list[1 + side],
+            rc,
+            rd,
+            rdd,
+            p.rocker.mass,
+            ri,
+            om_r,
+            zero,
+        );
         // bogie
         let bc = b_piv + rot_y(sc_b, sg.bogie_com);
         let (rd, rdd) = on_bogie(bc);
         let bi = rot_y_mat(sc_b) * diag(p.bogie.inertia) * rot_y_mat(sc_b).transpose();
-        list[3 + side] = finish(bc, rd, rdd, p.bogie.mass, bi, bogie_jac(bc), om_b, zero);
+        bogie_jac(&mut list[3 + side].jac, bc);
+        finish(
+            &mut list[3 + side],
+            bc,
+            rd,
+            rdd,
+            p.bogie.mass,
+            bi,
+            om_b,
+            zero,
+        );
         // wheels: k = 0 front, 1 middle, 2 rear
         for k in 0..3 {
             let i = 3 * side + k;
             let on_rocker_wheel =
                 (k == 0 && geo.rocker_wheel_front) || (k == 2 && !geo.rocker_wheel_front);
-            let (centre, carrier_sc, om_c, mut jac, (rd, rdd)) = if on_rocker_wheel {
+            let body = &mut list[wheel_body(i)];
+            let (centre, carrier_sc, om_c, (rd, rdd)) = if on_rocker_wheel {
                 let c = p_piv + rot_y(sc_r, sg.rocker_wheel);
-                (c, sc_r, om_r, rocker_jac(c), on_rocker(c))
+                rocker_jac(&mut body.jac, c);
+                (c, sc_r, om_r, on_rocker(c))
             } else {
                 let arm = if geo.rocker_wheel_front { k - 1 } else { k };
                 let c = b_piv + rot_y(sc_b, sg.bogie_wheels[arm]);
-                (c, sc_b, om_b, bogie_jac(c), on_bogie(c))
+                bogie_jac(&mut body.jac, c);
+                (c, sc_b, om_b, on_bogie(c))
             };
             let rw = rot_y_mat(carrier_sc) * rot_z_mat(cfg.steer[i]);
             let axle = rw * ey;
             let forward = rw * V3::x();
             let spin = u[I_SPIN + i];
-            jac.push(I_SPIN + i, zero, axle);
+            body.jac.push(I_SPIN + i, zero, axle);
             let inertia =
                 Matrix3::from_diagonal_element(i_t) + axle * axle.transpose() * (i_s - i_t);
             let omega_rel = om_c + axle * spin;
             let alpha_rel0 = om_c.cross(&axle) * spin;
-            list[wheel_body(i)] = finish(
+            finish(
+                body,
                 centre,
                 rd,
                 rdd,
                 p.wheel.mass,
                 inertia,
-                jac,
                 omega_rel,
                 alpha_rel0,
             );

@@ -637,6 +637,55 @@ struct PendingJac {
     dirs: [V3; 3],
 }
 
+/// Every body Jacobian's six chassis columns come first (`kin::BodyJac`).
+const CHASSIS: usize = 6;
+
+/// The rows of `B` (4×15, `s = B u`: a contact's `(v_x, v_y, ω, −ḋ)` from
+/// the velocities) on the wheel Jacobian's non-zero columns (column `c`
+/// here is column `jac.idx[c]`, zero past `jac.n`), and how many leading
+/// columns are the chassis columns 0..6 (6, or 0 for a Jacobian without
+/// that structure). Those six come from their structure, `t·e_k = t_k` and
+/// `t·(e_k × r) = (r × t)_k`: nalgebra's `(a + b) + c` dot of those columns
+/// has the same non-zero products and sums, and the `0.0 +` (`0.0 −`)
+/// makes a zero +0 either way, so the rows equal the dot products' bit for
+/// bit (tested).
+#[inline]
+fn b_rows_into(
+    jac: &kin::BodyJac,
+    dirs: &[V3; 3],
+    wheel: usize,
+    b_rows: &mut [[f64; kin::MAX_COLUMNS]; 4],
+) -> usize {
+    let [t_x, t_y, n_c] = *dirs;
+    let n = jac.n;
+    let idx = &jac.idx[..n];
+    let run = if idx.len() >= CHASSIS && (0..CHASSIS).all(|k| idx[k] == k) {
+        CHASSIS
+    } else {
+        0
+    };
+    *b_rows = [[0.0; kin::MAX_COLUMNS]; 4];
+    if run == CHASSIS {
+        let (r_tx, r_ty, r_n) = (jac.r.cross(&t_x), jac.r.cross(&t_y), jac.r.cross(&n_c));
+        for k in 0..3 {
+            b_rows[0][k] = 0.0 + t_x[k];
+            b_rows[1][k] = 0.0 + t_y[k];
+            b_rows[3][k] = 0.0 - n_c[k];
+            b_rows[0][3 + k] = 0.0 + r_tx[k];
+            b_rows[1][3 + k] = 0.0 + r_ty[k];
+            b_rows[3][3 + k] = 0.0 - r_n[k];
+        }
+    }
+    for c in run..n {
+        // (`0.0 +`, `0.0 −`: the sums the dense rows were, signed zeros alike)
+        b_rows[0][c] = 0.0 + t_x.dot(&jac.lin[c]);
+        b_rows[1][c] = 0.0 + t_y.dot(&jac.lin[c]);
+        b_rows[2][c] = if idx[c] == I_SPIN + wheel { 1.0 } else { 0.0 };
+        b_rows[3][c] = 0.0 - n_c.dot(&jac.lin[c]);
+    }
+    run
+}
+
 /// `(Fx, Fy, Fn, Mres)` of a contact output.
 fn wrench(o: &ContactOutput) -> [f64; 4] {
     [
@@ -687,11 +736,13 @@ impl Rover {
         let law = self.model(model);
         let mut out = if let Some(slot) = partials {
             let memory = rut.map(soil_memory);
-            let (out, p) = law
-                .evaluate_with_partials(&ci, memory.as_ref())
-                .map_err(RoverError::Contact)?;
-            *slot = Some(p);
-            out
+            match law.evaluate_with_partials(&ci, memory.as_ref()) {
+                Ok((out, p)) => {
+                    *slot = Some(p);
+                    out
+                }
+                Err(e) => return Err(RoverError::Contact(e)),
+            }
         } else {
             Self::evaluate_model(law, &ci, rut).map_err(RoverError::Contact)?
         };
@@ -750,23 +801,11 @@ impl Rover {
         damping_t: &mut MatN,
         stiffness_t: &mut MatN,
     ) -> Result<(), RoverError> {
-        let [t_x, t_y, n_c] = pj.dirs;
         // B (4×15, s = B u) on the wheel Jacobian's non-zero columns only
         // (distinct, `jac.idx[..n]`): column `c` here is column `idx[c]`
-        let n = jac.n;
-        let idx = &jac.idx[..n];
+        let idx = &jac.idx[..jac.n];
         let mut b_rows = [[0.0; kin::MAX_COLUMNS]; 4];
-        for c in 0..n {
-            // (`0.0 +`, `0.0 −`: the sums the dense rows were, signed zeros alike)
-            b_rows[0][c] = 0.0 + t_x.dot(&jac.lin[c]);
-            b_rows[1][c] = 0.0 + t_y.dot(&jac.lin[c]);
-            b_rows[2][c] = if idx[c] == I_SPIN + pj.wheel {
-                1.0
-            } else {
-                0.0
-            };
-            b_rows[3][c] = 0.0 - n_c.dot(&jac.lin[c]);
-        }
+        let run = b_rows_into(jac, &pj.dirs, pj.wheel, &mut b_rows);
         let partials = match made {
             // (the evaluation makes none while settling)
             Some(p) => *p,
@@ -798,14 +837,7 @@ impl Rover {
         let (dw_ds, dw_dd) = (&partials.d_slip, &partials.d_depth);
         // G (∂w/∂s) B and G (∂w/∂d) b_d on those columns, added in place
         // into the transposes (entry (r, c) of the Jacobian at r·NDOF + c:
-        // a row contiguous). Every body's six chassis columns come first
-        // (`kin::BodyJac`): they are one run of six of a row, added as such.
-        const CHASSIS: usize = 6;
-        let run = if idx.len() >= CHASSIS && (0..CHASSIS).all(|k| idx[k] == k) {
-            CHASSIS
-        } else {
-            0
-        };
+        // a row contiguous), the chassis columns as one run of a row.
         let (damp, stiff) = (damping_t.as_mut_slice(), stiffness_t.as_mut_slice());
         for &ia in idx {
             let mut gd = [0.0; 4]; // row ia of G·D
@@ -1508,7 +1540,21 @@ impl Rover {
                 let arm = rot_t * (gc.point - centre_w);
                 let axle = wf.axle;
                 let perp = |m: V3| m - axle * m.dot(&axle);
-                let mut g_cols = [[0.0; NDOF]; 4];
+                // (written in place into the contact's slot: no 480-byte
+                // array built and moved; the slot is emptied again below
+                // when no Jacobian is asked for)
+                let pj = pending[c].insert(PendingJac {
+                    wheel: i,
+                    body: wf.body,
+                    model,
+                    rut,
+                    s_in,
+                    depth: gc.depth,
+                    out,
+                    g_cols: [[0.0; NDOF]; 4],
+                    dirs: [t_x, t_y, n_c],
+                });
+                let g_cols = &mut pj.g_cols;
                 for (k, e) in [t_x, t_y, n_c].iter().enumerate() {
                     jac.add_transpose(e, &perp(arm.cross(e)), &mut g_cols[k]);
                 }
@@ -1519,18 +1565,8 @@ impl Rover {
                         *fi += gi * w[k];
                     }
                 }
-                if !matches!(jac_req, Jac::No) {
-                    pending[c] = Some(PendingJac {
-                        wheel: i,
-                        body: wf.body,
-                        model,
-                        rut,
-                        s_in,
-                        depth: gc.depth,
-                        out,
-                        g_cols,
-                        dirs: [t_x, t_y, n_c],
-                    });
+                if matches!(jac_req, Jac::No) {
+                    pending[c] = None;
                 }
             }
         }
@@ -2424,6 +2460,73 @@ mod tests {
     /// 15×15 LU, on the iteration matrix of a moving MER rover on the ground
     /// (fresh contact Jacobian): the spin block is diagonal (so the block
     /// path is the one taken) and both solutions agree to 1e-10.
+    /// `b_rows_into` from the chassis columns' structure gives the plain
+    /// rows `0 + t·lin_c`, `[idx_c = spin]`, `0 − n·lin_c` bit for bit, for
+    /// every body of posed rovers and contact frames of every direction.
+    #[test]
+    #[allow(clippy::needless_range_loop)]
+    fn the_contact_rows_from_the_structure_equal_the_dot_products() {
+        let p = RoverParams::from_toml_str(include_str!("../../../models/rover/mer.toml")).unwrap();
+        let geo = kin::Geom::new(&p);
+        let mut x = 0x9E37_79B9_7F4A_7C15_u64;
+        let mut uniform = |lo: f64, hi: f64| {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            lo + (hi - lo) * ((x >> 11) as f64 / (1u64 << 53) as f64)
+        };
+        let mut structured = 0;
+        for _ in 0..200 {
+            let u: [f64; NDOF] = std::array::from_fn(|_| uniform(-2.0, 2.0));
+            let cfg = Config {
+                delta: uniform(-0.3, 0.3),
+                bogie: [uniform(-0.4, 0.4), uniform(-0.4, 0.4)],
+                steer: std::array::from_fn(|_| uniform(-0.5, 0.5)),
+                u: &u,
+            };
+            let (bodies, wheels) = kin::bodies(&p, &geo, &cfg);
+            for (wheel, wf) in wheels.iter().enumerate() {
+                let jac = &bodies[wf.body].jac;
+                // a contact frame: a tilted normal (exact axes too: zeros)
+                let n_c = if structured % 5 == 0 {
+                    V3::z()
+                } else {
+                    V3::new(uniform(-0.5, 0.5), uniform(-0.5, 0.5), 1.0).normalize()
+                };
+                let t_x = wf.axle.cross(&n_c).normalize();
+                let dirs = [t_x, n_c.cross(&t_x), n_c];
+                let mut rows = [[f64::NAN; kin::MAX_COLUMNS]; 4];
+                let run = b_rows_into(jac, &dirs, wheel, &mut rows);
+                assert_eq!(run, CHASSIS);
+                for c in 0..kin::MAX_COLUMNS {
+                    let plain = if c < jac.n {
+                        [
+                            0.0 + dirs[0].dot(&jac.lin[c]),
+                            0.0 + dirs[1].dot(&jac.lin[c]),
+                            if jac.idx[c] == I_SPIN + wheel {
+                                1.0
+                            } else {
+                                0.0
+                            },
+                            0.0 - dirs[2].dot(&jac.lin[c]),
+                        ]
+                    } else {
+                        [0.0; 4]
+                    };
+                    for k in 0..4 {
+                        assert_eq!(
+                            rows[k][c].to_bits(),
+                            plain[k].to_bits(),
+                            "row {k}, column {c}"
+                        );
+                    }
+                }
+                structured += 1;
+            }
+        }
+        assert_eq!(structured, 1200);
+    }
+
     #[test]
     fn the_block_solve_of_the_iteration_matrix_matches_the_full_lu() {
         let contact = contact_pacejka::Pacejka::new(contact_pacejka::PacejkaParams::default());
