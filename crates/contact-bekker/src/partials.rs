@@ -571,28 +571,6 @@ impl BekkerWong {
 mod tests {
     use super::*;
 
-    fn output_bits(o: &ContactOutput) -> [u64; 7] {
-        [
-            o.normal_force,
-            o.longitudinal_force,
-            o.lateral_force,
-            o.resistance_torque,
-            o.sinkage,
-            o.entry_angle,
-            o.exit_angle,
-        ]
-        .map(f64::to_bits)
-    }
-
-    fn partials_bits(p: &ContactPartials) -> Vec<u64> {
-        p.d_slip
-            .iter()
-            .flatten()
-            .chain(&p.d_depth)
-            .map(|x| x.to_bits())
-            .collect()
-    }
-
     /// `evaluate_with_partials` is `evaluate` (or `evaluate_with_memory`)
     /// and `partials` bit for bit, on every path of the law: driving,
     /// braking (a split arc), sliding sideways, at rest and inside the
@@ -688,12 +666,8 @@ mod tests {
                         let case = format!(
                             "n1 {n1} θr/θf {rear} memory {memory:?} {support:?} ω {omega} v ({v_x}, {v_y})"
                         );
-                        assert_eq!(output_bits(&both.0), output_bits(&out), "{case}: answer");
-                        assert_eq!(
-                            partials_bits(&both.1),
-                            partials_bits(&p),
-                            "{case}: partials"
-                        );
+                        assert_eq!(both.0.to_bits(), out.to_bits(), "{case}: answer");
+                        assert_eq!(both.1.to_bits(), p.to_bits(), "{case}: partials");
                         cases += 1;
                         let w = law.tuned_lead_weight(&input);
                         blended += usize::from(w > -1.0 && w < 1.0);

@@ -523,34 +523,8 @@ mod tests {
             let one = law.evaluate(&ci).unwrap();
             let two = law.partials(&ci, None, &one).unwrap();
             let (out, partials) = law.evaluate_with_partials(&ci, None).unwrap();
-            let bits = |o: &ContactOutput| {
-                [
-                    o.normal_force,
-                    o.longitudinal_force,
-                    o.lateral_force,
-                    o.resistance_torque,
-                    o.sinkage,
-                    o.entry_angle,
-                    o.exit_angle,
-                ]
-                .map(f64::to_bits)
-            };
-            let partial_bits = |d: &ContactPartials| {
-                let mut b = [0u64; 20];
-                for (m, row) in d.d_slip.iter().enumerate() {
-                    for (j, v) in row.iter().enumerate() {
-                        b[4 * m + j] = v.to_bits();
-                    }
-                    b[16 + m] = d.d_depth[m].to_bits();
-                }
-                b
-            };
-            assert_eq!(bits(&out), bits(&one), "answer at {ci:?}");
-            assert_eq!(
-                partial_bits(&partials),
-                partial_bits(&two),
-                "partials at {ci:?}"
-            );
+            assert_eq!(out.to_bits(), one.to_bits(), "answer at {ci:?}");
+            assert_eq!(partials.to_bits(), two.to_bits(), "partials at {ci:?}");
             let p = law.params();
             let sigma = slip_ratio_drive_positive(ci.radius * ci.omega, ci.v_x);
             let unscaled = p.longitudinal.eval(sigma) * one.normal_force;

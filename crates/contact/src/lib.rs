@@ -127,6 +127,21 @@ impl ContactOutput {
         }
     }
 
+    /// The bit patterns of every field (`f64::to_bits`, in declaration
+    /// order): what "the same answer bit for bit" compares (`-0 ≠ 0`).
+    pub fn to_bits(&self) -> [u64; 7] {
+        [
+            self.normal_force,
+            self.longitudinal_force,
+            self.lateral_force,
+            self.resistance_torque,
+            self.sinkage,
+            self.entry_angle,
+            self.exit_angle,
+        ]
+        .map(f64::to_bits)
+    }
+
     /// `Ok(self)` when every field is finite, otherwise an error naming the
     /// first non-finite field. Vehicles call it on every answer of a model
     /// they do not control (plugins), models call it before returning.

@@ -17,6 +17,19 @@ pub struct ContactPartials {
 }
 
 impl ContactPartials {
+    /// The bit patterns of every partial (`f64::to_bits`): `d_slip` row by
+    /// row, then `d_depth`; what "the same partials bit for bit" compares.
+    pub fn to_bits(&self) -> [u64; 20] {
+        let mut b = [0u64; 20];
+        for (m, row) in self.d_slip.iter().enumerate() {
+            for (k, v) in row.iter().enumerate() {
+                b[4 * m + k] = v.to_bits();
+            }
+            b[16 + m] = self.d_depth[m].to_bits();
+        }
+        b
+    }
+
     /// `Ok(self)` when every partial is finite, otherwise an error naming
     /// `model` (a law's analytic partials call it before returning).
     #[inline]

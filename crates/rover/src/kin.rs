@@ -445,6 +445,40 @@ pub(crate) fn bodies_into(
     }
 }
 
+/// Tests' reproducible numbers (xorshift64).
+#[cfg(test)]
+pub(crate) struct TestRng(pub u64);
+
+#[cfg(test)]
+impl TestRng {
+    /// A number uniform in `[lo, hi)`.
+    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        let x = &mut self.0;
+        *x ^= *x << 13;
+        *x ^= *x >> 7;
+        *x ^= *x << 17;
+        lo + (hi - lo) * ((*x >> 11) as f64 / (1u64 << 53) as f64)
+    }
+}
+
+/// Tests' posed MER rover: its bodies and wheel frames at joint angles,
+/// steering and velocities drawn from `uniform(lo, hi)`.
+#[cfg(test)]
+pub(crate) fn posed_mer(
+    uniform: &mut dyn FnMut(f64, f64) -> f64,
+) -> ([BodyState; 11], [WheelFrame; 6]) {
+    let p = RoverParams::from_toml_str(include_str!("../../../models/rover/mer.toml")).unwrap();
+    let geo = Geom::new(&p);
+    let u: [f64; NDOF] = std::array::from_fn(|_| uniform(-2.0, 2.0));
+    let cfg = Config {
+        delta: uniform(-0.3, 0.3),
+        bogie: [uniform(-0.4, 0.4), uniform(-0.4, 0.4)],
+        steer: std::array::from_fn(|_| uniform(-0.5, 0.5)),
+        u: &u,
+    };
+    bodies(&p, &geo, &cfg)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -455,26 +489,11 @@ mod tests {
     /// the structure it relies on.
     #[test]
     fn add_transpose_from_the_structure_equals_the_dot_products() {
-        let text = include_str!("../../../models/rover/mer.toml");
-        let p = RoverParams::from_toml_str(text).unwrap();
-        let geo = Geom::new(&p);
-        let mut x = 0x2545_F491_4F6C_DD1D_u64;
-        let mut uniform = |lo: f64, hi: f64| {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            lo + (hi - lo) * ((x >> 11) as f64 / (1u64 << 53) as f64)
-        };
+        let mut rng = TestRng(0x2545_F491_4F6C_DD1D);
+        let mut uniform = |lo: f64, hi: f64| rng.uniform(lo, hi);
         let mut compared = 0;
         for _ in 0..200 {
-            let u: [f64; NDOF] = std::array::from_fn(|_| uniform(-2.0, 2.0));
-            let cfg = Config {
-                delta: uniform(-0.3, 0.3),
-                bogie: [uniform(-0.4, 0.4), uniform(-0.4, 0.4)],
-                steer: std::array::from_fn(|_| uniform(-0.5, 0.5)),
-                u: &u,
-            };
-            let (bodies, _) = bodies(&p, &geo, &cfg);
+            let (bodies, _) = posed_mer(&mut uniform);
             for b in &bodies {
                 let j = &b.jac;
                 for k in 0..3 {

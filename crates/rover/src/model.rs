@@ -2466,25 +2466,11 @@ mod tests {
     #[test]
     #[allow(clippy::needless_range_loop)]
     fn the_contact_rows_from_the_structure_equal_the_dot_products() {
-        let p = RoverParams::from_toml_str(include_str!("../../../models/rover/mer.toml")).unwrap();
-        let geo = kin::Geom::new(&p);
-        let mut x = 0x9E37_79B9_7F4A_7C15_u64;
-        let mut uniform = |lo: f64, hi: f64| {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            lo + (hi - lo) * ((x >> 11) as f64 / (1u64 << 53) as f64)
-        };
+        let mut rng = kin::TestRng(0x9E37_79B9_7F4A_7C15);
+        let mut uniform = |lo: f64, hi: f64| rng.uniform(lo, hi);
         let mut structured = 0;
         for _ in 0..200 {
-            let u: [f64; NDOF] = std::array::from_fn(|_| uniform(-2.0, 2.0));
-            let cfg = Config {
-                delta: uniform(-0.3, 0.3),
-                bogie: [uniform(-0.4, 0.4), uniform(-0.4, 0.4)],
-                steer: std::array::from_fn(|_| uniform(-0.5, 0.5)),
-                u: &u,
-            };
-            let (bodies, wheels) = kin::bodies(&p, &geo, &cfg);
+            let (bodies, wheels) = kin::posed_mer(&mut uniform);
             for (wheel, wf) in wheels.iter().enumerate() {
                 let jac = &bodies[wf.body].jac;
                 // a contact frame: a tilted normal (exact axes too: zeros)
