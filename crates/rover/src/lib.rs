@@ -171,10 +171,12 @@
 //! dot products' own non-zero products and sums); the contact Jacobians
 //! are formed transposed, so that each contact row's six chassis columns
 //! are one contiguous run, and the iteration matrix is assembled from the
-//! transposes (`Aᵀ = M − h Cᵀ − h² Kᵀ`, `M` symmetric bit for bit); the
-//! Schur complement's rank-one updates run column by column. A
-//! `fmi2DoStep` costs 11–12.5 % fewer instructions on Pacejka and 7–10 %
-//! fewer on Bekker–Wong.
+//! transposes (`Aᵀ = M − h Cᵀ − h² Kᵀ`, `M` symmetric bit for bit); a
+//! contact's `B` rows take the chassis columns from the same structure
+//! (`t_k`, `(r × t)_k`); the Schur complement's rank-one updates run
+//! column by column; and the bodies and their Jacobians are written in
+//! place instead of being built and moved. A `fmi2DoStep` costs 15–17 %
+//! fewer instructions on Pacejka and 9–13 % fewer on Bekker–Wong.
 //!
 //! **Initialization** ([`Rover::initial_state`]) is a static solve, not a
 //! simulation (module [`equilibrium`]): damped Newton on the generalized-force
