@@ -787,8 +787,9 @@ impl Rover {
     }
 
     /// Adds one contact's `G (∂w/∂s) B` to `damping_t` and `G (∂w/∂d) b_d`
-    /// to `stiffness_t` (both transposed, see [`Evaluation`]), `∂w/∂·` from the law's [`ContactModel::partials`]
-    /// (analytic for the laws that have them, else forward differences).
+    /// to `stiffness_t` (both transposed, see [`Evaluation`]), `∂w/∂·` from
+    /// the law's [`ContactModel::partials`] (analytic for the laws that have
+    /// them, else forward differences).
     /// While settling only the normal force acts and only its rate and depth
     /// partials are formed (forward differences, as the tangential forces
     /// are switched off).
@@ -1813,8 +1814,8 @@ impl Rover {
                 cache.stiffness.clear();
                 // (a kept one only where a step reuses it: under the
                 // step-size control none, which spares copying and
-                // comparing 2·15² numbers per step)
-                // (column-major: the evaluation's transposes transposed back)
+                // comparing 2·15² numbers per step; column-major, the
+                // evaluation's transposes transposed back)
                 if self.reuses_jacobian() {
                     for (to, from) in [
                         (&mut cache.damping, &ev.contact_damping_t),
@@ -2456,10 +2457,6 @@ mod tests {
         Rover::new(p, contact, Box::new(ground)).unwrap()
     }
 
-    /// The block elimination of the spin unknowns against nalgebra's full
-    /// 15×15 LU, on the iteration matrix of a moving MER rover on the ground
-    /// (fresh contact Jacobian): the spin block is diagonal (so the block
-    /// path is the one taken) and both solutions agree to 1e-10.
     /// `b_rows_into` from the chassis columns' structure gives the plain
     /// rows `0 + t·lin_c`, `[idx_c = spin]`, `0 − n·lin_c` bit for bit, for
     /// every body of posed rovers and contact frames of every direction.
@@ -2513,6 +2510,10 @@ mod tests {
         assert_eq!(structured, 1200);
     }
 
+    /// The block elimination of the spin unknowns against nalgebra's full
+    /// 15×15 LU, on the iteration matrix of a moving MER rover on the ground
+    /// (fresh contact Jacobian): the spin block is diagonal (so the block
+    /// path is the one taken) and both solutions agree to 1e-10.
     #[test]
     fn the_block_solve_of_the_iteration_matrix_matches_the_full_lu() {
         let contact = contact_pacejka::Pacejka::new(contact_pacejka::PacejkaParams::default());
