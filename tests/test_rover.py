@@ -226,9 +226,16 @@ def test_differential_shares_load_and_limits_roll_on_a_one_sided_obstacle(bump_r
     for mode, r in bump_runs.items():
         n = np.array([r[f"wheel.{w}.normal_force"] for w in WHEELS])
         weight = n[:, 0].sum()
+        # largest left/right imbalance of the side loads per total weight,
+        # averaged over 0.1 s (10 samples): the load transfer the seed speaks
+        # of. The instantaneous peak is an impact spike as the wheels leave
+        # the bump, sampled every 10 ms, and depends on the integrator, not on
+        # the differential: with the differential it was 0.37 (fixed 1 ms and
+        # 2 ms steps), 0.46 (the step control at rtol 1e-4) and 0.59 (rtol
+        # 1e-5) of the weight, where the 0.1 s mean is 0.18-0.19 in all four.
+        imbalance = np.abs(np.convolve(n[:3].sum(0) - n[3:].sum(0), np.ones(10) / 10, mode="valid"))
         res[mode] = dict(roll=float(np.max(np.abs(r["chassis.roll"]))),
-                         # largest left/right imbalance of the side loads, per total weight
-                         share=float(np.max(np.abs(n[:3].sum(0) - n[3:].sum(0))) / weight),
+                         share=float(np.max(imbalance)) / weight,
                          lifted=int(np.sum(n <= 0)))
     ax = p["geometry.l1"] * math.sin(p["geometry.gamma"] / 2)
     bx = p["geometry.lb"] * math.sin(p["geometry.gamma"] / 2)
@@ -248,7 +255,7 @@ def test_differential_shares_load_and_limits_roll_on_a_one_sided_obstacle(bump_r
     validation.record(
         id="seed002-5-differential-vs-locked",
         scenario="seed 002 §7.5.1 'without the differential': same run, rockers locked to the chassis",
-        quantity="max roll; max left − right side load per weight; wheel-off samples of 800 × 6 (coupled / locked)",
+        quantity="max roll; max left − right side load per weight (0.1 s mean); wheel-off samples of 800 × 6 (coupled / locked)",
         seed="larger without the differential (no number)",
         ours=(f"roll {c['roll']:.4f} / {k['roll']:.4f} rad; imbalance {100 * c['share']:.0f} / {100 * k['share']:.0f} % W; "
               f"off {c['lifted']} / {k['lifted']}"),

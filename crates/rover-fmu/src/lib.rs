@@ -658,6 +658,8 @@ struct Layout {
     soil: SoilBlock,
     /// Soil map, ruts and per-wheel contact (see [`MAPS`]).
     maps: u32,
+    /// `numerics.jacobian_reuse` (Integer), then `numerics.jacobian_angle`.
+    jacobian: u32,
     len: u32,
 }
 
@@ -677,6 +679,7 @@ const fn layout() -> Layout {
     let contact = in_contact + 6;
     let soil = contact + ContactBlock::LEN;
     let maps = soil + SoilBlock::LEN;
+    let jacobian = maps + MAPS_LEN;
     Layout {
         params,
         rocker_wheel,
@@ -693,7 +696,8 @@ const fn layout() -> Layout {
         contact: ContactBlock { base: contact },
         soil: SoilBlock { base: soil },
         maps,
-        len: maps + MAPS_LEN,
+        jacobian,
+        len: jacobian + 2,
     }
 }
 
@@ -959,6 +963,28 @@ fn build_description<P: Preset>() -> ModelDescription {
     vars.extend(L.soil.variables(P::SOIL));
     assert_eq!(n(&vars), L.maps, "layout and table disagree");
     vars.extend(maps_variables(&inputs));
+    assert_eq!(n(&vars), L.jacobian, "layout and table disagree");
+    vars.push(
+        Variable::integer(
+            L.jacobian,
+            "numerics.jacobian_reuse",
+            Parameter,
+            p.numerics.jacobian_reuse as i32,
+        )
+        .int_range(1, 1000)
+        .describe("Largest number of internal steps one contact Jacobian serves (refreshed earlier on a contact change, a 20 % load or slip-speed change, and under the step-size control whenever the step is below numerics.max_step or a contact normal turned by more than numerics.jacobian_angle); 1 = a fresh Jacobian at every internal step"),
+    );
+    vars.push(
+        Variable::real(
+            L.jacobian + 1,
+            "numerics.jacobian_angle",
+            Parameter,
+            "rad",
+            p.numerics.jacobian_angle,
+        )
+        .range(1e-6, 1.0)
+        .describe("Under the step-size control (numerics.rtol > 0): the angle a contact normal may turn, in the chassis frame, before the contact Jacobian is formed afresh"),
+    );
     assert_eq!(vars.len() as u32, L.len, "layout and table disagree");
 
     let mut enums = vec![
@@ -1034,6 +1060,9 @@ fn read_params(values: &Values, base: RoverParams) -> RoverParams {
     } else {
         Differential::Coupled
     };
+    // (the declared range 1..=1000 is enforced at set time)
+    p.numerics.jacobian_reuse = values.integer(L.jacobian).clamp(1, 1000) as u32;
+    p.numerics.jacobian_angle = values.real(L.jacobian + 1);
     p
 }
 

@@ -92,14 +92,47 @@
 //! Hairer & Wanner II, §IV.8, "Step size selection", as RADAU5 uses it),
 //! which follows the trend of the error instead of growing into the next
 //! rejection; `fac` within [0.2, 2], within [0.2, 1] right after a
-//! rejection. The contact Jacobian is formed fresh at every controlled step
-//! (`numerics.jacobian_reuse` applies to fixed steps only): with a reused
-//! one the estimate jumped at each refresh, and on MER's rough robustness
-//! run (`examples/robustness.rs`, 6.25 cm / 1.25 m waves, 4 rad/s, Pacejka)
-//! reuse 10 took 2.9 ms mean steps with 1 174 rejections, a fresh one 6.1 ms
-//! with 233. A rejected step is recomputed from the same evaluation (the
-//! state at the step's start does not depend on `h`), so a rejection costs
-//! one solve. When the set of active contacts changes (touch-down, lift-off,
+//! rejection. The controlled step reuses the contact Jacobian too (the
+//! W-method of the next paragraph, same `numerics.jacobian_reuse` and
+//! `jacobian_tolerance`), but only where that is safe, in three guards
+//! added on 17 Dec 2026 (before, it formed a fresh one at every step: with a
+//! plain reuse the estimate jumped at each refresh, and on MER's rough
+//! robustness run, `examples/robustness.rs`, 6.25 cm / 1.25 m waves,
+//! 4 rad/s, Pacejka, reuse 10 took 2.9 ms mean steps with 1 174 rejections,
+//! a fresh one 6.1 ms
+//! with 233):
+//! - a Jacobian is reused only while the control runs at `numerics.max_step`
+//!   (the proposal is the largest step: the error is not what limits it);
+//!   a step the error limits forms a fresh one;
+//! - a contact whose normal (in the chassis frame) turned by more than
+//!   `numerics.jacobian_angle` since the refresh forces a fresh one (the
+//!   Jacobian's force directions are the contact frame's: on a height field
+//!   they turn as the wheel rolls, on flat ground they do not). The default,
+//!   0.001 rad, is tuned: through a normal off by `δ` the normal contact
+//!   stiffness `K_n` acts tangentially as `δ K_n`, which for the ED4060
+//!   (`K_n` = 1e6 N/m) at `δ` = 3 mrad is as large as the gravity stiffness
+//!   `m g κ` ≈ 2.6e3 N/m that rolls it back and forth in a 7.5 cm × 2 m
+//!   trough: at 0.003 rad that free oscillation drifted 10.7 mm from the
+//!   fixed 1 ms reference in 6 s against 2.9 mm with a fresh Jacobian; at
+//!   0.001 rad 2.8 mm (`tests/step_control.rs`,
+//!   `a_parked_rover_creeps_down_a_slope_as_with_a_fresh_jacobian`);
+//! - at a refresh after a reused Jacobian the error estimate compares like
+//!   with like: `Δu` is recomputed with the Jacobian the previous steps used
+//!   (one more factorization at a refresh only), so the estimate does not
+//!   jump with the Jacobian; and a step rejected with a reused Jacobian is
+//!   tried again at the same `h` with a fresh one before the step shrinks.
+//!
+//! The kept Jacobian of the controlled step is stored transposed
+//! (`JacobianCache::transposed`), as the evaluation forms it, with the
+//! contact normals. Measured on `examples/rtf.rs` (instructions, valgrind,
+//! 20 s): flat ground 16–31 % fewer instructions per simulated second for
+//! every rover and law (MER Pacejka −21 %), the height fields between −16 %
+//! (Tohoku Bekker–Wong) and +9 % (Tohoku Pacejka on 2 cm / 0.3 m, where the
+//! control limits the step and more steps are rejected); the distances
+//! driven agree to the printed millimetre. `jacobian_reuse = 1` gives the
+//! former controlled step bit for bit. A rejected step is recomputed from
+//! the same evaluation (the state at the step's start does not depend on
+//! `h`), so a rejection costs one solve. When the set of active contacts changes (touch-down, lift-off,
 //! a second contact at a rock) the previous acceleration belongs to other
 //! dynamics: the step restarts at `numerics.event_step` and is accepted
 //! without an estimate, and the control grows it again from there. A step

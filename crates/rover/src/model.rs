@@ -83,9 +83,10 @@ pub struct RoverState {
 /// (mapped onto `u`), kept between internal steps (simplified Newton).
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct JacobianCache {
-    /// Contact damping `∂f/∂u`, column-major `NDOF × NDOF`; empty: none yet,
-    /// or the step-size control (`numerics.rtol > 0`), which forms a fresh
-    /// one at every step and keeps none.
+    /// Contact damping `∂f/∂u`, `NDOF × NDOF`, column-major (row-major
+    /// when `transposed`); empty: none yet, or the step-size control with
+    /// `numerics.jacobian_reuse = 1`, which forms a fresh one at every step
+    /// and keeps none.
     pub damping: Vec<f64>,
     /// Contact stiffness `∂f/∂q`, column-major `NDOF × NDOF` (empty with
     /// `damping`).
@@ -98,6 +99,15 @@ pub struct JacobianCache {
     pub normal_force: Vec<f64>,
     /// Slip speed scale `max(|rω|, |v_x|)` of each contact then, m/s.
     pub speed: Vec<f64>,
+    /// Contact normal of each contact then, in the chassis frame (index
+    /// `3·(2·wheel + slot) + axis`; empty: not checked).
+    #[serde(default)]
+    pub normal: Vec<f64>,
+    /// Whether `damping` and `stiffness` are stored row-major (the
+    /// transposes, as the controlled step keeps them) instead of
+    /// column-major.
+    #[serde(default)]
+    pub transposed: bool,
     /// The step-size control's memory (with `numerics.rtol > 0`).
     #[serde(default)]
     pub control: StepControl,
@@ -361,6 +371,7 @@ struct Evaluation {
     pattern: u32,
     normal_force: [f64; 12],
     speed: [f64; 12],
+    normal: [[f64; 3]; 12],
     /// The transpose of ∂force/∂q mapped onto u (contact penetration
     /// stiffness; formed here when `refreshed`, like `contact_damping_t`).
     stiffness_t: MatN,
@@ -388,6 +399,7 @@ impl Evaluation {
             pattern: 0,
             normal_force: [0.0; 12],
             speed: [0.0; 12],
+            normal: [[0.0; 3]; 12],
             stiffness_t: MatN::zeros(),
             contacts: [[None; 2]; 6],
             motor: [0.0; 6],
@@ -512,6 +524,8 @@ impl RoverState {
             pattern,
             normal_force,
             speed,
+            normal,
+            transposed,
             control,
         } = jacobian;
         let j = &mut self.jacobian;
@@ -521,6 +535,8 @@ impl RoverState {
         j.pattern = *pattern;
         j.normal_force.clone_from(normal_force);
         j.speed.clone_from(speed);
+        j.normal.clone_from(normal);
+        j.transposed = *transposed;
         j.control = control.clone();
         // the rut tiles are shared (`Arc`) until written: this copies pointers
         self.ruts.clone_from(ruts);
@@ -549,6 +565,8 @@ impl RoverState {
             pattern,
             normal_force,
             speed,
+            normal,
+            transposed,
             control,
         } = jacobian;
         let StepControl {
@@ -576,6 +594,8 @@ impl RoverState {
             && *pattern == o.pattern
             && same_f64_bits(normal_force, &o.normal_force)
             && same_f64_bits(speed, &o.speed)
+            && same_f64_bits(normal, &o.normal)
+            && *transposed == o.transposed
             && next_step.to_bits() == oc.next_step.to_bits()
             && same_f64_bits(accel, &oc.accel)
             && *has_accel == oc.has_accel
@@ -757,6 +777,44 @@ impl Rover {
         Ok(out)
     }
 
+    /// Whether `cache` has the shape of a kept Jacobian and is younger than
+    /// `numerics.jacobian_reuse` steps.
+    fn cache_usable(&self, cache: &JacobianCache) -> bool {
+        cache.damping.len() == NDOF * NDOF
+            && cache.stiffness.len() == NDOF * NDOF
+            && cache.normal_force.len() == 12
+            && cache.speed.len() == 12
+            && cache.age < self.params.numerics.jacobian_reuse
+    }
+
+    /// Whether contact `c` (of a usable `cache`) still has the slip speed
+    /// scale (within `numerics.jacobian_tolerance`) and, where the cache
+    /// kept it, the contact normal (within `numerics.jacobian_angle`) it had
+    /// when the Jacobian was formed: what is known before its law is
+    /// evaluated.
+    fn contact_frame_kept(
+        &self,
+        cache: &JacobianCache,
+        c: usize,
+        speed: f64,
+        normal: &[f64; 3],
+        cos_tol: f64,
+    ) -> bool {
+        let tol = self.params.numerics.jacobian_tolerance;
+        if cache.pattern & (1 << c) == 0
+            || (speed - cache.speed[c]).abs() > tol * cache.speed[c].max(1e-3)
+        {
+            return false;
+        }
+        if cache.normal.len() == 36 {
+            let n0 = &cache.normal[3 * c..3 * c + 3];
+            if n0[0] * normal[0] + n0[1] * normal[1] + n0[2] * normal[2] < cos_tol {
+                return false;
+            }
+        }
+        true
+    }
+
     /// Whether `cache` may serve one more internal step: it exists, is
     /// younger than `numerics.jacobian_reuse` steps, the same contacts are
     /// active, and no normal force or slip speed scale moved by more than
@@ -767,18 +825,20 @@ impl Rover {
         pattern: u32,
         normal_force: &[f64; 12],
         speed: &[f64; 12],
+        normal: &[[f64; 3]; 12],
+        cos_tol: f64,
     ) -> bool {
         let nm = &self.params.numerics;
-        if cache.damping.len() != NDOF * NDOF
-            || cache.stiffness.len() != NDOF * NDOF
-            || cache.normal_force.len() != 12
-            || cache.speed.len() != 12
-            || cache.age >= nm.jacobian_reuse
-            || cache.pattern != pattern
-        {
+        if !self.cache_usable(cache) || cache.pattern != pattern {
             return false;
         }
         let tol = nm.jacobian_tolerance;
+        if (0..12)
+            .filter(|c| pattern & (1 << c) != 0)
+            .any(|c| !self.contact_frame_kept(cache, c, speed[c], &normal[c], cos_tol))
+        {
+            return false;
+        }
         // speeds below 1 mm/s: the slip laws' regularisation scale
         (0..12).filter(|c| pattern & (1 << c) != 0).all(|c| {
             (normal_force[c] - cache.normal_force[c]).abs() <= tol * cache.normal_force[c].abs()
@@ -1298,21 +1358,30 @@ impl Rover {
     /// The contact-Jacobian request of an internal step from `st` (not
     /// settling), the one the outputs' evaluation makes too so that the
     /// next step can take it ([`EvalCache`]): reuse the state's Jacobian
-    /// while [`Rover::cache_still_valid`] allows it. The one place that
-    /// decides it for `internal_step`, `step_controlled` and `outputs`.
+    /// while [`Rover::cache_still_valid`] allows it (with the step-size
+    /// control only while its proposal is `numerics.max_step` and
+    /// `jacobian_reuse > 1`). The one place that decides it for
+    /// `internal_step`, `step_controlled` and `outputs`.
     fn step_jac_request<'a>(&self, st: &'a RoverState) -> Jac<'a> {
-        if self.reuses_jacobian() {
+        let nm = &self.params.numerics;
+        let reuse = if nm.rtol > 0.0 {
+            nm.jacobian_reuse > 1 && st.jacobian.control.next_step >= nm.max_step
+        } else {
+            true
+        };
+        if reuse {
             Jac::Reuse(&st.jacobian)
         } else {
             Jac::Fresh
         }
     }
 
-    /// Whether internal steps reuse a kept contact Jacobian (fixed steps,
-    /// `numerics.rtol = 0`); the error-controlled step forms a fresh one at
-    /// every step, so its states keep none ([`Rover::commit`]).
+    /// Whether states keep the contact Jacobian for later steps: fixed steps
+    /// (`numerics.rtol = 0`) always; the error-controlled step with
+    /// `jacobian_reuse > 1` (with 1 it forms a fresh one at every step, and
+    /// its states keep none, [`Rover::commit`]).
     fn reuses_jacobian(&self) -> bool {
-        self.params.numerics.rtol <= 0.0
+        self.params.numerics.rtol <= 0.0 || self.params.numerics.jacobian_reuse > 1
     }
 
     /// Fills `ev` with everything at `st`. The contact Jacobians
@@ -1463,6 +1532,13 @@ impl Rover {
         let mut pattern = 0u32;
         let mut normal_force = [0.0; 12];
         let mut speed = [0.0; 12];
+        let mut normal_c = [[0.0; 3]; 12];
+        let cos_tol = p.numerics.jacobian_angle.cos();
+        let mut refreshing = match jac_req {
+            Jac::Fresh => true,
+            Jac::No => false,
+            Jac::Reuse(cache) => !self.cache_usable(cache),
+        };
         for (i, wf) in wheels.iter().enumerate() {
             let centre_w = pos + rot * wf.centre;
             let forward_w = rot * wf.forward;
@@ -1512,6 +1588,15 @@ impl Rover {
                 // a fresh Jacobian needs every contact's partials: from the
                 // same call as the answer where the law computes them on the way
                 let c = 2 * i + slot;
+                let speed_c = (radius * omega).abs().max(s_in[0].abs());
+                // a reused Jacobian that this contact already invalidates
+                // (or an earlier one did): its partials from the same call
+                if let Jac::Reuse(cache) = jac_req
+                    && !refreshing
+                    && !self.contact_frame_kept(cache, c, speed_c, &[n_c.x, n_c.y, n_c.z], cos_tol)
+                {
+                    refreshing = true;
+                }
                 let out = self.eval_contact(
                     model,
                     rut.as_ref(),
@@ -1519,10 +1604,8 @@ impl Rover {
                     gc.depth,
                     true,
                     settle.is_some(),
-                    (matches!(jac_req, Jac::Fresh)
-                        && settle.is_none()
-                        && self.model(model).shares_partials_work())
-                    .then_some(&mut partials_of[c]),
+                    (refreshing && settle.is_none() && self.model(model).shares_partials_work())
+                        .then_some(&mut partials_of[c]),
                 )?;
                 contacts[i][slot] = Some(EvalContact {
                     ground: *gc,
@@ -1536,7 +1619,8 @@ impl Rover {
                     pattern |= 1 << c;
                 }
                 normal_force[c] = out.normal_force;
-                speed[c] = (radius * omega).abs().max(s_in[0].abs());
+                speed[c] = speed_c;
+                normal_c[c] = [n_c.x, n_c.y, n_c.z];
                 // generalized force columns G (15×4) for w = (Fx, Fy, Fn, Mres)
                 let arm = rot_t * (gc.point - centre_w);
                 let axle = wf.axle;
@@ -1574,7 +1658,9 @@ impl Rover {
         let refreshed = match jac_req {
             Jac::No => false,
             Jac::Fresh => true,
-            Jac::Reuse(cache) => !self.cache_still_valid(cache, pattern, &normal_force, &speed),
+            Jac::Reuse(cache) => {
+                !self.cache_still_valid(cache, pattern, &normal_force, &speed, &normal_c, cos_tol)
+            }
         };
         if refreshed {
             ev.contact_damping_t.as_mut_slice().fill(0.0);
@@ -1619,6 +1705,7 @@ impl Rover {
         ev.pattern = pattern;
         ev.normal_force = normal_force;
         ev.speed = speed;
+        ev.normal = normal_c;
         ev.motor = motor;
         ev.motor_saturated = motor_saturated;
         ev.rotation = rot;
@@ -1666,18 +1753,75 @@ impl Rover {
         settle: Option<&Settle>,
         ev: &Evaluation,
     ) -> Result<(RoverState, VecN, IterationLu), RoverError> {
+        let (du, lu) = self.velocity_change(st, h, settle, ev, ev.refreshed)?;
+        let u = VecN::from_column_slice(&st.velocity);
+        let u_new = u + du;
+        let mut next = RoverState {
+            time: t_new,
+            position: st.position,
+            orientation: st.orientation,
+            differential: st.differential,
+            bogie: st.bogie,
+            spin_angle: st.spin_angle,
+            velocity: st.velocity,
+            motor_integral: st.motor_integral,
+            jacobian: JacobianCache::default(),
+            ruts: RutMemory::default(),
+        };
+        for k in 0..NDOF {
+            next.velocity[k] = u_new[k];
+        }
+        let v_w = ev.rotation * V3::new(u_new[0], u_new[1], u_new[2]);
+        for k in 0..3 {
+            next.position[k] += h * v_w[k];
+        }
+        let w = V3::new(u_new[3], u_new[4], u_new[5]);
+        let q = quat(&st.orientation) * UnitQuaternion::from_scaled_axis(w * h);
+        next.orientation = [q.w, q.i, q.j, q.k];
+        next.differential += h * u_new[I_DELTA];
+        for s in 0..2 {
+            next.bogie[s] += h * u_new[I_BOGIE + s];
+        }
+        for i in 0..6 {
+            next.spin_angle[i] += h * u_new[I_SPIN + i];
+            if settle.is_none()
+                && self.params.motor.mode == DriveMode::Speed
+                && !ev.motor_saturated[i]
+            {
+                next.motor_integral[i] += h * (input.wheel[i] - u_new[I_SPIN + i]);
+            }
+        }
+        Ok((next, du, lu))
+    }
+
+    /// `Δu` of the linearly implicit Euler step `h` from `st` (evaluated in
+    /// `ev`) and the factored iteration matrix `A = M − h (D + C) − h² K`,
+    /// with the evaluation's fresh contact Jacobian (`fresh`) or the one the
+    /// state keeps.
+    fn velocity_change(
+        &self,
+        st: &RoverState,
+        h: f64,
+        settle: Option<&Settle>,
+        ev: &Evaluation,
+        fresh: bool,
+    ) -> Result<(VecN, IterationLu), RoverError> {
         let u = VecN::from_column_slice(&st.velocity);
         // the contact Jacobian: fresh (the evaluation's transposes), or the
         // cached one (column-major; `cache_still_valid` checked it to be
         // NDOF × NDOF)
-        let (c_damp, c_stiff, transposed): (&[f64], &[f64], bool) = if ev.refreshed {
+        let (c_damp, c_stiff, transposed): (&[f64], &[f64], bool) = if fresh {
             (
                 ev.contact_damping_t.as_slice(),
                 ev.stiffness_t.as_slice(),
                 true,
             )
         } else {
-            (&st.jacobian.damping, &st.jacobian.stiffness, false)
+            (
+                &st.jacobian.damping,
+                &st.jacobian.stiffness,
+                st.jacobian.transposed,
+            )
         };
         // A = M − h (D + C) − h² K, D the diagonal joint and motor damping;
         // from the transposes Aᵀ = M − h Cᵀ − h² Kᵀ (M is symmetric bit for
@@ -1737,43 +1881,7 @@ impl Rover {
             time: st.time,
             what: "singular iteration matrix".into(),
         })?;
-        let u_new = u + du;
-        let mut next = RoverState {
-            time: t_new,
-            position: st.position,
-            orientation: st.orientation,
-            differential: st.differential,
-            bogie: st.bogie,
-            spin_angle: st.spin_angle,
-            velocity: st.velocity,
-            motor_integral: st.motor_integral,
-            jacobian: JacobianCache::default(),
-            ruts: RutMemory::default(),
-        };
-        for k in 0..NDOF {
-            next.velocity[k] = u_new[k];
-        }
-        let v_w = ev.rotation * V3::new(u_new[0], u_new[1], u_new[2]);
-        for k in 0..3 {
-            next.position[k] += h * v_w[k];
-        }
-        let w = V3::new(u_new[3], u_new[4], u_new[5]);
-        let q = quat(&st.orientation) * UnitQuaternion::from_scaled_axis(w * h);
-        next.orientation = [q.w, q.i, q.j, q.k];
-        next.differential += h * u_new[I_DELTA];
-        for s in 0..2 {
-            next.bogie[s] += h * u_new[I_BOGIE + s];
-        }
-        for i in 0..6 {
-            next.spin_angle[i] += h * u_new[I_SPIN + i];
-            if settle.is_none()
-                && self.params.motor.mode == DriveMode::Speed
-                && !ev.motor_saturated[i]
-            {
-                next.motor_integral[i] += h * (input.wheel[i] - u_new[I_SPIN + i]);
-            }
-        }
-        Ok((next, du, lu))
+        Ok((du, lu))
     }
 
     /// `TippedOver` if `next` exceeds `limits.max_tilt` in roll or pitch.
@@ -1812,22 +1920,34 @@ impl Rover {
             if ev.refreshed {
                 cache.damping.clear();
                 cache.stiffness.clear();
-                // (a kept one only where a step reuses it: under the
-                // step-size control none, which spares copying and
-                // comparing 2·15² numbers per step; column-major, the
-                // evaluation's transposes transposed back)
+                // (a kept one only where a step may reuse it: under the
+                // step-size control with jacobian_reuse = 1 none, which
+                // spares copying 2·15² numbers per step; fixed steps keep it
+                // column-major, the evaluation's transposes transposed back)
+                // (the controlled step keeps the transposes as they are,
+                // `transposed`: a plain copy)
+                let controlled = self.params.numerics.rtol > 0.0;
                 if self.reuses_jacobian() {
                     for (to, from) in [
                         (&mut cache.damping, &ev.contact_damping_t),
                         (&mut cache.stiffness, &ev.stiffness_t),
                     ] {
-                        to.extend_from_slice(from.transpose().as_slice());
+                        if controlled {
+                            to.extend_from_slice(from.as_slice());
+                        } else {
+                            to.extend_from_slice(from.transpose().as_slice());
+                        }
                     }
                 }
+                cache.transposed = controlled;
                 cache.normal_force.clear();
                 cache.normal_force.extend_from_slice(&ev.normal_force);
                 cache.speed.clear();
                 cache.speed.extend_from_slice(&ev.speed);
+                cache.normal.clear();
+                if controlled && self.reuses_jacobian() {
+                    cache.normal.extend(ev.normal.iter().flatten());
+                }
                 cache.pattern = ev.pattern;
                 cache.age = 1;
             } else {
@@ -1990,9 +2110,9 @@ impl Rover {
         let ev = scratch_of(&mut guard, &mut own);
         while st.time < t_end {
             let remaining = t_end - st.time;
-            // a fresh contact Jacobian at every controlled step (crate docs,
-            // "Step-size control": a reused one makes the estimate jump at
-            // each refresh); `step_jac_request` says so for rtol > 0
+            // the contact Jacobian: reused while the control runs at
+            // max_step and the contact frames hold (`step_jac_request`,
+            // `cache_still_valid`; crate docs, "Step-size control")
             self.evaluate_step(st, input, self.step_jac_request(st), None, ev)?;
             let ctl = &st.jacobian.control;
             // first step, or the set of active contacts changed: the previous
@@ -2008,6 +2128,7 @@ impl Rover {
             }
             h_want = h_want.clamp(h_min, h_max);
             let mut rejected = false;
+            let mut retried_fresh = false;
             loop {
                 // equal steps over what remains of the communication step
                 let n = (remaining / h_want - 1e-9).ceil().max(1.0);
@@ -2018,6 +2139,19 @@ impl Rover {
                     f64::INFINITY
                 } else if restart {
                     0.0
+                } else if ev.refreshed
+                    // a refresh after a reused Jacobian: the estimate from
+                    // the `Δu` of the Jacobian the previous steps used, whose
+                    // accelerations it is compared with (crate docs,
+                    // "Step-size control")
+                    && st.jacobian.age >= 2
+                    && !retried_fresh
+                    && st.jacobian.damping.len() == NDOF * NDOF
+                {
+                    match self.velocity_change(st, h, None, ev, false) {
+                        Ok((du_kept, _)) => self.error_norm(st, &du_kept, h, &a, &ev.mass),
+                        Err(_) => f64::INFINITY,
+                    }
                 } else {
                     self.error_norm(st, &du, h, &a, &ev.mass)
                 };
@@ -2038,6 +2172,13 @@ impl Rover {
                     break;
                 }
                 st.jacobian.control.rejected += 1;
+                if !ev.refreshed {
+                    // rejected with a reused Jacobian: the same step again
+                    // with a fresh one
+                    self.evaluate_into(st, input, Jac::Fresh, None, ev)?;
+                    retried_fresh = true;
+                    continue;
+                }
                 let h_new = if err.is_finite() {
                     h * (STEP_SAFETY / err.sqrt()).clamp(STEP_FAC_MIN, 1.0)
                 } else {

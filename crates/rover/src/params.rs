@@ -213,8 +213,10 @@ pub struct Numerics {
     /// Largest number of internal steps one contact Jacobian (the contact
     /// part of `∂f/∂u`, `∂f/∂q`, from finite differences) is reused for
     /// (simplified-Newton / W-method, see the crate docs); 1 refreshes it at
-    /// every step. Default 1 (`1 ≤ n ≤ 1000`). Fixed steps only: the
-    /// error-controlled step (`rtol > 0`) forms it fresh at every step.
+    /// every step. Default 1 (`1 ≤ n ≤ 1000`). The error-controlled step
+    /// (`rtol > 0`) reuses it only while it runs at `max_step` and no
+    /// contact normal turned by more than `jacobian_angle` (crate docs,
+    /// "Step-size control").
     #[serde(default = "default_jacobian_reuse")]
     pub jacobian_reuse: u32,
     /// Relative change of a contact's normal force or of its slip speed
@@ -223,6 +225,13 @@ pub struct Numerics {
     /// (`0 < tol ≤ 1`).
     #[serde(default = "default_jacobian_tolerance")]
     pub jacobian_tolerance: f64,
+    /// Largest angle, rad, a contact's normal (in the chassis frame) may
+    /// have turned since the last refresh before the error-controlled step
+    /// forms a fresh contact Jacobian (the Jacobian's force directions are
+    /// the contact frame's). Default 0.001 (`0 < angle <= 1`; tuned, crate
+    /// docs "Step-size control"); not used by fixed steps.
+    #[serde(default = "default_jacobian_angle")]
+    pub jacobian_angle: f64,
 }
 
 fn default_atol_linear() -> f64 {
@@ -255,6 +264,10 @@ fn default_jacobian_reuse() -> u32 {
 
 fn default_jacobian_tolerance() -> f64 {
     0.2
+}
+
+fn default_jacobian_angle() -> f64 {
+    0.001
 }
 
 /// Every parameter of a rocker-bogie rover.
@@ -491,6 +504,12 @@ impl RoverParams {
             self.numerics.jacobian_tolerance,
             self.numerics.jacobian_tolerance > 0.0 && self.numerics.jacobian_tolerance <= 1.0,
             "0 < jacobian_tolerance <= 1",
+        )?;
+        check(
+            "numerics.jacobian_angle",
+            self.numerics.jacobian_angle,
+            self.numerics.jacobian_angle > 0.0 && self.numerics.jacobian_angle <= 1.0,
+            "0 < jacobian_angle <= 1 rad",
         )?;
         Ok(())
     }

@@ -222,16 +222,32 @@ fn changed_restored_or_other_input_never_uses_the_kept_evaluation(fixed: bool) {
 #[test]
 fn copy_from_equals_a_clone_and_same_bits_sees_every_field() {
     let input = drive();
-    // the step-size control keeps no contact Jacobian in the state (it forms
-    // a fresh one at every step); fixed steps keep theirs, which the copy
-    // and the comparison below must carry
+    // the step-size control keeps its contact Jacobian transposed, with the
+    // contact normals it was formed at (mer.toml: jacobian_reuse = 10);
+    // fixed steps keep theirs column-major and no normals; the copy and the
+    // comparison below must carry both
     let (controlled, _) = counted_mer();
-    let mut st = controlled.initial_state(0.0, 0.0, 0.0).unwrap();
+    let start = controlled.initial_state(0.0, 0.0, 0.0).unwrap();
+    let mut st = start.clone();
     for _ in 0..5 {
         controlled.step(&mut st, &input, 0.01).unwrap();
     }
-    assert!(st.jacobian.damping.is_empty() && st.jacobian.stiffness.is_empty());
+    assert_eq!(st.jacobian.damping.len(), 15 * 15);
+    assert!(st.jacobian.transposed && st.jacobian.normal.len() == 36);
     assert!(st.jacobian.control.accepted >= 5);
+    let mut dst = start.clone();
+    dst.copy_from(&st);
+    assert!(dst == st && dst.same_bits(&st));
+    type Change = fn(&mut RoverState);
+    let kept: [(&str, Change); 2] = [
+        ("jacobian.normal", |s| s.jacobian.normal[7] += 1e-12),
+        ("jacobian.transposed", |s| s.jacobian.transposed = false),
+    ];
+    for (what, change) in kept {
+        let mut other = st.clone();
+        change(&mut other);
+        assert!(!st.same_bits(&other) && !other.same_bits(&st), "{what}");
+    }
     let (r, _) = counted_mer_with(true);
     let fresh = r.initial_state(0.0, 0.0, 0.0).unwrap();
     let mut st = fresh.clone();
@@ -248,7 +264,6 @@ fn copy_from_equals_a_clone_and_same_bits_sees_every_field() {
     assert!(!dst.same_bits(&st));
 
     // one field changed at a time: never the same bits
-    type Change = fn(&mut RoverState);
     let changes: [(&str, Change); 20] = [
         ("time", |s| s.time += 1e-12),
         ("position", |s| s.position[2] += 1e-12),

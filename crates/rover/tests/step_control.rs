@@ -340,3 +340,98 @@ fn the_tohoku_and_ed4060_presets_control_stays_within_stated_bounds_over_a_bump(
         assert!(dx < 5e-4 * distance, "{name}: 10 ms vs 2.5 ms calls {dx} m");
     }
 }
+
+#[test]
+fn the_controlled_step_reuses_the_jacobian_on_the_flat_and_stays_as_accurate_over_a_bump() {
+    // reference: fixed 0.25 ms steps, as above
+    let (r_ref, mut s_ref) = bump_rover(fixed(2.5e-4));
+    let reference = run(&r_ref, &mut s_ref, 0.01, 6.0);
+    let with_reuse = |n: u32| {
+        move |p: &mut RoverParams| {
+            controlled(p);
+            p.numerics.jacobian_reuse = n;
+        }
+    };
+    let (rf, mut sf) = bump_rover(with_reuse(1));
+    let fresh = run(&rf, &mut sf, 0.01, 6.0);
+    let (rr, mut sr) = bump_rover(with_reuse(10));
+    let reused = run(&rr, &mut sr, 0.01, 6.0);
+    let (dpf, dwf) = max_diff(&fresh, &reference);
+    let (dpr, dwr) = max_diff(&reused, &reference);
+    let oldest = reused.iter().map(|s| s.jacobian.age).max().unwrap();
+    println!(
+        "vs 0.25 ms: fresh |dpos| {dpf:e} m |dω_y| {dwf:e}; reused |dpos| {dpr:e} m |dω_y| {dwr:e}; oldest Jacobian {oldest} steps; rejected {} / {}",
+        sf.jacobian.control.rejected, sr.jacobian.control.rejected
+    );
+    // with jacobian_reuse = 1 no state keeps one
+    assert!(fresh.iter().all(|s| s.jacobian.damping.is_empty()));
+    // the flat approach and run-out reuse it up to jacobian_reuse steps
+    assert_eq!(oldest, 10, "a Jacobian served 10 steps");
+    // and the bump is crossed as accurately (within 20 % of the fresh
+    // Jacobian's error against the reference, which is itself small)
+    assert!(
+        dpr <= 1.2 * dpf && dwr <= 1.2 * dwf,
+        "reuse as accurate as fresh"
+    );
+    assert!(
+        sr.jacobian.control.rejected <= sf.jacobian.control.rejected + 5,
+        "and rejects about as few steps"
+    );
+}
+
+/// ED4060 on Pacejka tarmac at rest, motors off (torque mode, no torque), on
+/// a 7.5 cm × 2 m sinusoid: it rolls slowly down the slope, `numerics` set
+/// by `f`; the chassis x every 10 ms over 6 s.
+fn parked_ed4060(f: impl Fn(&mut RoverParams)) -> Vec<f64> {
+    use contact::NormalCompliance;
+    use contact_pacejka::{Pacejka, PacejkaParams};
+    let mut p = common::params("ed4060");
+    p.motor.mode = DriveMode::Torque;
+    f(&mut p);
+    let law = Pacejka::new(PacejkaParams {
+        compliance: NormalCompliance {
+            stiffness: p.contact.stiffness,
+            damping: p.contact.damping,
+        },
+        ..PacejkaParams::default()
+    })
+    .unwrap();
+    let r = Rover::new(
+        p,
+        Box::new(law),
+        Box::new(Profile::sinusoid(0.075, 2.0).unwrap()),
+    )
+    .unwrap();
+    let mut st = r.initial_state(0.0, 0.0, 0.0).unwrap();
+    let off = RoverInput::default();
+    (0..600)
+        .map(|_| {
+            r.step(&mut st, &off, 0.01).unwrap();
+            st.position[0]
+        })
+        .collect()
+}
+
+#[test]
+fn a_parked_rover_creeps_down_a_slope_as_with_a_fresh_jacobian() {
+    let reference = parked_ed4060(fixed(1e-3));
+    let err = |n: u32| {
+        let x = parked_ed4060(move |p| {
+            controlled(p);
+            p.numerics.jacobian_reuse = n;
+        });
+        x.iter()
+            .zip(&reference)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max)
+    };
+    let (fresh, reused) = (err(1), err(5));
+    println!(
+        "parked ED4060, |x - x_ref| over 6 s: fresh {fresh:e} m, reused {reused:e} m; moved {:e} m",
+        reference[599] - reference[0]
+    );
+    assert!(
+        reused <= 1.2 * fresh + 1e-4,
+        "as accurate as a fresh Jacobian"
+    );
+}
