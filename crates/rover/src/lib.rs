@@ -126,10 +126,10 @@
 //! (`JacobianCache::transposed`), as the evaluation forms it, with the
 //! contact normals. Measured on `examples/rtf.rs` (instructions, valgrind,
 //! 20 s): flat ground 16–31 % fewer instructions per simulated second for
-//! every rover and law (MER Pacejka −21 %), the height fields between −16 %
-//! (Tohoku Bekker–Wong) and +9 % (Tohoku Pacejka on 2 cm / 0.3 m, where the
-//! control limits the step and more steps are rejected); the distances
-//! driven agree to the printed millimetre. `jacobian_reuse = 1` gives the
+//! every rover and law (MER Pacejka −21 %); on the height fields, where the
+//! normals turn by more than `jacobian_angle` at nearly every step, +1.8 to
+//! +2.5 % (keeping the Jacobian costs a copy), and −16 % for the Tohoku on
+//! Bekker–Wong soil; the distances driven agree to the printed centimetre. `jacobian_reuse = 1` gives the
 //! former controlled step bit for bit. A rejected step is recomputed from
 //! the same evaluation (the state at the step's start does not depend on
 //! `h`), so a rejection costs one solve. When the set of active contacts changes (touch-down, lift-off,
