@@ -67,19 +67,21 @@ EXPERIMENTS: dict[str, dict] = {
     },
     "rover_mer": {
         "parameters": {"contact.model": BEKKER, "soil.name": SOIL["lunar_nominal"], "terrain.profile": PROFILE["sinusoid"],
-                       "terrain.amplitude": 0.015, "terrain.wavelength": 0.8, "motor.torque_limit": 35.0},
+                       "terrain.amplitude": 0.015, "terrain.wavelength": 0.8, "motor.torque_limit": 35.0,
+                       "numerics.jacobian_reuse": 3},
         "inputs": {"cmd.speed.all": 2.0},
     },
     "rover_tohoku": {
         "parameters": {"contact.model": PACEJKA, "soil.name": SOIL["lete_sand"], "terrain.profile": PROFILE["bump"],
                        "terrain.x": 0.1, "terrain.height": 0.02, "contact.pacejka.D": 0.9,
-                       "differential.mode": 2},  # locked rockers
+                       "differential.mode": 2,  # locked rockers
+                       "numerics.jacobian_reuse": 1},  # a fresh contact Jacobian at every step
         "inputs": {"cmd.speed.all": 3.0},
     },
     "rover_ed4060": {
         "parameters": {"contact.model": YOSHIDA, "soil.name": SOIL["sandy_loam_michigan_23"],
                        "terrain.profile": PROFILE["step"], "terrain.x": 0.45, "terrain.height": 0.05,
-                       "contact.yoshida.a1": 0.5},
+                       "contact.yoshida.a1": 0.5, "numerics.jacobian_angle": 0.004},
         "inputs": {"cmd.torque.all": 60.0},
     },
     "wall_climb": {
