@@ -483,7 +483,8 @@ impl EvalCache {
 /// Bitwise equality of two `f64` slices (`-0` differs from `0`, a NaN
 /// equals the same NaN): what makes two evaluations' inputs the same.
 fn same_f64_bits(a: &[f64], b: &[f64]) -> bool {
-    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
+    // the bits as integers: slice equality of `u64` is one `memcmp`
+    bytemuck::cast_slice::<f64, u64>(a) == bytemuck::cast_slice::<f64, u64>(b)
 }
 
 fn same_input(a: &RoverInput, b: &RoverInput) -> bool {
@@ -1877,7 +1878,7 @@ impl Rover {
             b[I_DELTA] = -u[I_DELTA];
         }
         let lu = IterationLu::new(&a);
-        let du = lu.solve(&b).ok_or(RoverError::NonFinite {
+        let du = lu.solve(&b).ok_or_else(|| RoverError::NonFinite {
             time: st.time,
             what: "singular iteration matrix".into(),
         })?;

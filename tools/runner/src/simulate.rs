@@ -394,7 +394,7 @@ pub fn simulate(fmu: &Fmu, options: &SimulationOptions) -> Result<SimulationResu
 /// gives the rows recorded so far with [`StopReason::Failed`] instead of an
 /// error. Failures before the first step are still errors.
 pub fn simulate_partial(fmu: &Fmu, options: &SimulationOptions) -> Result<SimulationResult> {
-    let (mut result, rows) = run(fmu, options, |_| Ok(Vec::new()))?;
+    let (mut result, rows) = run(fmu, options, |_, _| Ok(Vec::new()))?;
     result.rows = rows;
     Ok(result)
 }
@@ -424,9 +424,15 @@ pub fn simulate_partial_csv<W: Write + Send>(
         source,
     };
     std::thread::scope(|scope| {
-        let (result, _sink) = run(fmu, options, |columns| {
+        let (result, _sink) = run(fmu, options, |columns, expected_rows| {
             let rows = CsvRows::new(writer, columns).map_err(io_error)?;
-            Ok(ThreadedCsv::start(scope, rows, columns.len(), target))
+            Ok(ThreadedCsv::start(
+                scope,
+                rows,
+                columns.len(),
+                expected_rows,
+                target,
+            ))
         })?;
         Ok(result)
     })
@@ -446,6 +452,24 @@ const CSV_BATCH_MIN_ROWS: usize = 64;
 /// Batches in flight (filled and waiting for the writer) before the
 /// stepping thread waits for it.
 const CSV_BATCHES_IN_FLIGHT: usize = 4;
+/// Near the end of a run a batch is handed over once it holds a quarter of
+/// the rows still to come (at least [`CSV_TAIL_MIN_ROWS`]): the batches
+/// shrink toward the last row, so the writer has a few rows left to format
+/// when the stepping ends instead of a whole batch. Rows are streamed while
+/// stepping and the stepping clock stops only once they are written: with
+/// full batches to the end, the last one (75 rows of a rover, ≈ 0.3–0.7 ms)
+/// was formatted after the last step, 5–8 % of a 10 s `rover_mer` run's
+/// stepping time (17 Dec 2026). A dozen more hand-overs per run.
+const CSV_TAIL_MIN_ROWS: usize = 4;
+
+/// Whether a batch of `rows` rows (of at most `capacity_rows`) goes to the
+/// writer now, `remaining` rows before the expected end of the run: when it
+/// is full, or near the end once it holds a quarter of what remains
+/// ([`CSV_TAIL_MIN_ROWS`] at least). (A run that ends early leaves its rows
+/// for the flush.)
+fn hand_over_due(rows: usize, capacity_rows: usize, remaining: usize) -> bool {
+    rows >= capacity_rows.min((remaining / 4).max(CSV_TAIL_MIN_ROWS))
+}
 
 /// A [`CsvRows`] writer on its own (scoped) thread. Rows are copied into a
 /// flat batch of whole rows ([`CSV_BATCH_VALUES`] values); a full batch goes to the writer
@@ -458,6 +482,10 @@ struct ThreadedCsv<'scope, 'p, W: Write + Send + 'scope> {
     columns: usize,
     /// Values per batch ([`CSV_BATCH_VALUES`], whole rows).
     capacity: usize,
+    /// Rows the run is expected to push in all (the sink shrinks its batches
+    /// toward the end, [`CSV_TAIL_MIN_ROWS`]); rows pushed so far.
+    expected_rows: usize,
+    pushed_rows: usize,
     batch: Vec<f64>,
     full: Option<std::sync::mpsc::SyncSender<Vec<f64>>>,
     empty: std::sync::mpsc::Receiver<Vec<f64>>,
@@ -471,6 +499,7 @@ impl<'scope, 'p, W: Write + Send + 'scope> ThreadedCsv<'scope, 'p, W> {
         scope: &'scope std::thread::Scope<'scope, 'env>,
         mut rows: CsvRows<W>,
         columns: usize,
+        expected_rows: usize,
         target: &'p Path,
     ) -> Self {
         let capacity = (CSV_BATCH_VALUES / columns.max(1)).max(CSV_BATCH_MIN_ROWS) * columns;
@@ -490,6 +519,8 @@ impl<'scope, 'p, W: Write + Send + 'scope> ThreadedCsv<'scope, 'p, W> {
         Self {
             columns,
             capacity,
+            expected_rows,
+            pushed_rows: 0,
             batch: Vec::with_capacity(capacity),
             full: Some(full_tx),
             empty: empty_rx,
@@ -542,7 +573,12 @@ impl<'scope, W: Write + Send + 'scope> RowSink for ThreadedCsv<'scope, '_, W> {
     fn push(&mut self, row: &[f64]) -> Result<()> {
         debug_assert_eq!(row.len(), self.columns);
         self.batch.extend_from_slice(row);
-        if self.batch.len() >= self.capacity {
+        self.pushed_rows += 1;
+        if hand_over_due(
+            self.batch.len() / self.columns.max(1),
+            self.capacity / self.columns.max(1),
+            self.expected_rows.saturating_sub(self.pushed_rows),
+        ) {
             self.hand_over()?;
         }
         Ok(())
@@ -564,11 +600,12 @@ impl<'scope, W: Write + Send + 'scope> Drop for ThreadedCsv<'scope, '_, W> {
 }
 
 /// The run behind [`simulate_partial`] and [`simulate_partial_csv`]: the rows
-/// go to the sink `make_sink` creates once initialization has succeeded.
+/// go to the sink `make_sink` creates once initialization has succeeded
+/// (given the columns and the number of rows a completed run records).
 fn run<S: RowSink>(
     fmu: &Fmu,
     options: &SimulationOptions,
-    make_sink: impl FnOnce(&[String]) -> Result<S>,
+    make_sink: impl FnOnce(&[String], usize) -> Result<S>,
 ) -> Result<(SimulationResult, S)> {
     let md = fmu.model_description();
     let cs = md
@@ -652,15 +689,18 @@ fn run<S: RowSink>(
     inst.exit_initialization_mode()?;
     let init_time = wall_start.elapsed();
 
-    let mut sink = make_sink(&columns)?;
+    let every = options
+        .output_interval
+        .map_or(1, std::num::NonZeroUsize::get);
+    // rows of a run that completes: the start row, every `every`-th
+    // communication point and the last one
+    let expected_rows = 1 + points.len() / every + usize::from(!points.len().is_multiple_of(every));
+    let mut sink = make_sink(&columns, expected_rows)?;
     let stepping_start = Instant::now();
     sink.push(rec.read(&mut inst, start)?)?;
     let mut t = start;
     let mut steps = 0usize;
     let mut stop_reason = StopReason::Completed;
-    let every = options
-        .output_interval
-        .map_or(1, std::num::NonZeroUsize::get);
     // whether the row at `t` is in the sink (a skipped row is written when
     // the run ends there)
     let mut recorded = true;
@@ -781,4 +821,57 @@ fn run<S: RowSink>(
         },
         sink,
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The batches a run of `expected` rows hands to the writer, by the
+    /// rule of [`hand_over_due`] (what [`ThreadedCsv::push`] does), the last
+    /// one the flush's.
+    fn batches(expected: usize, capacity_rows: usize) -> Vec<usize> {
+        let (mut out, mut rows) = (Vec::new(), 0);
+        for pushed in 1..=expected {
+            rows += 1;
+            if hand_over_due(rows, capacity_rows, expected - pushed) {
+                out.push(rows);
+                rows = 0;
+            }
+        }
+        if rows > 0 {
+            out.push(rows);
+        }
+        out
+    }
+
+    /// Full batches while the end is far, then batches of a quarter of what
+    /// remains: every row goes over once, none is larger than a batch, and
+    /// the rows left to the writer when the stepping ends are at most
+    /// [`CSV_TAIL_MIN_ROWS`] (a rover run: 1001 rows of 121 columns, 67 per
+    /// batch; the old rule left it its 63-row last batch).
+    #[test]
+    fn batches_shrink_toward_the_end_of_the_run() {
+        for (expected, cap) in [(1001, 67), (8001, 64), (3, 64), (64, 64), (100_000, 8192)] {
+            let b = batches(expected, cap);
+            assert_eq!(b.iter().sum::<usize>(), expected, "{expected} rows: {b:?}");
+            assert!(b.iter().all(|&n| n <= cap), "{expected} rows: {b:?}");
+            assert!(
+                *b.last().unwrap() <= CSV_TAIL_MIN_ROWS,
+                "{expected} rows: {b:?}"
+            );
+            // full while more than 4 batches remain after them
+            let full = expected.saturating_sub(5 * cap) / cap;
+            assert!(b[..full].iter().all(|&n| n == cap), "{b:?}");
+            // hand-overs: the full batches and a geometric tail (each a
+            // quarter of what remains: about log_{4/3} of a batch more)
+            let tail = ((cap as f64).ln() / (4.0f64 / 3.0).ln()).ceil() as usize + 8;
+            assert!(
+                b.len() <= expected.div_ceil(cap) + tail,
+                "{expected} rows: {} batches",
+                b.len()
+            );
+        }
+        assert_eq!(batches(1001, 67).len(), 28);
+    }
 }

@@ -552,6 +552,22 @@ fn streamed_csv_equals_the_table_written_from_memory() {
         String::from_utf8(streamed).unwrap(),
         String::from_utf8(expected).unwrap()
     );
+    // every 7th row (the batches shrink toward the expected last row, which
+    // the interval moves): the same again
+    let options = SimulationOptions {
+        output_interval: std::num::NonZeroUsize::new(7),
+        ..options
+    };
+    let kept = fmu_runner::simulate_partial(&fmu, &options).unwrap();
+    assert_eq!(kept.rows.len(), 1 + 8000 / 7 + 1);
+    let mut expected = Vec::new();
+    kept.write_csv_to(&mut expected).unwrap();
+    let mut streamed = Vec::new();
+    fmu_runner::simulate_partial_csv(&fmu, &options, &mut streamed, Path::new("mem")).unwrap();
+    assert_eq!(
+        String::from_utf8(streamed).unwrap(),
+        String::from_utf8(expected).unwrap()
+    );
 }
 
 /// A writer that fails after `left` bytes.
