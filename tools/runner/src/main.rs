@@ -101,6 +101,21 @@ struct Cli {
     /// Turn FMU debug logging on (loggingOn, all categories).
     #[arg(long)]
     log: bool,
+    /// Where the CSV is formatted: `thread` (a writer thread beside the
+    /// stepping, which overlaps the two when a core is free) or `inline`
+    /// (on the stepping thread: one core per run, for as many runs at once
+    /// as cores). The bytes are the same.
+    #[arg(long, value_enum, default_value_t = CsvWriter::Thread)]
+    csv_writer: CsvWriter,
+}
+
+/// `--csv-writer`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+enum CsvWriter {
+    /// A writer thread of its own.
+    Thread,
+    /// The stepping thread.
+    Inline,
 }
 
 /// `--output-interval K`: a whole number of communication steps, at least 1.
@@ -236,6 +251,7 @@ fn run(cli: &Cli, last: &Arc<Mutex<LastMessages>>) -> Result<Run, Failure> {
         },
         log_sink: Some(log_sink),
         logging_on: cli.log,
+        csv_inline: cli.csv_writer == CsvWriter::Inline,
         ..SimulationOptions::default()
     };
     let start = cli

@@ -65,6 +65,12 @@ pub struct SimulationOptions {
     pub logging_on: bool,
     /// Instance name (default: the model identifier).
     pub instance_name: Option<String>,
+    /// [`simulate_partial_csv`] formats and writes the CSV on the stepping
+    /// thread instead of a writer thread of its own: one core per run, for
+    /// running as many runs at once as there are cores (default: the writer
+    /// thread, which overlaps the formatting with the stepping when a core
+    /// is free). The bytes are the same.
+    pub csv_inline: bool,
 }
 
 /// Why a simulation ended.
@@ -409,9 +415,11 @@ pub fn simulate_partial(fmu: &Fmu, options: &SimulationOptions) -> Result<Simula
 ///
 /// The formatting and writing run on a second thread ([`ThreadedCsv`]): the
 /// stepping thread copies each row into a batch and hands full batches
-/// over, so on a machine with a free core the CSV's cost (≈ 20 µs per row
-/// of 109 numbers on the loaded 2-core machine, issue 10) overlaps the
-/// FMU's stepping instead of adding to it.
+/// over, so on a machine with a free core the CSV's cost (≈ 4–5 µs per row
+/// of 121 numbers of a rover run, about half its stepping, 18 Dec 2026)
+/// overlaps the FMU's stepping instead of adding to it. With
+/// [`SimulationOptions::csv_inline`] the stepping thread writes each row
+/// itself.
 pub fn simulate_partial_csv<W: Write + Send>(
     fmu: &Fmu,
     options: &SimulationOptions,
@@ -423,6 +431,15 @@ pub fn simulate_partial_csv<W: Write + Send>(
         path: target.to_path_buf(),
         source,
     };
+    if options.csv_inline {
+        let (result, _sink) = run(fmu, options, |columns, _| {
+            Ok(InlineCsv {
+                rows: CsvRows::new(writer, columns).map_err(io_error)?,
+                target,
+            })
+        })?;
+        return Ok(result);
+    }
     std::thread::scope(|scope| {
         let (result, _sink) = run(fmu, options, |columns, expected_rows| {
             let rows = CsvRows::new(writer, columns).map_err(io_error)?;
@@ -461,6 +478,33 @@ const CSV_BATCHES_IN_FLIGHT: usize = 4;
 /// was formatted after the last step, 5–8 % of a 10 s `rover_mer` run's
 /// stepping time (17 Dec 2026). A dozen more hand-overs per run.
 const CSV_TAIL_MIN_ROWS: usize = 4;
+
+/// A [`CsvRows`] writer on the stepping thread
+/// ([`SimulationOptions::csv_inline`]).
+struct InlineCsv<'p, W: Write> {
+    rows: CsvRows<W>,
+    target: &'p Path,
+}
+
+impl<W: Write> InlineCsv<'_, W> {
+    fn error(&self, source: std::io::Error) -> Error {
+        Error::Io {
+            action: "writing",
+            path: self.target.to_path_buf(),
+            source,
+        }
+    }
+}
+
+impl<W: Write> RowSink for InlineCsv<'_, W> {
+    fn push(&mut self, row: &[f64]) -> Result<()> {
+        self.rows.row(row).map_err(|e| self.error(e))
+    }
+
+    fn flush(&mut self) -> Result<()> {
+        self.rows.flush().map_err(|e| self.error(e))
+    }
+}
 
 /// Whether a batch of `rows` rows (of at most `capacity_rows`) goes to the
 /// writer now, `remaining` rows before the expected end of the run: when it

@@ -547,3 +547,36 @@ fn output_interval_keeps_the_last_successful_row_of_a_discarded_run() {
     assert_eq!(sparse[0], all[0]);
     assert_eq!(sparse.last(), all.last());
 }
+
+/// `--csv-writer inline` (the stepping thread formats the rows) writes the
+/// same bytes as the writer thread, to stdout and to a file; another value
+/// is refused with the allowed ones.
+#[test]
+fn csv_writer_inline_writes_the_same_bytes_as_the_writer_thread() {
+    let (dir, fmu) = fixture();
+    let args = ["--step", "0.01", "--stop", "20"];
+    let thread = fmu_run(&fmu, &args);
+    assert_eq!(thread.code, 0, "{}", thread.stderr);
+    let inline = fmu_run(&fmu, &[&args[..], &["--csv-writer", "inline"]].concat());
+    assert_eq!(inline.code, 0, "{}", inline.stderr);
+    assert_eq!(table(&thread.stdout).1.len(), 2001);
+    assert_eq!(inline.stdout, thread.stdout);
+    let file = dir.path().join("inline.csv");
+    let to_file = fmu_run(
+        &fmu,
+        &[
+            &args[..],
+            &["--csv-writer", "inline", "--output", file.to_str().unwrap()],
+        ]
+        .concat(),
+    );
+    assert_eq!(to_file.code, 0, "{}", to_file.stderr);
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), thread.stdout);
+    let bad = fmu_run(&fmu, &[&args[..], &["--csv-writer", "both"]].concat());
+    assert_ne!(bad.code, 0);
+    assert!(
+        bad.stderr.contains("thread") && bad.stderr.contains("inline"),
+        "{}",
+        bad.stderr
+    );
+}

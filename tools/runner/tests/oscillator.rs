@@ -553,21 +553,31 @@ fn streamed_csv_equals_the_table_written_from_memory() {
         String::from_utf8(expected).unwrap()
     );
     // every 7th row (the batches shrink toward the expected last row, which
-    // the interval moves): the same again
-    let options = SimulationOptions {
-        output_interval: std::num::NonZeroUsize::new(7),
-        ..options
-    };
-    let kept = fmu_runner::simulate_partial(&fmu, &options).unwrap();
-    assert_eq!(kept.rows.len(), 1 + 8000 / 7 + 1);
-    let mut expected = Vec::new();
-    kept.write_csv_to(&mut expected).unwrap();
-    let mut streamed = Vec::new();
-    fmu_runner::simulate_partial_csv(&fmu, &options, &mut streamed, Path::new("mem")).unwrap();
-    assert_eq!(
-        String::from_utf8(streamed).unwrap(),
-        String::from_utf8(expected).unwrap()
-    );
+    // the interval moves), and the CSV written on the stepping thread
+    // (`csv_inline`): the same again
+    for (interval, inline) in [(7, false), (1, true), (7, true)] {
+        let options = SimulationOptions {
+            stop_time: Some(100.0),
+            step: Some(fmu_runner::StepSchedule::Fixed(0.0125)),
+            output_interval: std::num::NonZeroUsize::new(interval),
+            csv_inline: inline,
+            ..Default::default()
+        };
+        let kept = fmu_runner::simulate_partial(&fmu, &options).unwrap();
+        assert_eq!(
+            kept.rows.len(),
+            1 + 8000 / interval + usize::from(8000 % interval != 0)
+        );
+        let mut expected = Vec::new();
+        kept.write_csv_to(&mut expected).unwrap();
+        let mut streamed = Vec::new();
+        fmu_runner::simulate_partial_csv(&fmu, &options, &mut streamed, Path::new("mem")).unwrap();
+        assert_eq!(
+            String::from_utf8(streamed).unwrap(),
+            String::from_utf8(expected).unwrap(),
+            "output interval {interval}, inline {inline}"
+        );
+    }
 }
 
 /// A writer that fails after `left` bytes.
@@ -597,6 +607,21 @@ fn a_write_error_on_the_writer_thread_is_the_runs_error() {
         stop_time: Some(100.0),
         step: Some(fmu_runner::StepSchedule::Fixed(0.01)),
         ..Default::default()
+    };
+    let err = fmu_runner::simulate_partial_csv(
+        &fmu,
+        &options,
+        Failing { left: 100_000 },
+        Path::new("/full/out.csv"),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(err.contains("/full/out.csv"), "{err}");
+    assert!(err.contains("disk full (test)"), "{err}");
+    // the same when the stepping thread writes
+    let options = SimulationOptions {
+        csv_inline: true,
+        ..options
     };
     let err = fmu_runner::simulate_partial_csv(
         &fmu,
