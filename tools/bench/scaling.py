@@ -17,7 +17,10 @@ output written to CSV through `fmu-run`:
    initialization included) and from the stepping times alone; on a 2-core
    machine the ratio should be ~2. The same with the CSV written to
    /dev/null (no page cache to fill), and with one output (chassis.x) to
-   /dev/null (almost no CSV to format). The CPU time of the processes
+   /dev/null (almost no CSV to format), and every output to a file with
+   `--csv-writer inline` (the stepping thread formats the CSV, so one process
+   keeps one core busy; the absolute throughput of 2 processes is printed
+   for both writers). The CPU time of the processes
    (user + system, from getrusage of the children) over the batch wall time
    says how many cores one fmu-run keeps busy: its CSV writer thread formats
    beside the stepping thread, so one process already uses more than one
@@ -47,11 +50,12 @@ from pathlib import Path
 from runner_rtf import PHASES, ROOT, arguments, fmt
 
 
-def command(runner: Path, fmu: Path, stop: float, out: Path, outputs: str | None = None) -> list[str]:
+def command(runner: Path, fmu: Path, stop: float, out: Path, outputs: str | None = None,
+            inline: bool = False) -> list[str]:
     return [str(runner), str(fmu), "--start", "0", "--stop", str(stop), "--step", "0.01",
             "--set", "contact.model=pacejka", "--set", "terrain.profile=flat",
             "--set", "motor.mode=speed", "--set", "cmd.speed.all=1", "--output", str(out)] + (
-                ["--outputs", outputs] if outputs else [])
+                ["--outputs", outputs] if outputs else []) + (["--csv-writer", "inline"] if inline else [])
 
 
 def children_cpu() -> float:
@@ -80,18 +84,19 @@ def busy_batch(n: int) -> float:
 
 
 def run_batch(runner: Path, fmu: Path, stop: float, n: int, tmp: Path | None,
-              outputs: str | None = None) -> tuple[float, list[float], float]:
+              outputs: str | None = None, inline: bool = False) -> tuple[float, list[float], float]:
     """n processes started together: (wall time of the batch, stepping times, CPU seconds of
     the processes). Each writes its CSV (every default output, or ``outputs``) to a fresh file
     in tmp (a file left by an earlier run is deleted first, untimed: truncating tens of MB of
-    dirty page cache showed as a slower next run), or to /dev/null when tmp is None."""
+    dirty page cache showed as a slower next run), or to /dev/null when tmp is None. ``inline``:
+    `--csv-writer inline` (the stepping thread formats the CSV: one core per process)."""
     outs = [Path("/dev/null") if tmp is None else tmp / f"out{i}.csv" for i in range(n)]
     if tmp is not None:
         for o in outs:
             o.unlink(missing_ok=True)
     cpu0 = children_cpu()
     t0 = time.perf_counter()
-    procs = [subprocess.Popen(command(runner, fmu, stop, outs[i], outputs),
+    procs = [subprocess.Popen(command(runner, fmu, stop, outs[i], outputs, inline),
                               stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
              for i in range(n)]
     errs = [p.communicate()[1] for p in procs]
@@ -148,6 +153,7 @@ def main() -> None:
     batch: dict[int, list[tuple[float, list[float], float]]] = {1: [], 2: []}
     nullb: dict[int, list[tuple[float, list[float], float]]] = {1: [], 2: []}
     oneb: dict[int, list[tuple[float, list[float], float]]] = {1: [], 2: []}
+    inlb: dict[int, list[tuple[float, list[float], float]]] = {1: [], 2: []}
     busy: dict[int, list[float]] = {1: [], 2: []}
     mem: dict[int, list[dict]] = {1: [], 2: [], 8: []}
     with tempfile.TemporaryDirectory() as tmp:
@@ -160,6 +166,7 @@ def main() -> None:
                 batch[n].append(run_batch(args.runner, args.fmu, batch_stop, n, tmp))
                 nullb[n].append(run_batch(args.runner, args.fmu, batch_stop, n, None))
                 oneb[n].append(run_batch(args.runner, args.fmu, batch_stop, n, None, "chassis.x"))
+                inlb[n].append(run_batch(args.runner, args.fmu, batch_stop, n, tmp, inline=True))
                 busy[n].append(busy_batch(n))
             for n in mem:
                 mem[n].append(memory(args.fmu, n))
@@ -193,11 +200,16 @@ def main() -> None:
         return ratios, [cpu / wall for wall, _, cpu in runs[1]]
 
     for label, runs in (("every output to a file", batch), ("every output to /dev/null", nullb),
-                        ("one output (chassis.x) to /dev/null", oneb)):
+                        ("one output (chassis.x) to /dev/null", oneb),
+                        ("every output to a file, --csv-writer inline", inlb)):
         ratios, cores = ratio_and_cores(runs)
         ceiling = [2 / c for c in cores]
         print(f"   {label}: throughput ratio {fmt(ratios, '.2f')} (stepping); one process keeps "
               f"{fmt(cores, '.2f')} cores busy, so at the same CPU time per run 2 cores give at most {fmt(ceiling, '.2f')}")
+    thr_inl = {n: [stepping_throughput(steps) for _, steps, _ in inlb[n]] for n in inlb}
+    print(f"   every output to a file, 2 processes: {fmt(thr_inl[2], '.0f')} simulated s per wall s with "
+          f"--csv-writer inline, {fmt(thr_step[2], '.0f')} with the writer thread (stepping times; "
+          f"1 process: {fmt(thr_inl[1], '.0f')} inline, {fmt(thr_step[1], '.0f')} threaded)")
     r_busy = [2 * a / b for a, b in zip(busy[1], busy[2])]
     print(f"   peer, a CPU-bound Python loop: 2 : 1 processes {fmt(r_busy, '.2f')} "
           f"(1 process {fmt(busy[1], '.2f')} s, 2 processes {fmt(busy[2], '.2f')} s)")

@@ -165,6 +165,15 @@ def scaling_rows(text: str) -> list[Row]:
         r = float(m[1].split()[0])
         rows.append(("2 processes ≈ 2× the throughput of 1, one output to /dev/null (almost no CSV thread)", m[1],
                      f"one process keeps {m[2]} cores busy", "yes" if r >= 1.7 else "no"))
+    if m := re.search(r"every output to a file, --csv-writer inline: throughput ratio ([0-9.]+ \([0-9.]+-[0-9.]+\)) "
+                      r"\(stepping\); one process keeps ([0-9.]+ \([0-9.]+-[0-9.]+\)) cores busy", text):
+        r = float(m[1].split()[0])
+        thr = re.search(r"2 processes: ([0-9.]+ \([0-9.]+-[0-9.]+\)) simulated s per wall s with --csv-writer inline, "
+                        r"([0-9.]+ \([0-9.]+-[0-9.]+\)) with the writer thread", text)
+        rows.append(("2 processes ≈ 2× the throughput of 1, every output to a file, `--csv-writer inline` (one core per run)",
+                     f"{m[1]}; one process keeps {m[2]} cores busy",
+                     f"2 processes: {thr[1]} simulated s per s inline, {thr[2]} with the writer thread" if thr else "—",
+                     "yes" if r >= 1.7 else "no"))
     if m := re.search(r"increment per further instance \(8 vs 1, / 7\): ([0-9.]+ \([0-9.]+-[0-9.]+\)) KiB", text):
         rows.append(("memory per instance reported", f"{m[1]} KiB per further rover_mer instance", "—", "yes"))
     return rows
