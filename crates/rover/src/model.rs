@@ -1067,6 +1067,38 @@ fn solve_iteration(a: &MatN, b: &VecN) -> Option<VecN> {
     IterationLu::new(a).solve(b)
 }
 
+/// The pitch of `q`'s roll–pitch–yaw angles, the `.1` of
+/// `q.euler_angles()` bit for bit (nalgebra's `Rotation3::euler_angles`:
+/// `−asin R₂₀`, `±π/2` at the poles) without the roll and yaw it also
+/// computes (two `atan2`, a `cos`, four divisions).
+fn pitch_of(q: &UnitQuaternion<f64>) -> f64 {
+    let r20 = q.to_rotation_matrix()[(2, 0)];
+    if r20.abs() < 1.0 {
+        -r20.asin()
+    } else if r20 <= -1.0 {
+        std::f64::consts::FRAC_PI_2
+    } else {
+        -std::f64::consts::FRAC_PI_2
+    }
+}
+
+/// The roll and pitch of `q`'s roll–pitch–yaw angles, those of
+/// `q.euler_angles()` bit for bit (the same branches and operations) without
+/// the yaw (an `atan2`, two divisions).
+fn roll_pitch_of(q: &UnitQuaternion<f64>) -> (f64, f64) {
+    let r = q.to_rotation_matrix();
+    let r20 = r[(2, 0)];
+    if r20.abs() < 1.0 {
+        let pitch = -r20.asin();
+        let c = pitch.cos();
+        ((r[(2, 1)] / c).atan2(r[(2, 2)] / c), pitch)
+    } else if r20 <= -1.0 {
+        (r[(0, 1)].atan2(r[(0, 2)]), std::f64::consts::FRAC_PI_2)
+    } else {
+        (-r[(0, 1)].atan2(-r[(0, 2)]), -std::f64::consts::FRAC_PI_2)
+    }
+}
+
 fn quat(o: &[f64; 4]) -> UnitQuaternion<f64> {
     UnitQuaternion::new_normalize(Quaternion::new(o[0], o[1], o[2], o[3]))
 }
@@ -1887,7 +1919,7 @@ impl Rover {
 
     /// `TippedOver` if `next` exceeds `limits.max_tilt` in roll or pitch.
     fn check_tilt(&self, next: &RoverState) -> Result<(), RoverError> {
-        let (roll, pitch, _) = quat(&next.orientation).euler_angles();
+        let (roll, pitch) = roll_pitch_of(&quat(&next.orientation));
         if roll.abs() > self.params.limits.max_tilt || pitch.abs() > self.params.limits.max_tilt {
             return Err(RoverError::TippedOver {
                 time: next.time,
@@ -2310,9 +2342,9 @@ impl Rover {
             bogie: state.bogie,
             differential: state.differential,
             rocker_pitch_world: [1.0, -1.0].map(|sgn: f64| {
-                (q * UnitQuaternion::from_euler_angles(0.0, sgn * state.differential, 0.0))
-                    .euler_angles()
-                    .1
+                pitch_of(
+                    &(q * UnitQuaternion::from_euler_angles(0.0, sgn * state.differential, 0.0)),
+                )
             }),
             wheels,
             drive_power,
@@ -2556,6 +2588,37 @@ fn accepted_step_factor(err: f64, h: f64, prev: &StepControl, rejected: bool) ->
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `pitch_of` and `roll_pitch_of` are the angles of `euler_angles` bit
+    /// for bit, poles and their neighbours included.
+    #[test]
+    fn pitch_of_and_roll_pitch_of_are_the_angles_of_euler_angles() {
+        let mut rng = crate::kin::TestRng(0x9e37_79b9_7f4a_7c15);
+        let mut qs: Vec<UnitQuaternion<f64>> = (0..20_000)
+            .map(|_| {
+                UnitQuaternion::from_euler_angles(
+                    rng.uniform(-3.2, 3.2),
+                    rng.uniform(-1.6, 1.6),
+                    rng.uniform(-3.2, 3.2),
+                )
+            })
+            .collect();
+        for p in [std::f64::consts::FRAC_PI_2, -std::f64::consts::FRAC_PI_2] {
+            for d in [0.0, 1e-9, -1e-9, 1e-16, -1e-16] {
+                qs.push(UnitQuaternion::from_euler_angles(0.3, p + d, -0.7));
+            }
+        }
+        for q in &qs {
+            let (roll, pitch, _) = q.euler_angles();
+            assert_eq!(pitch_of(q).to_bits(), pitch.to_bits(), "{q:?}");
+            let (r, p) = roll_pitch_of(q);
+            assert_eq!(
+                (r.to_bits(), p.to_bits()),
+                (roll.to_bits(), pitch.to_bits()),
+                "{q:?}"
+            );
+        }
+    }
 
     /// The step ratio after an accepted step against the closed forms
     /// `0.9/√err` and `0.9 (h/h_prev) √err_prev / err`, the smaller one,
