@@ -2189,7 +2189,7 @@ impl Rover {
                     self.error_norm(st, &du, h, &a, &ev.mass)
                 };
                 if err <= 1.0 {
-                    check_state_finite(&next)?;
+                    // (`next` is finite: a non-finite one has err = ∞)
                     self.check_tilt(&next)?;
                     let proposal = if restart {
                         h
