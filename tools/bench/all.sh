@@ -27,5 +27,7 @@ run wong_reece_vs_numpy $PY tools/bench/wong_reece_vs_numpy.py
 run wall_climb_vs_scipy $PY tools/bench/wall_climb_vs_scipy.py --runs 7
 run scaling $PY tools/bench/scaling.py --repeats 5
 run step_split cargo run --release --quiet -p fmu-bench --example step_split -- --steps 1000 --repeats 5
+# the runner's CSV writer on a real rover table (µs per row; the bytes checked against fmu-run's)
+run csv_writer bash -c "target/release/fmu-run target/fmu/rover_mer.fmu --stop 10 --step 0.01 --set contact.model=pacejka --set motor.mode=speed --set cmd.speed.all=1 --quiet --output $OUT/csv_writer_input.csv && cargo run --release --quiet -p fmu-bench --example csv_real -- $OUT/csv_writer_input.csv --repeats 20"
 run targets $PY tools/bench/targets.py --from "$OUT"
 echo "tables in $OUT/"
