@@ -426,11 +426,7 @@ pub fn simulate_partial_csv<W: Write + Send>(
     writer: W,
     target: &Path,
 ) -> Result<SimulationResult> {
-    let io_error = |source| Error::Io {
-        action: "writing",
-        path: target.to_path_buf(),
-        source,
-    };
+    let io_error = |source| write_error(target, source);
     if options.csv_inline {
         let (result, _sink) = run(fmu, options, |columns, _| {
             Ok(InlineCsv {
@@ -474,7 +470,8 @@ const CSV_BATCHES_IN_FLIGHT: usize = 4;
 /// shrink toward the last row, so the writer has a few rows left to format
 /// when the stepping ends instead of a whole batch. Rows are streamed while
 /// stepping and the stepping clock stops only once they are written: with
-/// full batches to the end, the last one (75 rows of a rover, ≈ 0.3–0.7 ms)
+/// full batches to the end, the last one (67 rows of a rover's 121 columns,
+/// ≈ 0.3–0.7 ms)
 /// was formatted after the last step, 5–8 % of a 10 s `rover_mer` run's
 /// stepping time (17 Dec 2026). A dozen more hand-overs per run.
 const CSV_TAIL_MIN_ROWS: usize = 4;
@@ -486,23 +483,22 @@ struct InlineCsv<'p, W: Write> {
     target: &'p Path,
 }
 
-impl<W: Write> InlineCsv<'_, W> {
-    fn error(&self, source: std::io::Error) -> Error {
-        Error::Io {
-            action: "writing",
-            path: self.target.to_path_buf(),
-            source,
-        }
-    }
-}
-
 impl<W: Write> RowSink for InlineCsv<'_, W> {
     fn push(&mut self, row: &[f64]) -> Result<()> {
-        self.rows.row(row).map_err(|e| self.error(e))
+        self.rows.row(row).map_err(|e| write_error(self.target, e))
     }
 
     fn flush(&mut self) -> Result<()> {
-        self.rows.flush().map_err(|e| self.error(e))
+        self.rows.flush().map_err(|e| write_error(self.target, e))
+    }
+}
+
+/// A failure writing the CSV to `target`.
+fn write_error(target: &Path, source: std::io::Error) -> Error {
+    Error::Io {
+        action: "writing",
+        path: target.to_path_buf(),
+        source,
     }
 }
 
@@ -575,11 +571,7 @@ impl<'scope, 'p, W: Write + Send + 'scope> ThreadedCsv<'scope, 'p, W> {
     }
 
     fn error(&self, source: std::io::Error) -> Error {
-        Error::Io {
-            action: "writing",
-            path: self.target.to_path_buf(),
-            source,
-        }
+        write_error(self.target, source)
     }
 
     /// Ends the writer thread and returns its result (a write error, or a
