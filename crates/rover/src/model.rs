@@ -1072,7 +1072,11 @@ fn solve_iteration(a: &MatN, b: &VecN) -> Option<VecN> {
 /// `−asin R₂₀`, `±π/2` at the poles) without the roll and yaw it also
 /// computes (two `atan2`, a `cos`, four divisions).
 fn pitch_of(q: &UnitQuaternion<f64>) -> f64 {
-    let r20 = q.to_rotation_matrix()[(2, 0)];
+    pitch_of_r20(q.to_rotation_matrix()[(2, 0)])
+}
+
+/// The pitch from the rotation matrix' `R₂₀` (see [`pitch_of`]).
+fn pitch_of_r20(r20: f64) -> f64 {
     if r20.abs() < 1.0 {
         -r20.asin()
     } else if r20 <= -1.0 {
@@ -1088,15 +1092,16 @@ fn pitch_of(q: &UnitQuaternion<f64>) -> f64 {
 fn roll_pitch_of(q: &UnitQuaternion<f64>) -> (f64, f64) {
     let r = q.to_rotation_matrix();
     let r20 = r[(2, 0)];
-    if r20.abs() < 1.0 {
-        let pitch = -r20.asin();
+    let pitch = pitch_of_r20(r20);
+    let roll = if r20.abs() < 1.0 {
         let c = pitch.cos();
-        ((r[(2, 1)] / c).atan2(r[(2, 2)] / c), pitch)
+        (r[(2, 1)] / c).atan2(r[(2, 2)] / c)
     } else if r20 <= -1.0 {
-        (r[(0, 1)].atan2(r[(0, 2)]), std::f64::consts::FRAC_PI_2)
+        r[(0, 1)].atan2(r[(0, 2)])
     } else {
-        (-r[(0, 1)].atan2(-r[(0, 2)]), -std::f64::consts::FRAC_PI_2)
-    }
+        -r[(0, 1)].atan2(-r[(0, 2)])
+    };
+    (roll, pitch)
 }
 
 fn quat(o: &[f64; 4]) -> UnitQuaternion<f64> {
