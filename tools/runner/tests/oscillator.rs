@@ -599,38 +599,27 @@ impl Write for Failing {
 }
 
 /// A write error on the writer thread comes back as the run's error, naming
-/// the target and the cause.
+/// the target and the cause; the same when the stepping thread writes
+/// (`csv_inline`).
 #[test]
 fn a_write_error_on_the_writer_thread_is_the_runs_error() {
     let (_dir, fmu) = fixture();
-    let options = SimulationOptions {
-        stop_time: Some(100.0),
-        step: Some(fmu_runner::StepSchedule::Fixed(0.01)),
-        ..Default::default()
-    };
-    let err = fmu_runner::simulate_partial_csv(
-        &fmu,
-        &options,
-        Failing { left: 100_000 },
-        Path::new("/full/out.csv"),
-    )
-    .unwrap_err()
-    .to_string();
-    assert!(err.contains("/full/out.csv"), "{err}");
-    assert!(err.contains("disk full (test)"), "{err}");
-    // the same when the stepping thread writes
-    let options = SimulationOptions {
-        csv_inline: true,
-        ..options
-    };
-    let err = fmu_runner::simulate_partial_csv(
-        &fmu,
-        &options,
-        Failing { left: 100_000 },
-        Path::new("/full/out.csv"),
-    )
-    .unwrap_err()
-    .to_string();
-    assert!(err.contains("/full/out.csv"), "{err}");
-    assert!(err.contains("disk full (test)"), "{err}");
+    for inline in [false, true] {
+        let options = SimulationOptions {
+            stop_time: Some(100.0),
+            step: Some(fmu_runner::StepSchedule::Fixed(0.01)),
+            csv_inline: inline,
+            ..Default::default()
+        };
+        let err = fmu_runner::simulate_partial_csv(
+            &fmu,
+            &options,
+            Failing { left: 100_000 },
+            Path::new("/full/out.csv"),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(err.contains("/full/out.csv"), "inline {inline}: {err}");
+        assert!(err.contains("disk full (test)"), "inline {inline}: {err}");
+    }
 }
