@@ -146,6 +146,36 @@
 //! state continues bit-identically. Tip-over and finiteness are checked on
 //! every accepted step (a non-finite candidate is rejected).
 //!
+//! **The kept iteration matrix** (since the thirteenth pass of issue 10).
+//! While the controlled step reuses a contact Jacobian, its iteration
+//! matrix `A = M − h(D + C) − h²K` changes only through `M`, `D` and `h`.
+//! `M` (chassis frame) is a function of the differential and bogie angles
+//! and the steering alone (`kin::Config`). So a step with the kept Jacobian
+//! also reuses the `A` formed with it, and its LU factorization, when:
+//! - `h` equals the step `A` was formed for (to 1e-12 relative: the steps
+//!   over a communication step are equal up to the round-off of `t_end − t`);
+//! - `D` (joint and motor damping; a saturating motor changes it) and the
+//!   steering are the same bit for bit;
+//! - the three joint angles moved by at most
+//!   `numerics.iteration_joint_tolerance` (default 1e-6 rad) since.
+//!
+//! Then the step's own `A` differs from the kept one by `ΔM`, entry by entry
+//! `O(Δθ)·√(M_ii M_jj)`, which perturbs `Δu` by a relative `O(Δθ)`: at
+//! 1e-6 two orders below `rtol` = 1e-4. Like the reused `C` and `K` this
+//! enters only through the iteration matrix (the forces `f` and the error
+//! estimate's `M` are the step's own), so the step stays a W-method. The
+//! kept `A` and what it was formed from are part of [`RoverState`]
+//! ([`KeptIteration`] inside [`JacobianCache`]), so a restored state
+//! continues bit-identically; the factorization is a cache in the
+//! [`Rover`], keyed by `A`'s bits. A step whose joints moved by more than the
+//! tolerance keeps no `A` (the next step could not use it), so on a height
+//! field, where the bogies move at every step, nothing is copied.
+//! `iteration_joint_tolerance = 0` forms `A` at every step (the former
+//! controlled step, bit for bit). Measured on `examples/rtf.rs`
+//! (instructions, valgrind, 20 s), MER Pacejka: flat −10 %, 5 cm sinusoid
+//! +0.7 %; final positions within 2e-13 m of the former step in all 12
+//! cases (`tests/step_control.rs` compares the two over 20 s runs).
+//!
 //! **Jacobian reuse (simplified Newton, a W-method).** The contact part of
 //! `C` and `K` (five extra contact-law evaluations per contact for the finite
 //! differences, plus their assembly) is formed at most every

@@ -111,6 +111,32 @@ pub struct JacobianCache {
     /// The step-size control's memory (with `numerics.rtol > 0`).
     #[serde(default)]
     pub control: StepControl,
+    /// The iteration matrix the controlled step last formed with this
+    /// Jacobian, reused with it while it still holds (crate docs,
+    /// "Step-size control"; empty: none).
+    #[serde(default)]
+    pub iteration: KeptIteration,
+}
+
+/// The iteration matrix `A = M − h (D + C) − h² K` of a controlled step
+/// with a kept contact Jacobian `C`, `K` and what it was formed from; the
+/// steps that reuse the Jacobian reuse `A` (and its factorization) while
+/// `h`, `D` and the joint coordinates that `M` depends on still equal
+/// these (`numerics.iteration_joint_tolerance`). Part of [`RoverState`] (inside
+/// [`JacobianCache`]) so that a restored state continues bit-identically.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct KeptIteration {
+    /// `A`, column-major `NDOF × NDOF` (empty: none).
+    pub matrix: Vec<f64>,
+    /// The joint coordinates of the `M` in it: differential, bogies
+    /// `[δ, β_L, β_R]`, rad.
+    pub joints: [f64; 3],
+    /// The steering angles of the `M` in it (the input's, per wheel), rad.
+    pub steer: [f64; 6],
+    /// The joint and motor damping `D` in it (the diagonal).
+    pub damping: [f64; NDOF],
+    /// The step `h` it was formed for, s.
+    pub step: f64,
 }
 
 /// What the step-size control carries from one internal step to the next
@@ -267,10 +293,22 @@ pub struct Rover {
     /// communication step does not zero a fresh one (its contents on entry
     /// never matter: every internal step evaluates into it first).
     scratch: Scratch,
+    /// The last kept iteration matrix factored, with the matrix (a pure
+    /// cache keyed by its bits, [`Rover::kept_lu`]).
+    lu_cache: LuCache,
 }
 
 /// [`Rover::step`]'s scratch evaluation (see the field).
 struct Scratch(Mutex<Box<Evaluation>>);
+
+/// See [`Rover::kept_lu`].
+struct LuCache(Mutex<Option<(MatN, IterationLu)>>);
+
+impl std::fmt::Debug for LuCache {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("LuCache")
+    }
+}
 
 impl std::fmt::Debug for Scratch {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -528,6 +566,7 @@ impl RoverState {
             normal,
             transposed,
             control,
+            iteration,
         } = jacobian;
         let j = &mut self.jacobian;
         j.damping.clone_from(damping);
@@ -539,6 +578,19 @@ impl RoverState {
         j.normal.clone_from(normal);
         j.transposed = *transposed;
         j.control = control.clone();
+        let KeptIteration {
+            matrix,
+            joints,
+            steer,
+            damping,
+            step,
+        } = iteration;
+        let i = &mut j.iteration;
+        i.matrix.clone_from(matrix);
+        i.joints = *joints;
+        i.steer = *steer;
+        i.damping = *damping;
+        i.step = *step;
         // the rut tiles are shared (`Arc`) until written: this copies pointers
         self.ruts.clone_from(ruts);
     }
@@ -569,7 +621,15 @@ impl RoverState {
             normal,
             transposed,
             control,
+            iteration,
         } = jacobian;
+        let KeptIteration {
+            matrix,
+            joints,
+            steer,
+            damping: iteration_damping,
+            step,
+        } = iteration;
         let StepControl {
             next_step,
             accel,
@@ -608,6 +668,11 @@ impl RoverState {
             && *restarts == oc.restarts
             && same_f64_bits(damping, &o.damping)
             && same_f64_bits(stiffness, &o.stiffness)
+            && step.to_bits() == o.iteration.step.to_bits()
+            && same_f64_bits(iteration_damping, &o.iteration.damping)
+            && same_f64_bits(joints, &o.iteration.joints)
+            && same_f64_bits(steer, &o.iteration.steer)
+            && same_f64_bits(matrix, &o.iteration.matrix)
             && same_rut_bits(ruts, &other.ruts)
     }
 }
@@ -970,6 +1035,7 @@ const NSPIN: usize = NDOF - NBODY;
 /// solves it.
 // (the common variant inline: no allocation per step; the rare full LU boxed)
 #[allow(clippy::large_enum_variant)]
+#[derive(Clone)]
 enum IterationLu {
     /// The block elimination: `A_bs`, `A_sb`, `D⁻¹` and the LU of the Schur
     /// complement.
@@ -984,6 +1050,9 @@ enum IterationLu {
 }
 
 impl IterationLu {
+    // (inlined into the step's `velocity_change`, where it was measured to
+    // save ≈ 600 instructions per step over a call returning 1.6 kB)
+    #[inline(always)]
     fn new(a: &MatN) -> Self {
         let mut d_inv = [0.0; NSPIN];
         for i in 0..NSPIN {
@@ -1060,6 +1129,12 @@ impl IterationLu {
     }
 }
 
+/// Whether every joint coordinate of `now` is within `tol` of `then`'s (a
+/// NaN is not).
+fn joints_within(now: &[f64; 3], then: &[f64; 3], tol: f64) -> bool {
+    now.iter().zip(then).all(|(a, b)| (a - b).abs() <= tol)
+}
+
 /// Solves `A x = b` for the iteration matrix `A` ([`IterationLu`]).
 /// `None`: singular.
 #[cfg(test)]
@@ -1130,6 +1205,7 @@ impl Rover {
             rut_cell: 0.0,
             eval_cache: Mutex::new(EvalCache::empty()),
             scratch: Scratch(Mutex::new(Box::new(Evaluation::empty()))),
+            lu_cache: LuCache(Mutex::new(None)),
         })
     }
 
@@ -1769,10 +1845,14 @@ impl Rover {
             self.step_jac_request(st)
         };
         self.evaluate_step(st, input, req, settle, ev)?;
-        let (next, du, _) = self.advance(st, input, h, t_new, settle, ev)?;
+        let mut a = MatN::zeros();
+        let (next, du, _, formed) = self.advance(st, input, h, t_new, settle, ev, &mut a)?;
         check_state_finite(&next)?;
         if settle.is_none() {
             self.check_tilt(&next)?;
+        }
+        if formed {
+            self.keep_iteration(st, &next, input, &a, h, ev);
         }
         self.commit(st, next, &du, h, settle, ev);
         Ok(())
@@ -1782,6 +1862,7 @@ impl Rover {
     /// (evaluated in `ev`), with its `Δu` and iteration matrix
     /// `A = M − h (D + C) − h² K`. Nothing is committed; the candidate is not
     /// checked for finiteness or tip-over.
+    #[allow(clippy::too_many_arguments)]
     fn advance(
         &self,
         st: &RoverState,
@@ -1790,8 +1871,10 @@ impl Rover {
         t_new: f64,
         settle: Option<&Settle>,
         ev: &Evaluation,
-    ) -> Result<(RoverState, VecN, IterationLu), RoverError> {
-        let (du, lu) = self.velocity_change(st, h, settle, ev, ev.refreshed)?;
+        formed: &mut MatN,
+    ) -> Result<(RoverState, VecN, IterationLu, bool), RoverError> {
+        let (du, lu, made) =
+            self.velocity_change(st, input, h, settle, ev, ev.refreshed, formed)?;
         let u = VecN::from_column_slice(&st.velocity);
         let u_new = u + du;
         let mut next = RoverState {
@@ -1829,21 +1912,27 @@ impl Rover {
                 next.motor_integral[i] += h * (input.wheel[i] - u_new[I_SPIN + i]);
             }
         }
-        Ok((next, du, lu))
+        Ok((next, du, lu, made))
     }
 
     /// `Δu` of the linearly implicit Euler step `h` from `st` (evaluated in
     /// `ev`) and the factored iteration matrix `A = M − h (D + C) − h² K`,
     /// with the evaluation's fresh contact Jacobian (`fresh`) or the one the
-    /// state keeps.
+    /// state keeps. With a kept Jacobian the controlled step also takes the
+    /// state's kept `A` while it holds ([`Rover::kept_iteration_holds`]);
+    /// else `A` is formed in `a`, and the third value says whether the state
+    /// should keep it ([`Rover::keep_iteration`]).
+    #[allow(clippy::too_many_arguments)]
     fn velocity_change(
         &self,
         st: &RoverState,
+        input: &RoverInput,
         h: f64,
         settle: Option<&Settle>,
         ev: &Evaluation,
         fresh: bool,
-    ) -> Result<(VecN, IterationLu), RoverError> {
+        a: &mut MatN,
+    ) -> Result<(VecN, IterationLu, bool), RoverError> {
         let u = VecN::from_column_slice(&st.velocity);
         // the contact Jacobian: fresh (the evaluation's transposes), or the
         // cached one (column-major; `cache_still_valid` checked it to be
@@ -1861,28 +1950,7 @@ impl Rover {
                 st.jacobian.transposed,
             )
         };
-        // A = M − h (D + C) − h² K, D the diagonal joint and motor damping;
-        // from the transposes Aᵀ = M − h Cᵀ − h² Kᵀ (M is symmetric bit for
-        // bit: its lower triangle is the mirrored upper one), transposed
         let h2 = h * h;
-        // (column-major slices zipped: no per-element index arithmetic)
-        let mut a = MatN::zeros();
-        for (((ai, mi), ci), ki) in a
-            .as_mut_slice()
-            .iter_mut()
-            .zip(ev.mass.as_slice())
-            .zip(c_damp)
-            .zip(c_stiff)
-        {
-            *ai = mi - ci * h - ki * h2;
-        }
-        if transposed {
-            a.transpose_mut();
-        }
-        for r in 0..NDOF {
-            let i = r * NDOF + r;
-            a[(r, r)] = ev.mass[(r, r)] - (ev.damping[r] + c_damp[i]) * h - c_stiff[i] * h2;
-        }
         // b = h (f + h K u), (K u)_r summed over the columns in order
         let mut ku = VecN::zeros();
         if transposed {
@@ -1900,26 +1968,112 @@ impl Rover {
         }
         let mut b = (ev.force + ku * h) * h;
         if let Some(s) = settle {
-            a += ev.mass * (h * s.alpha);
             b -= ev.mass * u * (h * s.alpha);
+        }
+        if self.params.differential == Differential::Locked {
+            b[I_DELTA] = -u[I_DELTA];
+        }
+        let singular = || RoverError::NonFinite {
+            time: st.time,
+            what: "singular iteration matrix".into(),
+        };
+        // the kept iteration matrix (controlled steps only, `keeps_iteration`)
+        let keep = settle.is_none() && self.keeps_iteration();
+        if keep && !fresh && self.kept_iteration_holds(&st.jacobian.iteration, st, input, h, ev) {
+            let lu = self.kept_lu(&st.jacobian.iteration.matrix);
+            let du = lu.solve(&b).ok_or_else(singular)?;
+            return Ok((du, lu, false));
+        }
+        // A = M − h (D + C) − h² K, D the diagonal joint and motor damping;
+        // from the transposes Aᵀ = M − h Cᵀ − h² Kᵀ (M is symmetric bit for
+        // bit: its lower triangle is the mirrored upper one), transposed
+        // (column-major slices zipped: no per-element index arithmetic)
+        for (((ai, mi), ci), ki) in a
+            .as_mut_slice()
+            .iter_mut()
+            .zip(ev.mass.as_slice())
+            .zip(c_damp)
+            .zip(c_stiff)
+        {
+            *ai = mi - ci * h - ki * h2;
+        }
+        if transposed {
+            a.transpose_mut();
+        }
+        for r in 0..NDOF {
+            let i = r * NDOF + r;
+            a[(r, r)] = ev.mass[(r, r)] - (ev.damping[r] + c_damp[i]) * h - c_stiff[i] * h2;
+        }
+        if let Some(s) = settle {
+            *a += ev.mass * (h * s.alpha);
         }
         if self.params.differential == Differential::Locked {
             // Rockers locked to the chassis: the differential equation (which
             // would carry the unknown locking torque) is replaced by the
-            // constraint δ̇⁺ = 0; the other rows keep their δ column with the
-            // now known Δδ̇ (the exact constrained linear solve).
+            // constraint δ̇⁺ = 0 (b above); the other rows keep their δ
+            // column with the now known Δδ̇ (the exact constrained linear
+            // solve).
             for k in 0..NDOF {
                 a[(I_DELTA, k)] = 0.0;
             }
             a[(I_DELTA, I_DELTA)] = 1.0;
-            b[I_DELTA] = -u[I_DELTA];
         }
-        let lu = IterationLu::new(&a);
-        let du = lu.solve(&b).ok_or_else(|| RoverError::NonFinite {
-            time: st.time,
-            what: "singular iteration matrix".into(),
-        })?;
-        Ok((du, lu))
+        let lu = IterationLu::new(a);
+        let du = lu.solve(&b).ok_or_else(singular)?;
+        Ok((du, lu, keep))
+    }
+
+    /// Whether the controlled step keeps its iteration matrix with a kept
+    /// contact Jacobian ([`KeptIteration`]): `numerics.rtol > 0`,
+    /// `jacobian_reuse > 1` and `iteration_joint_tolerance > 0`.
+    fn keeps_iteration(&self) -> bool {
+        let nm = &self.params.numerics;
+        nm.rtol > 0.0 && self.reuses_jacobian() && nm.iteration_joint_tolerance > 0.0
+    }
+
+    /// Whether the kept iteration matrix `kept` is the one a step `h` from
+    /// `st` with `input` (evaluated in `ev`, with the same kept contact
+    /// Jacobian) would form: the same `D` and steering bit for bit (a motor
+    /// that saturates changes `D`), `h` within 1e-12 relative (the steps
+    /// over a communication step are equal up to round-off of `t_end − t`),
+    /// and the joint coordinates within `numerics.iteration_joint_tolerance`.
+    fn kept_iteration_holds(
+        &self,
+        kept: &KeptIteration,
+        st: &RoverState,
+        input: &RoverInput,
+        h: f64,
+        ev: &Evaluation,
+    ) -> bool {
+        kept.matrix.len() == NDOF * NDOF
+            && (h - kept.step).abs() <= 1e-12 * kept.step
+            && joints_within(
+                &[st.differential, st.bogie[0], st.bogie[1]],
+                &kept.joints,
+                self.params.numerics.iteration_joint_tolerance,
+            )
+            && same_f64_bits(&kept.damping, ev.damping.as_slice())
+            && same_f64_bits(&kept.steer, &Self::steer6(input))
+    }
+
+    /// The factorization of the kept iteration matrix `a` (column-major):
+    /// the rover's last one if it was of the same matrix bit for bit, else
+    /// made (and kept for the next step). A pure cache: the same matrix
+    /// gives the same factorization.
+    fn kept_lu(&self, a: &[f64]) -> IterationLu {
+        if let Ok(mut guard) = self.lu_cache.0.try_lock() {
+            if let Some((key, lu)) = guard.as_ref()
+                && same_f64_bits(key.as_slice(), a)
+            {
+                return lu.clone();
+            }
+            let m = MatN::from_column_slice(a);
+            let lu = IterationLu::new(&m);
+            *guard = Some((m, lu.clone()));
+            return lu;
+        }
+        // (another thread holds it: factor apart)
+        IterationLu::new(&MatN::from_column_slice(a))
     }
 
     /// `TippedOver` if `next` exceeds `limits.max_tilt` in roll or pitch.
@@ -2000,6 +2154,43 @@ impl Rover {
             ctl.accepted += 1;
         }
         *st = next;
+    }
+
+    /// For an accepted step `h` from `st` to `next` with `input` (evaluated
+    /// in `ev`) that formed the iteration matrix `a` to keep
+    /// ([`Rover::velocity_change`]), before it is committed (which carries
+    /// the kept Jacobian over): `a` becomes the state's kept one, with the
+    /// joint coordinates, steering, `D` and `h` in it. If the joints moved
+    /// by more than `numerics.iteration_joint_tolerance` over this step, the next step
+    /// (from `next`) could not reuse it: nothing is kept (copying it would
+    /// be wasted), and the kept one of an earlier step is dropped, so that a
+    /// kept `A` is always one of the kept contact Jacobian. (A step that
+    /// reused the kept one does not come here.)
+    fn keep_iteration(
+        &self,
+        st: &mut RoverState,
+        next: &RoverState,
+        input: &RoverInput,
+        a: &MatN,
+        h: f64,
+        ev: &Evaluation,
+    ) {
+        let joints = [st.differential, st.bogie[0], st.bogie[1]];
+        let kept = &mut st.jacobian.iteration;
+        kept.matrix.clear();
+        // (the same comparison `kept_iteration_holds` makes from `next`)
+        if !joints_within(
+            &[next.differential, next.bogie[0], next.bogie[1]],
+            &joints,
+            self.params.numerics.iteration_joint_tolerance,
+        ) {
+            return;
+        }
+        kept.matrix.extend_from_slice(a.as_slice());
+        kept.joints = joints;
+        kept.steer = Self::steer6(input);
+        kept.damping.copy_from_slice(ev.damping.as_slice());
+        kept.step = h;
     }
 
     /// The rut update of an accepted step `h` from the contacts of its
@@ -2146,6 +2337,8 @@ impl Rover {
         let mut guard = self.scratch.0.try_lock().ok();
         let mut own = None;
         let ev = scratch_of(&mut guard, &mut own);
+        // the iteration matrix a step formed (kept if it is accepted)
+        let mut iteration = MatN::zeros();
         while st.time < t_end {
             let remaining = t_end - st.time;
             // the contact Jacobian: reused while the control runs at
@@ -2172,7 +2365,8 @@ impl Rover {
                 let n = (remaining / h_want - 1e-9).ceil().max(1.0);
                 let h = remaining / n;
                 let t_new = if n == 1.0 { t_end } else { st.time + h };
-                let (next, du, a) = self.advance(st, input, h, t_new, None, ev)?;
+                let (next, du, a, formed) =
+                    self.advance(st, input, h, t_new, None, ev, &mut iteration)?;
                 let err = if check_state_finite(&next).is_err() {
                     f64::INFINITY
                 } else if restart {
@@ -2186,8 +2380,10 @@ impl Rover {
                     && !retried_fresh
                     && st.jacobian.damping.len() == NDOF * NDOF
                 {
-                    match self.velocity_change(st, h, None, ev, false) {
-                        Ok((du_kept, _)) => self.error_norm(st, &du_kept, h, &a, &ev.mass),
+                    // (the iteration matrix of this estimate is not kept)
+                    let mut a_kept = MatN::zeros();
+                    match self.velocity_change(st, input, h, None, ev, false, &mut a_kept) {
+                        Ok((du_kept, ..)) => self.error_norm(st, &du_kept, h, &a, &ev.mass),
                         Err(_) => f64::INFINITY,
                     }
                 } else {
@@ -2201,6 +2397,9 @@ impl Rover {
                     } else {
                         h * accepted_step_factor(err, h, &st.jacobian.control, rejected)
                     };
+                    if formed {
+                        self.keep_iteration(st, &next, input, &iteration, h, ev);
+                    }
                     self.commit(st, next, &du, h, None, ev);
                     let ctl = &mut st.jacobian.control;
                     ctl.next_step = proposal.clamp(h_min, h_max);

@@ -232,6 +232,15 @@ pub struct Numerics {
     /// docs "Step-size control"); not used by fixed steps.
     #[serde(default = "default_jacobian_angle")]
     pub jacobian_angle: f64,
+    /// Largest change, rad, of the differential and bogie angles since the
+    /// error-controlled step formed its iteration matrix `M − h(D + C) −
+    /// h²K` for a later step with the same kept contact Jacobian, the same
+    /// `h`, `D` and steering to reuse that matrix and its factorization
+    /// (the mass matrix depends on these angles and the steering only; crate
+    /// docs, "Step-size control"). Default 1e-6 (`0 ≤ tol ≤ 1e-3`); 0 forms
+    /// it at every step. Not used by fixed steps.
+    #[serde(default = "default_iteration_joint_tolerance")]
+    pub iteration_joint_tolerance: f64,
 }
 
 fn default_atol_linear() -> f64 {
@@ -268,6 +277,10 @@ fn default_jacobian_tolerance() -> f64 {
 
 fn default_jacobian_angle() -> f64 {
     0.001
+}
+
+fn default_iteration_joint_tolerance() -> f64 {
+    1e-6
 }
 
 /// Every parameter of a rocker-bogie rover.
@@ -510,6 +523,12 @@ impl RoverParams {
             self.numerics.jacobian_angle,
             self.numerics.jacobian_angle > 0.0 && self.numerics.jacobian_angle <= 1.0,
             "0 < jacobian_angle <= 1 rad",
+        )?;
+        check(
+            "numerics.iteration_joint_tolerance",
+            self.numerics.iteration_joint_tolerance,
+            (0.0..=1e-3).contains(&self.numerics.iteration_joint_tolerance),
+            "0 <= iteration_joint_tolerance <= 1e-3 rad",
         )?;
         Ok(())
     }

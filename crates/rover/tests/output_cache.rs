@@ -239,9 +239,43 @@ fn copy_from_equals_a_clone_and_same_bits_sees_every_field() {
     dst.copy_from(&st);
     assert!(dst == st && dst.same_bits(&st));
     type Change = fn(&mut RoverState);
-    let kept: [(&str, Change); 2] = [
+    // ... and the iteration matrix it keeps with its Jacobian where the
+    // joints hold still (flat ground, after the first steps from rest)
+    let p = common::params("mer");
+    let law = common::TestCoulomb::from_params(&p);
+    let flat = Rover::new(p, Box::new(law), Box::new(Profile::flat(0.0).unwrap())).unwrap();
+    let mut st = flat.initial_state(0.0, 0.0, 0.0).unwrap();
+    let straight = RoverInput {
+        wheel: [2.0; 6],
+        steering: [0.0; 4],
+    };
+    for _ in 0..100 {
+        flat.step(&mut st, &straight, 0.01).unwrap();
+    }
+    assert_eq!(
+        st.jacobian.iteration.matrix.len(),
+        15 * 15,
+        "t = {}",
+        st.time
+    );
+    assert!(st.jacobian.iteration.step > 0.0);
+    let mut dst = start.clone();
+    dst.copy_from(&st);
+    assert!(dst == st && dst.same_bits(&st));
+    let kept: [(&str, Change); 7] = [
         ("jacobian.normal", |s| s.jacobian.normal[7] += 1e-12),
         ("jacobian.transposed", |s| s.jacobian.transposed = false),
+        ("iteration.matrix", |s| {
+            s.jacobian.iteration.matrix[16] += 1e-12
+        }),
+        ("iteration.joints", |s| {
+            s.jacobian.iteration.joints[1] += 1e-12
+        }),
+        ("iteration.steer", |s| s.jacobian.iteration.steer[2] = -0.0),
+        ("iteration.damping", |s| {
+            s.jacobian.iteration.damping[9] += 1e-12
+        }),
+        ("iteration.step", |s| s.jacobian.iteration.step += 1e-15),
     ];
     for (what, change) in kept {
         let mut other = st.clone();

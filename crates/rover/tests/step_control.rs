@@ -435,3 +435,93 @@ fn a_parked_rover_creeps_down_a_slope_as_with_a_fresh_jacobian() {
         "as accurate as a fresh Jacobian"
     );
 }
+
+/// The kept iteration matrix (crate docs, "The kept iteration matrix"): the
+/// MER over the bump (flat approach and run-out, where the joints hold
+/// still, and the bump, where they do not) with the default
+/// `numerics.iteration_joint_tolerance` against 0 (`A` formed at every
+/// step, the former step), both against the fixed 0.25 ms reference; and
+/// the parked ED4060 creeping down a slope (joints moving slowly).
+#[test]
+fn the_kept_iteration_matrix_changes_results_far_below_the_step_error() {
+    let reference = {
+        let (r, mut s) = bump_rover(fixed(2.5e-4));
+        run(&r, &mut s, 0.01, 6.0)
+    };
+    let with_tol = |tol: f64| {
+        move |p: &mut RoverParams| {
+            controlled(p);
+            p.numerics.iteration_joint_tolerance = tol;
+        }
+    };
+    let (r0, mut s0) = bump_rover(with_tol(0.0));
+    let formed = run(&r0, &mut s0, 0.01, 6.0);
+    let (rk, mut sk) = bump_rover(with_tol(1e-6));
+    let kept = run(&rk, &mut sk, 0.01, 6.0);
+    assert!(
+        formed
+            .iter()
+            .all(|s| s.jacobian.iteration.matrix.is_empty())
+    );
+    let keeping = kept
+        .iter()
+        .filter(|s| s.jacobian.iteration.matrix.len() == 15 * 15)
+        .count();
+    let (dp0, dw0) = max_diff(&formed, &reference);
+    let (dpk, dwk) = max_diff(&kept, &reference);
+    let (dp, dw) = max_diff(&kept, &formed);
+    println!(
+        "bump, vs 0.25 ms: formed |dpos| {dp0:e} m |dω_y| {dw0:e}; kept |dpos| {dpk:e} m |dω_y| {dwk:e}; \
+         kept vs formed |dpos| {dp:e} m |dω_y| {dw:e}; {keeping} of {} states keep A; rejected {} / {}",
+        kept.len(),
+        s0.jacobian.control.rejected,
+        sk.jacobian.control.rejected
+    );
+    // where the joints hold still (before the bump, and once its swing has
+    // died down) states keep it: 79 of the 600
+    assert!(keeping >= 50, "{keeping} states keep an iteration matrix");
+    // the two runs differ by far less than either differs from the reference
+    assert!(dp <= 1e-3 * dp0 && dw <= 1e-3 * dw0, "kept vs formed");
+    assert_eq!(sk.jacobian.control.rejected, s0.jacobian.control.rejected);
+
+    let creep = |tol: f64| parked_ed4060(with_tol(tol));
+    let (x0, xk) = (creep(0.0), creep(1e-6));
+    let ref_1ms = parked_ed4060(fixed(1e-3));
+    let worst = |x: &[f64], y: &[f64]| {
+        x.iter()
+            .zip(y)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max)
+    };
+    let (e0, ek, d) = (worst(&x0, &ref_1ms), worst(&xk, &ref_1ms), worst(&xk, &x0));
+    println!(
+        "parked ED4060, |x - x_ref(1 ms)|: formed {e0:e} m, kept {ek:e} m; kept vs formed {d:e} m"
+    );
+    assert!(d <= 1e-3 * e0, "kept vs formed on the creep");
+}
+
+/// A state that keeps an iteration matrix continues bit for bit on a new
+/// rover (whose factorization cache is empty) as on the one that made it,
+/// and after a serde round trip.
+#[test]
+fn a_kept_iteration_matrix_continues_bit_identically_on_another_rover() {
+    let make = || {
+        let mut p = common::params("mer");
+        controlled(&mut p);
+        common::rover(p, Profile::flat(0.0).unwrap())
+    };
+    let (a, b) = (make(), make());
+    let mut st = a.initial_state(0.0, 0.0, 0.0).unwrap();
+    for _ in 0..100 {
+        a.step(&mut st, &INPUT, 0.01).unwrap();
+    }
+    assert_eq!(st.jacobian.iteration.matrix.len(), 15 * 15);
+    let bytes = postcard::to_allocvec(&st).unwrap();
+    let mut on_b: RoverState = postcard::from_bytes(&bytes).unwrap();
+    let mut on_a = st.clone();
+    for _ in 0..100 {
+        a.step(&mut on_a, &INPUT, 0.01).unwrap();
+        b.step(&mut on_b, &INPUT, 0.01).unwrap();
+        assert!(on_a.same_bits(&on_b), "t = {}", on_a.time);
+    }
+}
