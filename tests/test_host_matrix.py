@@ -68,7 +68,7 @@ EXPERIMENTS: dict[str, dict] = {
     "rover_mer": {
         "parameters": {"contact.model": BEKKER, "soil.name": SOIL["lunar_nominal"], "terrain.profile": PROFILE["sinusoid"],
                        "terrain.amplitude": 0.015, "terrain.wavelength": 0.8, "motor.torque_limit": 35.0,
-                       "numerics.jacobian_reuse": 3},
+                       "numerics.jacobian_reuse": 3, "numerics.iteration_joint_tolerance": 2e-6},
         "inputs": {"cmd.speed.all": 2.0},
     },
     "rover_tohoku": {

@@ -1,5 +1,7 @@
 """The contact Jacobian reused by the step-size control (crates/rover docs,
-"Step-size control"; numerics.jacobian_reuse, numerics.jacobian_angle),
+"Step-size control"; numerics.jacobian_reuse, numerics.jacobian_angle) and
+the iteration matrix kept with it ("The kept iteration matrix";
+numerics.iteration_joint_tolerance),
 through fmpy on every rover FMU, driven and parked (motors off: the rover
 rolls freely, on the height field back and forth in a trough). The switch
 acts (1 = a fresh Jacobian at every internal step gives other bits than the
@@ -65,8 +67,31 @@ def test_a_reused_jacobian_drives_as_accurately_as_a_fresh_one(ident, ground, dr
     assert dz["kept"] <= max(1.2 * dz["fresh"], dz["fresh"] + 5e-5)
 
 
+@pytest.mark.parametrize("ident", ROVERS)
+def test_the_kept_iteration_matrix_changes_results_far_below_the_step_error(ident):
+    """Driven on flat ground, where the joints hold still and the kept
+    iteration matrix is reused: the preset's tolerance against 0 (formed at
+    every step), both against the fixed 1 ms reference."""
+    tol = float(start_of(ident, "numerics.iteration_joint_tolerance"))
+    assert tol == 1e-6, "the default"
+    kept = run(ident, "flat")
+    formed = run(ident, "flat", iteration_joint_tolerance=0.0)
+    ref = run(ident, "flat", rtol=0.0, max_step=0.001)
+    # the switch acts (other bits) ...
+    assert not np.array_equal(kept["chassis.x"], formed["chassis.x"])
+    d = {k: float(np.max(np.abs(kept[k] - formed[k]))) for k in OUT}
+    e = float(np.max(np.abs(formed["chassis.x"] - ref["chassis.x"])))
+    print(f"{ident} flat: kept vs formed |dx| {d['chassis.x']:.2e} m, |dz| {d['chassis.z']:.2e} m, "
+          f"|dpitch| {d['chassis.pitch']:.2e} rad; formed vs 1 ms reference |dx| {e:.2e} m")
+    # ... by far less than the step's own error against the reference
+    assert d["chassis.x"] <= 1e-3 * e
+    assert d["chassis.z"] <= 1e-9 and d["chassis.pitch"] <= 1e-9
+
+
 @pytest.mark.parametrize("name, value", [("numerics.jacobian_reuse", 0), ("numerics.jacobian_reuse", 1001),
-                                         ("numerics.jacobian_angle", 0.0), ("numerics.jacobian_angle", 2.0)])
+                                         ("numerics.jacobian_angle", 0.0), ("numerics.jacobian_angle", 2.0),
+                                         ("numerics.iteration_joint_tolerance", -1e-9),
+                                         ("numerics.iteration_joint_tolerance", 2e-3)])
 def test_bad_reuse_settings_are_refused(name, value):
     with pytest.raises(FMICallException):
         simulate_fmu(str(fmu_path("rover_mer")), stop_time=0.1, start_values={name: value})

@@ -658,7 +658,8 @@ struct Layout {
     soil: SoilBlock,
     /// Soil map, ruts and per-wheel contact (see [`MAPS`]).
     maps: u32,
-    /// `numerics.jacobian_reuse` (Integer), then `numerics.jacobian_angle`.
+    /// `numerics.jacobian_reuse` (Integer), then `numerics.jacobian_angle`
+    /// and `numerics.iteration_joint_tolerance`.
     jacobian: u32,
     len: u32,
 }
@@ -697,7 +698,7 @@ const fn layout() -> Layout {
         soil: SoilBlock { base: soil },
         maps,
         jacobian,
-        len: jacobian + 2,
+        len: jacobian + 3,
     }
 }
 
@@ -985,6 +986,17 @@ fn build_description<P: Preset>() -> ModelDescription {
         .range(1e-6, 1.0)
         .describe("Under the step-size control (numerics.rtol > 0): the angle a contact normal may turn, in the chassis frame, before the contact Jacobian is formed afresh"),
     );
+    vars.push(
+        Variable::real(
+            L.jacobian + 2,
+            "numerics.iteration_joint_tolerance",
+            Parameter,
+            "rad",
+            p.numerics.iteration_joint_tolerance,
+        )
+        .range(0.0, 1e-3)
+        .describe("Under the step-size control (numerics.rtol > 0) with a kept contact Jacobian: how far the differential and bogie angles may move before the step forms its iteration matrix afresh instead of reusing the kept one and its factorization; 0 = form it at every step"),
+    );
     assert_eq!(vars.len() as u32, L.len, "layout and table disagree");
 
     let mut enums = vec![
@@ -1063,6 +1075,7 @@ fn read_params(values: &Values, base: RoverParams) -> RoverParams {
     // (the declared range 1..=1000 is enforced at set time)
     p.numerics.jacobian_reuse = values.integer(L.jacobian).clamp(1, 1000) as u32;
     p.numerics.jacobian_angle = values.real(L.jacobian + 1);
+    p.numerics.iteration_joint_tolerance = values.real(L.jacobian + 2);
     p
 }
 

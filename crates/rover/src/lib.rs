@@ -171,10 +171,17 @@
 //! tolerance keeps no `A` (the next step could not use it), so on a height
 //! field, where the bogies move at every step, nothing is copied.
 //! `iteration_joint_tolerance = 0` forms `A` at every step (the former
-//! controlled step, bit for bit). Measured on `examples/rtf.rs`
-//! (instructions, valgrind, 20 s), MER Pacejka: flat −10 %, 5 cm sinusoid
-//! +0.7 %; final positions within 2e-13 m of the former step in all 12
-//! cases (`tests/step_control.rs` compares the two over 20 s runs).
+//! controlled step, bit for bit). Measured (instructions, valgrind):
+//! `examples/rtf.rs` (20 s) MER Pacejka flat −10 %, 5 cm sinusoid +0.7 %,
+//! final positions within 2e-13 m of the former step in all 12 cases;
+//! through `fmu-run` (the `fmi2DoStep` calls of 10 s) flat −3 to −7 % for
+//! every rover and law but the Tohoku on dry sand (+0.8 %: it digs in and
+//! its joints keep moving), the 2 cm sinusoid +0.9 to +1.1 % (nothing is
+//! reused there; the cost of the bookkeeping and of code layout). The
+//! tolerance is not tuned to a test: `tests/step_control.rs` compares it
+//! with 0 over the bump (positions within 1.2e-14 m over 6 s, the error
+//! against the fixed 0.25 ms reference unchanged) and on the parked creep
+//! (identical: its joints move too fast for a reuse).
 //!
 //! **Jacobian reuse (simplified Newton, a W-method).** The contact part of
 //! `C` and `K` (five extra contact-law evaluations per contact for the finite
