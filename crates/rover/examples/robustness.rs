@@ -9,6 +9,8 @@
 //! only that case; bekker_wong: on the FMUs' default soils, dry sand for the Tohoku and
 //! ED4060, Mars Pathfinder soil for MER)
 //! (`ROBUSTNESS_MIN_STEP`: `numerics.min_step`, default the parameter file's)
+//! (`ROBUSTNESS_ITERATION_TOLERANCE`: `numerics.iteration_joint_tolerance`,
+//! default the parameter file's)
 //! (`rtol`: `numerics.rtol`, 0 = fixed steps of `max_step`; default the
 //! parameter file's).
 use contact::{ContactModel, NormalCompliance};
@@ -59,6 +61,12 @@ fn main() {
                         .and_then(|m| m.parse().ok())
                     {
                         p.numerics.min_step = m;
+                    }
+                    if let Some(t) = std::env::var("ROBUSTNESS_ITERATION_TOLERANCE")
+                        .ok()
+                        .and_then(|t| t.parse().ok())
+                    {
+                        p.numerics.iteration_joint_tolerance = t;
                     }
                     let comp = NormalCompliance {
                         stiffness: p.contact.stiffness,
