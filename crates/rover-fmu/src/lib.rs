@@ -1578,7 +1578,7 @@ mod copy_state_tests {
     use super::*;
 
     #[test]
-    fn copy_state_equals_a_clone_both_ways_and_reuses_the_jacobian_vectors() {
+    fn copy_state_equals_a_clone_both_ways_and_shares_the_jacobian() {
         type M = RoverFmu<MerInProcess>;
         let desc = M::description();
         let vr = |n: &str| desc.by_name(n).unwrap().vr;
@@ -1606,12 +1606,17 @@ mod copy_state_tests {
         let mut dst = fresh.clone();
         M::copy_state(&mut dst, &stepped);
         assert_eq!(dst, stepped, "filled into empty");
-        let buffer = dst.jacobian.damping.as_ptr();
         let mut later = stepped.clone();
         model.do_step(&mut later, &values, 0.03, 0.01).unwrap();
         M::copy_state(&mut dst, &later);
         assert_eq!(dst, later, "filled into filled");
-        assert_eq!(dst.jacobian.damping.as_ptr(), buffer, "no new allocation");
+        // the kept matrices are shared with the source, not copied
+        // (`rover::Shared`)
+        assert_eq!(
+            dst.jacobian.damping.as_ptr(),
+            later.jacobian.damping.as_ptr(),
+            "shared"
+        );
         M::copy_state(&mut dst, &fresh);
         assert_eq!(dst, fresh, "empty into filled");
     }

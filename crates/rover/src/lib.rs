@@ -421,8 +421,8 @@ pub mod wall_climb;
 
 pub use kin::{I_BOGIE, I_DELTA, I_SPIN, LevelSide, NDOF, level_side};
 pub use model::{
-    JacobianCache, Rover, RoverInput, RoverOutputs, RoverState, STEERED_WHEELS, SoilIds,
-    StepControl, WHEEL_NAMES, WheelOutput,
+    JacobianCache, KeptIteration, Rover, RoverInput, RoverOutputs, RoverState, STEERED_WHEELS,
+    Shared, SoilIds, StepControl, WHEEL_NAMES, WheelOutput,
 };
 pub use params::{Differential, DriveMode, RockerWheel, RoverParams};
 pub use ruts::{RutMemory, RutTile, TILE as RUT_TILE};

@@ -5,7 +5,7 @@ use contact::{
     slip_ratio_drive_positive,
 };
 use nalgebra::{Matrix3, Quaternion, SMatrix, SVector, UnitQuaternion};
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex};
 
 use serde::{Deserialize, Serialize};
 use terrain::Terrain;
@@ -79,6 +79,83 @@ pub struct RoverState {
     pub ruts: RutMemory,
 }
 
+/// Numbers shared between copies of a state until one of them replaces
+/// them: the kept contact Jacobian and iteration matrix (2–3 × 15² numbers)
+/// change every few internal steps, the state is copied at every
+/// communication step (the FMI layer's spare state, the outputs' evaluation
+/// key), so a copy shares them (a reference count) instead of copying them.
+/// Never written in place: a new value replaces the whole vector. Serialized
+/// as the plain sequence of numbers (the sharing is not data).
+/// (`None` is empty: no allocation for the empty vectors of every
+/// candidate state.)
+#[derive(Debug, Clone, Default)]
+pub struct Shared(Option<Arc<Vec<f64>>>);
+
+impl Shared {
+    /// The numbers, to change (copied first if another state shares them).
+    pub fn make_mut(&mut self) -> &mut Vec<f64> {
+        Arc::make_mut(self.0.get_or_insert_with(Default::default))
+    }
+
+    /// Replaces the numbers by `v`: in place if no other state shares them
+    /// (no allocation), else in a vector of its own.
+    fn set(&mut self, v: &[f64]) {
+        match self.0.as_mut().and_then(Arc::get_mut) {
+            Some(own) => {
+                own.clear();
+                own.extend_from_slice(v);
+            }
+            None => *self = Shared::from(v),
+        }
+    }
+
+    /// Empties it (without freeing a vector no other state shares).
+    fn clear(&mut self) {
+        self.set(&[]);
+    }
+
+    /// Whether `self` and `other` hold the same numbers bit for bit (the same
+    /// vector, or equal bits).
+    fn same_bits(&self, other: &Shared) -> bool {
+        match (&self.0, &other.0) {
+            (Some(a), Some(b)) if Arc::ptr_eq(a, b) => true,
+            _ => same_f64_bits(self, other),
+        }
+    }
+}
+
+impl std::ops::Deref for Shared {
+    type Target = [f64];
+    fn deref(&self) -> &[f64] {
+        self.0.as_deref().map_or(&[], Vec::as_slice)
+    }
+}
+
+impl PartialEq for Shared {
+    fn eq(&self, other: &Shared) -> bool {
+        **self == **other
+    }
+}
+
+impl From<&[f64]> for Shared {
+    fn from(v: &[f64]) -> Shared {
+        Shared((!v.is_empty()).then(|| Arc::new(v.to_vec())))
+    }
+}
+
+impl Serialize for Shared {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        (**self).serialize(s)
+    }
+}
+
+impl<'de> Deserialize<'de> for Shared {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Shared, D::Error> {
+        let v = Vec::<f64>::deserialize(d)?;
+        Ok(Shared((!v.is_empty()).then(|| Arc::new(v))))
+    }
+}
+
 /// The contact part of the integrator's Jacobian, `∂f/∂u` and `∂f/∂q`
 /// (mapped onto `u`), kept between internal steps (simplified Newton).
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
@@ -87,10 +164,10 @@ pub struct JacobianCache {
     /// when `transposed`); empty: none yet, or the step-size control with
     /// `numerics.jacobian_reuse = 1`, which forms a fresh one at every step
     /// and keeps none.
-    pub damping: Vec<f64>,
+    pub damping: Shared,
     /// Contact stiffness `∂f/∂q`, column-major `NDOF × NDOF` (empty with
     /// `damping`).
-    pub stiffness: Vec<f64>,
+    pub stiffness: Shared,
     /// Internal steps taken with it so far.
     pub age: u32,
     /// Which contacts (bit `2·wheel + slot`) were active when it was formed.
@@ -127,7 +204,7 @@ pub struct JacobianCache {
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct KeptIteration {
     /// `A`, column-major `NDOF × NDOF` (empty: none).
-    pub matrix: Vec<f64>,
+    pub matrix: Shared,
     /// The joint coordinates of the `M` in it: differential, bogies
     /// `[δ, β_L, β_R]`, rad.
     pub joints: [f64; 3],
@@ -569,6 +646,7 @@ impl RoverState {
             iteration,
         } = jacobian;
         let j = &mut self.jacobian;
+        // (the matrices shared, `Shared`: reference counts)
         j.damping.clone_from(damping);
         j.stiffness.clone_from(stiffness);
         j.age = *age;
@@ -666,13 +744,13 @@ impl RoverState {
             && last_step.to_bits() == oc.last_step.to_bits()
             && last_err.to_bits() == oc.last_err.to_bits()
             && *restarts == oc.restarts
-            && same_f64_bits(damping, &o.damping)
-            && same_f64_bits(stiffness, &o.stiffness)
+            && damping.same_bits(&o.damping)
+            && stiffness.same_bits(&o.stiffness)
             && step.to_bits() == o.iteration.step.to_bits()
             && same_f64_bits(iteration_damping, &o.iteration.damping)
             && same_f64_bits(joints, &o.iteration.joints)
             && same_f64_bits(steer, &o.iteration.steer)
-            && same_f64_bits(matrix, &o.iteration.matrix)
+            && matrix.same_bits(&o.iteration.matrix)
             && same_rut_bits(ruts, &other.ruts)
     }
 }
@@ -2125,9 +2203,9 @@ impl Rover {
                         (&mut cache.stiffness, &ev.stiffness_t),
                     ] {
                         if controlled {
-                            to.extend_from_slice(from.as_slice());
+                            to.set(from.as_slice());
                         } else {
-                            to.extend_from_slice(from.transpose().as_slice());
+                            to.set(from.transpose().as_slice());
                         }
                     }
                 }
@@ -2186,7 +2264,7 @@ impl Rover {
         ) {
             return;
         }
-        kept.matrix.extend_from_slice(a.as_slice());
+        kept.matrix.set(a.as_slice());
         kept.joints = joints;
         kept.steer = Self::steer6(input);
         kept.damping.copy_from_slice(ev.damping.as_slice());

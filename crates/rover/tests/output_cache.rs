@@ -266,7 +266,7 @@ fn copy_from_equals_a_clone_and_same_bits_sees_every_field() {
         ("jacobian.normal", |s| s.jacobian.normal[7] += 1e-12),
         ("jacobian.transposed", |s| s.jacobian.transposed = false),
         ("iteration.matrix", |s| {
-            s.jacobian.iteration.matrix[16] += 1e-12
+            s.jacobian.iteration.matrix.make_mut()[16] += 1e-12
         }),
         ("iteration.joints", |s| {
             s.jacobian.iteration.joints[1] += 1e-12
@@ -307,8 +307,12 @@ fn copy_from_equals_a_clone_and_same_bits_sees_every_field() {
         ("spin_angle", |s| s.spin_angle[5] += 1e-9),
         ("velocity", |s| s.velocity[14] += 1e-12),
         ("motor_integral", |s| s.motor_integral[0] += 1e-12),
-        ("jacobian.damping", |s| s.jacobian.damping[17] += 1.0),
-        ("jacobian.stiffness", |s| s.jacobian.stiffness[3] += 1.0),
+        ("jacobian.damping", |s| {
+            s.jacobian.damping.make_mut()[17] += 1.0
+        }),
+        ("jacobian.stiffness", |s| {
+            s.jacobian.stiffness.make_mut()[3] += 1.0
+        }),
         ("jacobian.age", |s| s.jacobian.age += 1),
         ("jacobian.pattern", |s| s.jacobian.pattern ^= 1),
         ("jacobian.normal_force", |s| {
