@@ -124,7 +124,12 @@
 //!
 //! The kept Jacobian of the controlled step is stored transposed
 //! (`JacobianCache::transposed`), as the evaluation forms it, with the
-//! contact normals. Measured on `examples/rtf.rs` (instructions, valgrind,
+//! contact normals. Its matrices (and the kept iteration matrix below) are
+//! [`Shared`] between copies of a state (a reference count; a refresh writes
+//! them in place when no other copy holds them), since the FMI layer copies
+//! the state at every communication step and they change only every few
+//! steps: −3.3 % instructions per `fmi2DoStep` of MER Pacejka on flat ground,
+//! bit for bit. Measured on `examples/rtf.rs` (instructions, valgrind,
 //! 20 s): flat ground 16–31 % fewer instructions per simulated second for
 //! every rover and law (MER Pacejka −21 %); on the height fields, where the
 //! normals turn by more than `jacobian_angle` at nearly every step, +1.8 to
