@@ -177,7 +177,8 @@
 //! field, where the bogies move at every step, nothing is copied.
 //! `iteration_joint_tolerance = 0` forms `A` at every step (the former
 //! controlled step, bit for bit). Measured (instructions, valgrind):
-//! `examples/rtf.rs` (20 s) MER Pacejka flat −10 %, 5 cm sinusoid +0.7 %,
+//! `examples/rtf.rs` (20 s) MER Pacejka flat −10 %, 5 cm sinusoid +0.7 %
+//! (with the [`Shared`] matrices below −10.3 % and +1.5 %),
 //! final positions within 2e-13 m of the former step in all 12 cases;
 //! through `fmu-run` (the `fmi2DoStep` calls of 10 s) flat −3 to −7 % for
 //! every rover and law but the Tohoku on dry sand (+0.8 %: it digs in and
