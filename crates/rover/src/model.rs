@@ -85,7 +85,7 @@ pub struct RoverState {
 /// communication step (the FMI layer's spare state, the outputs' evaluation
 /// key), so a copy shares them (a reference count) instead of copying them.
 /// A new value replaces the whole vector: written in place only when no
-/// other state shares it ([`Shared::set`]), so a copy never sees a change.
+/// other state shares it (`Shared::set`), so a copy never sees a change.
 /// Serialized as the plain sequence of numbers (the sharing is not data).
 /// (`None` is empty: no allocation for the empty vectors of every
 /// candidate state.)
