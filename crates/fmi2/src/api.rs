@@ -418,9 +418,11 @@ pub unsafe fn get_real<M: Model>(
     value: *mut fmi2Real,
 ) -> fmi2Status {
     unsafe {
-        get_typed::<M, f64>(c, "fmi2GetReal", "Real", vr, n, value, |v| match v {
-            Value::Real(x) => *x,
-            _ => f64::NAN,
+        guard::<M>(c, "fmi2GetReal", M_GET, |inst| {
+            let vrs: &[ValueRef] = slice("fmi2GetReal", "vr", vr, n)?;
+            let out = slice_mut("fmi2GetReal", "value", value, n)?;
+            inst.get_reals_into(vrs, out)?;
+            Ok(Status::Ok)
         })
     }
 }

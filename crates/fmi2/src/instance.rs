@@ -249,6 +249,9 @@ pub struct Instance<M: Model> {
     slots: Vec<ValueRef>,
     /// The computed Reals, which must stay finite ([`computed_reals`]).
     computed: Vec<ValueRef>,
+    /// `computed` as runs of consecutive value references, for the bulk
+    /// save, restore and finiteness check of every step.
+    computed_runs: Vec<std::ops::Range<usize>>,
     /// The FMI type of every variable, by value reference ([`type_tag`]):
     /// a get checks its value references against it, one load each.
     tags: Vec<u8>,
@@ -321,10 +324,15 @@ fn computed_reals(desc: &crate::ModelDescription) -> Vec<ValueRef> {
 fn non_finite_output(
     desc: &crate::ModelDescription,
     computed: &[ValueRef],
+    runs: &[std::ops::Range<usize>],
     values: &Values,
 ) -> Option<String> {
+    if values.finite_runs(runs) {
+        return None;
+    }
+    let reals = values.reals();
     computed.iter().find_map(|&vr| {
-        let x = values.real(vr);
+        let x = reals[vr as usize];
         (!x.is_finite())
             .then(|| format!("{} = {x} is not finite", desc.variables[vr as usize].name))
     })
@@ -424,6 +432,7 @@ impl<M: Model> Instance<M> {
             real_backup: Vec::new(),
             slots: computed_slots(desc),
             computed: computed_reals(desc),
+            computed_runs: crate::values::runs_of(&computed_reals(desc)),
             tags: desc.variables.iter().map(|v| type_tag(&v.kind)).collect(),
             spare: None,
             fmu_states: std::collections::HashSet::new(),
@@ -524,7 +533,7 @@ impl<M: Model> Instance<M> {
         };
         // (as Instance::save_computed, field by field: `model` is borrowed)
         self.values
-            .save_reals(&self.computed, &mut self.real_backup);
+            .save_real_runs(&self.computed_runs, &mut self.real_backup);
         self.values.save(&self.slots, &mut self.backup);
         let checked = model
             .outputs(state, &mut self.values)
@@ -532,7 +541,7 @@ impl<M: Model> Instance<M> {
                 Self::model_failure(if init { INITIALIZATION } else { "computing outputs" }, e)
             })
             .and_then(|()| {
-                non_finite_output(M::description(), &self.computed, &self.values).map_or(Ok(()), |why| {
+                non_finite_output(M::description(), &self.computed, &self.computed_runs, &self.values).map_or(Ok(()), |why| {
                     Err(if init {
                         Failure::error(format!("{INITIALIZATION}: {why}"))
                     } else {
@@ -658,7 +667,24 @@ impl<M: Model> Instance<M> {
         self.check_types(func, expected, vrs)?;
         self.prepare_get()?;
         for (slot, &vr) in out.iter_mut().zip(vrs) {
-            *slot = convert(self.values.get(vr).expect("checked above"));
+            *slot = convert(&self.values.get(vr).expect("checked above"));
+        }
+        Ok(())
+    }
+
+    /// fmi2GetReal's [`Instance::get_into`]: the numbers copied from the
+    /// dense Real store ([`Values::reals`]).
+    pub(crate) fn get_reals_into(
+        &mut self,
+        vrs: &[ValueRef],
+        out: &mut [f64],
+    ) -> Result<(), Failure> {
+        self.check_types("fmi2GetReal", "Real", vrs)?;
+        self.prepare_get()?;
+        let reals = self.values.reals();
+        for (slot, &vr) in out.iter_mut().zip(vrs) {
+            // (every vr names a Real: checked above)
+            *slot = reals[vr as usize];
         }
         Ok(())
     }
@@ -674,7 +700,7 @@ impl<M: Model> Instance<M> {
         self.prepare_get()?;
         Ok(vrs
             .iter()
-            .map(|&vr| self.values.get(vr).cloned().expect("checked above"))
+            .map(|&vr| self.values.get(vr).expect("checked above"))
             .collect())
     }
 
@@ -762,7 +788,7 @@ impl<M: Model> Instance<M> {
         let desc = M::description();
         let parameter_changed = vrs.iter().zip(&new).any(|(&vr, v)| {
             desc.variables[vr as usize].causality == Causality::Parameter
-                && self.values.get(vr) != Some(v)
+                && !self.values.holds(vr, v)
         });
         // The previous values are needed only to undo a refused rebuild:
         // an input set (once per step in a co-simulation) copies nothing.
@@ -891,7 +917,12 @@ impl<M: Model> Instance<M> {
         self.save_computed();
         let model = self.model.as_ref().expect("built before stepping");
         match model.outputs(state, &mut self.values) {
-            Ok(()) => match non_finite_output(M::description(), &self.computed, &self.values) {
+            Ok(()) => match non_finite_output(
+                M::description(),
+                &self.computed,
+                &self.computed_runs,
+                &self.values,
+            ) {
                 None => {
                     self.outputs_stale = false;
                     Ok(())
@@ -915,13 +946,14 @@ impl<M: Model> Instance<M> {
     /// values.
     fn save_computed(&mut self) {
         self.values
-            .save_reals(&self.computed, &mut self.real_backup);
+            .save_real_runs(&self.computed_runs, &mut self.real_backup);
         self.values.save(&self.slots, &mut self.backup);
     }
 
     /// Puts back what [`Instance::save_computed`] saved.
     fn restore_computed(&mut self) {
-        self.values.restore_reals(&self.computed, &self.real_backup);
+        self.values
+            .restore_real_runs(&self.computed_runs, &self.real_backup);
         self.values.restore(&self.slots, &mut self.backup);
     }
 

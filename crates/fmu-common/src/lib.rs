@@ -532,12 +532,12 @@ impl ContactBlock {
         let mut out: Vec<String> = self
             .vrs()
             .filter_map(|vr| description.variable(vr))
-            .filter(|var| !reads(choice, var.name) && values.get(var.vr) != Some(&var.start))
+            .filter(|var| !reads(choice, var.name) && !values.holds(var.vr, &var.start))
             .map(|var| {
                 format!(
                     "{} = {} is ignored: contact.model = {law} ({value}) does not read it",
                     var.name,
-                    show(values.get(var.vr))
+                    show(values.get(var.vr).as_ref())
                 )
             })
             .collect();
@@ -733,8 +733,8 @@ pub fn changed_from_start_in(
     vrs: std::ops::Range<ValueRef>,
 ) -> Vec<String> {
     vrs.filter_map(|vr| description.variable(vr))
-        .filter(|var| values.get(var.vr) != Some(&var.start))
-        .map(|var| format!("{} = {}", var.name, show(values.get(var.vr))))
+        .filter(|var| !values.holds(var.vr, &var.start))
+        .map(|var| format!("{} = {}", var.name, show(values.get(var.vr).as_ref())))
         .collect()
 }
 

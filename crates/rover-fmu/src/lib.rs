@@ -1257,13 +1257,24 @@ impl<P: Preset> Model for RoverFmu<P> {
             .rover
             .outputs(state, &read_input(values, self.mode))
             .map_err(rover_error)?;
-        for (i, (_, _, _, get)) in ROVER_OUT.iter().enumerate() {
-            values.set_real(L.rover_out + i as u32, get(&o));
+        // (the tables' value references are consecutive: one slice each)
+        let rover_out = values
+            .reals_mut(L.rover_out, ROVER_OUT.len())
+            .ok_or_else(|| {
+                ModelError::Invalid("the rover outputs pass the last variable".into())
+            })?;
+        for (slot, (_, _, _, get)) in rover_out.iter_mut().zip(ROVER_OUT) {
+            *slot = get(&o);
         }
         let per = WHEEL_OUT.len() as u32;
         for (k, w) in o.wheels.iter().enumerate() {
-            for (i, (_, _, _, get)) in WHEEL_OUT.iter().enumerate() {
-                values.set_real(L.wheel_out + k as u32 * per + i as u32, get(w));
+            let wheel_out = values
+                .reals_mut(L.wheel_out + k as u32 * per, WHEEL_OUT.len())
+                .ok_or_else(|| {
+                    ModelError::Invalid("the wheel outputs pass the last variable".into())
+                })?;
+            for (slot, (_, _, _, get)) in wheel_out.iter_mut().zip(WHEEL_OUT) {
+                *slot = get(w);
             }
             values.set_boolean(L.in_contact + k as u32, w.in_contact);
             values.set_real(L.maps + RUT_DEPTH + k as u32, w.rut_depth);
@@ -1556,7 +1567,7 @@ fn inactive_drive_inputs(values: &Values, description: &fmi2::ModelDescription) 
     let ignored: Vec<String> = description
         .variables
         .iter()
-        .filter(|v| v.name.starts_with(unused) && values.get(v.vr) != Some(&v.start))
+        .filter(|v| v.name.starts_with(unused) && !values.holds(v.vr, &v.start))
         .map(|v| format!("{} = {}", v.name, values.real(v.vr)))
         .collect();
     if ignored.is_empty() {
