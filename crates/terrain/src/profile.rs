@@ -371,6 +371,11 @@ fn piecewise(xs: &[f64], zs: &[f64], x: f64) -> (f64, f64) {
     if n == 0 {
         return (0.0, 0.0);
     }
+    if x.is_nan() {
+        // (no piece holds it: the search below would index before the
+        // first node)
+        return (f64::NAN, f64::NAN);
+    }
     if x <= xs[0] {
         return (zs[0], 0.0);
     }
@@ -425,6 +430,14 @@ impl Terrain for Profile {
 
     fn gradient(&self, x: f64, y: f64) -> (f64, f64) {
         (self.eval(x, y).1, 0.0)
+    }
+
+    /// One evaluation for both (the height of `eval` is `eval_height`'s
+    /// expression for every profile, so the values are `height` and
+    /// `gradient`'s bit for bit: unit test).
+    fn height_and_gradient(&self, x: f64, y: f64) -> (f64, (f64, f64)) {
+        let (z, slope) = self.eval(x, y);
+        (z, (slope, 0.0))
     }
 
     fn flat_height(&self) -> Option<f64> {

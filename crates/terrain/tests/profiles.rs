@@ -219,3 +219,44 @@ fn flat_height_is_claimed_only_by_horizontal_planes() {
         assert_eq!(t.flat_height(), None, "{t:?}");
     }
 }
+
+/// `Profile::height_and_gradient` (one evaluation of the profile) gives
+/// `height` and `gradient` bit for bit, for every kind of profile, at the
+/// pieces' ends and between, on both sides of a split, and at NaN.
+#[test]
+fn a_profiles_height_and_gradient_are_height_and_gradient_bit_for_bit() {
+    use terrain::{Profile, Terrain};
+    let profiles = [
+        Profile::flat(0.3).unwrap(),
+        Profile::slope(0.2, 1.0).unwrap(),
+        Profile::step(0.1, 2.0).unwrap(),
+        Profile::wall(0.5, 2.0).unwrap(),
+        Profile::bump(0.07, 0.4, 1.5).unwrap(),
+        Profile::sinusoid(0.02, 1.0).unwrap(),
+        Profile::sinusoid(0.05, 0.3).unwrap(),
+        Profile::increasing_slope(0.5, 0.3, 0.4).unwrap(),
+        Profile::piecewise(vec![0.0, 1.0, 2.5], vec![0.0, 0.2, -0.1]).unwrap(),
+        Profile::split(
+            Profile::sinusoid(0.03, 0.7).unwrap(),
+            Profile::bump(0.05, 0.5, 1.0).unwrap(),
+        )
+        .unwrap(),
+    ];
+    let mut n = 0;
+    for p in &profiles {
+        let xs = (0..4001).map(|i| -3.0 + 0.00173 * i as f64).chain([1.0, 1.3, 1.7, 2.0, 2.5, f64::NAN]);
+        for x in xs {
+            for y in [-0.4, 0.0, 0.25] {
+                let (z, (gx, gy)) = p.height_and_gradient(x, y);
+                let (gx2, gy2) = p.gradient(x, y);
+                assert_eq!(
+                    [z.to_bits(), gx.to_bits(), gy.to_bits()],
+                    [p.height(x, y).to_bits(), gx2.to_bits(), gy2.to_bits()],
+                    "{p:?} at ({x}, {y})"
+                );
+                n += 1;
+            }
+        }
+    }
+    assert_eq!(n, 10 * 4007 * 3);
+}
