@@ -17,10 +17,16 @@
 //! On a terrain that reports itself a horizontal plane
 //! (`Terrain::flat_height`) the closest point is straight below the centre
 //! and is taken directly (the sampled search converges to it; a test checks
-//! the two agree). Otherwise the distance is sampled at 17 points over `[−r, r]`
-//! (where the terrain's bounds prove one closest point, as on a gentle
-//! sinusoid, a descent from the centre sample takes only the samples down to
-//! the smallest, with the same result bit for bit: [`single_minimum`]). Every sampled local
+//! the two agree). Where the terrain's bounds prove one closest point
+//! ([`single_minimum`], a gentle sinusoid) and it has its curvature in closed
+//! form (`Terrain::height_with_curvature`: a sinusoid), Newton's method
+//! solves for that point (`newton_closest`, typically four evaluations,
+//! within 2.3e-11 m of the exact point where the sampled search below is
+//! within 2.1e-6 m and 5.7e-9 m in depth: unit test; since the fourteenth
+//! pass of issue 10). Otherwise the distance is sampled at 17 points over `[−r, r]`
+//! (where the bounds prove one closest point without a curvature, as on a
+//! height map, a descent from the centre sample takes only the samples down to
+//! the smallest, with the same result bit for bit). Every sampled local
 //! minimum on a smooth stretch is refined by two parabolic-interpolation
 //! steps (golden-section search at the ends of the section). Every sample
 //! interval across which the ground is steeper than 45° is a *face* (wall,
@@ -159,9 +165,19 @@ pub(crate) fn find_contacts(
         }
         None => {
             // one closest point proved (a gentle sinusoid, [`single_minimum`]):
-            // descend to it from below the centre, the full scan's contacts
-            // bit for bit with a third of its height evaluations
-            let mut walk = single_minimum(terrain, c, &h, radius, width).then_some(SAMPLES / 2);
+            // solved for by Newton's method where the terrain has its
+            // curvature ([`newton_closest`]), else a descent to it from below
+            // the centre (the full scan's contacts bit for bit with a third of
+            // its height evaluations)
+            let single = single_minimum(terrain, c, &h, radius, width);
+            if let Some(q) = single
+                .then(|| newton_closest(terrain, c, &h, radius))
+                .flatten()
+            {
+                kept.offer(terrain, c, &h, radius, q);
+                return kept.result();
+            }
+            let mut walk = single.then_some(SAMPLES / 2);
             section_scan(terrain, c, &h, radius, walk.as_mut(), &mut |q| {
                 kept.offer(terrain, c, &h, radius, q);
             });
@@ -421,6 +437,49 @@ fn single_minimum(terrain: &dyn Terrain, c: &V3, h: &V3, radius: f64, width: f64
     };
     let reach = (c.z - b.z_min).max(b.z_max - c.z);
     b.slope_max < SLOPE_MARGIN && reach * b.curvature_max <= CONVEX_MARGIN
+}
+
+/// Newton iterations of [`newton_closest`] before it gives up (to the
+/// sampled search): from `s = 0` it converges in four on MER's sinusoids.
+const NEWTON_ITERATIONS: usize = 8;
+/// [`newton_closest`] stops at the iterate whose Newton step is at most this
+/// fraction of the radius (0.025 nm on MER): with quadratic convergence the
+/// iterate is then that close to the closest point (the sampled search's
+/// two parabolic refinements are within ≈ 10⁻⁹ m of it, unit test).
+const NEWTON_TOLERANCE: f64 = 1e-10;
+
+/// The closest point of a section that [`single_minimum`] proved to have
+/// one, by Newton's method on `½ (d²)'(s) = s + (g − c_z) g_s = 0`, where
+/// `g_s`, `g_ss` are the ground's slope and curvature along the heading
+/// ([`Terrain::height_with_curvature`]); its derivative
+/// `1 + g_s² + (g − c_z) g_ss` is at least `1 −` [`CONVEX_MARGIN`] there.
+/// From `s = 0` (below the centre), each iterate clamped to `|s| ≤ r`; the
+/// candidate is the first iterate whose step is below [`NEWTON_TOLERANCE`]`·r`,
+/// with the height and gradient evaluated there. `None` (the sampled search
+/// takes over) when the terrain has no curvature, a value is not finite, or
+/// it did not converge in [`NEWTON_ITERATIONS`] (a closest point beyond the
+/// section's ends).
+fn newton_closest(terrain: &dyn Terrain, c: &V3, h: &V3, radius: f64) -> Option<Candidate> {
+    let mut s = 0.0;
+    for _ in 0..NEWTON_ITERATIONS {
+        let (z, grad, g_ss) =
+            terrain.height_with_curvature(c.x + s * h.x, c.y + s * h.y, h.x, h.y)?;
+        let zr = z - c.z;
+        let g_s = grad.0 * h.x + grad.1 * h.y;
+        let step = (s + zr * g_s) / (1.0 + g_s * g_s + zr * g_ss);
+        if !step.is_finite() {
+            return None;
+        }
+        if step.abs() <= NEWTON_TOLERANCE * radius {
+            return Some(Candidate {
+                s,
+                z: zr,
+                grad: Some(grad),
+            });
+        }
+        s = (s - step).clamp(-radius, radius);
+    }
+    None
 }
 
 /// A candidate closest point of a section: `s` along the heading, `z` the
@@ -935,12 +994,172 @@ mod tests {
         }
     }
 
+    /// A terrain that forwards another's heights, gradients, bounds and
+    /// whether it varies across the wheel, but has no curvature: the descent
+    /// instead of Newton's method where the bounds prove one closest point.
+    #[derive(Debug)]
+    struct NoCurvature<'a>(&'a dyn Terrain);
+
+    impl Terrain for NoCurvature<'_> {
+        fn height(&self, x: f64, y: f64) -> f64 {
+            self.0.height(x, y)
+        }
+        fn gradient(&self, x: f64, y: f64) -> (f64, f64) {
+            self.0.gradient(x, y)
+        }
+        fn height_and_gradient(&self, x: f64, y: f64) -> (f64, (f64, f64)) {
+            self.0.height_and_gradient(x, y)
+        }
+        fn varies_across_wheel(&self) -> bool {
+            self.0.varies_across_wheel()
+        }
+        fn bounds_in(&self, x0: f64, y0: f64, x1: f64, y1: f64) -> Option<terrain::GroundBounds> {
+            self.0.bounds_in(x0, y0, x1, y1)
+        }
+    }
+
+    /// The wheel positions, headings and sinkages of the sinusoid tests:
+    /// `(amplitude, wavelength, radius, centre, heading)`.
+    fn sinusoid_cases() -> Vec<(f64, f64, f64, V3, V3)> {
+        let mut out = Vec::new();
+        for (amp, wl) in [
+            (0.02, 1.0),
+            (0.05, 1.0),
+            (0.02, 0.3),
+            (0.03, 0.7),
+            (0.01, 2.5),
+        ] {
+            let ground = terrain::Profile::sinusoid(amp, wl).unwrap();
+            for r in [0.09, 0.125, 0.25] {
+                for k in 0..200 {
+                    let x = -1.0 + 4.0 * ((k * 37) % 200) as f64 / 200.0;
+                    let y = -0.5 + ((k * 91) % 200) as f64 / 200.0;
+                    let yaw = -3.0 + 6.0 * ((k * 13) % 200) as f64 / 200.0;
+                    let sink = [0.002, 0.02, 0.05, -0.01, 0.0][k % 5];
+                    let c = V3::new(x, y, ground.height(x, y) + r - sink);
+                    out.push((amp, wl, r, c, V3::new(yaw.cos(), yaw.sin(), 0.0)));
+                }
+            }
+        }
+        out
+    }
+
+    /// Where the sinusoid's bounds prove one closest point, Newton's method
+    /// ([`newton_closest`]) finds it to within `2·NEWTON_TOLERANCE·r`
+    /// (5e-11 m on MER) of the exact one
+    /// (the root of `s + (g − c_z) g_s`, bisected to the last bit with the
+    /// sinusoid's derivatives written out here), with the depth within
+    /// 1e-13 m and the normal within 1e-9 of the exact point's; the sampled
+    /// search (the full scan) is within 1e-4 m of it and its depth within
+    /// 1e-7 m (the worst printed). Where
+    /// the bounds refuse, the full scan's contacts, bit for bit.
+    #[test]
+    fn on_sinusoids_newtons_closest_point_is_the_exact_one() {
+        let w = 0.16;
+        let (mut newton, mut scanned) = (0, 0);
+        let (mut worst_newton, mut worst_scan, mut worst_normal) = (0.0f64, 0.0f64, 0.0f64);
+        let mut worst_scan_depth = 0.0f64;
+        for (amp, wl, r, c, h) in sinusoid_cases() {
+            let ground = terrain::Profile::sinusoid(amp, wl).unwrap();
+            let full = NoBounds(&ground);
+            let a = find_contacts(&ground, &c, &h, r, w);
+            let b = find_contacts(&full, &c, &h, r, w);
+            if !single_minimum(&ground, &c, &h, r, w) {
+                assert_eq!(a, b, "A {amp} λ {wl} r {r} at {c:?} heading {h:?}");
+                scanned += 1;
+                continue;
+            }
+            newton += 1;
+            // the exact closest point: f(s) = s + (g − c_z) g_s increases
+            // (d² is convex), bisected until the bracket cannot shrink
+            let k = 2.0 * std::f64::consts::PI / wl;
+            let f = |s: f64| {
+                let x = c.x + s * h.x;
+                let g = amp * (k * x).sin();
+                let g_s = amp * k * (k * x).cos() * h.x;
+                s + (g - c.z) * g_s
+            };
+            let (mut lo, mut hi) = (-r, r);
+            assert!(f(lo) < 0.0 && f(hi) > 0.0);
+            loop {
+                let m = 0.5 * (lo + hi);
+                if m <= lo || m >= hi {
+                    break;
+                }
+                if f(m) < 0.0 {
+                    lo = m;
+                } else {
+                    hi = m;
+                }
+            }
+            let s = lo;
+            let p = V3::new(
+                c.x + s * h.x,
+                c.y + s * h.y,
+                ground.height(c.x + s * h.x, 0.0),
+            );
+            let d = (c - p).norm();
+            assert_eq!(a.1, usize::from(d < r), "A {amp} λ {wl} r {r} at {c:?}");
+            assert_eq!(a.1, b.1);
+            if let (Some(ga), Some(gb)) = (a.0[0], b.0[0]) {
+                let (en, es) = ((ga.point - p).norm(), (gb.point - p).norm());
+                // (the iterate's distance is about its last step, at most
+                // NEWTON_TOLERANCE·r)
+                assert!(
+                    en <= 2.0 * NEWTON_TOLERANCE * r,
+                    "Newton {en:e} m from the closest point at {c:?}"
+                );
+                assert!(
+                    es <= 1e-4,
+                    "the scan {es:e} m from the closest point at {c:?}"
+                );
+                let exact = {
+                    let mut t = Kept::NONE;
+                    t.offer(&ground, &c, &h, r, Candidate::at(s, p.z - c.z));
+                    t.result().0[0].expect("touches")
+                };
+                assert!(
+                    (ga.depth - exact.depth).abs() <= 1e-13,
+                    "{} {}",
+                    ga.depth,
+                    exact.depth
+                );
+                assert!(
+                    (gb.depth - exact.depth).abs() <= 1e-7,
+                    "{} {}",
+                    gb.depth,
+                    exact.depth
+                );
+                worst_scan_depth = worst_scan_depth.max((gb.depth - exact.depth).abs());
+                let dn = (ga.normal - exact.normal).norm();
+                assert!(
+                    dn <= 1e-9,
+                    "Newton's normal {dn:e} from the exact one at {c:?}"
+                );
+                worst_normal = worst_normal.max(dn);
+                worst_newton = worst_newton.max(en);
+                worst_scan = worst_scan.max(es);
+            }
+        }
+        println!(
+            "{newton} sections by Newton's method (largest distance from the closest point {worst_newton:.1e} m, \
+             of the normal {worst_normal:.1e}), the sampled search {worst_scan:.1e} m (its depth {worst_scan_depth:.1e} m); \
+             {scanned} refused by the bounds (full scan)"
+        );
+        assert!(
+            newton > 2000 && scanned > 200,
+            "Newton {newton}, scan {scanned}"
+        );
+    }
+
     /// On sinusoids (the benchmarks' and seeds' bumpy grounds and steeper
     /// ones) the descent of the centre section, where the sinusoid's bounds
     /// prove one closest point, gives the full scan's contacts bit for bit
     /// at many positions, headings and sinkages (the descent counted), and
     /// the bounds refuse it where the ground curves too much for the wheel
     /// (the Tohoku's 2 cm / 0.3 m sinusoid: `reach·A k²` above the margin).
+    /// (A terrain without curvature: with it, Newton's method, the test
+    /// above.)
     #[test]
     fn on_sinusoids_the_descent_gives_the_full_scans_contacts_bit_for_bit() {
         let w = 0.16;
@@ -967,7 +1186,7 @@ mod tests {
                     } else {
                         refused += 1;
                     }
-                    let a = find_contacts(&ground, &c, &h, r, w);
+                    let a = find_contacts(&NoCurvature(&ground), &c, &h, r, w);
                     let b = find_contacts(&full, &c, &h, r, w);
                     assert_eq!(a, b, "A {amp} λ {wl} r {r} at {c:?} heading {yaw}");
                     compared += 1;

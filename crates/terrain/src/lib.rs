@@ -118,6 +118,25 @@ pub trait Terrain: Send + Sync + Debug {
         let _ = (x0, y0, x1, y1);
         None
     }
+
+    /// `(g, ∇g, g_ss)` at `(x, y)`: the height and gradient (as
+    /// [`Terrain::height_and_gradient`]) and the second derivative
+    /// `g_ss = dᵀ (∇²g) d` along the horizontal unit direction `d = (dx, dy)`,
+    /// if the terrain has it in closed form, so that a contact search can
+    /// solve for a closest point by Newton's method instead of sampling.
+    /// `None`, the default, is always correct ("not available");
+    /// [`Profile`] answers for a plane and a sinusoid, the profiles whose
+    /// bounds ([`Terrain::bounds_in`]) can prove a single closest point.
+    fn height_with_curvature(
+        &self,
+        x: f64,
+        y: f64,
+        dx: f64,
+        dy: f64,
+    ) -> Option<(f64, (f64, f64), f64)> {
+        let _ = (x, y, dx, dy);
+        None
+    }
 }
 
 /// Rigorous bounds of a height field `g` over a region ([`Terrain::bounds_in`]).

@@ -432,6 +432,36 @@ impl Terrain for Profile {
         (self.eval(x, y).1, 0.0)
     }
 
+    /// A plane: `(h, 0, 0)`. A sinusoid `g = A sin(kx)`, `k = 2π/λ`:
+    /// `g_x = A k cos(kx)`, `g_xx = −A k² sin(kx)`, so along `d`
+    /// `g_ss = g_xx d_x²` (the height and gradient as `height_and_gradient`'s,
+    /// bit for bit). Other profiles (kinks, steps, piecewise and composed
+    /// profiles): `None`.
+    fn height_with_curvature(
+        &self,
+        x: f64,
+        _y: f64,
+        dx: f64,
+        _dy: f64,
+    ) -> Option<(f64, (f64, f64), f64)> {
+        match self {
+            Profile::Flat { height } => Some((*height, (0.0, 0.0), 0.0)),
+            Profile::Sinusoid {
+                amplitude,
+                wavelength,
+            } => {
+                let k = 2.0 * PI / wavelength;
+                let (sin, cos) = (k * x).sin_cos();
+                Some((
+                    amplitude * sin,
+                    (amplitude * k * cos, 0.0),
+                    -amplitude * k * k * sin * dx * dx,
+                ))
+            }
+            _ => None,
+        }
+    }
+
     /// One evaluation for both (the height of `eval` is `eval_height`'s
     /// expression for every profile, so the values are `height` and
     /// `gradient`'s bit for bit: unit test).

@@ -244,7 +244,10 @@ fn a_profiles_height_and_gradient_are_height_and_gradient_bit_for_bit() {
     ];
     let mut n = 0;
     for p in &profiles {
-        let xs = (0..4001).map(|i| -3.0 + 0.00173 * i as f64).chain([1.0, 1.3, 1.7, 2.0, 2.5, f64::NAN]);
+        let xs =
+            (0..4001)
+                .map(|i| -3.0 + 0.00173 * i as f64)
+                .chain([1.0, 1.3, 1.7, 2.0, 2.5, f64::NAN]);
         for x in xs {
             for y in [-0.4, 0.0, 0.25] {
                 let (z, (gx, gy)) = p.height_and_gradient(x, y);
