@@ -255,6 +255,11 @@ pub struct Instance<M: Model> {
     /// The FMI type of every variable, by value reference ([`type_tag`]):
     /// a get checks its value references against it, one load each.
     tags: Vec<u8>,
+    /// The value references of the last get of each type (Real, Integer,
+    /// Boolean, String) that passed [`Instance::check_types`]: a host that
+    /// reads the same list at every step is checked by one comparison of
+    /// the lists (the types never change).
+    checked: [Vec<ValueRef>; 4],
     /// The state before the step, reused from step to step
     /// ([`Model::copy_state`]: no allocation per step for a model that
     /// implements it).
@@ -434,6 +439,7 @@ impl<M: Model> Instance<M> {
             computed: computed_reals(desc),
             computed_runs: crate::values::runs_of(&computed_reals(desc)),
             tags: desc.variables.iter().map(|v| type_tag(&v.kind)).collect(),
+            checked: Default::default(),
             spare: None,
             fmu_states: std::collections::HashSet::new(),
         }
@@ -639,12 +645,24 @@ impl<M: Model> Instance<M> {
     /// Checks that every value reference names a variable of type
     /// `expected`: one table look-up each ([`Instance::tags`]); a refusal
     /// names the first bad one (as [`Instance::check_type`] words it).
-    fn check_types(&self, func: &str, expected: &str, vrs: &[ValueRef]) -> Result<(), Failure> {
+    fn check_types(&mut self, func: &str, expected: &str, vrs: &[ValueRef]) -> Result<(), Failure> {
         let tag = expected.as_bytes().first().copied().unwrap_or(0);
+        let slot = match tag {
+            b'R' => 0,
+            b'I' => 1,
+            b'B' => 2,
+            _ => 3,
+        };
+        if self.checked[slot].as_slice() == vrs {
+            return Ok(());
+        }
         if vrs
             .iter()
             .all(|&vr| self.tags.get(vr as usize) == Some(&tag))
         {
+            let checked = &mut self.checked[slot];
+            checked.clear();
+            checked.extend_from_slice(vrs);
             return Ok(());
         }
         for &vr in vrs {

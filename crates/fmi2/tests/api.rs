@@ -639,3 +639,41 @@ fn model_description_is_generated_with_units_types_and_structure() {
         .unwrap();
     assert!(!x_line.contains("start"), "{x_line}");
 }
+
+/// The list of value references a get passed last is remembered per type
+/// (a host reading the same outputs at every step is checked once), but a
+/// changed list is checked again: an unknown reference or one of another
+/// type after a good list is still refused, and the good list still reads.
+#[test]
+fn a_get_after_a_good_list_of_the_same_type_is_checked_again() {
+    let h = Host::new("a");
+    h.init();
+    let read = |vrs: &[u32]| {
+        let mut out = vec![0.0; vrs.len()];
+        let status = unsafe { api::get_real::<M>(h.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) };
+        (status, out)
+    };
+    assert_eq!(read(&[X, V]).0, fmi2OK);
+    assert_eq!(read(&[X, V]).0, fmi2OK);
+    // the same length, one reference of another type (Boolean)
+    assert_eq!(read(&[X, MOVING]).0, fmi2Error);
+    assert!(
+        h.last().contains("'moving'") && h.last().contains("Boolean"),
+        "{}",
+        h.last()
+    );
+    // one reference more, unknown
+    assert_eq!(read(&[X, V, 999]).0, fmi2Error);
+    assert!(
+        h.last().contains("unknown value reference 999"),
+        "{}",
+        h.last()
+    );
+    let (status, values) = read(&[X, V]);
+    assert_eq!(status, fmi2OK);
+    assert_eq!(values, [h.get_real(X).1, h.get_real(V).1]);
+    // an Integer get does not take the Real list as checked
+    let mut ints = [0; 2];
+    let status = unsafe { api::get_integer::<M>(h.c, [X, V].as_ptr(), 2, ints.as_mut_ptr()) };
+    assert_eq!(status, fmi2Error);
+}
