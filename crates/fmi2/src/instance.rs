@@ -418,6 +418,7 @@ pub fn internal_steps(
 impl<M: Model> Instance<M> {
     pub(crate) fn new(logger: Logger, env: Environment) -> Self {
         let desc = M::description();
+        let computed = computed_reals(desc);
         Instance {
             phase: Phase::Instantiated,
             logger,
@@ -436,8 +437,8 @@ impl<M: Model> Instance<M> {
             backup: Vec::new(),
             real_backup: Vec::new(),
             slots: computed_slots(desc),
-            computed: computed_reals(desc),
-            computed_runs: crate::values::runs_of(&computed_reals(desc)),
+            computed_runs: crate::values::runs_of(&computed),
+            computed,
             tags: desc.variables.iter().map(|v| type_tag(&v.kind)).collect(),
             checked: Default::default(),
             spare: None,
