@@ -253,6 +253,13 @@
 //! column by column; and the bodies and their Jacobians are written in
 //! place instead of being built and moved. A `fmi2DoStep` costs 15–17 %
 //! fewer instructions on Pacejka and 9–13 % fewer on Bekker–Wong.
+//! Since the fourteenth pass, on a sinusoid (where the bounds prove one
+//! closest point and the terrain gives its curvature) the contact search
+//! solves for the closest point by Newton's method instead of the descent
+//! (module `ground`): more exact (2.3e-11 m against the descent's 2.1e-6 m
+//! from the exact point) and 3.1 M fewer instructions per 10 s `fmu-run` of
+//! MER on the 2 cm sinusoid (of 84.5 M; the rest of that pass' −9.7 % is the
+//! FMI layer's dense value store); flat ground is unchanged bit for bit.
 //!
 //! **Initialization** ([`Rover::initial_state`]) is a static solve, not a
 //! simulation (module [`equilibrium`]): damped Newton on the generalized-force
