@@ -22,8 +22,9 @@
 //! form (`Terrain::height_with_curvature`: a sinusoid), Newton's method
 //! solves for that point (`newton_closest`, typically four evaluations,
 //! within 2.3e-11 m of the exact point where the sampled search below is
-//! within 2.1e-6 m and 5.7e-9 m in depth: unit test; since the fourteenth
-//! pass of issue 10). Otherwise the distance is sampled at 17 points over `[−r, r]`
+//! within 2.1e-6 m and 5.7e-9 m in depth, as the unit test prints it; it
+//! asserts Newton's point within `2·10⁻¹⁰ r`; since the fourteenth pass of
+//! issue 10). Otherwise the distance is sampled at 17 points over `[−r, r]`
 //! (where the bounds prove one closest point without a curvature, as on a
 //! height map, a descent from the centre sample takes only the samples down to
 //! the smallest, with the same result bit for bit). Every sampled local
