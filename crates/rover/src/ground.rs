@@ -978,44 +978,46 @@ mod tests {
     }
 
     /// A terrain that forwards another's heights, gradients and whether it
-    /// varies across the wheel, but gives no bounds: the full 17-sample scan
-    /// of every section (the centre section's alone for a profile).
+    /// varies across the wheel, and its bounds only if `bounds`; never a
+    /// curvature. Without bounds: the full 17-sample scan of every section
+    /// (the centre section's alone for a profile); with them: the descent
+    /// instead of Newton's method where they prove one closest point.
     #[derive(Debug)]
-    struct NoBounds<'a>(&'a dyn Terrain);
+    struct Forward<'a> {
+        inner: &'a dyn Terrain,
+        bounds: bool,
+    }
 
-    impl Terrain for NoBounds<'_> {
-        fn height(&self, x: f64, y: f64) -> f64 {
-            self.0.height(x, y)
-        }
-        fn gradient(&self, x: f64, y: f64) -> (f64, f64) {
-            self.0.gradient(x, y)
-        }
-        fn varies_across_wheel(&self) -> bool {
-            self.0.varies_across_wheel()
+    fn no_bounds(inner: &dyn Terrain) -> Forward<'_> {
+        Forward {
+            inner,
+            bounds: false,
         }
     }
 
-    /// A terrain that forwards another's heights, gradients, bounds and
-    /// whether it varies across the wheel, but has no curvature: the descent
-    /// instead of Newton's method where the bounds prove one closest point.
-    #[derive(Debug)]
-    struct NoCurvature<'a>(&'a dyn Terrain);
+    fn no_curvature(inner: &dyn Terrain) -> Forward<'_> {
+        Forward {
+            inner,
+            bounds: true,
+        }
+    }
 
-    impl Terrain for NoCurvature<'_> {
+    impl Terrain for Forward<'_> {
         fn height(&self, x: f64, y: f64) -> f64 {
-            self.0.height(x, y)
+            self.inner.height(x, y)
         }
         fn gradient(&self, x: f64, y: f64) -> (f64, f64) {
-            self.0.gradient(x, y)
-        }
-        fn height_and_gradient(&self, x: f64, y: f64) -> (f64, (f64, f64)) {
-            self.0.height_and_gradient(x, y)
+            self.inner.gradient(x, y)
         }
         fn varies_across_wheel(&self) -> bool {
-            self.0.varies_across_wheel()
+            self.inner.varies_across_wheel()
         }
         fn bounds_in(&self, x0: f64, y0: f64, x1: f64, y1: f64) -> Option<terrain::GroundBounds> {
-            self.0.bounds_in(x0, y0, x1, y1)
+            if self.bounds {
+                self.inner.bounds_in(x0, y0, x1, y1)
+            } else {
+                None
+            }
         }
     }
 
@@ -1062,7 +1064,7 @@ mod tests {
         let mut worst_scan_depth = 0.0f64;
         for (amp, wl, r, c, h) in sinusoid_cases() {
             let ground = terrain::Profile::sinusoid(amp, wl).unwrap();
-            let full = NoBounds(&ground);
+            let full = no_bounds(&ground);
             let a = find_contacts(&ground, &c, &h, r, w);
             let b = find_contacts(&full, &c, &h, r, w);
             if !single_minimum(&ground, &c, &h, r, w) {
@@ -1173,7 +1175,7 @@ mod tests {
             (0.01, 2.5),
         ] {
             let ground = terrain::Profile::sinusoid(amp, wl).unwrap();
-            let full = NoBounds(&ground);
+            let full = no_bounds(&ground);
             for r in [0.09, 0.125, 0.25] {
                 for k in 0..200 {
                     let x = -1.0 + 4.0 * ((k * 37) % 200) as f64 / 200.0;
@@ -1187,7 +1189,7 @@ mod tests {
                     } else {
                         refused += 1;
                     }
-                    let a = find_contacts(&NoCurvature(&ground), &c, &h, r, w);
+                    let a = find_contacts(&no_curvature(&ground), &c, &h, r, w);
                     let b = find_contacts(&full, &c, &h, r, w);
                     assert_eq!(a, b, "A {amp} λ {wl} r {r} at {c:?} heading {yaw}");
                     compared += 1;
@@ -1226,7 +1228,7 @@ mod tests {
             })
             .collect();
         let map = terrain::HeightMap::new(0.0, 0.0, cell, nx, ny, z).unwrap();
-        let full = NoBounds(&map);
+        let full = no_bounds(&map);
         let (mut compared, mut walked) = (0, 0);
         for k in 0..400 {
             let x = 0.4 + 3.2 * ((k * 37) % 400) as f64 / 400.0;
@@ -1286,7 +1288,7 @@ mod tests {
         let on_flat = terrain::WithRocks::new(Box::new(Profile::flat(0.02).unwrap()), rocks());
         assert!(on_map.rocks().rocks().len() > 20);
         for ground in [&on_map as &dyn Terrain, &on_flat] {
-            let full = NoBounds(ground);
+            let full = no_bounds(ground);
             let (mut walked, mut scanned, mut on_rock) = (0, 0, 0);
             for k in 0..400 {
                 let x = 0.4 + 3.2 * ((k * 37) % 400) as f64 / 400.0;
