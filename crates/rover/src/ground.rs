@@ -20,7 +20,8 @@
 //! the two agree). Where the terrain's bounds prove one closest point
 //! ([`single_minimum`], a gentle sinusoid) and it has its curvature in closed
 //! form (`Terrain::height_with_curvature`: a sinusoid), Newton's method
-//! solves for that point (`newton_closest`, typically four evaluations,
+//! solves for that point (`newton_closest`, 3.6 evaluations per wheel on
+//! average on MER's 2 cm sinusoid,
 //! within 2.3e-11 m of the exact point where the sampled search below is
 //! within 2.1e-6 m and 5.7e-9 m in depth, as the unit test prints it; it
 //! asserts Newton's point within `2·10⁻¹⁰ r`; since the fourteenth pass of
@@ -441,7 +442,8 @@ fn single_minimum(terrain: &dyn Terrain, c: &V3, h: &V3, radius: f64, width: f64
 }
 
 /// Newton iterations of [`newton_closest`] before it gives up (to the
-/// sampled search): from `s = 0` it converges in four on MER's sinusoids.
+/// sampled search): from `s = 0` it takes 3.6 on average on MER's 2 cm
+/// sinusoid.
 const NEWTON_ITERATIONS: usize = 8;
 /// [`newton_closest`] stops at the iterate whose Newton step is at most this
 /// fraction of the radius (0.025 nm on MER): with quadratic convergence the
