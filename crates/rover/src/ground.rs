@@ -1169,34 +1169,17 @@ mod tests {
     fn on_sinusoids_the_descent_gives_the_full_scans_contacts_bit_for_bit() {
         let w = 0.16;
         let (mut compared, mut walked, mut refused) = (0, 0, 0);
-        for (amp, wl) in [
-            (0.02, 1.0),
-            (0.05, 1.0),
-            (0.02, 0.3),
-            (0.03, 0.7),
-            (0.01, 2.5),
-        ] {
+        for (amp, wl, r, c, h) in sinusoid_cases() {
             let ground = terrain::Profile::sinusoid(amp, wl).unwrap();
-            let full = no_bounds(&ground);
-            for r in [0.09, 0.125, 0.25] {
-                for k in 0..200 {
-                    let x = -1.0 + 4.0 * ((k * 37) % 200) as f64 / 200.0;
-                    let y = -0.5 + ((k * 91) % 200) as f64 / 200.0;
-                    let yaw = -3.0 + 6.0 * ((k * 13) % 200) as f64 / 200.0;
-                    let sink = [0.002, 0.02, 0.05, -0.01, 0.0][k % 5];
-                    let c = V3::new(x, y, ground.height(x, y) + r - sink);
-                    let h = V3::new(yaw.cos(), yaw.sin(), 0.0);
-                    if single_minimum(&ground, &c, &h, r, w) {
-                        walked += 1;
-                    } else {
-                        refused += 1;
-                    }
-                    let a = find_contacts(&no_curvature(&ground), &c, &h, r, w);
-                    let b = find_contacts(&full, &c, &h, r, w);
-                    assert_eq!(a, b, "A {amp} λ {wl} r {r} at {c:?} heading {yaw}");
-                    compared += 1;
-                }
+            if single_minimum(&ground, &c, &h, r, w) {
+                walked += 1;
+            } else {
+                refused += 1;
             }
+            let a = find_contacts(&no_curvature(&ground), &c, &h, r, w);
+            let b = find_contacts(&no_bounds(&ground), &c, &h, r, w);
+            assert_eq!(a, b, "A {amp} λ {wl} r {r} at {c:?} heading {h:?}");
+            compared += 1;
         }
         assert_eq!(compared, 5 * 3 * 200);
         assert!(
