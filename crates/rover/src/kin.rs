@@ -45,7 +45,9 @@ fn rot_y_mat(sc: (f64, f64)) -> Matrix3<f64> {
 }
 
 fn rot_z_mat(a: f64) -> Matrix3<f64> {
-    let (s, c) = a.sin_cos();
+    // (unsteered wheels, the common case: sin ±0 = ±0 and cos ±0 = 1 exactly,
+    // without the libm call)
+    let (s, c) = if a == 0.0 { (a, 1.0) } else { a.sin_cos() };
     Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0)
 }
 
@@ -210,6 +212,19 @@ impl BodyJac {
         }
         for k in 6..self.n {
             q[self.idx[k]] += self.lin[k].dot(f) + self.ang[k].dot(m);
+        }
+    }
+    /// `J_linᵀ f + J_angᵀ m` on the Jacobian's columns: entry `c` is row
+    /// `idx[c]` (the other rows are zero), the values [`BodyJac::add_transpose`]
+    /// adds (the same arithmetic).
+    pub fn transpose_columns(&self, f: &V3, m: &V3, out: &mut [f64; MAX_COLUMNS]) {
+        let rf = self.r.cross(f);
+        for k in 0..3 {
+            out[k] = f[k];
+            out[3 + k] = rf[k] + m[k];
+        }
+        for k in 6..self.n {
+            out[k] = self.lin[k].dot(f) + self.ang[k].dot(m);
         }
     }
 }

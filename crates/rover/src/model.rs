@@ -796,8 +796,11 @@ struct PendingJac {
     depth: f64,
     /// The law's answer at `s_in`, `depth`.
     out: ContactOutput,
-    /// Generalized force columns of the wrench components.
-    g_cols: [[f64; NDOF]; 4],
+    /// The contact point relative to the wheel centre and the axle
+    /// (chassis frame): the generalized force columns of the wrench
+    /// components follow from them ([`contact_g_columns`]).
+    arm: V3,
+    axle: V3,
     /// Contact axes `t_x`, `t_y`, `n` in the chassis frame.
     dirs: [V3; 3],
 }
@@ -852,6 +855,26 @@ fn b_rows_into(
 }
 
 /// `(Fx, Fy, Fn, Mres)` of a contact output.
+/// `m` without its component along the unit vector `axle`.
+#[inline]
+fn perp_to(m: &V3, axle: &V3) -> V3 {
+    m - axle * m.dot(axle)
+}
+
+/// The generalized force columns `G` (15×4) of a contact's wrench
+/// components `w = (Fx, Fy, Fn, Mres)` on the wheel Jacobian's columns
+/// (entry `[k][c]` is row `jac.idx[c]` of column `k`; the other rows are
+/// zero): `Jᵀ (e, (arm × e)⊥)` for the contact axes `e = t_x, t_y, n` and
+/// `Jᵀ (0, −axle)` for the resistance torque.
+fn contact_g_columns(pj: &PendingJac, jac: &kin::BodyJac) -> [[f64; kin::MAX_COLUMNS]; 4] {
+    let mut g = [[0.0; kin::MAX_COLUMNS]; 4];
+    for (k, e) in pj.dirs.iter().enumerate() {
+        jac.transpose_columns(e, &perp_to(&pj.arm.cross(e), &pj.axle), &mut g[k]);
+    }
+    jac.transpose_columns(&V3::zeros(), &(-pj.axle), &mut g[3]);
+    g
+}
+
 fn wrench(o: &ContactOutput) -> [f64; 4] {
     [
         o.longitudinal_force,
@@ -1010,6 +1033,7 @@ impl Rover {
         // B (4×15, s = B u) on the wheel Jacobian's non-zero columns only
         // (distinct, `jac.idx[..n]`): column `c` here is column `idx[c]`
         let idx = &jac.idx[..jac.n];
+        let g = contact_g_columns(pj, jac);
         let mut b_rows = [[0.0; kin::MAX_COLUMNS]; 4];
         let run = b_rows_into(jac, &pj.dirs, pj.wheel, &mut b_rows);
         let partials = match made {
@@ -1045,11 +1069,11 @@ impl Rover {
         // into the transposes (entry (r, c) of the Jacobian at r·NDOF + c:
         // a row contiguous), the chassis columns as one run of a row.
         let (damp, stiff) = (damping_t.as_mut_slice(), stiffness_t.as_mut_slice());
-        for &ia in idx {
+        for (c, &ia) in idx.iter().enumerate() {
             let mut gd = [0.0; 4]; // row ia of G·D
             let mut gk = 0.0;
             for m in 0..4 {
-                let gm = pj.g_cols[m][ia];
+                let gm = g[m][c];
                 for k in 0..4 {
                     gd[k] += gm * dw_ds[m][k];
                 }
@@ -1814,37 +1838,33 @@ impl Rover {
                 normal_force[c] = out.normal_force;
                 speed[c] = speed_c;
                 normal_c[c] = [n_c.x, n_c.y, n_c.z];
-                // generalized force columns G (15×4) for w = (Fx, Fy, Fn, Mres)
+                // the contact's wrench on the wheel body at its centre (chassis
+                // axes): force F = Fx t_x + Fy t_y + Fn n, moment the force's
+                // about the centre without its axle component (the axle
+                // carries that into the spin, which the resistance torque
+                // −Mres about the axle stands for), added as Jᵀ (F, M). The
+                // generalized force columns G (15×4) of the four components,
+                // which a contact Jacobian needs, are formed only when one is
+                // (`contact_jacobian`); f = Σ G_k w_k is this sum by linearity.
                 let arm = rot_t * (gc.point - centre_w);
                 let axle = wf.axle;
-                let perp = |m: V3| m - axle * m.dot(&axle);
-                // (written in place into the contact's slot: no 480-byte
-                // array built and moved; the slot is emptied again below
-                // when no Jacobian is asked for)
-                let pj = pending[c].insert(PendingJac {
-                    wheel: i,
-                    body: wf.body,
-                    model,
-                    rut,
-                    s_in,
-                    depth: gc.depth,
-                    out,
-                    g_cols: [[0.0; NDOF]; 4],
-                    dirs: [t_x, t_y, n_c],
-                });
-                let g_cols = &mut pj.g_cols;
-                for (k, e) in [t_x, t_y, n_c].iter().enumerate() {
-                    jac.add_transpose(e, &perp(arm.cross(e)), &mut g_cols[k]);
-                }
-                jac.add_transpose(&V3::zeros(), &(-axle), &mut g_cols[3]);
                 let w = wrench(&out);
-                for k in 0..4 {
-                    for (fi, gi) in f.iter_mut().zip(&g_cols[k]) {
-                        *fi += gi * w[k];
-                    }
-                }
-                if matches!(jac_req, Jac::No) {
-                    pending[c] = None;
+                let force = t_x * w[0] + t_y * w[1] + n_c * w[2];
+                let moment = perp_to(&arm.cross(&force), &axle) - axle * w[3];
+                jac.add_transpose(&force, &moment, &mut f);
+                if !matches!(jac_req, Jac::No) {
+                    pending[c] = Some(PendingJac {
+                        wheel: i,
+                        body: wf.body,
+                        model,
+                        rut,
+                        s_in,
+                        depth: gc.depth,
+                        out,
+                        arm,
+                        axle,
+                        dirs: [t_x, t_y, n_c],
+                    });
                 }
             }
         }
