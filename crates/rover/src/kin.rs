@@ -223,8 +223,13 @@ impl BodyJac {
             out[k] = f[k];
             out[3 + k] = rf[k] + m[k];
         }
-        for k in 6..self.n {
-            out[k] = self.lin[k].dot(f) + self.ang[k].dot(m);
+        let n = self.n;
+        for ((o, lin), ang) in out[6..n]
+            .iter_mut()
+            .zip(&self.lin[6..n])
+            .zip(&self.ang[6..n])
+        {
+            *o = lin.dot(f) + ang.dot(m);
         }
     }
 }
