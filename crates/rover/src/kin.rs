@@ -191,8 +191,17 @@ impl BodyJac {
     }
     /// Linear velocity `J_lin u`.
     pub fn lin_vel(&self, u: &[f64; NDOF]) -> V3 {
-        let mut v = V3::zeros();
-        for k in 0..self.n {
+        // The chassis columns from their structure (see `r`): `v_c + ω × r`,
+        // the non-zero products of the plain sum `Σ_k lin_k u_idx[k]` added
+        // in its order (`e_x × r = (0, −r_z, r_y)`, ...), so equal to it bit
+        // for bit; only a zero's sign may differ.
+        let r = &self.r;
+        let mut v = V3::new(
+            (u[0] + r.z * u[4]) - r.y * u[5],
+            (u[1] - r.z * u[3]) + r.x * u[5],
+            (u[2] + r.y * u[3]) - r.x * u[4],
+        );
+        for k in 6..self.n {
             v += self.lin[k] * u[self.idx[k]];
         }
         v
@@ -504,11 +513,12 @@ mod tests {
     use super::*;
 
     /// `add_transpose` from the chassis columns' structure equals the
-    /// plain `Σ_k e_idx[k] (lin_k·f + ang_k·m)` bit for bit (up to a zero's
-    /// sign) for every body of posed rovers, and every Jacobian starts with
-    /// the structure it relies on.
+    /// plain `Σ_k e_idx[k] (lin_k·f + ang_k·m)`, and `lin_vel` the plain
+    /// `Σ_k lin_k u_idx[k]`, bit for bit (up to a zero's sign) for every
+    /// body of posed rovers, and every Jacobian starts with the structure
+    /// they rely on.
     #[test]
-    fn add_transpose_from_the_structure_equals_the_dot_products() {
+    fn add_transpose_and_lin_vel_from_the_structure_equal_the_plain_sums() {
         let mut rng = TestRng(0x2545_F491_4F6C_DD1D);
         let mut uniform = |lo: f64, hi: f64| rng.uniform(lo, hi);
         let mut compared = 0;
@@ -537,6 +547,19 @@ mod tests {
                     assert!(
                         a.to_bits() == b.to_bits() || (*a == 0.0 && *b == 0.0),
                         "{a} vs {b}"
+                    );
+                }
+                // lin_vel likewise against the plain Σ_k lin_k u_idx[k]
+                let u: [f64; NDOF] = std::array::from_fn(|_| uniform(-3.0, 3.0));
+                let mut plain_v = V3::zeros();
+                for k in 0..j.n {
+                    plain_v += j.lin[k] * u[j.idx[k]];
+                }
+                let v = j.lin_vel(&u);
+                for (a, b) in v.iter().zip(plain_v.iter()) {
+                    assert!(
+                        a.to_bits() == b.to_bits() || (*a == 0.0 && *b == 0.0),
+                        "lin_vel {a} vs {b}"
                     );
                 }
                 compared += 1;

@@ -1140,10 +1140,11 @@ const NSPIN: usize = NDOF - NBODY;
 #[allow(clippy::large_enum_variant)]
 #[derive(Clone)]
 enum IterationLu {
-    /// The block elimination: `A_bs`, `A_sb`, `D⁻¹` and the LU of the Schur
-    /// complement.
+    /// The block elimination: `L = A_bs D⁻¹` (column by column, the
+    /// multipliers of the elimination), `A_sb`, `D⁻¹` and the LU of the
+    /// Schur complement.
     Block {
-        a_bs: SMatrix<f64, NBODY, NSPIN>,
+        l_bs: SMatrix<f64, NBODY, NSPIN>,
         a_sb: SMatrix<f64, NSPIN, NBODY>,
         d_inv: [f64; NSPIN],
         schur: nalgebra::linalg::LU<f64, nalgebra::Const<NBODY>, nalgebra::Const<NBODY>>,
@@ -1171,12 +1172,14 @@ impl IterationLu {
             d_inv[i] = 1.0 / d;
         }
         let mut s = SMatrix::<f64, NBODY, NBODY>::from_fn(|r, c| a[(r, c)]);
+        let mut l_bs = SMatrix::<f64, NBODY, NSPIN>::zeros();
         for (i, di) in d_inv.iter().enumerate() {
             let k = NBODY + i;
             // column k of A_bs times D⁻¹ (a row whose factor is 0 is left
             // alone: subtracting the +0 below is exact, where 0·a might be
             // −0 or NaN), and row k of A_sb; column by column, contiguous
             let l: [f64; NBODY] = std::array::from_fn(|r| a[(r, k)] * di);
+            l_bs.column_mut(i).copy_from_slice(&l);
             for c in 0..NBODY {
                 let akc = a[(k, c)];
                 for (sr, &lr) in s.column_mut(c).iter_mut().zip(&l) {
@@ -1185,7 +1188,7 @@ impl IterationLu {
             }
         }
         Self::Block {
-            a_bs: SMatrix::from_fn(|r, c| a[(r, NBODY + c)]),
+            l_bs,
             a_sb: SMatrix::from_fn(|r, c| a[(NBODY + r, c)]),
             d_inv,
             schur: s.lu(),
@@ -1194,24 +1197,23 @@ impl IterationLu {
 
     /// `x` with `A x = b`; `None`: `A` is singular.
     fn solve(&self, b: &VecN) -> Option<VecN> {
-        let (a_bs, a_sb, d_inv, schur) = match self {
+        let (l_bs, a_sb, d_inv, schur) = match self {
             Self::Full(lu) => return lu.solve(b),
             Self::Block {
-                a_bs,
+                l_bs,
                 a_sb,
                 d_inv,
                 schur,
-            } => (a_bs, a_sb, d_inv, schur),
+            } => (l_bs, a_sb, d_inv, schur),
         };
         // the right-hand side of the Schur complement, the same
         // eliminations (in the same order) as its matrix
         let mut rhs = SVector::<f64, NBODY>::from_fn(|r, _| b[r]);
-        for (i, di) in d_inv.iter().enumerate() {
-            let k = NBODY + i;
-            for r in 0..NBODY {
-                let l = a_bs[(r, i)] * di;
+        for i in 0..NSPIN {
+            let bk = b[NBODY + i];
+            for (rr, &l) in rhs.iter_mut().zip(l_bs.column(i).iter()) {
                 if l != 0.0 {
-                    rhs[r] -= l * b[k];
+                    *rr -= l * bk;
                 }
             }
         }
