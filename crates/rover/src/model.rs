@@ -382,6 +382,31 @@ struct Scratch(Mutex<Box<Evaluation>>);
 /// See [`Rover::kept_lu`].
 struct LuCache(Mutex<Option<(MatN, IterationLu)>>);
 
+/// A step's factored iteration matrix: its own, or the rover's cached one
+/// (held locked while the step uses it, [`Rover::kept_lu`]), so that a kept
+/// factorization is not copied per step.
+// (the own factorization inline, as the step's other scratch: boxing it
+// would allocate at every step that factors)
+#[allow(clippy::large_enum_variant)]
+enum LuRef<'a> {
+    Own(IterationLu),
+    Cached(std::sync::MutexGuard<'a, Option<(MatN, IterationLu)>>),
+}
+
+impl std::ops::Deref for LuRef<'_> {
+    type Target = IterationLu;
+    fn deref(&self) -> &IterationLu {
+        match self {
+            LuRef::Own(lu) => lu,
+            // (`kept_lu` hands out a guard only with the cache filled)
+            LuRef::Cached(guard) => match guard.as_ref() {
+                Some((_, lu)) => lu,
+                None => unreachable!("a cached LU reference to an empty cache"),
+            },
+        }
+    }
+}
+
 impl std::fmt::Debug for LuCache {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str("LuCache")
@@ -609,6 +634,36 @@ fn same_input(a: &RoverInput, b: &RoverInput) -> bool {
 }
 
 impl RoverState {
+    /// A state to hold a step's candidate motion ([`Rover::advance`]): zero,
+    /// with an empty Jacobian cache and rut memory (nothing allocated).
+    fn motion_scratch() -> RoverState {
+        RoverState {
+            time: 0.0,
+            position: [0.0; 3],
+            orientation: [1.0, 0.0, 0.0, 0.0],
+            differential: 0.0,
+            bogie: [0.0; 2],
+            spin_angle: [0.0; 6],
+            velocity: [0.0; NDOF],
+            motor_integral: [0.0; 6],
+            jacobian: JacobianCache::default(),
+            ruts: RutMemory::default(),
+        }
+    }
+
+    /// Takes the motion of `next` (time, coordinates, velocities, motor
+    /// integrals), keeping this state's Jacobian cache and rut memory.
+    fn take_motion(&mut self, next: &RoverState) {
+        self.time = next.time;
+        self.position = next.position;
+        self.orientation = next.orientation;
+        self.differential = next.differential;
+        self.bogie = next.bogie;
+        self.spin_angle = next.spin_angle;
+        self.velocity = next.velocity;
+        self.motor_integral = next.motor_integral;
+    }
+
     /// Makes `self` a copy of `src` (equal to `src.clone()`), reusing the
     /// Jacobian's vectors instead of allocating new ones. Every field is
     /// named (no `..`), so a field added to [`RoverState`] does not compile
@@ -1947,22 +2002,27 @@ impl Rover {
         };
         self.evaluate_step(st, input, req, settle, ev)?;
         let mut a = MatN::zeros();
-        let (next, du, _, formed) = self.advance(st, input, h, t_new, settle, ev, &mut a)?;
+        let mut next = RoverState::motion_scratch();
+        let (du, lu, formed) = self.advance(st, input, h, t_new, settle, ev, &mut a, &mut next)?;
         check_state_finite(&next)?;
         if settle.is_none() {
             self.check_tilt(&next)?;
         }
         if formed {
-            self.keep_iteration(st, &next, input, &a, h, ev);
+            self.keep_iteration(st, &next, input, &a, &lu, h, ev);
         }
-        self.commit(st, next, &du, h, settle, ev);
+        drop(lu);
+        self.commit(st, &next, &du, h, settle, ev);
         Ok(())
     }
 
-    /// The candidate state one linearly implicit Euler step `h` after `st`
-    /// (evaluated in `ev`), with its `Δu` and iteration matrix
-    /// `A = M − h (D + C) − h² K`. Nothing is committed; the candidate is not
-    /// checked for finiteness or tip-over.
+    /// The candidate motion one linearly implicit Euler step `h` after `st`
+    /// (evaluated in `ev`) written into `next` (its time, coordinates,
+    /// velocities and motor integrals; its Jacobian cache and rut memory are
+    /// left alone: [`Rover::commit`] carries the state's own over), with the
+    /// step's `Δu` and factored iteration matrix `A = M − h (D + C) − h² K`.
+    /// Nothing is committed; the candidate is not checked for finiteness or
+    /// tip-over.
     #[allow(clippy::too_many_arguments)]
     fn advance(
         &self,
@@ -1973,23 +2033,20 @@ impl Rover {
         settle: Option<&Settle>,
         ev: &Evaluation,
         formed: &mut MatN,
-    ) -> Result<(RoverState, VecN, IterationLu, bool), RoverError> {
+        next: &mut RoverState,
+    ) -> Result<(VecN, LuRef<'_>, bool), RoverError> {
         let (du, lu, made) =
             self.velocity_change(st, input, h, settle, ev, ev.refreshed, formed)?;
         let u = VecN::from_column_slice(&st.velocity);
         let u_new = u + du;
-        let mut next = RoverState {
-            time: t_new,
-            position: st.position,
-            orientation: st.orientation,
-            differential: st.differential,
-            bogie: st.bogie,
-            spin_angle: st.spin_angle,
-            velocity: st.velocity,
-            motor_integral: st.motor_integral,
-            jacobian: JacobianCache::default(),
-            ruts: RutMemory::default(),
-        };
+        next.time = t_new;
+        next.position = st.position;
+        next.orientation = st.orientation;
+        next.differential = st.differential;
+        next.bogie = st.bogie;
+        next.spin_angle = st.spin_angle;
+        next.velocity = st.velocity;
+        next.motor_integral = st.motor_integral;
         for k in 0..NDOF {
             next.velocity[k] = u_new[k];
         }
@@ -2013,7 +2070,7 @@ impl Rover {
                 next.motor_integral[i] += h * (input.wheel[i] - u_new[I_SPIN + i]);
             }
         }
-        Ok((next, du, lu, made))
+        Ok((du, lu, made))
     }
 
     /// `Δu` of the linearly implicit Euler step `h` from `st` (evaluated in
@@ -2033,7 +2090,7 @@ impl Rover {
         ev: &Evaluation,
         fresh: bool,
         a: &mut MatN,
-    ) -> Result<(VecN, IterationLu, bool), RoverError> {
+    ) -> Result<(VecN, LuRef<'_>, bool), RoverError> {
         let u = VecN::from_column_slice(&st.velocity);
         // the contact Jacobian: fresh (the evaluation's transposes), or the
         // cached one (column-major; `cache_still_valid` checked it to be
@@ -2121,7 +2178,7 @@ impl Rover {
         }
         let lu = IterationLu::new(a);
         let du = lu.solve(&b).ok_or_else(singular)?;
-        Ok((du, lu, keep))
+        Ok((du, LuRef::Own(lu), keep))
     }
 
     /// Whether the controlled step keeps its iteration matrix with a kept
@@ -2158,23 +2215,38 @@ impl Rover {
     }
 
     /// The factorization of the kept iteration matrix `a` (column-major):
-    /// the rover's last one if it was of the same matrix bit for bit, else
-    /// made (and kept for the next step). A pure cache: the same matrix
-    /// gives the same factorization.
-    fn kept_lu(&self, a: &[f64]) -> IterationLu {
+    /// the rover's cached one if it is of the same matrix bit for bit, else
+    /// made (and cached for the next step). A pure cache: the same matrix
+    /// gives the same factorization. The cache stays locked while the
+    /// reference lives (another thread, or a second call before it is
+    /// dropped, factors apart).
+    fn kept_lu(&self, a: &[f64]) -> LuRef<'_> {
         if let Ok(mut guard) = self.lu_cache.0.try_lock() {
-            if let Some((key, lu)) = guard.as_ref()
-                && same_f64_bits(key.as_slice(), a)
-            {
-                return lu.clone();
+            let hit = matches!(guard.as_ref(), Some((key, _)) if same_f64_bits(key.as_slice(), a));
+            if !hit {
+                let m = MatN::from_column_slice(a);
+                let lu = IterationLu::new(&m);
+                *guard = Some((m, lu));
             }
-            let m = MatN::from_column_slice(a);
-            let lu = IterationLu::new(&m);
-            *guard = Some((m, lu.clone()));
-            return lu;
+            return LuRef::Cached(guard);
         }
-        // (another thread holds it: factor apart)
-        IterationLu::new(&MatN::from_column_slice(a))
+        LuRef::Own(IterationLu::new(&MatN::from_column_slice(a)))
+    }
+
+    /// Caches `lu`, the factorization of `a`, for [`Rover::kept_lu`]: the
+    /// step that formed a kept iteration matrix hands its factorization
+    /// over, so the next step does not factor the same matrix again (a
+    /// locked cache is left alone).
+    fn cache_lu(&self, a: &MatN, lu: &IterationLu) {
+        if let Ok(mut guard) = self.lu_cache.0.try_lock() {
+            match guard.as_mut() {
+                Some((key, kept)) => {
+                    key.copy_from(a);
+                    kept.clone_from(lu);
+                }
+                None => *guard = Some((*a, lu.clone())),
+            }
+        }
     }
 
     /// `TippedOver` if `next` exceeds `limits.max_tilt` in roll or pitch.
@@ -2195,18 +2267,19 @@ impl Rover {
     fn commit(
         &self,
         st: &mut RoverState,
-        mut next: RoverState,
+        next: &RoverState,
         du: &VecN,
         h: f64,
         settle: Option<&Settle>,
         ev: &Evaluation,
     ) {
-        next.jacobian = std::mem::take(&mut st.jacobian);
-        next.ruts = std::mem::take(&mut st.ruts);
-        if settle.is_none() && next.ruts.is_on() {
-            self.press_ruts(&mut next.ruts, ev, h);
+        // the motion is the candidate's; the Jacobian cache and the rut
+        // memory are the state's own, carried over and updated here
+        st.take_motion(next);
+        if settle.is_none() && st.ruts.is_on() {
+            self.press_ruts(&mut st.ruts, ev, h);
         }
-        let cache = &mut next.jacobian;
+        let cache = &mut st.jacobian;
         if settle.is_some() {
             *cache = JacobianCache::default();
         } else {
@@ -2254,7 +2327,6 @@ impl Rover {
             ctl.pattern = ev.pattern;
             ctl.accepted += 1;
         }
-        *st = next;
     }
 
     /// For an accepted step `h` from `st` to `next` with `input` (evaluated
@@ -2267,12 +2339,14 @@ impl Rover {
     /// be wasted), and the kept one of an earlier step is dropped, so that a
     /// kept `A` is always one of the kept contact Jacobian. (A step that
     /// reused the kept one does not come here.)
+    #[allow(clippy::too_many_arguments)]
     fn keep_iteration(
         &self,
         st: &mut RoverState,
         next: &RoverState,
         input: &RoverInput,
         a: &MatN,
+        lu: &IterationLu,
         h: f64,
         ev: &Evaluation,
     ) {
@@ -2288,6 +2362,7 @@ impl Rover {
             return;
         }
         kept.matrix.set(a.as_slice());
+        self.cache_lu(a, lu);
         kept.joints = joints;
         kept.steer = Self::steer6(input);
         kept.damping.copy_from_slice(ev.damping.as_slice());
@@ -2438,8 +2513,10 @@ impl Rover {
         let mut guard = self.scratch.0.try_lock().ok();
         let mut own = None;
         let ev = scratch_of(&mut guard, &mut own);
-        // the iteration matrix a step formed (kept if it is accepted)
+        // the iteration matrix a step formed (kept if it is accepted), and
+        // the candidate motion
         let mut iteration = MatN::zeros();
+        let mut next = RoverState::motion_scratch();
         while st.time < t_end {
             let remaining = t_end - st.time;
             // the contact Jacobian: reused while the control runs at
@@ -2466,8 +2543,8 @@ impl Rover {
                 let n = (remaining / h_want - 1e-9).ceil().max(1.0);
                 let h = remaining / n;
                 let t_new = if n == 1.0 { t_end } else { st.time + h };
-                let (next, du, a, formed) =
-                    self.advance(st, input, h, t_new, None, ev, &mut iteration)?;
+                let (du, a, formed) =
+                    self.advance(st, input, h, t_new, None, ev, &mut iteration, &mut next)?;
                 let err = if check_state_finite(&next).is_err() {
                     f64::INFINITY
                 } else if restart {
@@ -2499,9 +2576,10 @@ impl Rover {
                         h * accepted_step_factor(err, h, &st.jacobian.control, rejected)
                     };
                     if formed {
-                        self.keep_iteration(st, &next, input, &iteration, h, ev);
+                        self.keep_iteration(st, &next, input, &iteration, &a, h, ev);
                     }
-                    self.commit(st, next, &du, h, None, ev);
+                    drop(a);
+                    self.commit(st, &next, &du, h, None, ev);
                     let ctl = &mut st.jacobian.control;
                     ctl.next_step = proposal.clamp(h_min, h_max);
                     ctl.last_step = h;
