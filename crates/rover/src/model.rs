@@ -1266,10 +1266,10 @@ impl IterationLu {
         let mut rhs = SVector::<f64, NBODY>::from_fn(|r, _| b[r]);
         for i in 0..NSPIN {
             let bk = b[NBODY + i];
+            // (a zero multiplier subtracts +0, which leaves every value as
+            // skipping it would, −0 included; branch-free, as the matrix's)
             for (rr, &l) in rhs.iter_mut().zip(l_bs.column(i).iter()) {
-                if l != 0.0 {
-                    *rr -= l * bk;
-                }
+                *rr -= if l != 0.0 { l * bk } else { 0.0 };
             }
         }
         let xb = schur.solve(&rhs)?;
