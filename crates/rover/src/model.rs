@@ -2112,9 +2112,15 @@ impl Rover {
         // b = h (f + h K u), (K u)_r summed over the columns in order
         let mut ku = VecN::zeros();
         if transposed {
-            for (row, kr) in c_stiff.chunks_exact(NDOF).zip(ku.iter_mut()) {
-                for (kc, uc) in row.iter().zip(u.iter()) {
-                    *kr += kc * uc;
+            // (K row by row in this storage; the 15 sums kept side by side,
+            // each still over the columns in order: independent additions
+            // instead of one chain per row)
+            let k_rows: &[f64; NDOF * NDOF] = c_stiff
+                .try_into()
+                .expect("a contact Jacobian of NDOF × NDOF");
+            for (c, uc) in u.iter().enumerate() {
+                for (r, kr) in ku.iter_mut().enumerate() {
+                    *kr += k_rows[r * NDOF + c] * uc;
                 }
             }
         } else {
