@@ -2115,9 +2115,14 @@ impl Rover {
             // (K row by row in this storage; the 15 sums kept side by side,
             // each still over the columns in order: independent additions
             // instead of one chain per row)
-            let k_rows: &[f64; NDOF * NDOF] = c_stiff
-                .try_into()
-                .expect("a contact Jacobian of NDOF × NDOF");
+            // (`cache_still_valid` checked the kept one's size; a wrong
+            // one is an error, not a panic)
+            let Ok(k_rows) = <&[f64; NDOF * NDOF]>::try_from(c_stiff) else {
+                return Err(RoverError::NonFinite {
+                    time: st.time,
+                    what: format!("contact stiffness of {} entries", c_stiff.len()),
+                });
+            };
             for (c, uc) in u.iter().enumerate() {
                 for (r, kr) in ku.iter_mut().enumerate() {
                     *kr += k_rows[r * NDOF + c] * uc;
