@@ -382,14 +382,12 @@ struct Scratch(Mutex<Box<Evaluation>>);
 /// See [`Rover::kept_lu`].
 struct LuCache(Mutex<Option<(MatN, IterationLu)>>);
 
-/// A step's factored iteration matrix: its own, or the rover's cached one
-/// (held locked while the step uses it, [`Rover::kept_lu`]), so that a kept
-/// factorization is not copied per step.
-// (the own factorization inline, as the step's other scratch: boxing it
-// would allocate at every step that factors)
-#[allow(clippy::large_enum_variant)]
+/// A step's factored iteration matrix: its own (in a slot of the caller's,
+/// so that the 1.6 kB factorization is neither copied nor moved with the
+/// step's results), or the rover's cached one (held locked while the step
+/// uses it, [`Rover::kept_lu`]).
 enum LuRef<'a> {
-    Own(IterationLu),
+    Own(&'a IterationLu),
     Cached(std::sync::MutexGuard<'a, Option<(MatN, IterationLu)>>),
 }
 
@@ -2003,7 +2001,10 @@ impl Rover {
         self.evaluate_step(st, input, req, settle, ev)?;
         let mut a = MatN::zeros();
         let mut next = RoverState::motion_scratch();
-        let (du, lu, formed) = self.advance(st, input, h, t_new, settle, ev, &mut a, &mut next)?;
+        let mut slot = None;
+        let (du, lu, formed) = self.advance(
+            st, input, h, t_new, settle, ev, &mut a, &mut next, &mut slot,
+        )?;
         check_state_finite(&next)?;
         if settle.is_none() {
             self.check_tilt(&next)?;
@@ -2024,8 +2025,8 @@ impl Rover {
     /// Nothing is committed; the candidate is not checked for finiteness or
     /// tip-over.
     #[allow(clippy::too_many_arguments)]
-    fn advance(
-        &self,
+    fn advance<'s>(
+        &'s self,
         st: &RoverState,
         input: &RoverInput,
         h: f64,
@@ -2034,9 +2035,10 @@ impl Rover {
         ev: &Evaluation,
         formed: &mut MatN,
         next: &mut RoverState,
-    ) -> Result<(VecN, LuRef<'_>, bool), RoverError> {
+        slot: &'s mut Option<IterationLu>,
+    ) -> Result<(VecN, LuRef<'s>, bool), RoverError> {
         let (du, lu, made) =
-            self.velocity_change(st, input, h, settle, ev, ev.refreshed, formed)?;
+            self.velocity_change(st, input, h, settle, ev, ev.refreshed, formed, slot)?;
         let u = VecN::from_column_slice(&st.velocity);
         let u_new = u + du;
         next.time = t_new;
@@ -2081,8 +2083,8 @@ impl Rover {
     /// else `A` is formed in `a`, and the third value says whether the state
     /// should keep it ([`Rover::keep_iteration`]).
     #[allow(clippy::too_many_arguments)]
-    fn velocity_change(
-        &self,
+    fn velocity_change<'s>(
+        &'s self,
         st: &RoverState,
         input: &RoverInput,
         h: f64,
@@ -2090,7 +2092,8 @@ impl Rover {
         ev: &Evaluation,
         fresh: bool,
         a: &mut MatN,
-    ) -> Result<(VecN, LuRef<'_>, bool), RoverError> {
+        slot: &'s mut Option<IterationLu>,
+    ) -> Result<(VecN, LuRef<'s>, bool), RoverError> {
         let u = VecN::from_column_slice(&st.velocity);
         // the contact Jacobian: fresh (the evaluation's transposes), or the
         // cached one (column-major; `cache_still_valid` checked it to be
@@ -2149,7 +2152,7 @@ impl Rover {
         // the kept iteration matrix (controlled steps only, `keeps_iteration`)
         let keep = settle.is_none() && self.keeps_iteration();
         if keep && !fresh && self.kept_iteration_holds(&st.jacobian.iteration, st, input, h, ev) {
-            let lu = self.kept_lu(&st.jacobian.iteration.matrix);
+            let lu = self.kept_lu(&st.jacobian.iteration.matrix, slot);
             let du = lu.solve(&b).ok_or_else(singular)?;
             return Ok((du, lu, false));
         }
@@ -2187,7 +2190,7 @@ impl Rover {
             }
             a[(I_DELTA, I_DELTA)] = 1.0;
         }
-        let lu = IterationLu::new(a);
+        let lu: &IterationLu = slot.insert(IterationLu::new(a));
         let du = lu.solve(&b).ok_or_else(singular)?;
         Ok((du, LuRef::Own(lu), keep))
     }
@@ -2230,8 +2233,8 @@ impl Rover {
     /// made (and cached for the next step). A pure cache: the same matrix
     /// gives the same factorization. The cache stays locked while the
     /// reference lives (another thread, or a second call before it is
-    /// dropped, factors apart).
-    fn kept_lu(&self, a: &[f64]) -> LuRef<'_> {
+    /// dropped, factors apart, into `slot`).
+    fn kept_lu<'s>(&'s self, a: &[f64], slot: &'s mut Option<IterationLu>) -> LuRef<'s> {
         if let Ok(mut guard) = self.lu_cache.0.try_lock() {
             let hit = matches!(guard.as_ref(), Some((key, _)) if same_f64_bits(key.as_slice(), a));
             if !hit {
@@ -2241,7 +2244,7 @@ impl Rover {
             }
             return LuRef::Cached(guard);
         }
-        LuRef::Own(IterationLu::new(&MatN::from_column_slice(a)))
+        LuRef::Own(slot.insert(IterationLu::new(&MatN::from_column_slice(a))))
     }
 
     /// Caches `lu`, the factorization of `a`, for [`Rover::kept_lu`]: the
@@ -2528,6 +2531,7 @@ impl Rover {
         // the candidate motion
         let mut iteration = MatN::zeros();
         let mut next = RoverState::motion_scratch();
+        let mut lu_slot = None;
         while st.time < t_end {
             let remaining = t_end - st.time;
             // the contact Jacobian: reused while the control runs at
@@ -2554,8 +2558,17 @@ impl Rover {
                 let n = (remaining / h_want - 1e-9).ceil().max(1.0);
                 let h = remaining / n;
                 let t_new = if n == 1.0 { t_end } else { st.time + h };
-                let (du, a, formed) =
-                    self.advance(st, input, h, t_new, None, ev, &mut iteration, &mut next)?;
+                let (du, a, formed) = self.advance(
+                    st,
+                    input,
+                    h,
+                    t_new,
+                    None,
+                    ev,
+                    &mut iteration,
+                    &mut next,
+                    &mut lu_slot,
+                )?;
                 let err = if check_state_finite(&next).is_err() {
                     f64::INFINITY
                 } else if restart {
@@ -2571,7 +2584,17 @@ impl Rover {
                 {
                     // (the iteration matrix of this estimate is not kept)
                     let mut a_kept = MatN::zeros();
-                    match self.velocity_change(st, input, h, None, ev, false, &mut a_kept) {
+                    let mut slot_kept = None;
+                    match self.velocity_change(
+                        st,
+                        input,
+                        h,
+                        None,
+                        ev,
+                        false,
+                        &mut a_kept,
+                        &mut slot_kept,
+                    ) {
                         Ok((du_kept, ..)) => self.error_norm(st, &du_kept, h, &a, &ev.mass),
                         Err(_) => f64::INFINITY,
                     }
