@@ -914,6 +914,18 @@ fn perp_to(m: &V3, axle: &V3) -> V3 {
     m - axle * m.dot(axle)
 }
 
+/// A contact's wrench on its wheel body at the wheel centre (chassis axes)
+/// from the components `w = (Fx, Fy, Fn, Mres)` along the contact axes
+/// `dirs = (t_x, t_y, n)`: the force `Fx t_x + Fy t_y + Fn n` and the
+/// moment of that force at `arm` (the contact point from the centre)
+/// without its axle component, minus `Mres` about the axle.
+#[inline]
+fn contact_wrench(dirs: &[V3; 3], arm: &V3, axle: &V3, w: &[f64; 4]) -> (V3, V3) {
+    let force = dirs[0] * w[0] + dirs[1] * w[1] + dirs[2] * w[2];
+    let moment = perp_to(&arm.cross(&force), axle) - axle * w[3];
+    (force, moment)
+}
+
 /// The generalized force columns `G` (15×4) of a contact's wrench
 /// components `w = (Fx, Fy, Fn, Mres)` on the wheel Jacobian's columns
 /// (entry `[k][c]` is row `jac.idx[c]` of column `k`; the other rows are
@@ -1903,9 +1915,7 @@ impl Rover {
                 // (`contact_jacobian`); f = Σ G_k w_k is this sum by linearity.
                 let arm = rot_t * (gc.point - centre_w);
                 let axle = wf.axle;
-                let w = wrench(&out);
-                let force = t_x * w[0] + t_y * w[1] + n_c * w[2];
-                let moment = perp_to(&arm.cross(&force), &axle) - axle * w[3];
+                let (force, moment) = contact_wrench(&[t_x, t_y, n_c], &arm, &axle, &wrench(&out));
                 jac.add_transpose(&force, &moment, &mut f);
                 if !matches!(jac_req, Jac::No) {
                     pending[c] = Some(PendingJac {
@@ -3077,6 +3087,73 @@ mod tests {
         let text = include_str!("../../../models/rover/mer.toml");
         let p = RoverParams::from_toml_str(text).unwrap();
         Rover::new(p, contact, Box::new(ground)).unwrap()
+    }
+
+    /// A contact's generalized force as `Jᵀ` of its total wrench
+    /// (`contact_wrench`, as the evaluation adds it) equals the sum `Σ_k G_k w_k` of the generalized force
+    /// columns of its four components (`contact_g_columns`, which the
+    /// contact Jacobian uses) to round-off, and is zero off the wheel
+    /// Jacobian's columns, for every wheel of posed rovers, contact frames
+    /// and points of every direction and wrenches of every sign.
+    #[test]
+    fn the_total_wrench_gives_the_sum_of_the_component_columns() {
+        let mut rng = kin::TestRng(0xD1B5_4A32_D192_ED03);
+        let mut uniform = |lo: f64, hi: f64| rng.uniform(lo, hi);
+        let mut compared = 0;
+        for _ in 0..200 {
+            let (bodies, wheels) = kin::posed_mer(&mut uniform);
+            for (wheel, wf) in wheels.iter().enumerate() {
+                let jac = &bodies[wf.body].jac;
+                let n_c = V3::new(uniform(-0.5, 0.5), uniform(-0.5, 0.5), 1.0).normalize();
+                let t_x = wf.axle.cross(&n_c).normalize();
+                let t_y = n_c.cross(&t_x);
+                let arm = V3::new(
+                    uniform(-0.1, 0.1),
+                    uniform(-0.08, 0.08),
+                    uniform(-0.13, -0.1),
+                );
+                let w = [
+                    uniform(-80.0, 80.0),
+                    uniform(-30.0, 30.0),
+                    uniform(0.0, 400.0),
+                    uniform(-5.0, 5.0),
+                ];
+                // as the evaluation adds it
+                let mut total = [0.0; NDOF];
+                let (force, moment) = contact_wrench(&[t_x, t_y, n_c], &arm, &wf.axle, &w);
+                jac.add_transpose(&force, &moment, &mut total);
+                // Σ_k G_k w_k from the columns
+                let pj = PendingJac {
+                    wheel,
+                    body: wf.body,
+                    model: 0,
+                    rut: None,
+                    s_in: [0.0; 4],
+                    depth: 0.0,
+                    out: ContactOutput::on_rigid_ground(w[2], w[0], w[1], 0.125),
+                    arm,
+                    axle: wf.axle,
+                    dirs: [t_x, t_y, n_c],
+                };
+                let g = contact_g_columns(&pj, jac);
+                let mut summed = [0.0; NDOF];
+                for (c, &ia) in jac.idx[..jac.n].iter().enumerate() {
+                    summed[ia] = (0..4).map(|k| g[k][c] * w[k]).sum::<f64>();
+                }
+                let scale = w.iter().map(|x| x.abs()).fold(0.0, f64::max);
+                for (r, (a, b)) in total.iter().zip(&summed).enumerate() {
+                    assert!(
+                        (a - b).abs() <= 1e-13 * scale,
+                        "wheel {wheel}, row {r}: {a} vs {b}"
+                    );
+                    if !jac.idx[..jac.n].contains(&r) {
+                        assert_eq!(*a, 0.0, "row {r} off the wheel's columns");
+                    }
+                }
+                compared += 1;
+            }
+        }
+        assert_eq!(compared, 200 * 6);
     }
 
     /// `b_rows_into` from the chassis columns' structure gives the plain
