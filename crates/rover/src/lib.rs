@@ -260,6 +260,20 @@
 //! from the exact point) and 3.1 M fewer instructions per 10 s `fmu-run` of
 //! MER on the 2 cm sinusoid (of 84.5 M; the rest of that pass' −9.7 % is the
 //! FMI layer's dense value store); flat ground is unchanged bit for bit.
+//! Since the fifteenth pass a contact's generalized force is `Jᵀ` of its
+//! total wrench (one product per contact instead of four columns `G`
+//! summed; the same force by linearity, its round-off differs by ≤ 1e-13
+//! relative, `the_total_wrench_gives_the_sum_of_the_component_columns`),
+//! the columns `G` are formed only with a contact Jacobian, and, bit for
+//! bit: the step's candidate motion is written into a scratch state and
+//! committed field by field, the kept iteration LU is used in place under
+//! the cache's lock (a formed one is handed to the cache, so the same
+//! matrix is not factored twice), a step's own LU lives in a slot of the
+//! caller's, unsteered wheels skip `sin_cos` and `lin_vel` applies the
+//! chassis columns' structure. A `fmi2DoStep` costs 12–15 % fewer
+//! instructions on flat ground (MER Pacejka 50.6 → 43.3 M per 10 s) and
+//! 3–8 % fewer on the 2 cm sinusoid, where the contact Jacobian is formed
+//! at nearly every step anyway.
 //!
 //! **Initialization** ([`Rover::initial_state`]) is a static solve, not a
 //! simulation (module [`equilibrium`]): damped Newton on the generalized-force
