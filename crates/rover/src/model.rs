@@ -907,7 +907,6 @@ fn b_rows_into(
     run
 }
 
-/// `(Fx, Fy, Fn, Mres)` of a contact output.
 /// `m` without its component along the unit vector `axle`.
 #[inline]
 fn perp_to(m: &V3, axle: &V3) -> V3 {
@@ -940,6 +939,7 @@ fn contact_g_columns(pj: &PendingJac, jac: &kin::BodyJac) -> [[f64; kin::MAX_COL
     g
 }
 
+/// `(Fx, Fy, Fn, Mres)` of a contact output.
 fn wrench(o: &ContactOutput) -> [f64; 4] {
     [
         o.longitudinal_force,
@@ -1907,9 +1907,9 @@ impl Rover {
                 normal_c[c] = [n_c.x, n_c.y, n_c.z];
                 // the contact's wrench on the wheel body at its centre (chassis
                 // axes): force F = Fx t_x + Fy t_y + Fn n, moment the force's
-                // about the centre without its axle component (the axle
-                // carries that into the spin, which the resistance torque
-                // −Mres about the axle stands for), added as Jᵀ (F, M). The
+                // about the centre without its axle component (about the axle
+                // the law's resistance torque acts instead: −Mres along the
+                // axle), added as Jᵀ (F, M). The
                 // generalized force columns G (15×4) of the four components,
                 // which a contact Jacobian needs, are formed only when one is
                 // (`contact_jacobian`); f = Σ G_k w_k is this sum by linearity.
