@@ -3089,6 +3089,33 @@ mod tests {
         Rover::new(p, contact, Box::new(ground)).unwrap()
     }
 
+    /// Calls `check(uniform, wheel, frame, jacobian)` for every wheel of 200
+    /// posed MER rovers (`kin::posed_mer`), drawing from the test's
+    /// generator seeded with `seed`; returns how many wheels it checked.
+    fn for_posed_wheels(
+        seed: u64,
+        mut check: impl FnMut(&mut dyn FnMut(f64, f64) -> f64, usize, &kin::WheelFrame, &kin::BodyJac),
+    ) -> usize {
+        let mut rng = kin::TestRng(seed);
+        let mut uniform = |lo: f64, hi: f64| rng.uniform(lo, hi);
+        let mut checked = 0;
+        for _ in 0..200 {
+            let (bodies, wheels) = kin::posed_mer(&mut uniform);
+            for (wheel, wf) in wheels.iter().enumerate() {
+                check(&mut uniform, wheel, wf, &bodies[wf.body].jac);
+                checked += 1;
+            }
+        }
+        checked
+    }
+
+    /// The contact axes `(t_x, t_y, n)` of a wheel with axle `axle` at the
+    /// unit normal `n` (as the evaluation forms them).
+    fn contact_axes(axle: &V3, n: V3) -> [V3; 3] {
+        let t_x = axle.cross(&n).normalize();
+        [t_x, n.cross(&t_x), n]
+    }
+
     /// A contact's generalized force as `Jᵀ` of its total wrench
     /// (`contact_wrench`, as the evaluation adds it) equals the sum `Σ_k G_k w_k` of the generalized force
     /// columns of its four components (`contact_g_columns`, which the
@@ -3097,63 +3124,54 @@ mod tests {
     /// and points of every direction and wrenches of every sign.
     #[test]
     fn the_total_wrench_gives_the_sum_of_the_component_columns() {
-        let mut rng = kin::TestRng(0xD1B5_4A32_D192_ED03);
-        let mut uniform = |lo: f64, hi: f64| rng.uniform(lo, hi);
-        let mut compared = 0;
-        for _ in 0..200 {
-            let (bodies, wheels) = kin::posed_mer(&mut uniform);
-            for (wheel, wf) in wheels.iter().enumerate() {
-                let jac = &bodies[wf.body].jac;
-                let n_c = V3::new(uniform(-0.5, 0.5), uniform(-0.5, 0.5), 1.0).normalize();
-                let t_x = wf.axle.cross(&n_c).normalize();
-                let t_y = n_c.cross(&t_x);
-                let arm = V3::new(
-                    uniform(-0.1, 0.1),
-                    uniform(-0.08, 0.08),
-                    uniform(-0.13, -0.1),
-                );
-                let w = [
-                    uniform(-80.0, 80.0),
-                    uniform(-30.0, 30.0),
-                    uniform(0.0, 400.0),
-                    uniform(-5.0, 5.0),
-                ];
-                // as the evaluation adds it
-                let mut total = [0.0; NDOF];
-                let (force, moment) = contact_wrench(&[t_x, t_y, n_c], &arm, &wf.axle, &w);
-                jac.add_transpose(&force, &moment, &mut total);
-                // Σ_k G_k w_k from the columns
-                let pj = PendingJac {
-                    wheel,
-                    body: wf.body,
-                    model: 0,
-                    rut: None,
-                    s_in: [0.0; 4],
-                    depth: 0.0,
-                    out: ContactOutput::on_rigid_ground(w[2], w[0], w[1], 0.125),
-                    arm,
-                    axle: wf.axle,
-                    dirs: [t_x, t_y, n_c],
-                };
-                let g = contact_g_columns(&pj, jac);
-                let mut summed = [0.0; NDOF];
-                for (c, &ia) in jac.idx[..jac.n].iter().enumerate() {
-                    summed[ia] = (0..4).map(|k| g[k][c] * w[k]).sum::<f64>();
-                }
-                let scale = w.iter().map(|x| x.abs()).fold(0.0, f64::max);
-                for (r, (a, b)) in total.iter().zip(&summed).enumerate() {
-                    assert!(
-                        (a - b).abs() <= 1e-13 * scale,
-                        "wheel {wheel}, row {r}: {a} vs {b}"
-                    );
-                    if !jac.idx[..jac.n].contains(&r) {
-                        assert_eq!(*a, 0.0, "row {r} off the wheel's columns");
-                    }
-                }
-                compared += 1;
+        let checked = for_posed_wheels(0xD1B5_4A32_D192_ED03, |uniform, wheel, wf, jac| {
+            let n_c = V3::new(uniform(-0.5, 0.5), uniform(-0.5, 0.5), 1.0).normalize();
+            let dirs = contact_axes(&wf.axle, n_c);
+            let arm = V3::new(
+                uniform(-0.1, 0.1),
+                uniform(-0.08, 0.08),
+                uniform(-0.13, -0.1),
+            );
+            let w = [
+                uniform(-80.0, 80.0),
+                uniform(-30.0, 30.0),
+                uniform(0.0, 400.0),
+                uniform(-5.0, 5.0),
+            ];
+            // as the evaluation adds it
+            let mut total = [0.0; NDOF];
+            let (force, moment) = contact_wrench(&dirs, &arm, &wf.axle, &w);
+            jac.add_transpose(&force, &moment, &mut total);
+            // Σ_k G_k w_k from the columns
+            let pj = PendingJac {
+                wheel,
+                body: wf.body,
+                model: 0,
+                rut: None,
+                s_in: [0.0; 4],
+                depth: 0.0,
+                out: ContactOutput::on_rigid_ground(w[2], w[0], w[1], 0.125),
+                arm,
+                axle: wf.axle,
+                dirs,
+            };
+            let g = contact_g_columns(&pj, jac);
+            let mut summed = [0.0; NDOF];
+            for (c, &ia) in jac.idx[..jac.n].iter().enumerate() {
+                summed[ia] = (0..4).map(|k| g[k][c] * w[k]).sum::<f64>();
             }
-        }
-        assert_eq!(compared, 200 * 6);
+            let scale = w.iter().map(|x| x.abs()).fold(0.0, f64::max);
+            for (r, (a, b)) in total.iter().zip(&summed).enumerate() {
+                assert!(
+                    (a - b).abs() <= 1e-13 * scale,
+                    "wheel {wheel}, row {r}: {a} vs {b}"
+                );
+                if !jac.idx[..jac.n].contains(&r) {
+                    assert_eq!(*a, 0.0, "row {r} off the wheel's columns");
+                }
+            }
+        });
+        assert_eq!(checked, 200 * 6);
     }
 
     /// `b_rows_into` from the chassis columns' structure gives the plain
@@ -3162,51 +3180,44 @@ mod tests {
     #[test]
     #[allow(clippy::needless_range_loop)]
     fn the_contact_rows_from_the_structure_equal_the_dot_products() {
-        let mut rng = kin::TestRng(0x9E37_79B9_7F4A_7C15);
-        let mut uniform = |lo: f64, hi: f64| rng.uniform(lo, hi);
         let mut structured = 0;
-        for _ in 0..200 {
-            let (bodies, wheels) = kin::posed_mer(&mut uniform);
-            for (wheel, wf) in wheels.iter().enumerate() {
-                let jac = &bodies[wf.body].jac;
-                // a contact frame: a tilted normal (exact axes too: zeros)
-                let n_c = if structured % 5 == 0 {
-                    V3::z()
+        let checked = for_posed_wheels(0x9E37_79B9_7F4A_7C15, |uniform, wheel, wf, jac| {
+            // a contact frame: a tilted normal (exact axes too: zeros)
+            let n_c = if structured % 5 == 0 {
+                V3::z()
+            } else {
+                V3::new(uniform(-0.5, 0.5), uniform(-0.5, 0.5), 1.0).normalize()
+            };
+            let dirs = contact_axes(&wf.axle, n_c);
+            let mut rows = [[f64::NAN; kin::MAX_COLUMNS]; 4];
+            let run = b_rows_into(jac, &dirs, wheel, &mut rows);
+            assert_eq!(run, CHASSIS);
+            for c in 0..kin::MAX_COLUMNS {
+                let plain = if c < jac.n {
+                    [
+                        0.0 + dirs[0].dot(&jac.lin[c]),
+                        0.0 + dirs[1].dot(&jac.lin[c]),
+                        if jac.idx[c] == I_SPIN + wheel {
+                            1.0
+                        } else {
+                            0.0
+                        },
+                        0.0 - dirs[2].dot(&jac.lin[c]),
+                    ]
                 } else {
-                    V3::new(uniform(-0.5, 0.5), uniform(-0.5, 0.5), 1.0).normalize()
+                    [0.0; 4]
                 };
-                let t_x = wf.axle.cross(&n_c).normalize();
-                let dirs = [t_x, n_c.cross(&t_x), n_c];
-                let mut rows = [[f64::NAN; kin::MAX_COLUMNS]; 4];
-                let run = b_rows_into(jac, &dirs, wheel, &mut rows);
-                assert_eq!(run, CHASSIS);
-                for c in 0..kin::MAX_COLUMNS {
-                    let plain = if c < jac.n {
-                        [
-                            0.0 + dirs[0].dot(&jac.lin[c]),
-                            0.0 + dirs[1].dot(&jac.lin[c]),
-                            if jac.idx[c] == I_SPIN + wheel {
-                                1.0
-                            } else {
-                                0.0
-                            },
-                            0.0 - dirs[2].dot(&jac.lin[c]),
-                        ]
-                    } else {
-                        [0.0; 4]
-                    };
-                    for k in 0..4 {
-                        assert_eq!(
-                            rows[k][c].to_bits(),
-                            plain[k].to_bits(),
-                            "row {k}, column {c}"
-                        );
-                    }
+                for k in 0..4 {
+                    assert_eq!(
+                        rows[k][c].to_bits(),
+                        plain[k].to_bits(),
+                        "row {k}, column {c}"
+                    );
                 }
-                structured += 1;
             }
-        }
-        assert_eq!(structured, 1200);
+            structured += 1;
+        });
+        assert_eq!((checked, structured), (1200, 1200));
     }
 
     /// The block elimination of the spin unknowns against nalgebra's full
