@@ -55,7 +55,7 @@ use contact::{ContactInput, Support};
 use nalgebra::{DMatrix, DVector, UnitQuaternion};
 
 use crate::kin::{I_BOGIE, I_DELTA, NDOF};
-use crate::model::{JacobianCache, Rover, RoverInput, RoverState};
+use crate::model::{Rover, RoverInput, RoverState};
 use crate::params::Differential;
 use crate::{RoverError, static_normal_forces};
 
@@ -117,18 +117,12 @@ impl Problem<'_> {
     fn state(&self, q: &[f64]) -> RoverState {
         let rot = UnitQuaternion::from_euler_angles(q[1], q[2], self.yaw);
         let delta = if self.locked { 0.0 } else { q[5] };
-        RoverState {
-            time: 0.0,
-            position: [self.x, self.y, q[0]],
-            orientation: [rot.w, rot.i, rot.j, rot.k],
-            differential: delta,
-            bogie: [q[3], q[4]],
-            spin_angle: [0.0; 6],
-            velocity: [0.0; NDOF],
-            motor_integral: [0.0; 6],
-            jacobian: JacobianCache::default(),
-            ruts: crate::RutMemory::default(),
-        }
+        RoverState::at_rest(
+            [self.x, self.y, q[0]],
+            [rot.w, rot.i, rot.j, rot.k],
+            delta,
+            [q[3], q[4]],
+        )
     }
 
     fn forces(&mut self, q: &[f64]) -> Result<StaticForces, RoverError> {

@@ -632,21 +632,33 @@ fn same_input(a: &RoverInput, b: &RoverInput) -> bool {
 }
 
 impl RoverState {
-    /// A state to hold a step's candidate motion ([`Rover::advance`]): zero,
-    /// with an empty Jacobian cache and rut memory (nothing allocated).
-    fn motion_scratch() -> RoverState {
+    /// The rover at rest at t = 0 in the pose `position`, `orientation`
+    /// (unit quaternion `[w, i, j, k]`), `differential`, `bogie`: spin
+    /// angles, velocities and motor integrals zero, an empty Jacobian cache
+    /// and rut memory (nothing allocated).
+    pub(crate) fn at_rest(
+        position: [f64; 3],
+        orientation: [f64; 4],
+        differential: f64,
+        bogie: [f64; 2],
+    ) -> RoverState {
         RoverState {
             time: 0.0,
-            position: [0.0; 3],
-            orientation: [1.0, 0.0, 0.0, 0.0],
-            differential: 0.0,
-            bogie: [0.0; 2],
+            position,
+            orientation,
+            differential,
+            bogie,
             spin_angle: [0.0; 6],
             velocity: [0.0; NDOF],
             motor_integral: [0.0; 6],
             jacobian: JacobianCache::default(),
             ruts: RutMemory::default(),
         }
+    }
+
+    /// A state to hold a step's candidate motion ([`Rover::advance`]).
+    fn motion_scratch() -> RoverState {
+        RoverState::at_rest([0.0; 3], [1.0, 0.0, 0.0, 0.0], 0.0, [0.0; 2])
     }
 
     /// Takes the motion of `next` (time, coordinates, velocities, motor
@@ -2885,18 +2897,7 @@ impl Rover {
     pub fn settle_dynamically(&self, x: f64, y: f64, yaw: f64) -> Result<RoverState, RoverError> {
         check_start(x, y, yaw)?;
         let q = UnitQuaternion::from_euler_angles(0.0, 0.0, yaw);
-        let mut st = RoverState {
-            time: 0.0,
-            position: [x, y, 0.0],
-            orientation: [q.w, q.i, q.j, q.k],
-            differential: 0.0,
-            bogie: [0.0; 2],
-            spin_angle: [0.0; 6],
-            velocity: [0.0; NDOF],
-            motor_integral: [0.0; 6],
-            jacobian: JacobianCache::default(),
-            ruts: RutMemory::default(),
-        };
+        let mut st = RoverState::at_rest([x, y, 0.0], [q.w, q.i, q.j, q.k], 0.0, [0.0; 2]);
         let input = RoverInput::default();
         let r = self.params.geometry.wheel_radius;
         let mut z = f64::NEG_INFINITY;
@@ -3293,16 +3294,8 @@ mod tests {
         };
         let q = UnitQuaternion::from_euler_angles(0.1, -0.2, 0.7);
         let st = RoverState {
-            time: 0.0,
-            position: [0.0, 0.0, 1.0],
-            orientation: [q.w, q.i, q.j, q.k],
-            differential: 0.15,
-            bogie: [-0.3, 0.25],
-            spin_angle: [0.0; 6],
             velocity: std::array::from_fn(|k| 0.1 * k as f64 - 0.5),
-            motor_integral: [0.0; 6],
-            jacobian: JacobianCache::default(),
-            ruts: RutMemory::default(),
+            ..RoverState::at_rest([0.0, 0.0, 1.0], [q.w, q.i, q.j, q.k], 0.15, [-0.3, 0.25])
         };
         let ev = rover.evaluate(&st, &input, Jac::No, None).unwrap();
         let cfg = Config {
