@@ -662,7 +662,9 @@ impl RoverState {
     }
 
     /// Takes the motion of `next` (time, coordinates, velocities, motor
-    /// integrals), keeping this state's Jacobian cache and rut memory.
+    /// integrals), keeping this state's Jacobian cache and rut memory (a
+    /// step's candidate starts from its state's motion, and is committed
+    /// back the same way).
     fn take_motion(&mut self, next: &RoverState) {
         self.time = next.time;
         self.position = next.position;
@@ -2063,14 +2065,8 @@ impl Rover {
             self.velocity_change(st, input, h, settle, ev, ev.refreshed, formed, slot)?;
         let u = VecN::from_column_slice(&st.velocity);
         let u_new = u + du;
+        next.take_motion(st);
         next.time = t_new;
-        next.position = st.position;
-        next.orientation = st.orientation;
-        next.differential = st.differential;
-        next.bogie = st.bogie;
-        next.spin_angle = st.spin_angle;
-        next.velocity = st.velocity;
-        next.motor_integral = st.motor_integral;
         for k in 0..NDOF {
             next.velocity[k] = u_new[k];
         }
