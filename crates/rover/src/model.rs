@@ -864,8 +864,8 @@ struct PendingJac {
     /// The law's answer at `s_in`, `depth`.
     out: ContactOutput,
     /// The contact point relative to the wheel centre and the axle
-    /// (chassis frame): the generalized force columns of the wrench
-    /// components follow from them ([`contact_g_columns`]).
+    /// (chassis frame): the generalized forces of a wrench follow from
+    /// them ([`wrench_columns`]).
     arm: V3,
     axle: V3,
     /// Contact axes `t_x`, `t_y`, `n` in the chassis frame.
@@ -944,6 +944,7 @@ fn contact_wrench(dirs: &[V3; 3], arm: &V3, axle: &V3, w: &[f64; 4]) -> (V3, V3)
 /// (entry `[k][c]` is row `jac.idx[c]` of column `k`; the other rows are
 /// zero): `Jᵀ (e, (arm × e)⊥)` for the contact axes `e = t_x, t_y, n` and
 /// `Jᵀ (0, −axle)` for the resistance torque.
+#[cfg(test)]
 fn contact_g_columns(pj: &PendingJac, jac: &kin::BodyJac) -> [[f64; kin::MAX_COLUMNS]; 4] {
     let mut g = [[0.0; kin::MAX_COLUMNS]; 4];
     for (k, e) in pj.dirs.iter().enumerate() {
@@ -951,6 +952,18 @@ fn contact_g_columns(pj: &PendingJac, jac: &kin::BodyJac) -> [[f64; kin::MAX_COL
     }
     jac.transpose_columns(&V3::zeros(), &(-pj.axle), &mut g[3]);
     g
+}
+
+/// `Jᵀ` of the wrench of the components `w = (Fx, Fy, Fn, Mres)`
+/// ([`contact_wrench`]) on the wheel Jacobian's columns (entry `c` is row
+/// `jac.idx[c]`, zero past `jac.n`): `Σ_k G_k w_k` of the generalized force
+/// columns (`contact_g_columns`) by linearity.
+#[inline]
+fn wrench_columns(pj: &PendingJac, jac: &kin::BodyJac, w: &[f64; 4]) -> [f64; kin::MAX_COLUMNS] {
+    let (force, moment) = contact_wrench(&pj.dirs, &pj.arm, &pj.axle, w);
+    let mut out = [0.0; kin::MAX_COLUMNS];
+    jac.transpose_columns(&force, &moment, &mut out);
+    out
 }
 
 /// `(Fx, Fy, Fn, Mres)` of a contact output.
@@ -1112,7 +1125,6 @@ impl Rover {
         // B (4×15, s = B u) on the wheel Jacobian's non-zero columns only
         // (distinct, `jac.idx[..n]`): column `c` here is column `idx[c]`
         let idx = &jac.idx[..jac.n];
-        let g = contact_g_columns(pj, jac);
         let mut b_rows = [[0.0; kin::MAX_COLUMNS]; 4];
         let run = b_rows_into(jac, &pj.dirs, pj.wheel, &mut b_rows);
         let partials = match made {
@@ -1147,21 +1159,30 @@ impl Rover {
         // G (∂w/∂s) B and G (∂w/∂d) b_d on those columns, added in place
         // into the transposes (entry (r, c) of the Jacobian at r·NDOF + c:
         // a row contiguous), the chassis columns as one run of a row.
+        // G's columns are those of the wrench components (`contact_g_columns`),
+        // so by linearity column k of G (∂w/∂s) is Jᵀ of the wrench of
+        // column k of ∂w/∂s, and G ∂w/∂d Jᵀ of the wrench of ∂w/∂d
+        // (`wrench_columns`): five small products instead of G's four
+        // columns and the per-column sums over them
+        let mut gd = [[0.0; kin::MAX_COLUMNS]; 4];
+        for (k, gd_k) in gd.iter_mut().enumerate() {
+            let d_k = [dw_ds[0][k], dw_ds[1][k], dw_ds[2][k], dw_ds[3][k]];
+            *gd_k = wrench_columns(pj, jac, &d_k);
+        }
+        let g_dd = wrench_columns(pj, jac, dw_dd);
+        // row 2 of B (ω) is the unit row of the wheel's spin column: its
+        // term is added there alone
+        let spin = I_SPIN + pj.wheel;
+        let has_spin = idx.contains(&spin);
         let (damp, stiff) = (damping_t.as_mut_slice(), stiffness_t.as_mut_slice());
         for (c, &ia) in idx.iter().enumerate() {
-            let mut gd = [0.0; 4]; // row ia of G·D
-            let mut gk = 0.0;
-            for m in 0..4 {
-                let gm = g[m][c];
-                for k in 0..4 {
-                    gd[k] += gm * dw_ds[m][k];
-                }
-                gk += gm * dw_dd[m];
-            }
-            // (over all MAX_COLUMNS lanes, zero past n: one vector loop per k)
+            let gk = g_dd[c];
+            // row ia of G (∂w/∂s) B but the ω term (over all MAX_COLUMNS
+            // lanes, zero past n: one vector loop per row of B)
             let mut row = [0.0; kin::MAX_COLUMNS];
-            for (g, b) in gd.iter().zip(&b_rows) {
-                for (v, bc) in row.iter_mut().zip(b) {
+            for k in [0, 1, 3] {
+                let g = gd[k][c];
+                for (v, bc) in row.iter_mut().zip(&b_rows[k]) {
                     *v += g * bc;
                 }
             }
@@ -1178,6 +1199,9 @@ impl Rover {
             for ((&ic, v), b3) in idx[run..].iter().zip(&row[run..]).zip(&b_rows[3][run..]) {
                 d_row[ic] += v;
                 s_row[ic] += gk * b3;
+            }
+            if has_spin {
+                d_row[spin] += gd[2][c];
             }
         }
         Ok(())
@@ -2888,7 +2912,13 @@ impl Rover {
     /// `x`, `y`, yaw by a soft pin (2 rad/s, undamped) and mass-proportional
     /// damping (8 1/s), with fixed steps of `numerics.max_step` (at most
     /// 1 ms when the parameter file uses the step-size control), until every
-    /// velocity is below 1e-7 (at most 30 s of simulated time). The result has
+    /// velocity is below 1e-7 (m/s, rad/s), or, after 20 s, below 1e-5 (at
+    /// most 30 s of simulated time). The second bound is the noise floor of
+    /// a kink of the ground under a wheel: on the split profile's seam the
+    /// Tohoku's settling decays to ≈ 1e-6 and wanders there (the closest
+    /// point jumps across the kink), so it reached 1e-7 only by chance (at
+    /// 24.6 s of the 30, and not at all after a round-off change of the
+    /// contact Jacobian in the sixteenth pass of issue 10). The result has
     /// zero velocities, zero controller integrals and time 0.
     pub fn settle_dynamically(&self, x: f64, y: f64, yaw: f64) -> Result<RoverState, RoverError> {
         check_start(x, y, yaw)?;
@@ -2918,11 +2948,13 @@ impl Rover {
         };
         let max_steps = (30.0 / h) as usize;
         let min_steps = (0.5 / h) as usize;
+        // past 20 s the noise floor of a kinked ground is accepted (doc above)
+        let floor_steps = (20.0 / h) as usize;
         let mut ev = Box::new(Evaluation::empty());
         for k in 0..max_steps {
             self.internal_step(&mut st, &input, h, 0.0, Some(&settle), &mut ev)?;
             let vmax = st.velocity.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-            if k > min_steps && vmax < 1e-7 {
+            if k > min_steps && (vmax < 1e-7 || (k >= floor_steps && vmax < 1e-5)) {
                 st.velocity = [0.0; NDOF];
                 st.time = 0.0;
                 return Ok(st);
@@ -3115,8 +3147,9 @@ mod tests {
 
     /// A contact's generalized force as `Jᵀ` of its total wrench
     /// (`contact_wrench`, as the evaluation adds it) equals the sum `Σ_k G_k w_k` of the generalized force
-    /// columns of its four components (`contact_g_columns`, which the
-    /// contact Jacobian uses) to round-off, and is zero off the wheel
+    /// columns of its four components (`contact_g_columns`; the contact
+    /// Jacobian forms `G ∂w/∂s` and `G ∂w/∂d` the first way too,
+    /// `wrench_columns`, so this checks it as well) to round-off, and is zero off the wheel
     /// Jacobian's columns, for every wheel of posed rovers, contact frames
     /// and points of every direction and wrenches of every sign.
     #[test]
@@ -3215,6 +3248,71 @@ mod tests {
             structured += 1;
         });
         assert_eq!((checked, structured), (1200, 1200));
+    }
+
+    /// The contact Jacobian `C = G (∂w/∂s) B` (`contact_damping_t`,
+    /// transposed) against central differences of the generalized contact
+    /// force in the 15 velocities: the force with the ground minus the same
+    /// state's force with the ground 10 m below (the inertial velocity
+    /// products and the motors cancel), for a MER rover rolling with slip,
+    /// side slip and yaw on Pacejka over a sinusoid (every wheel loaded;
+    /// away from the slip law's kinks), to 1e-6 of the largest entry.
+    #[test]
+    fn the_contact_damping_is_the_velocity_derivative_of_the_contact_force() {
+        let pacejka = || {
+            Box::new(
+                contact_pacejka::Pacejka::new(contact_pacejka::PacejkaParams::default()).unwrap(),
+            )
+        };
+        let ground = mer(pacejka(), terrain::Profile::sinusoid(0.05, 1.0).unwrap());
+        let air = mer(pacejka(), terrain::Profile::flat(-10.0).unwrap());
+        let mut st = ground.initial_state(0.0, 0.0, 0.0).unwrap();
+        st.velocity[0] = 0.05;
+        st.velocity[1] = 0.01;
+        st.velocity[5] = 0.02;
+        st.velocity[6] = 0.002; // the differential
+        for (k, w) in st.velocity[I_SPIN..].iter_mut().enumerate() {
+            *w = 0.8 + 0.1 * k as f64;
+        }
+        let input = RoverInput {
+            wheel: [2.0, 1.5, 2.5, 1.0, 2.0, 3.0],
+            steering: [0.0; 4],
+        };
+        let ev = ground.evaluate(&st, &input, Jac::Fresh, None).unwrap();
+        assert!(
+            ev.refreshed && ev.pattern.count_ones() >= 6,
+            "{:b}",
+            ev.pattern
+        );
+        let contact_force = |u: &[f64; NDOF]| {
+            let probe = RoverState {
+                velocity: *u,
+                ..st.clone()
+            };
+            let with = ground
+                .evaluate(&probe, &input, Jac::No, None)
+                .unwrap()
+                .force;
+            let without = air.evaluate(&probe, &input, Jac::No, None).unwrap().force;
+            with - without
+        };
+        let scale = ev.contact_damping_t.amax();
+        assert!(scale > 0.0);
+        for j in 0..NDOF {
+            let e = 1e-7;
+            let (mut up, mut down) = (st.velocity, st.velocity);
+            up[j] += e;
+            down[j] -= e;
+            let column = (contact_force(&up) - contact_force(&down)) / (2.0 * e);
+            for r in 0..NDOF {
+                let c = ev.contact_damping_t[(j, r)];
+                assert!(
+                    (c - column[r]).abs() <= 1e-6 * scale,
+                    "∂f_{r}/∂u_{j}: Jacobian {c}, central difference {} (largest entry {scale})",
+                    column[r]
+                );
+            }
+        }
     }
 
     /// The block elimination of the spin unknowns against nalgebra's full
