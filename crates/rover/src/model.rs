@@ -3250,6 +3250,37 @@ mod tests {
         assert_eq!((checked, structured), (1200, 1200));
     }
 
+    /// `rover` at rest where the static solve puts it at the origin (on the
+    /// tests' 5 cm sinusoid: every wheel loaded), with the velocities
+    /// `(index, value)` of `set` and wheel spins `a + b·k`, a speed command,
+    /// and its evaluation with a fresh contact Jacobian (checked to have
+    /// every wheel in contact).
+    fn rolling_on_every_wheel(
+        rover: &Rover,
+        set: &[(usize, f64)],
+        (a, b): (f64, f64),
+    ) -> (RoverState, RoverInput, Box<Evaluation>) {
+        let mut st = rover.initial_state(0.0, 0.0, 0.0).unwrap();
+        for &(i, v) in set {
+            st.velocity[i] = v;
+        }
+        for (k, w) in st.velocity[I_SPIN..].iter_mut().enumerate() {
+            *w = a + b * k as f64;
+        }
+        let input = RoverInput {
+            wheel: [2.0, 1.5, 2.5, 1.0, 2.0, 3.0],
+            steering: [0.0; 4],
+        };
+        let ev = rover.evaluate(&st, &input, Jac::Fresh, None).unwrap();
+        assert!(
+            ev.refreshed && ev.pattern.count_ones() >= 6,
+            "{:b} {:?}",
+            ev.pattern,
+            ev.normal_force
+        );
+        (st, input, ev)
+    }
+
     /// The contact Jacobian `C = G (∂w/∂s) B` (`contact_damping_t`,
     /// transposed) against central differences of the generalized contact
     /// force in the 15 velocities: the force with the ground minus the same
@@ -3266,23 +3297,11 @@ mod tests {
         };
         let ground = mer(pacejka(), terrain::Profile::sinusoid(0.05, 1.0).unwrap());
         let air = mer(pacejka(), terrain::Profile::flat(-10.0).unwrap());
-        let mut st = ground.initial_state(0.0, 0.0, 0.0).unwrap();
-        st.velocity[0] = 0.05;
-        st.velocity[1] = 0.01;
-        st.velocity[5] = 0.02;
-        st.velocity[6] = 0.002; // the differential
-        for (k, w) in st.velocity[I_SPIN..].iter_mut().enumerate() {
-            *w = 0.8 + 0.1 * k as f64;
-        }
-        let input = RoverInput {
-            wheel: [2.0, 1.5, 2.5, 1.0, 2.0, 3.0],
-            steering: [0.0; 4],
-        };
-        let ev = ground.evaluate(&st, &input, Jac::Fresh, None).unwrap();
-        assert!(
-            ev.refreshed && ev.pattern.count_ones() >= 6,
-            "{:b}",
-            ev.pattern
+        // (and the differential turning)
+        let (st, input, ev) = rolling_on_every_wheel(
+            &ground,
+            &[(0, 0.05), (1, 0.01), (5, 0.02), (6, 0.002)],
+            (0.8, 0.1),
         );
         let contact_force = |u: &[f64; NDOF]| {
             let probe = RoverState {
@@ -3326,25 +3345,8 @@ mod tests {
             Box::new(contact.unwrap()),
             terrain::Profile::sinusoid(0.05, 1.0).unwrap(),
         );
-        // (a pose where the static solve loads all six wheels)
-        let mut st = rover.initial_state(0.0, 0.0, 0.0).unwrap();
         // rolling forward with some slip, a slow yaw
-        st.velocity[0] = 0.05;
-        st.velocity[5] = 0.01;
-        for (k, w) in st.velocity[I_SPIN..].iter_mut().enumerate() {
-            *w = 0.3 + 0.05 * k as f64;
-        }
-        let input = RoverInput {
-            wheel: [2.0, 1.5, 2.5, 1.0, 2.0, 3.0],
-            steering: [0.0; 4],
-        };
-        let ev = rover.evaluate(&st, &input, Jac::Fresh, None).unwrap();
-        assert!(
-            ev.refreshed && ev.pattern.count_ones() >= 6,
-            "{:b} {:?}",
-            ev.pattern,
-            ev.normal_force
-        );
+        let (_, _, ev) = rolling_on_every_wheel(&rover, &[(0, 0.05), (5, 0.01)], (0.3, 0.05));
         let h = 2e-3;
         let a = MatN::from_fn(|r, c| {
             let d = if r == c { ev.damping[r] } else { 0.0 };
