@@ -147,6 +147,16 @@ impl ContactOutput {
     /// they do not control (plugins), models call it before returning.
     #[inline]
     pub fn check_finite(self, model: &str) -> Result<Self, ContactError> {
+        // the common case without a branch per field (`0·x` is ±0 for a
+        // finite `x`, NaN otherwise); the loop below names the culprit
+        let zero = 0.0 * self.normal_force
+            + 0.0 * self.longitudinal_force
+            + 0.0 * self.lateral_force
+            + 0.0 * self.resistance_torque
+            + (0.0 * self.sinkage + 0.0 * self.entry_angle + 0.0 * self.exit_angle);
+        if zero == 0.0 {
+            return Ok(self);
+        }
         let fields = [
             ("normal_force", self.normal_force),
             ("longitudinal_force", self.longitudinal_force),
@@ -394,6 +404,18 @@ pub fn evaluate_then_partials<M: ContactModel + ?Sized>(
 impl ContactInput {
     /// Checks that every field is finite and the geometry is positive.
     pub fn validate(&self) -> Result<(), ContactError> {
+        // the common case without a branch per field (`0·x` is ±0 for a
+        // finite `x`, NaN otherwise); the checks below name the culprit
+        let (a, b, load_ok) = match self.support {
+            Support::Penetration { depth, rate } => (depth, rate, true),
+            Support::Load(load) => (load, 0.0, load >= 0.0),
+        };
+        let zero = (0.0 * self.omega + 0.0 * self.v_x + 0.0 * self.v_y)
+            + (0.0 * self.radius + 0.0 * self.width)
+            + (0.0 * a + 0.0 * b);
+        if zero == 0.0 && self.radius > 0.0 && self.width > 0.0 && load_ok {
+            return Ok(());
+        }
         let finite = |name: &'static str, value: f64| {
             if value.is_finite() {
                 Ok(())
@@ -570,6 +592,118 @@ mod tests {
         };
         let err = out.check_finite("test").unwrap_err();
         assert!(err.to_string().contains("lateral_force"), "{err}");
+    }
+
+    /// The branch-free fast paths of `check_finite` (outputs, partials) and
+    /// `ContactInput::validate` let nothing through: each field made NaN,
+    /// +∞ or −∞ in turn, and each sign rule broken, is an error naming that
+    /// field, while the finite (and −0) values pass.
+    #[test]
+    fn every_non_finite_or_out_of_range_field_is_caught() {
+        let bad = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY];
+        let names = [
+            "normal_force",
+            "longitudinal_force",
+            "lateral_force",
+            "resistance_torque",
+            "sinkage",
+            "entry_angle",
+            "exit_angle",
+        ];
+        let ok = ContactOutput {
+            sinkage: -0.0,
+            ..ContactOutput::on_rigid_ground(100.0, -3.0, 2.0, 0.1)
+        };
+        assert!(ok.check_finite("test").is_ok());
+        for (k, name) in names.iter().enumerate() {
+            for x in bad {
+                let mut out = ok;
+                *[
+                    &mut out.normal_force,
+                    &mut out.longitudinal_force,
+                    &mut out.lateral_force,
+                    &mut out.resistance_torque,
+                    &mut out.sinkage,
+                    &mut out.entry_angle,
+                    &mut out.exit_angle,
+                ][k] = x;
+                let err = out.check_finite("test").unwrap_err();
+                assert!(err.to_string().contains(name), "{name} = {x}: {err}");
+            }
+        }
+        let partials = ContactPartials {
+            d_slip: std::array::from_fn(|m| std::array::from_fn(|k| (4 * m + k) as f64 - 7.5)),
+            d_depth: [1e5, -0.0, 3.0, -2.0],
+        };
+        assert!(partials.check_finite("test").is_ok());
+        for i in 0..20 {
+            for x in bad {
+                let mut p = partials;
+                if i < 16 {
+                    p.d_slip[i / 4][i % 4] = x;
+                } else {
+                    p.d_depth[i - 16] = x;
+                }
+                assert!(p.check_finite("test").is_err(), "entry {i} = {x}");
+            }
+        }
+        let pen = turning_wheel(Support::Penetration {
+            depth: 0.01,
+            rate: -0.0,
+        });
+        let load = turning_wheel(Support::Load(0.0));
+        assert!(pen.validate().is_ok() && load.validate().is_ok());
+        let named = |input: ContactInput, name: &str| {
+            let err = input.validate().unwrap_err();
+            assert!(err.to_string().contains(name), "{name}: {err}");
+        };
+        for x in bad {
+            named(ContactInput { omega: x, ..pen }, "omega");
+            named(ContactInput { v_x: x, ..pen }, "v_x");
+            named(ContactInput { v_y: x, ..pen }, "v_y");
+            named(ContactInput { radius: x, ..pen }, "radius");
+            named(ContactInput { width: x, ..pen }, "width");
+            let depth = Support::Penetration {
+                depth: x,
+                rate: 0.0,
+            };
+            named(
+                ContactInput {
+                    support: depth,
+                    ..pen
+                },
+                "penetration depth",
+            );
+            let rate = Support::Penetration {
+                depth: 0.0,
+                rate: x,
+            };
+            named(
+                ContactInput {
+                    support: rate,
+                    ..pen
+                },
+                "penetration rate",
+            );
+            named(
+                ContactInput {
+                    support: Support::Load(x),
+                    ..load
+                },
+                "load",
+            );
+        }
+        for x in [0.0, -0.0, -1e-3] {
+            named(ContactInput { radius: x, ..pen }, "radius");
+            named(ContactInput { width: x, ..pen }, "width");
+        }
+        named(
+            ContactInput {
+                support: Support::Load(-1.0),
+                ..load
+            },
+            "load",
+        );
     }
 
     #[derive(Debug)]

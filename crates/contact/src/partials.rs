@@ -34,6 +34,18 @@ impl ContactPartials {
     /// `model` (a law's analytic partials call it before returning).
     #[inline]
     pub fn check_finite(self, model: &str) -> Result<Self, ContactError> {
+        // the common case without a branch per value: `0·x` is ±0 for a
+        // finite `x`, NaN otherwise, so the sums are 0 iff all are finite
+        // (four lanes side by side, one per slip column)
+        let mut lanes = [0.0f64; 4];
+        for row in self.d_slip.iter().chain([&self.d_depth]) {
+            for (l, v) in lanes.iter_mut().zip(row) {
+                *l += 0.0 * v;
+            }
+        }
+        if lanes.iter().sum::<f64>() == 0.0 {
+            return Ok(self);
+        }
         match self
             .d_slip
             .iter()

@@ -1354,6 +1354,7 @@ fn solve_iteration(a: &MatN, b: &VecN) -> Option<VecN> {
 /// `q.euler_angles()` bit for bit (nalgebra's `Rotation3::euler_angles`:
 /// `−asin R₂₀`, `±π/2` at the poles) without the roll and yaw it also
 /// computes (two `atan2`, a `cos`, four divisions).
+#[cfg(test)]
 fn pitch_of(q: &UnitQuaternion<f64>) -> f64 {
     pitch_of_r20(q.to_rotation_matrix()[(2, 0)])
 }
@@ -1367,6 +1368,20 @@ fn pitch_of_r20(r20: f64) -> f64 {
     } else {
         -std::f64::consts::FRAC_PI_2
     }
+}
+
+/// The world pitch of the left and right rockers (rotated by `+δ` and `−δ`
+/// about the chassis y axis) of a chassis with rotation matrix `rot`: the
+/// pitch (`pitch_of`) of `R R_y(±δ)`, whose `R₂₀` is
+/// `R₂₀ cos δ ∓ R₂₂ sin δ` (`R_y(θ)` has `−sin θ` at (2, 0) and `cos θ` at
+/// (2, 2)): one `sin_cos` instead of two quaternions and their products.
+fn rocker_pitches(rot: &Matrix3<f64>, delta: f64) -> [f64; 2] {
+    let (s, c) = delta.sin_cos();
+    let (r20, r22) = (rot[(2, 0)], rot[(2, 2)]);
+    [
+        pitch_of_r20(r20 * c - r22 * s),
+        pitch_of_r20(r20 * c + r22 * s),
+    ]
 }
 
 /// The roll and pitch of `q`'s roll–pitch–yaw angles, those of
@@ -2731,8 +2746,10 @@ impl Rover {
     fn outputs_of(&self, state: &RoverState, ev: &Evaluation) -> RoverOutputs {
         let p = &self.params;
         let u = &state.velocity;
-        let q = quat(&state.orientation);
-        let (roll, pitch, yaw) = q.euler_angles();
+        // (`ev.rotation` is the state's quaternion as a matrix: the angles
+        // of `quat(..).euler_angles()` bit for bit)
+        let (roll, pitch, yaw) =
+            nalgebra::Rotation3::from_matrix_unchecked(ev.rotation).euler_angles();
         let v_w = ev.rotation * V3::new(u[0], u[1], u[2]);
         let r = p.geometry.wheel_radius;
         let mut wheels = [WheelOutput::default(); 6];
@@ -2800,11 +2817,7 @@ impl Rover {
             rocker: [state.differential, -state.differential],
             bogie: state.bogie,
             differential: state.differential,
-            rocker_pitch_world: [1.0, -1.0].map(|sgn: f64| {
-                pitch_of(
-                    &(q * UnitQuaternion::from_euler_angles(0.0, sgn * state.differential, 0.0)),
-                )
-            }),
+            rocker_pitch_world: rocker_pitches(&ev.rotation, state.differential),
             wheels,
             drive_power,
             kinetic_energy: kinetic,
@@ -3073,6 +3086,33 @@ mod tests {
                 (roll.to_bits(), pitch.to_bits()),
                 "{q:?}"
             );
+        }
+    }
+
+    /// `rocker_pitches` against the pitch of the composed rotation
+    /// `q · R_y(±δ)` (two quaternions, as the outputs formed it before),
+    /// over orientations of every roll, pitch and yaw and rocker angles up
+    /// to ±0.6 rad: their `sin` (`−R₂₀`) to 1e-15, so the angles to
+    /// 1e-15 / cos(pitch) (`asin`'s condition near the poles).
+    #[test]
+    fn the_rocker_pitches_are_those_of_the_composed_rotations() {
+        let mut rng = crate::kin::TestRng(0x2545_f491_4f6c_dd1d);
+        for _ in 0..20_000 {
+            let q = UnitQuaternion::from_euler_angles(
+                rng.uniform(-3.2, 3.2),
+                rng.uniform(-1.4, 1.4),
+                rng.uniform(-3.2, 3.2),
+            );
+            let delta = rng.uniform(-0.6, 0.6);
+            let got = rocker_pitches(q.to_rotation_matrix().matrix(), delta);
+            for (g, sgn) in got.iter().zip([1.0, -1.0]) {
+                let composed = q * UnitQuaternion::from_euler_angles(0.0, sgn * delta, 0.0);
+                let want = composed.euler_angles().1;
+                assert!(
+                    (g - want).abs() <= 1e-15 / want.cos(),
+                    "{q:?}, δ {delta}: {g} vs {want}"
+                );
+            }
         }
     }
 
