@@ -686,7 +686,7 @@ impl<M: Model> Instance<M> {
         self.check_types(func, expected, vrs)?;
         self.prepare_get()?;
         for (slot, &vr) in out.iter_mut().zip(vrs) {
-            *slot = convert(&self.values.get(vr).expect("checked above"));
+            *slot = self.values.read_with(vr, &convert).expect("checked above");
         }
         Ok(())
     }

@@ -111,6 +111,16 @@ impl Values {
         (i < self.len()).then(|| self.value_at(i))
     }
 
+    /// `f` of the value at `vr` (< len), without the copy [`Values::get`]
+    /// makes (a getter converting each value to the host's type).
+    pub(crate) fn read_with<T>(&self, vr: ValueRef, f: impl Fn(&Value) -> T) -> Option<T> {
+        let i = vr as usize;
+        match self.others.get(i)? {
+            Some(v) => Some(f(v)),
+            None => Some(f(&Value::Real(self.reals[i]))),
+        }
+    }
+
     /// Whether the slot `vr` holds `value` (as `get(vr) == Some(value)`,
     /// without the copy).
     pub fn holds(&self, vr: ValueRef, value: &Value) -> bool {
@@ -294,6 +304,17 @@ mod tests {
             Value::Boolean(true),
             Value::String(text.to_owned()),
         ])
+    }
+
+    /// `read_with` hands `f` the value `get` returns, for every type of
+    /// slot, and `None` past the last one.
+    #[test]
+    fn read_with_sees_what_get_returns() {
+        let v = store("dem.csv", -0.25);
+        for vr in 0..4 {
+            assert_eq!(v.read_with(vr, |x| x.clone()), v.get(vr), "slot {vr}");
+        }
+        assert_eq!(v.read_with(4, |x| x.clone()), None);
     }
 
     #[test]

@@ -200,9 +200,13 @@ struct Recorder {
     bool_cols: Vec<usize>,
     bool_vrs: Vec<u32>,
     bool_values: Vec<std::ffi::c_int>,
-    /// Where the Reals start in the row when they are one run of columns
-    /// (the usual case): then fmi2GetReal writes straight into the row.
+    /// Where the Reals start in the row when they are one run of columns:
+    /// then fmi2GetReal writes straight into the row.
     real_run: Option<usize>,
+    /// Otherwise the runs of consecutive columns the Reals fill (Booleans
+    /// between them, as a rover's wheel table has): `(first column, first
+    /// index in real_values, length)`, each copied as a slice.
+    real_runs: Vec<(usize, usize, usize)>,
     row: Vec<f64>,
 }
 
@@ -215,8 +219,8 @@ impl Recorder {
             inst.get_real_into(&self.real_vrs, &mut self.row[first + 1..first + 1 + n])?;
         } else if !self.real_vrs.is_empty() {
             inst.get_real_into(&self.real_vrs, &mut self.real_values)?;
-            for (&col, &v) in self.real_cols.iter().zip(&self.real_values) {
-                self.row[col + 1] = v;
+            for &(col, k, n) in &self.real_runs {
+                self.row[col + 1..col + 1 + n].copy_from_slice(&self.real_values[k..k + n]);
             }
         }
         if !self.int_vrs.is_empty() {
@@ -336,6 +340,7 @@ fn recorder(fmu: &Fmu, names: &[String]) -> Result<Recorder> {
         bool_vrs: Vec::new(),
         bool_values: Vec::new(),
         real_run: None,
+        real_runs: Vec::new(),
         row: vec![0.0; names.len() + 1],
     };
     for (col, name) in names.iter().enumerate() {
@@ -370,6 +375,12 @@ fn recorder(fmu: &Fmu, names: &[String]) -> Result<Recorder> {
             .enumerate()
             .all(|(k, &col)| col == first + k)
     });
+    for (k, &col) in r.real_cols.iter().enumerate() {
+        match r.real_runs.last_mut() {
+            Some((first, _, n)) if *first + *n == col => *n += 1,
+            _ => r.real_runs.push((col, k, 1)),
+        }
+    }
     r.int_values = vec![0; r.int_vrs.len()];
     r.bool_values = vec![0; r.bool_vrs.len()];
     Ok(r)

@@ -1,5 +1,6 @@
 //! The recorder reads the Real columns straight into the row when they are
-//! one run of columns and through a buffer otherwise: whatever the order of
+//! one run of columns and through a buffer otherwise, copied run of columns
+//! by run: whatever the order of
 //! the requested outputs, every column holds the variable it names (checked
 //! against the default run's columns, read by name).
 
@@ -34,6 +35,7 @@ fn every_order_of_outputs_records_the_named_variables() {
         &["x", "steps", "v"][..],               // Reals apart
         &["v", "x"][..],                        // a run, in another order
         &["steps", "v", "steps", "x", "v"][..], // repeated, apart
+        &["x", "v", "steps", "v", "x", "steps"][..], // two runs of two, apart
         &["v"][..],
     ] {
         let r = run(Some(order));
