@@ -1585,6 +1585,59 @@ fn inactive_drive_inputs(values: &Values, description: &fmi2::ModelDescription) 
 }
 
 #[cfg(test)]
+mod output_table_tests {
+    use super::*;
+
+    /// The outputs a step writes (at the tables' value references) are the
+    /// tables' accessors applied to
+    /// the rover's outputs, column by column, for a MER rover driving on a
+    /// sinusoid (its outputs mostly distinct and non-zero).
+    #[test]
+    fn the_written_outputs_are_the_table_accessors_values() {
+        type M = RoverFmu<MerInProcess>;
+        let desc = M::description();
+        let vr = |n: &str| desc.by_name(n).unwrap().vr;
+        let mut values = Values::from_start(desc);
+        values.set_integer(vr("motor.mode"), 2);
+        values.set_real(vr("cmd.speed.all"), 2.0);
+        values.set_integer(vr("terrain.profile"), 1);
+        let model = M::build(&values, &Environment::default()).unwrap();
+        let mut st = model.initial_state(&values, 0.0).unwrap();
+        for k in 0..20 {
+            model
+                .do_step(&mut st, &values, 0.01 * f64::from(k), 0.01)
+                .unwrap();
+        }
+        model.outputs(&st, &mut values).unwrap();
+        let o = model
+            .rover
+            .outputs(&st, &read_input(&values, model.mode))
+            .unwrap();
+        let mut distinct = std::collections::BTreeSet::new();
+        for (k, (name, _, _, get)) in ROVER_OUT.iter().enumerate() {
+            let got = values.real(L.rover_out + k as u32);
+            assert_eq!(got.to_bits(), get(&o).to_bits(), "{name}");
+            distinct.insert(got.to_bits());
+        }
+        for (i, w) in o.wheels.iter().enumerate() {
+            for (k, (name, _, _, get)) in WHEEL_OUT.iter().enumerate() {
+                let at = L.wheel_out + (i * WHEEL_OUT.len() + k) as u32;
+                assert_eq!(
+                    values.real(at).to_bits(),
+                    get(w).to_bits(),
+                    "wheel {i} {name}"
+                );
+                distinct.insert(get(w).to_bits());
+            }
+        }
+        // (a mix-up of columns would show: more than half the values differ;
+        // the zeros are the secondary contacts, sinkages, ruts)
+        let n = ROVER_OUT.len() + 6 * WHEEL_OUT.len();
+        assert!(distinct.len() * 2 > n, "{} distinct of {n}", distinct.len());
+    }
+}
+
+#[cfg(test)]
 mod copy_state_tests {
     use super::*;
 
