@@ -1584,6 +1584,34 @@ fn inactive_drive_inputs(values: &Values, description: &fmi2::ModelDescription) 
     )]
 }
 
+/// The MER model built from its start values in speed mode at 2 rad/s,
+/// with `set`'s changes (given the value references by name), and those
+/// values.
+#[cfg(test)]
+fn mer_model(
+    set: impl Fn(&mut Values, &dyn Fn(&str) -> ValueRef),
+) -> (RoverFmu<MerInProcess>, Values) {
+    type M = RoverFmu<MerInProcess>;
+    let desc = M::description();
+    let vr = |n: &str| desc.by_name(n).unwrap().vr;
+    let mut values = Values::from_start(desc);
+    values.set_integer(vr("motor.mode"), 2);
+    values.set_real(vr("cmd.speed.all"), 2.0);
+    set(&mut values, &vr);
+    let model = M::build(&values, &Environment::default()).unwrap();
+    (model, values)
+}
+
+/// `n` steps of 10 ms of `model` from step `k0` (time `0.01·k0`).
+#[cfg(test)]
+fn drive(model: &RoverFmu<MerInProcess>, values: &Values, st: &mut RoverState, k0: u32, n: u32) {
+    for k in k0..k0 + n {
+        model
+            .do_step(st, values, 0.01 * f64::from(k), 0.01)
+            .unwrap();
+    }
+}
+
 #[cfg(test)]
 mod output_table_tests {
     use super::*;
@@ -1594,20 +1622,9 @@ mod output_table_tests {
     /// sinusoid (its outputs mostly distinct and non-zero).
     #[test]
     fn the_written_outputs_are_the_table_accessors_values() {
-        type M = RoverFmu<MerInProcess>;
-        let desc = M::description();
-        let vr = |n: &str| desc.by_name(n).unwrap().vr;
-        let mut values = Values::from_start(desc);
-        values.set_integer(vr("motor.mode"), 2);
-        values.set_real(vr("cmd.speed.all"), 2.0);
-        values.set_integer(vr("terrain.profile"), 1);
-        let model = M::build(&values, &Environment::default()).unwrap();
+        let (model, mut values) = mer_model(|v, vr| v.set_integer(vr("terrain.profile"), 1));
         let mut st = model.initial_state(&values, 0.0).unwrap();
-        for k in 0..20 {
-            model
-                .do_step(&mut st, &values, 0.01 * f64::from(k), 0.01)
-                .unwrap();
-        }
+        drive(&model, &values, &mut st, 0, 20);
         model.outputs(&st, &mut values).unwrap();
         let o = model
             .rover
@@ -1644,23 +1661,15 @@ mod copy_state_tests {
     #[test]
     fn copy_state_equals_a_clone_both_ways_and_shares_the_jacobian() {
         type M = RoverFmu<MerInProcess>;
-        let desc = M::description();
-        let vr = |n: &str| desc.by_name(n).unwrap().vr;
-        let mut values = Values::from_start(desc);
-        values.set_integer(vr("motor.mode"), 2);
-        values.set_real(vr("cmd.speed.all"), 2.0);
         // fixed steps: the state keeps the contact Jacobian (the step-size
         // control, MER's default, keeps none)
-        values.set_real(vr("numerics.rtol"), 0.0);
-        values.set_real(vr("numerics.max_step"), 0.002);
-        let model = M::build(&values, &Environment::default()).unwrap();
+        let (model, values) = mer_model(|v, vr| {
+            v.set_real(vr("numerics.rtol"), 0.0);
+            v.set_real(vr("numerics.max_step"), 0.002);
+        });
         let fresh = model.initial_state(&values, 0.0).unwrap();
         let mut stepped = fresh.clone();
-        for k in 0..3 {
-            model
-                .do_step(&mut stepped, &values, 0.01 * f64::from(k), 0.01)
-                .unwrap();
-        }
+        drive(&model, &values, &mut stepped, 0, 3);
         assert!(
             !stepped.jacobian.damping.is_empty(),
             "a Jacobian was formed"
@@ -1671,7 +1680,7 @@ mod copy_state_tests {
         M::copy_state(&mut dst, &stepped);
         assert_eq!(dst, stepped, "filled into empty");
         let mut later = stepped.clone();
-        model.do_step(&mut later, &values, 0.03, 0.01).unwrap();
+        drive(&model, &values, &mut later, 3, 1);
         M::copy_state(&mut dst, &later);
         assert_eq!(dst, later, "filled into filled");
         // the kept matrices are shared with the source, not copied
