@@ -171,15 +171,24 @@ impl BodyJac {
     fn set_base(&mut self, r: V3) {
         self.n = 6;
         self.r = r;
-        for k in 0..3 {
+        // ω_b × r = −r × ω_b: column 3 + k is e_k × r, written out as
+        // nalgebra's `cross` forms it (`a_y b_z − a_z b_y`, …) with the unit
+        // vector's zeros and one in place, so the products by zero (and the
+        // signs of the zeros they give) are the same, bit for bit
+        let (x, y, z) = (r.x, r.y, r.z);
+        let cross = [
+            V3::new(0.0 * z - 0.0 * y, 0.0 * x - z, y - 0.0 * x),
+            V3::new(z - 0.0 * y, 0.0 * x - 0.0 * z, 0.0 * y - x),
+            V3::new(0.0 * z - y, x - 0.0 * z, 0.0 * y - 0.0 * x),
+        ];
+        for (k, cross_k) in cross.into_iter().enumerate() {
             let mut e = V3::zeros();
             e[k] = 1.0;
             self.idx[k] = k;
             self.lin[k] = e;
             self.ang[k] = V3::zeros();
             self.idx[3 + k] = 3 + k;
-            // ω_b × r = −r × ω_b: column k is e_k × r
-            self.lin[3 + k] = e.cross(&r);
+            self.lin[3 + k] = cross_k;
             self.ang[3 + k] = e;
         }
     }
@@ -334,6 +343,8 @@ pub(crate) fn bodies_into(
     let u = cfg.u;
     let v_c = V3::new(u[0], u[1], u[2]);
     let w_b = V3::new(u[3], u[4], u[5]);
+    // (the same for every body)
+    let w_v = w_b.cross(&v_c);
     let ey = V3::y();
     let diag = |i: [f64; 3]| Matrix3::from_diagonal(&V3::new(i[0], i[1], i[2]));
     // (every body is written in place, its Jacobian built in its slot: no
@@ -350,7 +361,7 @@ pub(crate) fn bodies_into(
         b.r = r;
         b.mass = mass;
         b.inertia = inertia;
-        b.a0 = w_b.cross(&v_c) + w_b.cross(&w_b.cross(&r)) + 2.0 * w_b.cross(&rdot) + rdd0;
+        b.a0 = w_v + w_b.cross(&w_b.cross(&r)) + 2.0 * w_b.cross(&rdot) + rdd0;
         b.omega = w_b + omega_rel;
         b.alpha0 = w_b.cross(&omega_rel) + alpha_rel0;
     };
@@ -571,6 +582,40 @@ mod tests {
     /// Against the definition of the parameters: arm lengths `l1`, `lb`,
     /// `l2`, included angles `γ`, `β`, arms symmetric about the downward
     /// vertical, the rocker wheel on the side `rocker_wheel` names.
+    /// `set_base`'s written-out rotation columns are `e_k × r` as
+    /// nalgebra's `cross` gives them, bit for bit (signed zeros included),
+    /// for points of every sign and ±0 coordinates.
+    #[test]
+    fn the_base_columns_are_the_unit_cross_products_bit_for_bit() {
+        let mut rng = TestRng(0x3c6e_f372_fe94_f82b);
+        let mut points: Vec<V3> = (0..2000)
+            .map(|_| {
+                V3::new(
+                    rng.uniform(-2.0, 2.0),
+                    rng.uniform(-2.0, 2.0),
+                    rng.uniform(-2.0, 2.0),
+                )
+            })
+            .collect();
+        for x in [0.0, -0.0, 1.5] {
+            for y in [0.0, -0.0, -0.5] {
+                for z in [0.0, -0.0, 2.0] {
+                    points.push(V3::new(x, y, z));
+                }
+            }
+        }
+        let mut j = BodyJac::ZERO;
+        for r in points {
+            j.set_base(r);
+            for k in 0..3 {
+                let want = V3::ith(k, 1.0).cross(&r);
+                for (a, b) in j.lin[3 + k].iter().zip(want.iter()) {
+                    assert_eq!(a.to_bits(), b.to_bits(), "e_{k} × {r:?}");
+                }
+            }
+        }
+    }
+
     #[test]
     fn the_level_side_has_the_arm_lengths_and_included_angles() {
         let text = include_str!("../../../models/rover/mer.toml");
