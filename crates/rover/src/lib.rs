@@ -273,7 +273,14 @@
 //! chassis columns' structure. A `fmi2DoStep` costs 12–15 % fewer
 //! instructions on flat ground (MER Pacejka 50.6 → 43.3 M per 10 s) and
 //! 3–8 % fewer on the 2 cm sinusoid, where the contact Jacobian is formed
-//! at nearly every step anyway.
+//! at nearly every step anyway. Since the sixteenth pass the contact
+//! Jacobian no longer forms the columns `G` either: column `k` of
+//! `G (∂w/∂s)` is `Jᵀ` of the wrench of column `k` of `∂w/∂s` (and
+//! `G ∂w/∂d` of `∂w/∂d`), the `ω` row of `B` is added at the spin column
+//! alone (`the_contact_damping_is_the_velocity_derivative_of_the_contact_force`
+//! checks the result against central differences of the contact force);
+//! 1.4–2.4 % fewer instructions per `fmi2DoStep`, final positions within
+//! 6e-13 m of the former step (README, "Issue 10, sixteenth pass").
 //!
 //! **Initialization** ([`Rover::initial_state`]) is a static solve, not a
 //! simulation (module [`equilibrium`]): damped Newton on the generalized-force
