@@ -943,7 +943,8 @@ fn contact_wrench(dirs: &[V3; 3], arm: &V3, axle: &V3, w: &[f64; 4]) -> (V3, V3)
 /// components `w = (Fx, Fy, Fn, Mres)` on the wheel Jacobian's columns
 /// (entry `[k][c]` is row `jac.idx[c]` of column `k`; the other rows are
 /// zero): `Jᵀ (e, (arm × e)⊥)` for the contact axes `e = t_x, t_y, n` and
-/// `Jᵀ (0, −axle)` for the resistance torque.
+/// `Jᵀ (0, −axle)` for the resistance torque. The tests' independent form:
+/// the evaluation forms their combinations directly ([`wrench_columns`]).
 #[cfg(test)]
 fn contact_g_columns(pj: &PendingJac, jac: &kin::BodyJac) -> [[f64; kin::MAX_COLUMNS]; 4] {
     let mut g = [[0.0; kin::MAX_COLUMNS]; 4];
@@ -1353,7 +1354,8 @@ fn solve_iteration(a: &MatN, b: &VecN) -> Option<VecN> {
 /// The pitch of `q`'s roll–pitch–yaw angles, the `.1` of
 /// `q.euler_angles()` bit for bit (nalgebra's `Rotation3::euler_angles`:
 /// `−asin R₂₀`, `±π/2` at the poles) without the roll and yaw it also
-/// computes (two `atan2`, a `cos`, four divisions).
+/// computes (two `atan2`, a `cos`, four divisions). The tests' reference
+/// (the outputs use [`pitch_of_r20`] directly).
 #[cfg(test)]
 fn pitch_of(q: &UnitQuaternion<f64>) -> f64 {
     pitch_of_r20(q.to_rotation_matrix()[(2, 0)])
