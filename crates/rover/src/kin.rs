@@ -140,58 +140,68 @@ pub(crate) fn side_sign(side: usize) -> f64 {
 /// The most non-zero columns of a [`BodyJac`]: the six chassis columns, the
 /// differential, a bogie, a spin and a spare.
 pub(crate) const MAX_COLUMNS: usize = 10;
+/// The chassis columns that start every [`BodyJac`].
+pub(crate) const CHASSIS_COLUMNS: usize = 6;
 
 /// A sparse 6×15 body Jacobian (rows: linear velocity of the body point,
 /// angular velocity of the body, chassis coordinates).
+///
+/// Its first six columns are always the chassis columns at the body point
+/// `r` (`lin = e_k, ang = 0` for k < 3, `lin = e_k × r, ang = e_k` for
+/// k = 3..6): they are not stored (every product with them is formed from
+/// `r`, [`BodyJac::column`] gives them), so `lin[..6]` and `ang[..6]` hold
+/// NaN; only the joint columns, pushed after them, are.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct BodyJac {
     pub idx: [usize; MAX_COLUMNS],
     pub lin: [V3; MAX_COLUMNS],
     pub ang: [V3; MAX_COLUMNS],
     pub n: usize,
-    /// The body point of [`BodyJac::set_base`]: the six chassis columns come
-    /// first and are `lin = e_k, ang = 0` (k < 3), `lin = e_k × r, ang =
-    /// e_k` (k = 3..6); only joint columns are pushed after them.
+    /// The body point of [`BodyJac::set_base`], which the chassis columns
+    /// are formed from.
     pub r: V3,
 }
+
+/// The unstored chassis columns' placeholder: a read of one is NaN.
+const UNSTORED: V3 = V3::new(f64::NAN, f64::NAN, f64::NAN);
 
 impl BodyJac {
     const ZERO: BodyJac = BodyJac {
         idx: [0; MAX_COLUMNS],
-        lin: [V3::new(0.0, 0.0, 0.0); MAX_COLUMNS],
-        ang: [V3::new(0.0, 0.0, 0.0); MAX_COLUMNS],
+        lin: [UNSTORED; MAX_COLUMNS],
+        ang: [UNSTORED; MAX_COLUMNS],
         n: 0,
         r: V3::new(0.0, 0.0, 0.0),
     };
 
     /// Makes `self` the six chassis columns at the body point `r` (and no
-    /// joint column yet), in place: the columns past them keep what they
-    /// held, which nothing reads (every use stops at `n`; a body of the
-    /// kinematics pushes the same columns at every evaluation).
+    /// joint column yet), in place: only their indices and `r` are written
+    /// (the columns come from `r`, see [`BodyJac`]); the joint columns past
+    /// them keep what they held, which nothing reads (every use stops at
+    /// `n`; a body of the kinematics pushes the same columns at every
+    /// evaluation).
     fn set_base(&mut self, r: V3) {
         self.n = 6;
         self.r = r;
-        // ω_b × r = −r × ω_b: column 3 + k is e_k × r, written out as
-        // nalgebra's `cross` forms it (`a_y b_z − a_z b_y`, …) with the unit
-        // vector's zeros and one in place, so the products by zero (and the
-        // signs of the zeros they give) are the same, bit for bit
-        let (x, y, z) = (r.x, r.y, r.z);
-        let cross = [
-            V3::new(0.0 * z - 0.0 * y, 0.0 * x - z, y - 0.0 * x),
-            V3::new(z - 0.0 * y, 0.0 * x - 0.0 * z, 0.0 * y - x),
-            V3::new(0.0 * z - y, x - 0.0 * z, 0.0 * y - 0.0 * x),
-        ];
-        for (k, cross_k) in cross.into_iter().enumerate() {
-            let mut e = V3::zeros();
-            e[k] = 1.0;
-            self.idx[k] = k;
-            self.lin[k] = e;
-            self.ang[k] = V3::zeros();
-            self.idx[3 + k] = 3 + k;
-            self.lin[3 + k] = cross_k;
-            self.ang[3 + k] = e;
+        self.idx[..CHASSIS_COLUMNS].copy_from_slice(&[0, 1, 2, 3, 4, 5]);
+    }
+
+    /// Column `k < n` as `(lin, ang)`: a chassis column (k < 6) from its
+    /// structure (`e_k × r` as nalgebra's `cross` forms it), a joint column
+    /// as stored. (The tests' reference: the evaluation forms every product
+    /// with a chassis column from `r`.)
+    #[cfg(test)]
+    pub fn column(&self, k: usize) -> (V3, V3) {
+        if k < 3 {
+            (V3::ith(k, 1.0), V3::zeros())
+        } else if k < CHASSIS_COLUMNS {
+            let e = V3::ith(k - 3, 1.0);
+            (e.cross(&self.r), e)
+        } else {
+            (self.lin[k], self.ang[k])
         }
     }
+
     fn push(&mut self, index: usize, lin: V3, ang: V3) {
         self.idx[self.n] = index;
         self.lin[self.n] = lin;
@@ -537,14 +547,10 @@ mod tests {
             let (bodies, _) = posed_mer(&mut uniform);
             for b in &bodies {
                 let j = &b.jac;
-                for k in 0..3 {
-                    let mut e = V3::zeros();
-                    e[k] = 1.0;
-                    assert_eq!((j.idx[k], j.lin[k], j.ang[k]), (k, e, V3::zeros()));
-                    assert_eq!(
-                        (j.idx[3 + k], j.lin[3 + k], j.ang[3 + k]),
-                        (3 + k, e.cross(&j.r), e)
-                    );
+                // the chassis columns' indices, and nothing stored for them
+                for k in 0..CHASSIS_COLUMNS {
+                    assert_eq!(j.idx[k], k);
+                    assert!(j.lin[k].iter().chain(j.ang[k].iter()).all(|x| x.is_nan()));
                 }
                 let f = V3::new(uniform(-9.0, 9.0), uniform(-9.0, 9.0), uniform(-9.0, 9.0));
                 let m = V3::new(uniform(-9.0, 9.0), uniform(-9.0, 9.0), uniform(-9.0, 9.0));
@@ -552,7 +558,8 @@ mod tests {
                 let mut plain = q;
                 j.add_transpose(&f, &m, &mut q);
                 for k in 0..j.n {
-                    plain[j.idx[k]] += j.lin[k].dot(&f) + j.ang[k].dot(&m);
+                    let (lin, ang) = j.column(k);
+                    plain[j.idx[k]] += lin.dot(&f) + ang.dot(&m);
                 }
                 for (a, b) in q.iter().zip(&plain) {
                     assert!(
@@ -564,7 +571,7 @@ mod tests {
                 let u: [f64; NDOF] = std::array::from_fn(|_| uniform(-3.0, 3.0));
                 let mut plain_v = V3::zeros();
                 for k in 0..j.n {
-                    plain_v += j.lin[k] * u[j.idx[k]];
+                    plain_v += j.column(k).0 * u[j.idx[k]];
                 }
                 let v = j.lin_vel(&u);
                 for (a, b) in v.iter().zip(plain_v.iter()) {
@@ -582,40 +589,6 @@ mod tests {
     /// Against the definition of the parameters: arm lengths `l1`, `lb`,
     /// `l2`, included angles `γ`, `β`, arms symmetric about the downward
     /// vertical, the rocker wheel on the side `rocker_wheel` names.
-    /// `set_base`'s written-out rotation columns are `e_k × r` as
-    /// nalgebra's `cross` gives them, bit for bit (signed zeros included),
-    /// for points of every sign and ±0 coordinates.
-    #[test]
-    fn the_base_columns_are_the_unit_cross_products_bit_for_bit() {
-        let mut rng = TestRng(0x3c6e_f372_fe94_f82b);
-        let mut points: Vec<V3> = (0..2000)
-            .map(|_| {
-                V3::new(
-                    rng.uniform(-2.0, 2.0),
-                    rng.uniform(-2.0, 2.0),
-                    rng.uniform(-2.0, 2.0),
-                )
-            })
-            .collect();
-        for x in [0.0, -0.0, 1.5] {
-            for y in [0.0, -0.0, -0.5] {
-                for z in [0.0, -0.0, 2.0] {
-                    points.push(V3::new(x, y, z));
-                }
-            }
-        }
-        let mut j = BodyJac::ZERO;
-        for r in points {
-            j.set_base(r);
-            for k in 0..3 {
-                let want = V3::ith(k, 1.0).cross(&r);
-                for (a, b) in j.lin[3 + k].iter().zip(want.iter()) {
-                    assert_eq!(a.to_bits(), b.to_bits(), "e_{k} × {r:?}");
-                }
-            }
-        }
-    }
-
     #[test]
     fn the_level_side_has_the_arm_lengths_and_included_angles() {
         let text = include_str!("../../../models/rover/mer.toml");

@@ -873,7 +873,7 @@ struct PendingJac {
 }
 
 /// Every body Jacobian's six chassis columns come first (`kin::BodyJac`).
-const CHASSIS: usize = 6;
+const CHASSIS: usize = kin::CHASSIS_COLUMNS;
 
 /// The rows of `B` (4×15, `s = B u`: a contact's `(v_x, v_y, ω, −ḋ)` from
 /// the velocities) on the wheel Jacobian's non-zero columns (column `c`
@@ -3267,14 +3267,14 @@ mod tests {
             for c in 0..kin::MAX_COLUMNS {
                 let plain = if c < jac.n {
                     [
-                        0.0 + dirs[0].dot(&jac.lin[c]),
-                        0.0 + dirs[1].dot(&jac.lin[c]),
+                        0.0 + dirs[0].dot(&jac.column(c).0),
+                        0.0 + dirs[1].dot(&jac.column(c).0),
                         if jac.idx[c] == I_SPIN + wheel {
                             1.0
                         } else {
                             0.0
                         },
-                        0.0 - dirs[2].dot(&jac.lin[c]),
+                        0.0 - dirs[2].dot(&jac.column(c).0),
                     ]
                 } else {
                     [0.0; 4]
@@ -3448,9 +3448,10 @@ mod tests {
             let mut jl = SMatrix::<f64, 3, NDOF>::zeros();
             let mut ja = SMatrix::<f64, 3, NDOF>::zeros();
             for k in 0..b.jac.n {
+                let (lin, ang) = b.jac.column(k);
                 for r in 0..3 {
-                    jl[(r, b.jac.idx[k])] += b.jac.lin[k][r];
-                    ja[(r, b.jac.idx[k])] += b.jac.ang[k][r];
+                    jl[(r, b.jac.idx[k])] += lin[r];
+                    ja[(r, b.jac.idx[k])] += ang[r];
                 }
             }
             dense += jl.transpose() * jl * b.mass + ja.transpose() * b.inertia * ja;
