@@ -167,9 +167,17 @@
 //! Then the step's own `A` differs from the kept one by `ΔM`, entry by entry
 //! `O(Δθ)·√(M_ii M_jj)`, which perturbs `Δu` by a relative `O(Δθ)`: at
 //! 1e-6 two orders below `rtol` = 1e-4. Like the reused `C` and `K` this
-//! enters only through the iteration matrix (the forces `f` and the error
-//! estimate's `M` are the step's own), so the step stays a W-method. The
-//! kept `A` and what it was formed from are part of [`RoverState`]
+//! enters only through the iteration matrix (the forces `f` are the step's
+//! own), so the step stays a W-method. The error estimate of a step that
+//! reuses `A` is filtered with the `M` kept with it, `A⁻¹ M_kept e`
+//! (seventeenth pass): the filter of the matrix the step solved with, whose
+//! `M` differs from the step's own by the same `O(Δθ)`. Such a step forms
+//! no mass matrix at all (the evaluation forms it only when asked for: the
+//! iteration matrix, the settling, the outputs' kinetic energy on a fresh
+//! Jacobian), and the outputs' kinetic energy is then
+//! `Σ_k ½ (m_k |v_k|² + ω_kᵀ I_k ω_k)` of the bodies' velocities, `½ uᵀ M u`
+//! up to round-off. The kept `A`, its `M` and what they were formed from
+//! are part of [`RoverState`]
 //! ([`KeptIteration`] inside [`JacobianCache`]), so a restored state
 //! continues bit-identically; the factorization is a cache in the
 //! [`Rover`], keyed by `A`'s bits. A step whose joints moved by more than the

@@ -5,6 +5,7 @@ use contact::{
     slip_ratio_drive_positive,
 };
 use nalgebra::{Matrix3, Quaternion, SMatrix, SVector, UnitQuaternion};
+use std::cell::{Cell, Ref, RefCell};
 use std::sync::{Arc, Mutex};
 
 use serde::{Deserialize, Serialize};
@@ -206,6 +207,12 @@ pub struct JacobianCache {
 pub struct KeptIteration {
     /// `A`, column-major `NDOF × NDOF` (empty: none).
     pub matrix: Shared,
+    /// The `M` in it, column-major `NDOF × NDOF`: the steps that reuse `A`
+    /// weight their error estimate with it (crate docs, "Step-size
+    /// control"), so they form no mass matrix of their own (empty: none;
+    /// `A` is then not reused).
+    #[serde(default)]
+    pub mass: Shared,
     /// The joint coordinates of the `M` in it: differential, bogies
     /// `[δ, β_L, β_R]`, rad.
     pub joints: [f64; 3],
@@ -492,7 +499,13 @@ struct EvalContact {
 struct Evaluation {
     /// Mass and centre (chassis frame) of every body, for the potential energy.
     body_mass_centre: [(f64, V3); 11],
-    mass: MatN,
+    /// The mass matrix, formed in place from `bodies` when first asked for
+    /// ([`Evaluation::mass`]; `mass_formed` says whether it is): a
+    /// controlled step that solves with its kept iteration matrix needs
+    /// none (its error estimate takes the mass matrix kept with it,
+    /// [`KeptIteration::mass`]).
+    mass: RefCell<MatN>,
+    mass_formed: Cell<bool>,
     /// Generalized applied forces minus velocity-product inertial forces.
     force: VecN,
     /// ∂force/∂u of the joints and motors (a diagonal, always fresh).
@@ -530,7 +543,8 @@ impl Evaluation {
     fn empty() -> Evaluation {
         Evaluation {
             body_mass_centre: [(0.0, V3::zeros()); 11],
-            mass: MatN::zeros(),
+            mass: RefCell::new(MatN::zeros()),
+            mass_formed: Cell::new(false),
             force: VecN::zeros(),
             damping: VecN::zeros(),
             contact_damping_t: MatN::zeros(),
@@ -549,6 +563,93 @@ impl Evaluation {
             wheels: [WheelFrame::ZERO; 6],
         }
     }
+
+    /// The mass matrix at this evaluation's state ([`mass_matrix_into`] of
+    /// its bodies), formed once.
+    fn mass(&self) -> Ref<'_, MatN> {
+        if !self.mass_formed.get() {
+            mass_matrix_into(&self.bodies, &mut self.mass.borrow_mut());
+            self.mass_formed.set(true);
+        }
+        self.mass.borrow()
+    }
+}
+
+/// The mass matrix `M = Σ_k J_kᵀ diag(m_k 1, I_k) J_k` of the bodies (crate
+/// docs), with the block of the six chassis columns, common to every body
+/// (`J_k = [1, −[r_k×]; 0, 1]` there), summed first as the composite rigid
+/// body about the chassis centre: `[Σm 1, −[c×]; [c×], Σ(I_k + m_k(|r_k|² 1 −
+/// r_k r_kᵀ))]`, `c = Σ m_k r_k` (the parallel-axis theorem; Featherstone,
+/// *Rigid Body Dynamics Algorithms*, 2008, §2.13 and the composite-rigid-body
+/// algorithm of §6.2). Only the joint columns of each body (differential,
+/// bogie, spin) are then formed pair by pair. Symmetric bit for bit (the
+/// lower triangle is the mirrored upper one). Written into `upper`.
+fn mass_matrix_into(bodies: &[BodyState; 11], upper: &mut MatN) {
+    // upper triangle (a body's Jacobian columns are in increasing index
+    // order), mirrored below
+    // (the storage slice: nalgebra's `fill` walks the strided iterator)
+    upper.as_mut_slice().fill(0.0);
+    let mut m_total = 0.0;
+    let mut first_moment = V3::zeros();
+    let mut rot_inertia = Matrix3::zeros();
+    for b in bodies {
+        let j = &b.jac;
+        let im = b.inertia;
+        let r = b.r;
+        m_total += b.mass;
+        first_moment += r * b.mass;
+        rot_inertia +=
+            im + (Matrix3::from_diagonal_element(r.norm_squared()) - r * r.transpose()) * b.mass;
+        // the joint columns (after the six chassis columns of `base`)
+        for a in 6..j.n {
+            let ia = j.idx[a];
+            let lin_a = j.lin[a] * b.mass;
+            let ang_a = im * j.ang[a];
+            // against the chassis columns: e_k·(m l) and (e_k×r)·(m l) + e_k·(I a)
+            let rot_col = r.cross(&lin_a) + ang_a;
+            for k in 0..3 {
+                upper[(k, ia)] += lin_a[k];
+                upper[(3 + k, ia)] += rot_col[k];
+            }
+            for c in a..j.n {
+                upper[(ia, j.idx[c])] += lin_a.dot(&j.lin[c]) + ang_a.dot(&j.ang[c]);
+            }
+        }
+    }
+    // the chassis block: m 1, −[c×] (column j of −[c×] is e_j × c), Θ
+    let c = first_moment;
+    let cross_cols = [[0.0, -c.z, c.y], [c.z, 0.0, -c.x], [-c.y, c.x, 0.0]];
+    for k in 0..3 {
+        upper[(k, k)] = m_total;
+        for jc in 0..3 {
+            upper[(k, 3 + jc)] = cross_cols[jc][k];
+            if jc >= k {
+                upper[(3 + k, 3 + jc)] = rot_inertia[(k, jc)];
+            }
+        }
+    }
+    // mirror the upper triangle below (column-major storage: (r, c) at
+    // c·NDOF + r)
+    let m = upper.as_mut_slice();
+    for c in 0..NDOF {
+        for r in c + 1..NDOF {
+            m[c * NDOF + r] = m[r * NDOF + c];
+        }
+    }
+}
+
+/// The kinetic energy `½ uᵀ M u` as `Σ_k ½ (m_k |v_k|² + ω_kᵀ I_k ω_k)` of the
+/// bodies' velocities `v_k = J_lin u` and angular velocities `ω_k` (the
+/// kinematics' `ω_b + Ω_rel`, which is `J_ang u`) at the `u` the bodies
+/// were formed with: the same sum as the mass matrix's, without forming it.
+fn kinetic_energy(bodies: &[BodyState; 11], u: &[f64; NDOF]) -> f64 {
+    bodies
+        .iter()
+        .map(|b| {
+            let v = b.jac.lin_vel(u);
+            0.5 * (b.mass * v.norm_squared() + b.omega.dot(&(b.inertia * b.omega)))
+        })
+        .sum()
 }
 
 /// The evaluation [`Rover::outputs`] made, with the state and input it was
@@ -726,6 +827,7 @@ impl RoverState {
         j.control = control.clone();
         let KeptIteration {
             matrix,
+            mass,
             joints,
             steer,
             damping,
@@ -733,6 +835,7 @@ impl RoverState {
         } = iteration;
         let i = &mut j.iteration;
         i.matrix.clone_from(matrix);
+        i.mass.clone_from(mass);
         i.joints = *joints;
         i.steer = *steer;
         i.damping = *damping;
@@ -771,6 +874,7 @@ impl RoverState {
         } = jacobian;
         let KeptIteration {
             matrix,
+            mass,
             joints,
             steer,
             damping: iteration_damping,
@@ -819,6 +923,7 @@ impl RoverState {
             && same_f64_bits(joints, &o.iteration.joints)
             && same_f64_bits(steer, &o.iteration.steer)
             && matrix.same_bits(&o.iteration.matrix)
+            && mass.same_bits(&o.iteration.mass)
             && same_rut_bits(ruts, &other.ruts)
     }
 }
@@ -1282,7 +1387,12 @@ impl IterationLu {
             // column k of A_bs times D⁻¹ (a row whose factor is 0 is left
             // alone: subtracting the +0 below is exact, where 0·a might be
             // −0 or NaN), and row k of A_sb; column by column, contiguous
-            let l: [f64; NBODY] = std::array::from_fn(|r| a[(r, k)] * di);
+            // (a plain loop: `array::from_fn`'s closure is left to the
+            // inliner, which has called it element by element)
+            let mut l = [0.0; NBODY];
+            for (r, lr) in l.iter_mut().enumerate() {
+                *lr = a[(r, k)] * di;
+            }
             l_bs.column_mut(i).copy_from_slice(&l);
             for c in 0..NBODY {
                 let akc = a[(k, c)];
@@ -1336,6 +1446,18 @@ impl IterationLu {
         }
         Some(x)
     }
+}
+
+/// Where a step's iteration matrix `A` came from ([`Rover::velocity_change`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Iteration {
+    /// The state's kept `A` ([`KeptIteration`], with its mass matrix).
+    Kept,
+    /// Formed at this step from the evaluation's mass matrix, for the state
+    /// to keep if the step is accepted ([`Rover::keep_iteration`]).
+    FormedToKeep,
+    /// Formed at this step, not to be kept.
+    Formed,
 }
 
 /// Whether every joint coordinate of `now` is within `tol` of `then`'s (a
@@ -1762,64 +1884,15 @@ impl Rover {
         let pos = V3::new(st.position[0], st.position[1], st.position[2]);
         let g_c = rot_t * V3::new(0.0, 0.0, -p.gravity);
 
-        // upper triangle (a body's Jacobian columns are in increasing index
-        // order), mirrored below
-        let upper = &mut ev.mass;
-        // (the storage slice: nalgebra's `fill` walks the strided iterator)
-        upper.as_mut_slice().fill(0.0);
+        // the mass matrix is formed when asked for (`Evaluation::mass`)
+        ev.mass_formed.set(false);
         let mut f = [0.0; NDOF];
-        let mut m_total = 0.0;
-        let mut first_moment = V3::zeros();
-        let mut rot_inertia = Matrix3::zeros();
         for b in bodies {
-            let j = &b.jac;
-            let im = b.inertia;
-            let r = b.r;
-            m_total += b.mass;
-            first_moment += r * b.mass;
-            rot_inertia += im
-                + (Matrix3::from_diagonal_element(r.norm_squared()) - r * r.transpose()) * b.mass;
-            // the joint columns (after the six chassis columns of `base`)
-            for a in 6..j.n {
-                let ia = j.idx[a];
-                let lin_a = j.lin[a] * b.mass;
-                let ang_a = im * j.ang[a];
-                // against the chassis columns: e_k·(m l) and (e_k×r)·(m l) + e_k·(I a)
-                let rot_col = r.cross(&lin_a) + ang_a;
-                for k in 0..3 {
-                    upper[(k, ia)] += lin_a[k];
-                    upper[(3 + k, ia)] += rot_col[k];
-                }
-                for c in a..j.n {
-                    upper[(ia, j.idx[c])] += lin_a.dot(&j.lin[c]) + ang_a.dot(&j.ang[c]);
-                }
-            }
             // gravity minus velocity-product inertial forces
             let force = b.mass * (g_c - b.a0);
-            let moment = -(im * b.alpha0 + b.omega.cross(&(im * b.omega)));
-            j.add_transpose(&force, &moment, &mut f);
+            let moment = -(b.inertia * b.alpha0 + b.omega.cross(&(b.inertia * b.omega)));
+            b.jac.add_transpose(&force, &moment, &mut f);
         }
-        // the chassis block: m 1, −[c×] (column j of −[c×] is e_j × c), Θ
-        let c = first_moment;
-        let cross_cols = [[0.0, -c.z, c.y], [c.z, 0.0, -c.x], [-c.y, c.x, 0.0]];
-        for k in 0..3 {
-            upper[(k, k)] = m_total;
-            for jc in 0..3 {
-                upper[(k, 3 + jc)] = cross_cols[jc][k];
-                if jc >= k {
-                    upper[(3 + k, 3 + jc)] = rot_inertia[(k, jc)];
-                }
-            }
-        }
-        // mirror the upper triangle below (column-major storage: (r, c) at
-        // c·NDOF + r)
-        let m = upper.as_mut_slice();
-        for c in 0..NDOF {
-            for r in c + 1..NDOF {
-                m[c * NDOF + r] = m[r * NDOF + c];
-            }
-        }
-        let mass = &ev.mass;
         let mut damping = VecN::zeros();
         // joint damping
         let d = &p.damping;
@@ -2019,7 +2092,7 @@ impl Rover {
                 -k_lin * (pos.y - s.target[1]),
                 0.0,
             );
-            let izz = mass[(5, 5)].max(1e-9);
+            let izz = ev.mass()[(5, 5)].max(1e-9);
             let (_, _, yaw) = q.euler_angles();
             let dyaw = (yaw - s.yaw + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI)
                 - std::f64::consts::PI;
@@ -2074,7 +2147,7 @@ impl Rover {
         if settle.is_none() {
             self.check_tilt(&next)?;
         }
-        if formed {
+        if formed == Iteration::FormedToKeep {
             self.keep_iteration(st, &next, input, &a, &lu, h, ev);
         }
         drop(lu);
@@ -2101,7 +2174,7 @@ impl Rover {
         formed: &mut MatN,
         next: &mut RoverState,
         slot: &'s mut Option<IterationLu>,
-    ) -> Result<(VecN, LuRef<'s>, bool), RoverError> {
+    ) -> Result<(VecN, LuRef<'s>, Iteration), RoverError> {
         let (du, lu, made) =
             self.velocity_change(st, input, h, settle, ev, ev.refreshed, formed, slot)?;
         let u = VecN::from_column_slice(&st.velocity);
@@ -2139,8 +2212,9 @@ impl Rover {
     /// with the evaluation's fresh contact Jacobian (`fresh`) or the one the
     /// state keeps. With a kept Jacobian the controlled step also takes the
     /// state's kept `A` while it holds ([`Rover::kept_iteration_holds`]);
-    /// else `A` is formed in `a`, and the third value says whether the state
-    /// should keep it ([`Rover::keep_iteration`]).
+    /// else `A` is formed in `a` (with the evaluation's mass matrix). The
+    /// third value says which, and whether the state should keep a formed
+    /// one ([`Rover::keep_iteration`]).
     #[allow(clippy::too_many_arguments)]
     fn velocity_change<'s>(
         &'s self,
@@ -2152,7 +2226,7 @@ impl Rover {
         fresh: bool,
         a: &mut MatN,
         slot: &'s mut Option<IterationLu>,
-    ) -> Result<(VecN, LuRef<'s>, bool), RoverError> {
+    ) -> Result<(VecN, LuRef<'s>, Iteration), RoverError> {
         let u = VecN::from_column_slice(&st.velocity);
         // the contact Jacobian: fresh (the evaluation's transposes), or the
         // cached one (column-major; `cache_still_valid` checked it to be
@@ -2199,7 +2273,7 @@ impl Rover {
         }
         let mut b = (ev.force + ku * h) * h;
         if let Some(s) = settle {
-            b -= ev.mass * u * (h * s.alpha);
+            b -= *ev.mass() * u * (h * s.alpha);
         }
         if self.params.differential == Differential::Locked {
             b[I_DELTA] = -u[I_DELTA];
@@ -2213,30 +2287,37 @@ impl Rover {
         if keep && !fresh && self.kept_iteration_holds(&st.jacobian.iteration, st, input, h, ev) {
             let lu = self.kept_lu(&st.jacobian.iteration.matrix, slot);
             let du = lu.solve(&b).ok_or_else(singular)?;
-            return Ok((du, lu, false));
+            return Ok((du, lu, Iteration::Kept));
         }
+        let mass = ev.mass();
         // A = M − h (D + C) − h² K, D the diagonal joint and motor damping;
         // from the transposes Aᵀ = M − h Cᵀ − h² Kᵀ (M is symmetric bit for
         // bit: its lower triangle is the mirrored upper one), transposed
-        // (column-major slices zipped: no per-element index arithmetic)
-        for (((ai, mi), ci), ki) in a
-            .as_mut_slice()
-            .iter_mut()
-            .zip(ev.mass.as_slice())
-            .zip(c_damp)
-            .zip(c_stiff)
-        {
-            *ai = mi - ci * h - ki * h2;
+        // (as fixed-size arrays, one indexed loop without bounds checks;
+        // `cache_still_valid` checked the kept Jacobian's size, a wrong one
+        // is an error, not a panic)
+        let (Ok(c_damp), Ok(c_stiff)) = (
+            <&[f64; NDOF * NDOF]>::try_from(c_damp),
+            <&[f64; NDOF * NDOF]>::try_from(c_stiff),
+        ) else {
+            return Err(RoverError::NonFinite {
+                time: st.time,
+                what: format!("contact Jacobian of {} entries", c_damp.len()),
+            });
+        };
+        let (m, a_s) = (mass.as_slice(), a.as_mut_slice());
+        for k in 0..NDOF * NDOF {
+            a_s[k] = m[k] - c_damp[k] * h - c_stiff[k] * h2;
         }
         if transposed {
             a.transpose_mut();
         }
         for r in 0..NDOF {
             let i = r * NDOF + r;
-            a[(r, r)] = ev.mass[(r, r)] - (ev.damping[r] + c_damp[i]) * h - c_stiff[i] * h2;
+            a[(r, r)] = mass[(r, r)] - (ev.damping[r] + c_damp[i]) * h - c_stiff[i] * h2;
         }
         if let Some(s) = settle {
-            *a += ev.mass * (h * s.alpha);
+            *a += *mass * (h * s.alpha);
         }
         if self.params.differential == Differential::Locked {
             // Rockers locked to the chassis: the differential equation (which
@@ -2251,7 +2332,12 @@ impl Rover {
         }
         let lu: &IterationLu = slot.insert(IterationLu::new(a));
         let du = lu.solve(&b).ok_or_else(singular)?;
-        Ok((du, LuRef::Own(lu), keep))
+        let made = if keep {
+            Iteration::FormedToKeep
+        } else {
+            Iteration::Formed
+        };
+        Ok((du, LuRef::Own(lu), made))
     }
 
     /// Whether the controlled step keeps its iteration matrix with a kept
@@ -2277,6 +2363,7 @@ impl Rover {
         ev: &Evaluation,
     ) -> bool {
         kept.matrix.len() == NDOF * NDOF
+            && kept.mass.len() == NDOF * NDOF
             && (h - kept.step).abs() <= 1e-12 * kept.step
             && joints_within(
                 &[st.differential, st.bogie[0], st.bogie[1]],
@@ -2426,6 +2513,7 @@ impl Rover {
         let joints = [st.differential, st.bogie[0], st.bogie[1]];
         let kept = &mut st.jacobian.iteration;
         kept.matrix.clear();
+        kept.mass.clear();
         // (the same comparison `kept_iteration_holds` makes from `next`)
         if !joints_within(
             &[next.differential, next.bogie[0], next.bogie[1]],
@@ -2435,6 +2523,7 @@ impl Rover {
             return;
         }
         kept.matrix.set(a.as_slice());
+        kept.mass.set(ev.mass().as_slice());
         self.cache_lu(a, lu);
         kept.joints = joints;
         kept.steer = Self::steer6(input);
@@ -2654,11 +2743,17 @@ impl Rover {
                         &mut a_kept,
                         &mut slot_kept,
                     ) {
-                        Ok((du_kept, ..)) => self.error_norm(st, &du_kept, h, &a, &ev.mass),
+                        Ok((du_kept, ..)) => self.error_norm(st, &du_kept, h, &a, &ev.mass()),
                         Err(_) => f64::INFINITY,
                     }
+                } else if formed == Iteration::Kept {
+                    // the mass matrix of the kept iteration matrix (the joints
+                    // within `iteration_joint_tolerance` of this state's)
+                    // (`kept_iteration_holds` checked its size)
+                    let kept = MatN::from_column_slice(&st.jacobian.iteration.mass);
+                    self.error_norm(st, &du, h, &a, &kept)
                 } else {
-                    self.error_norm(st, &du, h, &a, &ev.mass)
+                    self.error_norm(st, &du, h, &a, &ev.mass())
                 };
                 if err <= 1.0 {
                     // (`next` is finite: a non-finite one has err = ∞)
@@ -2668,7 +2763,7 @@ impl Rover {
                     } else {
                         h * accepted_step_factor(err, h, &st.jacobian.control, rejected)
                     };
-                    if formed {
+                    if formed == Iteration::FormedToKeep {
                         self.keep_iteration(st, &next, input, &iteration, &a, h, ev);
                     }
                     drop(a);
@@ -2801,8 +2896,16 @@ impl Rover {
                 wo.in_contact |= c.out.normal_force > 0.0;
             }
         }
-        let uv = VecN::from_column_slice(u);
-        let kinetic = 0.5 * uv.dot(&(ev.mass * uv));
+        // ½ uᵀ M u: with the mass matrix when the next step forms it anyway
+        // (a fresh contact Jacobian: its iteration matrix is formed, and the
+        // step takes this evaluation, `EvalCache`), else from the bodies'
+        // velocities without forming it (equal up to round-off)
+        let kinetic = if ev.refreshed || ev.mass_formed.get() {
+            let uv = VecN::from_column_slice(u);
+            0.5 * uv.dot(&(*ev.mass() * uv))
+        } else {
+            kinetic_energy(&ev.bodies, u)
+        };
         let potential: f64 = ev
             .body_mass_centre
             .iter()
@@ -3390,11 +3493,10 @@ mod tests {
         // rolling forward with some slip, a slow yaw
         let (_, _, ev) = rolling_on_every_wheel(&rover, &[(0, 0.05), (5, 0.01)], (0.3, 0.05));
         let h = 2e-3;
+        let mass = *ev.mass();
         let a = MatN::from_fn(|r, c| {
             let d = if r == c { ev.damping[r] } else { 0.0 };
-            ev.mass[(r, c)]
-                - (d + ev.contact_damping_t[(c, r)]) * h
-                - ev.stiffness_t[(c, r)] * h * h
+            mass[(r, c)] - (d + ev.contact_damping_t[(c, r)]) * h - ev.stiffness_t[(c, r)] * h * h
         });
         for i in NBODY..NDOF {
             assert!(a[(i, i)] > 0.0);
@@ -3457,8 +3559,71 @@ mod tests {
             dense += jl.transpose() * jl * b.mass + ja.transpose() * b.inertia * ja;
         }
         let scale = dense.amax();
-        let err = (ev.mass - dense).amax();
+        let mass = *ev.mass();
+        let err = (mass - dense).amax();
         assert!(err <= 1e-12 * scale, "max |ΔM| = {err:e} of {scale}");
-        assert!(ev.mass[(0, 0)] > 0.0 && (ev.mass - ev.mass.transpose()).amax() == 0.0);
+        assert!(mass[(0, 0)] > 0.0 && (mass - mass.transpose()).amax() == 0.0);
+        // the kinetic energy from the bodies' velocities (the outputs' when
+        // the mass matrix is not formed) is ½ uᵀ M u of the dense M
+        let u = VecN::from_column_slice(&st.velocity);
+        let dense_ke = 0.5 * u.dot(&(dense * u));
+        let ke = kinetic_energy(&ev.bodies, &st.velocity);
+        assert!(
+            dense_ke > 1.0,
+            "{dense_ke} J: the test moves every coordinate"
+        );
+        assert!(
+            (ke - dense_ke).abs() <= 1e-13 * dense_ke,
+            "{ke} vs {dense_ke} J"
+        );
+    }
+
+    /// A controlled step that reuses its kept iteration matrix weights its
+    /// error estimate with the mass matrix kept with it: that matrix is the
+    /// one of the kept joint angles and steering, bit for bit (a state at
+    /// rest there, evaluated afresh), and the run reuses it on most of its
+    /// steps on flat ground (so that the kept matrix is what those steps
+    /// read; the run with the mass matrix formed at every step is
+    /// bit-identical, `examples/rtf.rs` with `RTF_EXACT=1`).
+    #[test]
+    fn the_kept_mass_matrix_is_that_of_the_kept_joint_angles() {
+        let contact = contact_pacejka::Pacejka::new(contact_pacejka::PacejkaParams::default());
+        let rover = mer(
+            Box::new(contact.unwrap()),
+            terrain::Profile::flat(0.0).unwrap(),
+        );
+        let mut st = rover.initial_state(0.0, 0.0, 0.0).unwrap();
+        let input = RoverInput {
+            wheel: [1.0; 6],
+            steering: [0.0; 4],
+        };
+        let (mut kept_steps, mut checked) = (0, 0);
+        for _ in 0..300 {
+            let before = st.jacobian.iteration.matrix.clone();
+            rover.step(&mut st, &input, 0.01).unwrap();
+            let kept = &st.jacobian.iteration;
+            if kept.matrix.is_empty() {
+                continue;
+            }
+            kept_steps += usize::from(kept.matrix.same_bits(&before));
+            assert_eq!(kept.mass.len(), NDOF * NDOF);
+            let [delta, bl, br] = kept.joints;
+            let at = RoverState::at_rest(st.position, st.orientation, delta, [bl, br]);
+            let steer = RoverInput {
+                wheel: [0.0; 6],
+                steering: [kept.steer[0], kept.steer[2], kept.steer[3], kept.steer[5]],
+            };
+            assert_eq!(Rover::steer6(&steer), kept.steer);
+            let ev = rover.evaluate(&at, &steer, Jac::No, None).unwrap();
+            assert!(
+                same_f64_bits(ev.mass().as_slice(), &kept.mass),
+                "step {checked}"
+            );
+            checked += 1;
+        }
+        assert!(
+            checked > 200 && kept_steps > 150,
+            "{checked} states kept A, {kept_steps} steps reused it"
+        );
     }
 }
