@@ -260,6 +260,9 @@ pub struct Instance<M: Model> {
     /// reads the same list at every step is checked by one comparison of
     /// the lists (the types never change).
     checked: [Vec<ValueRef>; 4],
+    /// The checked Real list (`checked[0]`) as runs of consecutive value
+    /// references, for fmi2GetReal to copy run by run.
+    checked_real_runs: Vec<std::ops::Range<usize>>,
     /// The state before the step, reused from step to step
     /// ([`Model::copy_state`]: no allocation per step for a model that
     /// implements it).
@@ -441,6 +444,7 @@ impl<M: Model> Instance<M> {
             computed,
             tags: desc.variables.iter().map(|v| type_tag(&v.kind)).collect(),
             checked: Default::default(),
+            checked_real_runs: Vec::new(),
             spare: None,
             fmu_states: std::collections::HashSet::new(),
         }
@@ -664,6 +668,9 @@ impl<M: Model> Instance<M> {
             let checked = &mut self.checked[slot];
             checked.clear();
             checked.extend_from_slice(vrs);
+            if slot == 0 {
+                self.checked_real_runs = crate::values::runs_of(vrs);
+            }
             return Ok(());
         }
         for &vr in vrs {
@@ -701,9 +708,15 @@ impl<M: Model> Instance<M> {
         self.check_types("fmi2GetReal", "Real", vrs)?;
         self.prepare_get()?;
         let reals = self.values.reals();
-        for (slot, &vr) in out.iter_mut().zip(vrs) {
-            // (every vr names a Real: checked above)
-            *slot = reals[vr as usize];
+        // (every vr names a Real, and the list is the checked one, whose
+        // runs are kept: copied run by run, the host's order)
+        let mut at = 0;
+        for r in &self.checked_real_runs {
+            let n = r.len();
+            if let (Some(dst), Some(src)) = (out.get_mut(at..at + n), reals.get(r.clone())) {
+                dst.copy_from_slice(src);
+            }
+            at += n;
         }
         Ok(())
     }

@@ -181,11 +181,10 @@ impl Values {
         }
     }
 
-    /// Whether every Real of `runs` is finite (one pass without a branch
-    /// per value: `0·x` is ±0 for a finite `x`, NaN otherwise).
+    /// Whether every Real of `runs` is finite ([`all_finite`]).
     pub(crate) fn finite_runs(&self, runs: &[Range<usize>]) -> bool {
         runs.iter()
-            .all(|r| self.reals[r.clone()].iter().map(|x| 0.0 * x).sum::<f64>() == 0.0)
+            .all(|r| self.reals.get(r.clone()).is_some_and(all_finite))
     }
 
     /// The `n` Real slots from `first` on as one slice to write, for a
@@ -293,6 +292,24 @@ impl Values {
     }
 }
 
+/// Whether every value of `xs` is finite, without a branch per value: `0·x`
+/// is ±0 for a finite `x` and NaN otherwise, summed in four independent
+/// lanes (a sum of zeros is ±0, any NaN makes it NaN).
+fn all_finite(xs: &[f64]) -> bool {
+    let mut lanes = [0.0f64; 4];
+    let mut chunks = xs.chunks_exact(4);
+    for c in &mut chunks {
+        for (l, x) in lanes.iter_mut().zip(c) {
+            *l += 0.0 * x;
+        }
+    }
+    let mut sum = (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]);
+    for x in chunks.remainder() {
+        sum += 0.0 * x;
+    }
+    sum == 0.0
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -315,6 +332,37 @@ mod tests {
             assert_eq!(v.read_with(vr, |x| x.clone()), v.get(vr), "slot {vr}");
         }
         assert_eq!(v.read_with(4, |x| x.clone()), None);
+    }
+
+    /// `all_finite` (and so `finite_runs`) finds a NaN or ±∞ at every
+    /// position of every length up to 13 (each lane and the remainder),
+    /// and passes finite values of every size and sign, ±0 included.
+    #[test]
+    fn a_non_finite_value_is_found_wherever_it_is() {
+        for n in 0..14 {
+            let finite: Vec<f64> = (0..n)
+                .map(|k| match k % 4 {
+                    0 => -0.0,
+                    1 => f64::MAX,
+                    2 => -1e-300,
+                    _ => 3.5,
+                })
+                .collect();
+            assert!(all_finite(&finite), "{finite:?}");
+            for k in 0..n {
+                for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                    let mut xs = finite.clone();
+                    xs[k] = bad;
+                    assert!(!all_finite(&xs), "{bad} at {k} of {n}");
+                }
+            }
+        }
+        let v = Values::from(vec![
+            Value::Real(1.0),
+            Value::Real(f64::NAN),
+            Value::Real(2.0),
+        ]);
+        assert!(v.finite_runs(&[0..1, 2..3]) && !v.finite_runs(&[0..1, 1..2]));
     }
 
     #[test]

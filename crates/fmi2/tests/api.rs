@@ -677,3 +677,39 @@ fn a_get_after_a_good_list_of_the_same_type_is_checked_again() {
     let status = unsafe { api::get_integer::<M>(h.c, [X, V].as_ptr(), 2, ints.as_mut_ptr()) };
     assert_eq!(status, fmi2Error);
 }
+
+/// fmi2GetReal copies the checked list run by run of consecutive value
+/// references: every order, repeat and gap reads what one-at-a-time gets
+/// read, in the host's order.
+#[test]
+fn a_get_of_any_order_and_repeats_reads_each_value_in_place() {
+    let h = Host::new("a");
+    h.init();
+    assert_eq!(h.step(0.0, 0.05), fmi2OK);
+    let read = |vrs: &[u32]| {
+        let mut out = vec![f64::NAN; vrs.len()];
+        let status = unsafe { api::get_real::<M>(h.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) };
+        assert_eq!(status, fmi2OK, "{vrs:?}: {}", h.last());
+        out
+    };
+    let lists: [&[u32]; 7] = [
+        &[MASS, STIFFNESS, LIMIT],
+        &[X, V],
+        &[V, X],
+        &[X, X, V, V],
+        &[MASS, X, V, STIFFNESS, PERIOD],
+        &[PERIOD, V, X, LIMIT, STIFFNESS, MASS],
+        &[STIFFNESS, LIMIT, X, V, X],
+    ];
+    for vrs in lists {
+        let one_by_one: Vec<f64> = vrs.iter().map(|&vr| h.real(vr)).collect();
+        // twice: checked, then from the remembered list and its runs
+        for _ in 0..2 {
+            assert_eq!(read(vrs), one_by_one, "{vrs:?}");
+        }
+        assert!(
+            one_by_one.iter().all(|x| x.is_finite()),
+            "{vrs:?}: {one_by_one:?}"
+        );
+    }
+}

@@ -2586,8 +2586,16 @@ impl Rover {
     /// after a rejection). It is filtered by `A⁻¹M = (1 − h M⁻¹(C +
     /// hK))⁻¹` so that the stiff contact modes the implicit step damps do
     /// not count (Hairer & Wanner, *Solving ODEs II*, §IV.8, the filtered
-    /// estimate `(I − hγJ)⁻¹ err`).
-    fn error_norm(&self, st: &RoverState, du: &VecN, h: f64, a: &IterationLu, mass: &MatN) -> f64 {
+    /// estimate `(I − hγJ)⁻¹ err`). `mass_times` is `e ↦ M e` with the `M`
+    /// of the step's `A` (its own, or the kept one's, read in place).
+    fn error_norm(
+        &self,
+        st: &RoverState,
+        du: &VecN,
+        h: f64,
+        a: &IterationLu,
+        mass_times: impl Fn(&VecN) -> VecN,
+    ) -> f64 {
         let nm = &self.params.numerics;
         let ctl = &st.jacobian.control;
         let prev = &ctl.accel;
@@ -2598,7 +2606,7 @@ impl Rover {
         };
         let w = h / (h + h_prev);
         let e = VecN::from_fn(|k, _| w * (du[k] - h * prev[k]));
-        let mut me = mass * e;
+        let mut me = mass_times(&e);
         if self.params.differential == Differential::Locked {
             me[I_DELTA] = 0.0;
         }
@@ -2743,17 +2751,25 @@ impl Rover {
                         &mut a_kept,
                         &mut slot_kept,
                     ) {
-                        Ok((du_kept, ..)) => self.error_norm(st, &du_kept, h, &a, &ev.mass()),
+                        Ok((du_kept, ..)) => {
+                            let mass = ev.mass();
+                            self.error_norm(st, &du_kept, h, &a, |e| *mass * e)
+                        }
                         Err(_) => f64::INFINITY,
                     }
                 } else if formed == Iteration::Kept {
                     // the mass matrix of the kept iteration matrix (the joints
                     // within `iteration_joint_tolerance` of this state's)
-                    // (`kept_iteration_holds` checked its size)
-                    let kept = MatN::from_column_slice(&st.jacobian.iteration.mass);
-                    self.error_norm(st, &du, h, &a, &kept)
+                    // (`kept_iteration_holds` checked its size; read in place)
+                    let kept = nalgebra::SMatrixView::<f64, NDOF, NDOF>::from_slice_generic(
+                        &st.jacobian.iteration.mass,
+                        nalgebra::Const,
+                        nalgebra::Const,
+                    );
+                    self.error_norm(st, &du, h, &a, |e| kept * e)
                 } else {
-                    self.error_norm(st, &du, h, &a, &ev.mass())
+                    let mass = ev.mass();
+                    self.error_norm(st, &du, h, &a, |e| *mass * e)
                 };
                 if err <= 1.0 {
                     // (`next` is finite: a non-finite one has err = ∞)
