@@ -173,8 +173,9 @@
 //! (seventeenth pass): the filter of the matrix the step solved with, whose
 //! `M` differs from the step's own by the same `O(Δθ)`. Such a step forms
 //! no mass matrix at all (the evaluation forms it only when asked for: the
-//! iteration matrix, the settling, the outputs' kinetic energy on a fresh
-//! Jacobian), and the outputs' kinetic energy is then
+//! iteration matrix, the settling, and the outputs' kinetic energy when the
+//! next step is to form its iteration matrix anyway), and the outputs'
+//! kinetic energy is then
 //! `Σ_k ½ (m_k |v_k|² + ω_kᵀ I_k ω_k)` of the bodies' velocities, `½ uᵀ M u`
 //! up to round-off. The kept `A`, its `M` and what they were formed from
 //! are part of [`RoverState`]

@@ -2846,17 +2846,46 @@ impl Rover {
                 }
             }
             if cache.valid {
-                return Ok(self.outputs_of(state, &cache.ev));
+                let mass_anyway = self.next_step_forms_mass(state, input, &cache.ev);
+                return Ok(self.outputs_of(state, &cache.ev, mass_anyway));
             }
         }
         // the step's evaluation failed (e.g. forming the Jacobian): the
         // outputs alone, or the error that stops them
         let ev = self.evaluate(state, input, Jac::No, None)?;
-        Ok(self.outputs_of(state, &ev))
+        Ok(self.outputs_of(state, &ev, false))
     }
 
-    /// The outputs at `state` from its evaluation `ev`.
-    fn outputs_of(&self, state: &RoverState, ev: &Evaluation) -> RoverOutputs {
+    /// Whether the next internal step from `state` with `input`, which
+    /// takes the evaluation `ev` made for it, is to form its iteration
+    /// matrix, and with it the mass matrix: with a fresh contact Jacobian,
+    /// or when the state's kept iteration matrix cannot hold (none kept,
+    /// the joints moved beyond `numerics.iteration_joint_tolerance`, other
+    /// steering: [`Rover::kept_iteration_holds`]' conditions known before
+    /// the step). A guess that decides only how the outputs' kinetic energy
+    /// is summed: a step that needs the mass matrix forms it either way.
+    fn next_step_forms_mass(
+        &self,
+        state: &RoverState,
+        input: &RoverInput,
+        ev: &Evaluation,
+    ) -> bool {
+        let kept = &state.jacobian.iteration;
+        ev.refreshed
+            || !self.keeps_iteration()
+            || kept.matrix.len() != NDOF * NDOF
+            || !joints_within(
+                &[state.differential, state.bogie[0], state.bogie[1]],
+                &kept.joints,
+                self.params.numerics.iteration_joint_tolerance,
+            )
+            || !same_f64_bits(&kept.steer, &Self::steer6(input))
+    }
+
+    /// The outputs at `state` from its evaluation `ev`, the kinetic energy
+    /// with the mass matrix if `mass_anyway` (formed if need be) or if `ev`
+    /// has it, else from the bodies' velocities.
+    fn outputs_of(&self, state: &RoverState, ev: &Evaluation, mass_anyway: bool) -> RoverOutputs {
         let p = &self.params;
         let u = &state.velocity;
         // (`ev.rotation` is the state's quaternion as a matrix: the angles
@@ -2912,11 +2941,11 @@ impl Rover {
                 wo.in_contact |= c.out.normal_force > 0.0;
             }
         }
-        // ½ uᵀ M u: with the mass matrix when the next step forms it anyway
-        // (a fresh contact Jacobian: its iteration matrix is formed, and the
-        // step takes this evaluation, `EvalCache`), else from the bodies'
-        // velocities without forming it (equal up to round-off)
-        let kinetic = if ev.refreshed || ev.mass_formed.get() {
+        // ½ uᵀ M u: with the mass matrix when the next step is to form it
+        // anyway (`next_step_forms_mass`; the step takes this evaluation,
+        // `EvalCache`), else from the bodies' velocities without forming it
+        // (equal up to round-off)
+        let kinetic = if mass_anyway || ev.mass_formed.get() {
             let uv = VecN::from_column_slice(u);
             0.5 * uv.dot(&(*ev.mass() * uv))
         } else {
