@@ -2362,15 +2362,27 @@ impl Rover {
         h: f64,
         ev: &Evaluation,
     ) -> bool {
+        self.kept_configuration_holds(kept, st, input)
+            && (h - kept.step).abs() <= 1e-12 * kept.step
+            && same_f64_bits(&kept.damping, ev.damping.as_slice())
+    }
+
+    /// The conditions of [`Rover::kept_iteration_holds`] known before a
+    /// step: a kept `A` (and its `M`), the joint coordinates within
+    /// `numerics.iteration_joint_tolerance` and the same steering.
+    fn kept_configuration_holds(
+        &self,
+        kept: &KeptIteration,
+        st: &RoverState,
+        input: &RoverInput,
+    ) -> bool {
         kept.matrix.len() == NDOF * NDOF
             && kept.mass.len() == NDOF * NDOF
-            && (h - kept.step).abs() <= 1e-12 * kept.step
             && joints_within(
                 &[st.differential, st.bogie[0], st.bogie[1]],
                 &kept.joints,
                 self.params.numerics.iteration_joint_tolerance,
             )
-            && same_f64_bits(&kept.damping, ev.damping.as_slice())
             && same_f64_bits(&kept.steer, &Self::steer6(input))
     }
 
@@ -2859,27 +2871,20 @@ impl Rover {
     /// Whether the next internal step from `state` with `input`, which
     /// takes the evaluation `ev` made for it, is to form its iteration
     /// matrix, and with it the mass matrix: with a fresh contact Jacobian,
-    /// or when the state's kept iteration matrix cannot hold (none kept,
-    /// the joints moved beyond `numerics.iteration_joint_tolerance`, other
-    /// steering: [`Rover::kept_iteration_holds`]' conditions known before
-    /// the step). A guess that decides only how the outputs' kinetic energy
-    /// is summed: a step that needs the mass matrix forms it either way.
+    /// or when the state's kept iteration matrix cannot hold
+    /// ([`Rover::kept_configuration_holds`]: none kept, the joints moved
+    /// beyond `numerics.iteration_joint_tolerance`, other steering). A guess
+    /// that decides only how the outputs' kinetic energy is summed: a step
+    /// that needs the mass matrix forms it either way.
     fn next_step_forms_mass(
         &self,
         state: &RoverState,
         input: &RoverInput,
         ev: &Evaluation,
     ) -> bool {
-        let kept = &state.jacobian.iteration;
         ev.refreshed
             || !self.keeps_iteration()
-            || kept.matrix.len() != NDOF * NDOF
-            || !joints_within(
-                &[state.differential, state.bogie[0], state.bogie[1]],
-                &kept.joints,
-                self.params.numerics.iteration_joint_tolerance,
-            )
-            || !same_f64_bits(&kept.steer, &Self::steer6(input))
+            || !self.kept_configuration_holds(&state.jacobian.iteration, state, input)
     }
 
     /// The outputs at `state` from its evaluation `ev`, the kinetic energy
