@@ -2,7 +2,9 @@
 
 For each FMU the same experiment (a non-default contact model, soil and
 terrain where the FMU has them, non-default Real and Integer parameters, an
-input held at a non-default value; 1 s at 10 ms) runs through
+input held at a non-default value; 1 s at 10 ms; for rover_mer a second
+experiment, rover_mer_long_steps: 2 s at 100 ms with numerics.max_step =
+50 ms, the controlled step past 10 ms) runs through
 
 1. ``fmpy``            fmpy's FMU2Slave, our step loop: the reference;
    ``fmpy_simulate``   fmpy.simulate_fmu with the values as start_values;
@@ -18,8 +20,8 @@ input held at a non-default value; 1 s at 10 ms) runs through
 6. ``ecos_api``        ecospy: add the model and a parameter set through the API;
    ``ecos_ssp``        ecospy: EcosSimulation(ssp_path=...).
 
-Every host is compared with host 1 on every Real output after each of the
-100 communication steps; the relative difference of an output is taken
+Every host is compared with host 1 on every Real output after each
+communication step; the relative difference of an output is taken
 against the largest magnitude that the outputs of its unit reach in the
 reference run, and the test asks for <= 1e-9 (bit-identical for host 2). Where the host can read
 variables back (fmpy, libcosim, ecos), every experiment value is also read
@@ -99,6 +101,14 @@ EXPERIMENTS: dict[str, dict] = {
                        "vehicle.drive_mode": 2, "vehicle.mass": 180.0, "contact.pacejka.D": 0.8},
         "inputs": {"cmd.left_speed": 3.0, "cmd.right_speed": 5.0},
     },
+    # the step-size control's steps past 10 ms (numerics.max_step up to 0.1 s under the control): a
+    # 100 ms communication step with max_step 50 ms, a non-default contact model and terrain
+    "rover_mer_long_steps": {
+        "parameters": {"contact.model": COULOMB, "terrain.profile": PROFILE["sinusoid"], "terrain.amplitude": 0.02,
+                       "terrain.wavelength": 1.0, "numerics.max_step": 0.05},
+        "inputs": {"cmd.speed.all": 2.0},
+        "stop_time": 2.0, "step_size": 0.1,
+    },
     "rover_quasi_static": {
         # seed 000's quasi-static analysis: the Tohoku geometry with the seed's mass model on a sinusoid
         "parameters": {"rover.preset": 1, "mass.model": 2, "terrain.profile": PROFILE["sinusoid"],
@@ -108,7 +118,10 @@ EXPERIMENTS: dict[str, dict] = {
     },
 }
 for _spec in EXPERIMENTS.values():
-    _spec.update({"start_time": 0.0, "stop_time": 1.0, "step_size": 0.01, "instance": "vehicle"})
+    for _k, _v in {"start_time": 0.0, "stop_time": 1.0, "step_size": 0.01, "instance": "vehicle"}.items():
+        _spec.setdefault(_k, _v)
+#: Experiments on an FMU other than the one their key names.
+FMU_OF = {"rover_mer_long_steps": "rover_mer"}
 
 HOSTS = ["fmpy", "fmpy_simulate", "fmpy_all_starts", "fmpy_ssp", "container", "libcosim_api", "libcosim_ssp", "libcosim_osp",
          "ecos_api", "ecos_ssp"]
@@ -172,7 +185,7 @@ def _remove_work_directories():
 def case(ident: str) -> Case:
     """The FMU (copied, so a rebuild of target/fmu mid-test cannot pull it away) and its generated files."""
     if ident not in _CASES:
-        src = FMU_DIR / f"{ident}.fmu"
+        src = FMU_DIR / f"{FMU_OF.get(ident, ident)}.fmu"
         assert src.exists(), f"{src} was not built (the bundler builds every FMU before the tests)"
         work = Path(tempfile.mkdtemp(prefix=f"hostmatrix-{ident}-"))
         fmu = work / src.name

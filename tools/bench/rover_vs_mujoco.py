@@ -36,6 +36,17 @@ tools/bench/mujoco_rover.py, which lists what MuJoCo's model simplifies).
    fmi2DoStep per interval with its own internal steps), where the host's
    per-call cost no longer hides the engines' speed.
 
+6. At that longer interval, each side at the largest step it needs by the
+   same rule as in 1 (within 2 % of its own fine run and of the other's):
+   MuJoCo's time step among 10, 20, 25, 50, 100 ms (up to the interval;
+   its reference the 0.5 ms run), ours `numerics.max_step` among 10, 20,
+   50, 100 ms (the step-size control grows its steps past 10 ms only at
+   calls longer than that; its reference fixed 1 ms steps,
+   numerics.rtol = 0, max_step = 0.001, the smallest the FMU allows), ours
+   also held to its six wheel loads within 5 % of the reference's mean
+   wheel load at every call (MuJoCo is not).
+   The defaults stay what tables 3-5 time (max_step 10 ms).
+
 With --compare-control our side also runs with fixed 2 ms steps
 (numerics.rtol = 0, numerics.max_step = 0.002: MER's fixed step before the
 step-size control became its default), interleaved with the rest, and a
@@ -59,21 +70,29 @@ CONTACTS = ["pacejka", "coulomb"]
 CANDIDATE_STEPS = [0.002, 0.004, 0.005, 0.008, 0.01]
 REFERENCE_STEP = 0.0005
 TOLERANCE = 0.02
+#: MuJoCo's candidate steps at the long interval (each divides 100 ms).
+LONG_CANDIDATE_STEPS = [0.01, 0.02, 0.025, 0.05, 0.1]
+#: Our candidate numerics.max_step at the long interval (the FMU allows up to 0.1 s under the control).
+OUR_MAX_STEPS = [0.01, 0.02, 0.05, 0.1]
+#: Our fine reference: fixed 1 ms steps.
+OUR_REFERENCE = {"numerics.rtol": 0.0, "numerics.max_step": 0.001}
 #: Height-field sample spacings tried on the sinusoid (linear interpolation
 #: error A*(pi*dx/L)^2/2: 1e-5, 6e-5, 2.5e-4 m at A = 2 cm, L = 1 m).
 HFIELD_DX = [0.01, 0.025, 0.05]
 
 
-def choose_step(terrain: str, ours: dict[str, float]) -> tuple[tuple[float, float] | None, float]:
+def choose_step(terrain: str, ours: dict[str, float], candidates: list[float] = CANDIDATE_STEPS,
+                interval: float = peers.STEP) -> tuple[tuple[float, float] | None, float]:
     """The largest candidate step (then the coarsest height-field spacing on
     the sinusoid) whose distance is within 2 % of MuJoCo's 0.5 ms run (1 cm
-    height field) and of ours (every contact model)."""
+    height field) and of ours (every contact model), run at the
+    communication ``interval``."""
     ref = peers.mujoco_run(terrain, REFERENCE_STEP).distance
     spacings = HFIELD_DX if terrain == "sinusoid" else [0.01]
     chosen = None
-    for h in CANDIDATE_STEPS:
+    for h in candidates:
         for dx in spacings:
-            d = peers.mujoco_run(terrain, h, hfield_dx=dx).distance
+            d = peers.mujoco_run(terrain, h, hfield_dx=dx, interval=interval).distance
             ok = abs(d - ref) <= TOLERANCE * abs(ref) and all(abs(d - o) <= TOLERANCE * abs(o) for o in ours.values())
             res = f", height field every {dx * 100:g} cm" if terrain == "sinusoid" else ""
             print(
@@ -86,6 +105,66 @@ def choose_step(terrain: str, ours: dict[str, float]) -> tuple[tuple[float, floa
             if ok and (chosen is None or h > chosen[0] or (h == chosen[0] and dx > chosen[1])):
                 chosen = (h, dx)
     return chosen, ref
+
+
+WHEEL_LOADS = tuple(f"wheel.{side}_{pos}.normal_force" for side in ("left", "right") for pos in ("front", "middle", "rear"))
+#: Our stricter rule beside the distance: every wheel's normal force at every call within this fraction of
+#: the fine run's mean wheel load (MuJoCo's choice is not checked so).
+LOAD_TOLERANCE = 0.05
+
+
+def wheel_loads(fmu: "peers.FmpyRover", contact: str, terrain: str, reals: dict[str, float], step: float,
+                interval: float) -> tuple[float, list[list[float]]]:
+    """Distance and the six wheel normal forces every ``interval`` s of a run at calls of ``step`` s (untimed)."""
+    s = fmu.slave({"contact.model": peers.CONTACT[contact], "terrain.profile": peers.PROFILE[terrain],
+                   "motor.mode": 2}, reals)
+    vrs = [fmu.vr[n] for n in WHEEL_LOADS]
+    x0 = s.getReal([fmu.vr["chassis.x"]])[0]
+    every = round(interval / step)
+    rows = []
+    for k in range(round(peers.STOP / step)):
+        s.setReal([fmu.vr["cmd.speed.all"]], [peers.WHEEL_SPEED])
+        s.doStep(k * step, step)
+        if (k + 1) % every == 0:
+            rows.append(list(s.getReal(vrs)))
+    x1 = s.getReal([fmu.vr["chassis.x"]])[0]
+    s.terminate()
+    s.freeInstance()
+    return x1 - x0, rows
+
+
+def choose_max_step(fmu: "peers.FmpyRover", terrain: str, interval: float, mujoco_ref: float) -> tuple[float, dict]:
+    """Our largest candidate numerics.max_step whose distance at the
+    communication ``interval`` is within 2 % of our fixed 1 ms run and of
+    MuJoCo's 0.5 ms run, for every contact model (the rule MuJoCo's step is
+    chosen by), and, stricter, whose six wheel normal forces stay within 5 %
+    of the fixed 1 ms run's mean wheel load at every call (on the sinusoid a
+    step of 50 ms drives the same distance but shifts the wheel loads by up
+    to 16 %: crates/rover docs, "Steps past 10 ms"); 10 ms (the default)
+    when none is. Also our fine distances."""
+    fine = {c: wheel_loads(fmu, c, terrain, OUR_REFERENCE, peers.STEP, interval) for c in CONTACTS}
+    chosen = 0.01
+    for ms in OUR_MAX_STEPS:
+        if ms > interval:
+            break
+        got = {c: wheel_loads(fmu, c, terrain, {"numerics.max_step": ms}, interval, interval) for c in CONTACTS}
+        load_dev = {}
+        for c in CONTACTS:
+            ref_rows, rows = fine[c][1], got[c][1]
+            mean = sum(abs(f) for r in ref_rows for f in r) / (6 * len(ref_rows))
+            load_dev[c] = max(abs(a - b) for r, q in zip(rows, ref_rows) for a, b in zip(r, q)) / mean
+        d = {c: got[c][0] for c in CONTACTS}
+        f = {c: fine[c][0] for c in CONTACTS}
+        ok = all(abs(d[c] - f[c]) <= TOLERANCE * abs(f[c]) and abs(d[c] - mujoco_ref) <= TOLERANCE * abs(mujoco_ref)
+                 and load_dev[c] <= LOAD_TOLERANCE for c in CONTACTS)
+        print(f"  ours   {terrain:8} max_step = {ms * 1e3:5.1f} ms at {interval * 1e3:g} ms calls: "
+              + ", ".join(f"{c} {d[c]:.4f} m ({(d[c] / f[c] - 1) * 100:+.3f} % vs its fixed 1 ms {f[c]:.4f} m, "
+                          f"{(d[c] / mujoco_ref - 1) * 100:+.2f} % vs MuJoCo 0.5 ms), wheel loads within "
+                          f"{load_dev[c] * 100:.1f} % of the mean load" for c in CONTACTS)
+              + (" ok" if ok else ""), flush=True)
+        if ok:
+            chosen = ms
+    return chosen, f
 
 
 def main() -> int:
@@ -110,6 +189,18 @@ def main() -> int:
             hd = (0.002, 0.01)
         steps[t] = hd
         print(f"  {t}: MuJoCo's step = {hd[0] * 1e3:g} ms" + (f", height field every {hd[1] * 100:g} cm" if t == "sinusoid" else ""))
+    # at the long interval: each side's largest step by the same rule (table 6)
+    own_steps, our_steps = {}, {}
+    if long_h > 0:
+        print(f"1b. at {long_h * 1e3:g} ms calls, each side's largest step within 2 % (untimed runs)")
+        for t in TERRAINS:
+            mj_ref = peers.mujoco_run(t, REFERENCE_STEP).distance
+            our_steps[t], fine = choose_max_step(fmu, t, long_h, mj_ref)
+            hd, _ = choose_step(t, fine, [h for h in LONG_CANDIDATE_STEPS if h <= long_h + 1e-12], interval=long_h)
+            own_steps[t] = hd or steps[t]
+            print(f"  {t}: MuJoCo's step = {own_steps[t][0] * 1e3:g} ms"
+                  + (f", height field every {own_steps[t][1] * 100:g} cm" if t == "sinusoid" else "")
+                  + f"; ours numerics.max_step = {our_steps[t] * 1e3:g} ms")
 
     cases = []
     for t in TERRAINS:
@@ -129,6 +220,14 @@ def main() -> int:
                 cases.append((("ours runner long", t, c), lambda t=t, c=c: peers.runner(c, t, step=long_h)))
             cases.append((("mujoco chosen long", t, ""),
                           lambda t=t: peers.mujoco_run(t, steps[t][0], hfield_dx=steps[t][1], interval=long_h)))
+            own = {"numerics.max_step": our_steps[t]}
+            for c in CONTACTS:
+                cases.append((("ours fmpy long own", t, c),
+                              lambda t=t, c=c, own=own: fmu.run(c, t, extra_reals=own, step=long_h)))
+                cases.append((("ours runner long own", t, c),
+                              lambda t=t, c=c, own=own: peers.runner(c, t, extra_reals=own, step=long_h)))
+            cases.append((("mujoco chosen long own", t, ""),
+                          lambda t=t: peers.mujoco_run(t, own_steps[t][0], hfield_dx=own_steps[t][1], interval=long_h)))
     runs: dict[tuple, list] = {k: [] for k, _ in cases}
     print(f"2. timed runs: {args.repeats} repeats x {len(cases)} cases, interleaved", flush=True)
     for r in range(args.repeats):
@@ -203,25 +302,34 @@ def main() -> int:
             budget = per(mj) / 5
             print(f"| {t}, {c} | {per(f):.1f} | {per(rn):.1f} | {own:.1f} | {per(mj):.1f} | {budget:.1f} "
                   f"| {'yes' if own < budget else 'no: unreachable through this loop at this step'} |")
-    if long_h > 0:
+    def interval_table(heading: str, suffix: str, mj_steps: dict, our_max_step: dict | None = None) -> None:
+        """Tables 5 and 6: the cases at the long interval (``suffix`` of their keys), MuJoCo at
+        ``mj_steps``, ours at the FMU's default or at ``our_max_step``."""
         print()
-        print(f"5. at a {long_h * 1e3:g} ms communication interval (one call per interval on both sides), "
-              f"real-time factor, median (min-max) of {args.repeats}")
-        print("| case | ours, fmpy loop | ours, runner | MuJoCo at its step (nstep per interval) "
+        print(heading)
+        mine = "| ours: numerics.max_step " if our_max_step else ""
+        print("| case | ours, fmpy loop | ours, runner " + mine + "| MuJoCo at its step (nstep per interval) "
               "| ratio ours/MuJoCo (fmpy; runner) | target | distance ours / MuJoCo |")
-        print("|---|---|---|---|---|---|---|")
+        print("|---|---|---" + ("|---" if our_max_step else "") + "|---|---|---|---|")
         for t in TERRAINS:
             for c in CONTACTS:
-                f, rn, mj, ratio_f, ratio_r, d_ours, d_mj, dev = compare(t, c, " long")
-                print(
-                    f"| {t}, {c} | {peers.summary(rtf(f))} | {peers.summary(rtf(rn))} "
-                    f"| {peers.summary(rtf(mj), '{:.1f}')} at {steps[t][0] * 1e3:g} ms "
-                    f"| {ratio_f:.1f}; {ratio_r:.1f} | >= 5 ({'met' if ratio_f >= 5 else 'NOT met'}) "
-                    f"| {d_ours:.3f} / {d_mj:.3f} m ({dev * 100:+.1f} %) |"
-                )
+                f, rn, mj, ratio_f, ratio_r, d_ours, d_mj, dev = compare(t, c, suffix)
+                ms = f"| {our_max_step[t] * 1e3:g} ms " if our_max_step else ""
+                grid = f", {mj_steps[t][1] * 100:g} cm grid " if t == "sinusoid" else " "
+                print(f"| {t}, {c} | {peers.summary(rtf(f))} | {peers.summary(rtf(rn))} {ms}"
+                      f"| {peers.summary(rtf(mj), '{:.1f}')} at {mj_steps[t][0] * 1e3:g} ms{grid}"
+                      f"| {ratio_f:.1f}; {ratio_r:.1f} | >= 5 ({'met' if ratio_f >= 5 else 'NOT met'}) "
+                      f"| {d_ours:.3f} / {d_mj:.3f} m ({dev * 100:+.1f} %) |")
+
+    if long_h > 0:
+        interval_table(f"5. at a {long_h * 1e3:g} ms communication interval (one call per interval on both sides), "
+                       f"real-time factor, median (min-max) of {args.repeats}", " long", steps)
+        interval_table(f"6. at a {long_h * 1e3:g} ms communication interval, each side at its own largest step "
+                       f"within 2 % (1b), real-time factor, median (min-max) of {args.repeats}", " long own",
+                       own_steps, our_steps)
     if args.compare_control:
         print()
-        print("6. ours: the FMU's default against fixed 2 ms steps (numerics.rtol = 0), same run")
+        print("7. ours: the FMU's default against fixed 2 ms steps (numerics.rtol = 0), same run")
         print("| case | fmpy: fixed 2 ms | fmpy: default | ratio | runner: fixed 2 ms | runner: default | ratio "
               "| default / MuJoCo at its step (fmpy; runner) | fixed / MuJoCo (fmpy; runner) | distance fixed / default |")
         print("|---|---|---|---|---|---|---|---|---|---|")

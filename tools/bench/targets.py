@@ -93,12 +93,23 @@ def runner_rows(text: str) -> list[Row]:
 
 def mujoco_rows(text: str) -> list[Row]:
     rows = []
-    interval = None
+    interval = own = None
     for line in text.splitlines():
         m = re.match(r"5\. at a ([0-9.]+) ms communication interval", line)
         if m:
             interval = m[1]
+        m = re.match(r"6\. at a ([0-9.]+) ms communication interval, each side at its own largest step", line)
+        if m:
+            interval, own = None, m[1]
         c = cells(line)
+        if own and len(c) == 8 and re.match(r"(flat|sinusoid), \w+$", c[0]) and ">= 5" in c[6]:
+            rows.append((
+                f"rover ≥ 5× MuJoCo, {c[0]}, {own} ms communication interval, each at its largest step within 2 % "
+                "(fmpy loop; runner)",
+                f"{c[5]} (ours {c[1]} fmpy, {c[2]} runner, max_step {c[3]})",
+                f"MuJoCo {c[4]}",
+                "yes" if "NOT" not in c[6] and "met" in c[6] else "no",
+            ))
         if interval and len(c) == 7 and re.match(r"(flat|sinusoid), \w+$", c[0]) and ">= 5" in c[5]:
             rows.append((
                 f"rover ≥ 5× MuJoCo, {c[0]}, {interval} ms communication interval (fmpy loop; runner)",

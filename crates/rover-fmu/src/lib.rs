@@ -358,8 +358,8 @@ const PARAMS: &[Field<RoverParams>] = &[
     field!(
         "numerics.max_step",
         "s",
-        (MIN_STEP, 0.01),
-        "Largest internal integration step; a communication step is split into equal steps no larger",
+        (MIN_STEP, rover::MAX_CONTROLLED_STEP),
+        "Largest internal integration step; a communication step is split into equal steps no larger. At most 0.01 s with fixed steps (numerics.rtol = 0), 0.1 s under the step-size control (steps above 10 ms only at communication intervals above 10 ms)",
         |p| p.numerics.max_step
     ),
     field!(

@@ -13,6 +13,9 @@
 //! default the parameter file's)
 //! (`rtol`: `numerics.rtol`, 0 = fixed steps of `max_step`; default the
 //! parameter file's).
+//! (`ROBUSTNESS_CALL`: the communication step, s, default 0.01; the runs
+//! stay 40 s long. With `max_step` above 10 ms the internal steps can grow
+//! past 10 ms only at calls longer than that.)
 use contact::{ContactModel, NormalCompliance};
 use contact_bekker::{BekkerWong, BekkerWongParams};
 use contact_coulomb::{Coulomb, CoulombParams};
@@ -37,6 +40,11 @@ fn main() {
         "ed4060" => 5.0,
         _ => 2.5,
     };
+    let call: f64 = std::env::var("ROBUSTNESS_CALL")
+        .ok()
+        .and_then(|c| c.parse().ok())
+        .unwrap_or(0.01);
+    let calls = (40.0 / call).round() as usize;
     let mut fails = 0;
     let (mut accepted, mut rejected, mut sim) = (0u64, 0u64, 0.0);
     for amp in [0.005, 0.01, 0.02, 0.025] {
@@ -119,8 +127,8 @@ fn main() {
                     };
                     let mut maxp: f64 = 0.0;
                     let mut res = String::new();
-                    for _ in 0..4000 {
-                        if let Err(e) = r.step(&mut st, &inp, 0.01) {
+                    for _ in 0..calls {
+                        if let Err(e) = r.step(&mut st, &inp, call) {
                             res = format!("FAIL {e}");
                             fails += 1;
                             break;
@@ -144,7 +152,7 @@ fn main() {
         }
     }
     println!(
-        "{name} {model} h {h} reuse {reuse} rtol {rtol:?}: {fails} failures; mean step {:.3} ms, {accepted} accepted, {rejected} rejected",
+        "{name} {model} h {h} reuse {reuse} rtol {rtol:?} call {call}: {fails} failures; mean step {:.3} ms, {accepted} accepted, {rejected} rejected",
         1e3 * sim / accepted.max(1) as f64
     );
 }

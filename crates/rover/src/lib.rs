@@ -102,8 +102,10 @@
 //! a fresh one 6.1 ms
 //! with 233):
 //! - a Jacobian is reused only while the control runs at `numerics.max_step`
-//!   (the proposal is the largest step: the error is not what limits it);
-//!   a step the error limits forms a fresh one;
+//!   (the proposal is the largest step: the error is not what limits it),
+//!   or, for a `max_step` above 10 ms, while the proposal is at least 10 ms
+//!   (`REUSE_STEP`: a call shorter than `max_step` caps the steps below
+//!   it); a step the error limits forms a fresh one;
 //! - a contact whose normal (in the chassis frame) turned by more than
 //!   `numerics.jacobian_angle` since the refresh forces a fresh one (the
 //!   Jacobian's force directions are the contact frame's: on a height field
@@ -442,6 +444,39 @@
 //! The runner is 3–5× faster with it (Tohoku Pacejka flat 94× → 445–510×,
 //! Bekker–Wong dry sand 60× → 265–350×, one VM, 17 Dec 2026).
 //!
+//!
+//! **Steps past 10 ms (18 Dec 2026).** Under the step-size control
+//! `numerics.max_step` may be up to 0.1 s ([`MAX_CONTROLLED_STEP`]; with
+//! fixed steps it stays at most 10 ms, [`MAX_FIXED_STEP`], and the presets
+//! keep 10 ms). An internal step never crosses a communication point, so a
+//! larger bound matters only at communication steps above 10 ms: there the
+//! control grows its steps as far as its estimate lets it. At calls of
+//! 10 ms or less every `max_step ≥ 10 ms` gives the same run bit for bit
+//! (the Jacobian is reused while the proposal is at least 10 ms,
+//! `REUSE_STEP`). Measured on MER from rest at 2 rad/s, 100 ms calls,
+//! `max_step` 50 / 100 ms against 10 ms (`tests/step_control.rs`,
+//! `tests/test_long_steps.py`; model output):
+//! - flat: 294 / 202 internal steps in 10 s against 1069, most of them in
+//!   the first second while the wheels spin up (from 2 s on one step per
+//!   call); the distance within 0.02 % of fixed 1 ms steps, the six wheel
+//!   loads within 3.7 % of the mean wheel load as with 10 ms (their largest
+//!   difference falls in the first 0.1 s); 3.4× fewer instructions per run
+//!   through the FMU at 100 ms (33.0 → 9.7 M);
+//! - 2 cm / 1 m sinusoid: 301 / 253 steps against 1071, the distance within
+//!   0.011 %, the pitch rate 1.3e-3 / 3.1e-3 rad/s off; but the wheel loads
+//!   shift: 4.6 % at 20 ms, 16 % at 50 ms, 57 % at 100 ms of the mean wheel
+//!   load (3.7 % at 10 ms). The load sharing between the wheels lags the
+//!   waves, an error in the stiff contact modes that the estimate's filter
+//!   `A⁻¹ M e` leaves out by design (tightening `rtol` to 1e-6 does not
+//!   change it): past 20 ms, use it on smooth ground or for the chassis
+//!   motion only;
+//! - the robustness sweep (`examples/robustness.rs` with
+//!   `ROBUSTNESS_CALL=0.1`, 9 × 72 runs of 40 s): tip-overs
+//!   (Pacejka / Coulomb / Bekker–Wong) MER 0/0/0 at every bound, Tohoku
+//!   7/3/4 (50 ms) and 6/4/4 (100 ms) against 7/2/4 at 10 ms with the same
+//!   calls and 6/3/4 at 10 ms calls, ED4060 0/2/0 and 0/3/0 against 0/3/0;
+//!   every failure a tip-over of a steered run on the roughest waves.
+//!
 //! # Use
 //! ```text
 //! let params = RoverParams::from_toml_str(include_str!("../../../models/rover/tohoku.toml"))?;
@@ -467,7 +502,9 @@ pub use model::{
     JacobianCache, KeptIteration, Rover, RoverInput, RoverOutputs, RoverState, STEERED_WHEELS,
     Shared, SoilIds, StepControl, WHEEL_NAMES, WheelOutput,
 };
-pub use params::{Differential, DriveMode, RockerWheel, RoverParams};
+pub use params::{
+    Differential, DriveMode, MAX_CONTROLLED_STEP, MAX_FIXED_STEP, RockerWheel, RoverParams,
+};
 pub use ruts::{RutMemory, RutTile, TILE as RUT_TILE};
 pub use statics::{quasi_static_normal_forces, static_normal_forces};
 

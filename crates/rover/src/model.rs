@@ -1820,13 +1820,14 @@ impl Rover {
     /// settling), the one the outputs' evaluation makes too so that the
     /// next step can take it ([`EvalCache`]): reuse the state's Jacobian
     /// while [`Rover::cache_still_valid`] allows it (with the step-size
-    /// control only while its proposal is `numerics.max_step` and
-    /// `jacobian_reuse > 1`). The one place that decides it for
-    /// `internal_step`, `step_controlled` and `outputs`.
+    /// control only while its proposal is at least
+    /// `min(numerics.max_step,` [`REUSE_STEP`]`)` and `jacobian_reuse > 1`).
+    /// The one place that decides it for `internal_step`, `step_controlled`
+    /// and `outputs`.
     fn step_jac_request<'a>(&self, st: &'a RoverState) -> Jac<'a> {
         let nm = &self.params.numerics;
         let reuse = if nm.rtol > 0.0 {
-            nm.jacobian_reuse > 1 && st.jacobian.control.next_step >= nm.max_step
+            nm.jacobian_reuse > 1 && st.jacobian.control.next_step >= nm.max_step.min(REUSE_STEP)
         } else {
             true
         };
@@ -3174,6 +3175,18 @@ fn check_state_finite(s: &RoverState) -> Result<(), RoverError> {
     }
     Ok(())
 }
+
+/// The proposal of the step-size control at or above which the contact
+/// Jacobian may be reused (with `numerics.max_step` if smaller), s: the
+/// error does not limit such a step. It is the presets' `max_step`, so for
+/// every `max_step ≤ 10 ms` the rule is "the proposal is `max_step`", as
+/// before `max_step` could exceed 10 ms (bit for bit). Above (up to
+/// [`crate::MAX_CONTROLLED_STEP`]) a proposal capped at `max_step` would
+/// rarely be reached where the communication step is shorter than
+/// `max_step` (each internal step ends at the call, and a proposal at most
+/// doubles the step just taken): a 10 ms call with `max_step` 50 ms formed
+/// a fresh Jacobian at every step, +70 % instructions on the flat.
+const REUSE_STEP: f64 = 0.01;
 
 /// Safety factor of the step-size control (Hairer, Nørsett & Wanner,
 /// *Solving ODEs I*, §II.4, eq. (4.13): `fac = 0.9`).

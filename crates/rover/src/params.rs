@@ -172,13 +172,31 @@ pub struct Limits {
     pub max_tilt: f64,
 }
 
+/// Largest `numerics.max_step` with fixed steps (`numerics.rtol = 0`), s:
+/// fixed 10 ms steps already tip the rover over in 7 runs of the
+/// robustness sweep (`examples/robustness.rs`); nothing checks a step
+/// beyond it.
+pub const MAX_FIXED_STEP: f64 = 0.01;
+
+/// Largest `numerics.max_step` under the step-size control
+/// (`numerics.rtol > 0`), s. The control shortens the step wherever the
+/// error estimate asks, and within one communication step the internal
+/// steps never go past the communication point, so the bound matters only
+/// at communication intervals above 10 ms: there, on smooth ground, the
+/// steps grow past 10 ms (crate docs, "Step-size control"; the robustness
+/// sweep at 100 ms calls and the benchmark against MuJoCo at a 100 ms
+/// interval are in the README).
+pub const MAX_CONTROLLED_STEP: f64 = 0.1;
+
 /// Internal integrator settings.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Numerics {
     /// Largest internal step, s. With fixed steps (`rtol = 0`) a
-    /// communication step `H` is split into `ceil(H / max_step)` equal steps;
-    /// with error control (`rtol > 0`) it bounds the controlled step.
+    /// communication step `H` is split into `ceil(H / max_step)` equal steps
+    /// (`0 < max_step ≤` [`MAX_FIXED_STEP`]); with error control
+    /// (`rtol > 0`) it bounds the controlled step (`0 < max_step ≤`
+    /// [`MAX_CONTROLLED_STEP`]).
     pub max_step: f64,
     /// Relative tolerance of the step-size control on every velocity
     /// (dimensionless, `0 ≤ rtol ≤ 0.1`); 0 (the default when a parameter
@@ -214,7 +232,8 @@ pub struct Numerics {
     /// part of `∂f/∂u`, `∂f/∂q`, from finite differences) is reused for
     /// (simplified-Newton / W-method, see the crate docs); 1 refreshes it at
     /// every step. Default 1 (`1 ≤ n ≤ 1000`). The error-controlled step
-    /// (`rtol > 0`) reuses it only while it runs at `max_step` and no
+    /// (`rtol > 0`) reuses it only while it runs at `max_step` (at least
+    /// 10 ms for a `max_step` above that) and no
     /// contact normal turned by more than `jacobian_angle` (crate docs,
     /// "Step-size control").
     #[serde(default = "default_jacobian_reuse")]
@@ -467,12 +486,6 @@ impl RoverParams {
             self.limits.max_tilt > 0.0 && self.limits.max_tilt <= FRAC_PI_2,
             "0 < max_tilt <= pi/2 rad",
         )?;
-        check(
-            "numerics.max_step",
-            self.numerics.max_step,
-            self.numerics.max_step > 0.0 && self.numerics.max_step <= 0.01,
-            "0 < max_step <= 0.01 s",
-        )?;
         let nm = &self.numerics;
         check(
             "numerics.rtol",
@@ -480,6 +493,21 @@ impl RoverParams {
             (0.0..=0.1).contains(&nm.rtol),
             "0 <= rtol <= 0.1 (0: fixed steps of max_step)",
         )?;
+        if nm.rtol > 0.0 {
+            check(
+                "numerics.max_step",
+                nm.max_step,
+                nm.max_step > 0.0 && nm.max_step <= MAX_CONTROLLED_STEP,
+                "0 < max_step <= 0.1 s under the step-size control (numerics.rtol > 0)",
+            )?;
+        } else {
+            check(
+                "numerics.max_step",
+                nm.max_step,
+                nm.max_step > 0.0 && nm.max_step <= MAX_FIXED_STEP,
+                "0 < max_step <= 0.01 s with fixed steps (numerics.rtol = 0; up to 0.1 s with rtol > 0)",
+            )?;
+        }
         for (name, v) in [
             ("numerics.atol_linear", nm.atol_linear),
             ("numerics.atol_angular", nm.atol_angular),

@@ -525,3 +525,113 @@ fn a_kept_iteration_matrix_continues_bit_identically_on_another_rover() {
         assert!(on_a.same_bits(&on_b), "t = {}", on_a.time);
     }
 }
+
+/// MER (test Coulomb contact) from rest at 2 rad/s on `terrain` with the
+/// control (rtol 1e-4) up to `max_step`, run `total` s in `call` s calls:
+/// the final state.
+fn long_call_run(terrain: Profile, max_step: f64, call: f64, total: f64) -> RoverState {
+    let mut p = common::params("mer");
+    controlled(&mut p);
+    p.numerics.max_step = max_step;
+    let r = common::rover(p, terrain);
+    let mut st = r.initial_state(0.0, 0.0, 0.0).unwrap();
+    run(&r, &mut st, call, total);
+    st
+}
+
+/// Fixed 0.25 ms steps (the reference of the tests above) at 10 ms calls.
+fn fine_run(terrain: Profile, total: f64) -> RoverState {
+    let mut p = common::params("mer");
+    fixed(2.5e-4)(&mut p);
+    let r = common::rover(p, terrain);
+    let mut st = r.initial_state(0.0, 0.0, 0.0).unwrap();
+    run(&r, &mut st, 0.01, total);
+    st
+}
+
+/// `numerics.max_step` above 10 ms ([`rover::MAX_CONTROLLED_STEP`]): at
+/// 100 ms calls the controlled step grows past 10 ms where the ground lets
+/// it, and the run stays as close to the fine reference (fixed 0.25 ms) as
+/// with the 10 ms bound at the same calls: on the flat and on a 2 cm / 1 m
+/// sinusoid (10 s from rest), and over the 7 cm bump (6 s).
+///
+/// Measured (18 Dec 2026; x error against the reference, the 10 ms bound's
+/// in brackets): flat 294 / 202 steps at `max_step` 50 / 100 ms against
+/// 1069, 1.04e-3 m [0.97e-3]; sinusoid 301 / 253 against 1071, 0.70e-3 /
+/// 0.31e-3 m [0.86e-3], pitch rate 1.3e-3 / 3.1e-3 rad/s off at the end
+/// [0.08e-3] (the rate swings by ±0.2 rad/s there); bump 720 / 780 against
+/// 901, 0.04e-3 / 0.10e-3 m [0.71e-3]. Most of the steps on the flat are
+/// the first second's (the wheels spun up from rest): from 2 s on, one step
+/// per call.
+#[test]
+fn at_100_ms_calls_the_controlled_step_grows_past_10_ms_as_accurate_as_at_the_10_ms_bound() {
+    for (name, terrain, total, fewer) in [
+        ("flat", Profile::flat(0.0).unwrap(), 10.0, 0.4),
+        (
+            "sinusoid 2 cm / 1 m",
+            Profile::sinusoid(0.02, 1.0).unwrap(),
+            10.0,
+            0.4,
+        ),
+        ("bump", Profile::bump(0.07, 0.3, 0.4).unwrap(), 6.0, 0.9),
+    ] {
+        let fine = fine_run(terrain.clone(), total);
+        let bound = long_call_run(terrain.clone(), 0.01, 0.1, total);
+        let err = |s: &RoverState| (s.position[0] - fine.position[0]).abs();
+        for max_step in [0.05, rover::MAX_CONTROLLED_STEP] {
+            let st = long_call_run(terrain.clone(), max_step, 0.1, total);
+            let (n, n_bound) = (
+                st.jacobian.control.accepted,
+                bound.jacobian.control.accepted,
+            );
+            let d_rate = (st.velocity[4] - fine.velocity[4]).abs();
+            println!(
+                "{name}, max_step {max_step}: {n} steps (10 ms bound {n_bound}), x error {:.2e} m \
+                 (10 ms bound {:.2e}), pitch rate {d_rate:.2e} rad/s off",
+                err(&st),
+                err(&bound)
+            );
+            assert!(
+                (n as f64) < fewer * n_bound as f64,
+                "{name}, max_step {max_step}: {n} steps, not fewer than {fewer} × {n_bound}"
+            );
+            assert!(
+                err(&st) <= 1.5 * err(&bound) && err(&st) < 2e-3,
+                "{name}, max_step {max_step}: x {:.3e} m off the reference, the 10 ms bound {:.3e}",
+                err(&st),
+                err(&bound)
+            );
+            assert!(
+                d_rate < 5e-3,
+                "{name}, max_step {max_step}: pitch rate {d_rate:e} rad/s off"
+            );
+        }
+    }
+}
+
+#[test]
+fn max_step_is_bounded_by_10_ms_with_fixed_steps_and_by_100_ms_under_the_control() {
+    let check = |rtol: f64, max_step: f64| {
+        let mut p = common::params("mer");
+        p.numerics.rtol = rtol;
+        p.numerics.max_step = max_step;
+        p.validate().map_err(|e| e.to_string())
+    };
+    for (rtol, ok, refused, bound) in [(0.0, 0.01, 0.02, "0.01 s"), (1e-4, 0.1, 0.2, "0.1 s")] {
+        assert!(
+            check(rtol, ok).is_ok(),
+            "rtol {rtol}: max_step {ok} allowed"
+        );
+        let e = check(rtol, refused).unwrap_err();
+        assert!(
+            e.contains("numerics.max_step")
+                && e.contains(&refused.to_string())
+                && e.contains(bound),
+            "rtol {rtol}: {e}"
+        );
+    }
+    assert_eq!(
+        (rover::MAX_FIXED_STEP, rover::MAX_CONTROLLED_STEP),
+        (0.01, 0.1)
+    );
+}
