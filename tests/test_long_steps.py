@@ -10,7 +10,7 @@ What is asserted here, 10 s of MER from rest at 2 rad/s, flat and the 2 cm / 1 m
 Coulomb:
 1. at 100 ms calls, max_step 50 ms gives other internal steps than 10 ms (the outputs differ, so the
    setting is not lost) and drives the distance of fixed 1 ms steps (the finest the FMU allows) to 0.1 %
-   (measured: 0.004-0.011 %);
+   (measured: 0.006-0.022 %);
 2. the six wheel loads stay within the bounds stated per terrain and max_step (LOADS): on the flat within
    5 % of the mean wheel load at every max_step, on the sinusoid up to 20 ms only (16 % at 50 ms);
 3. at 10 ms calls a max_step above 10 ms changes nothing, bit for bit (the contact Jacobian is reused

@@ -444,7 +444,6 @@
 //! The runner is 3–5× faster with it (Tohoku Pacejka flat 94× → 445–510×,
 //! Bekker–Wong dry sand 60× → 265–350×, one VM, 17 Dec 2026).
 //!
-//!
 //! **Steps past 10 ms (18 Dec 2026).** Under the step-size control
 //! `numerics.max_step` may be up to 0.1 s ([`MAX_CONTROLLED_STEP`]; with
 //! fixed steps it stays at most 10 ms, [`MAX_FIXED_STEP`], and the presets

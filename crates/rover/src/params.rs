@@ -183,9 +183,9 @@ pub const MAX_FIXED_STEP: f64 = 0.01;
 /// error estimate asks, and within one communication step the internal
 /// steps never go past the communication point, so the bound matters only
 /// at communication intervals above 10 ms: there, on smooth ground, the
-/// steps grow past 10 ms (crate docs, "Step-size control"; the robustness
-/// sweep at 100 ms calls and the benchmark against MuJoCo at a 100 ms
-/// interval are in the README).
+/// steps grow past 10 ms (crate docs, "Steps past 10 ms": what that does to
+/// the accuracy, the robustness sweep at 100 ms calls; the benchmark against
+/// MuJoCo at a 100 ms interval is in the README).
 pub const MAX_CONTROLLED_STEP: f64 = 0.1;
 
 /// Internal integrator settings.
@@ -493,21 +493,23 @@ impl RoverParams {
             (0.0..=0.1).contains(&nm.rtol),
             "0 <= rtol <= 0.1 (0: fixed steps of max_step)",
         )?;
-        if nm.rtol > 0.0 {
-            check(
-                "numerics.max_step",
-                nm.max_step,
-                nm.max_step > 0.0 && nm.max_step <= MAX_CONTROLLED_STEP,
+        let (bound, rule) = if nm.rtol > 0.0 {
+            (
+                MAX_CONTROLLED_STEP,
                 "0 < max_step <= 0.1 s under the step-size control (numerics.rtol > 0)",
-            )?;
+            )
         } else {
-            check(
-                "numerics.max_step",
-                nm.max_step,
-                nm.max_step > 0.0 && nm.max_step <= MAX_FIXED_STEP,
+            (
+                MAX_FIXED_STEP,
                 "0 < max_step <= 0.01 s with fixed steps (numerics.rtol = 0; up to 0.1 s with rtol > 0)",
-            )?;
-        }
+            )
+        };
+        check(
+            "numerics.max_step",
+            nm.max_step,
+            nm.max_step > 0.0 && nm.max_step <= bound,
+            rule,
+        )?;
         for (name, v) in [
             ("numerics.atol_linear", nm.atol_linear),
             ("numerics.atol_angular", nm.atol_angular),
