@@ -38,10 +38,12 @@ class Run:
     init: float
     stepping: float
     extra: dict = field(default_factory=dict)
+    #: simulated seconds stepped
+    simulated: float = STOP
 
     @property
     def rtf(self) -> float:
-        return STOP / self.stepping
+        return self.simulated / self.stepping
 
 
 def machine() -> str:
@@ -144,7 +146,7 @@ class FmpyRover:
         x1 = s.getReal([self.vr["chassis.x"]])[0]
         s.terminate()
         s.freeInstance()
-        return Run(distance=x1 - x0, init=t1 - t0, stepping=t3 - t2, extra={"last": y})
+        return Run(distance=x1 - x0, init=t1 - t0, stepping=t3 - t2, extra={"last": y}, simulated=n * step)
 
 
 _RTF = re.compile(r"real-time factor\s*([0-9.eE+-]+|inf)")
@@ -200,7 +202,8 @@ def runner(contact: str, terrain: str, stop: float = STOP, quiet: bool = False,
         if not m:
             raise RuntimeError(f"no real-time factor in fmu-run's output: {text!r}")
         stepping_s, kind = stop / float(m.group(1)), "whole run"
-    return Run(distance=x1 - x0, init=init_s, stepping=stepping_s, extra={"kind": kind, "process_wall": wall, "text": text})
+    return Run(distance=x1 - x0, init=init_s, stepping=stepping_s, extra={"kind": kind, "process_wall": wall, "text": text},
+               simulated=stop)
 
 
 def mujoco_run(
@@ -254,4 +257,4 @@ def mujoco_run(
         t3 = time.perf_counter()
     if abs(d.time - t_mj) > 1e-9 or t_mj < stop - 1e-9:
         raise RuntimeError(f"MuJoCo's clock {d.time} s, expected {t_mj} s")
-    return Run(distance=float(xyz[0]) - x0, init=t1 - t0, stepping=t3 - t2, extra={"ncon": int(d.ncon)})
+    return Run(distance=float(xyz[0]) - x0, init=t1 - t0, stepping=t3 - t2, extra={"ncon": int(d.ncon)}, simulated=n * interval)

@@ -47,6 +47,13 @@ tools/bench/mujoco_rover.py, which lists what MuJoCo's model simplifies).
    wheel load at every call (MuJoCo is not).
    The defaults stay what tables 3-5 time (max_step 10 ms).
 
+7. The same as 6 over a longer run on flat ground (--long-stop, default
+   60 s; not the issue's 10 s scenario): our 10 s from rest are mostly the
+   wheels' spin-up, after which ours takes one internal step per call; this
+   shows the lead of a long traverse, measured side by side. Flat ground
+   only: MuJoCo's sinusoid height field spans x <= 5 m
+   (tools/bench/mujoco_rover.py), less than a 60 s drive.
+
 With --compare-control our side also runs with fixed 2 ms steps
 (numerics.rtol = 0, numerics.max_step = 0.002: MER's fixed step before the
 step-size control became its default), interleaved with the rest, and a
@@ -174,8 +181,11 @@ def main() -> int:
                     help="also time our side with fixed 2 ms steps (numerics.rtol = 0)")
     ap.add_argument("--long-interval", type=float, default=0.1,
                     help="the second communication interval, s (0: none)")
+    ap.add_argument("--long-stop", type=float, default=60.0,
+                    help="the run length of table 7, s (0: none)")
     args = ap.parse_args()
     long_h = args.long_interval
+    long_stop = args.long_stop if long_h > 0 else 0.0
     fixed = {"numerics.rtol": 0.0, "numerics.max_step": 0.002}
     print(peers.machine())
     fmu = peers.FmpyRover("rover_mer")
@@ -228,6 +238,14 @@ def main() -> int:
                               lambda t=t, c=c, own=own: peers.runner(c, t, extra_reals=own, step=long_h)))
             cases.append((("mujoco chosen long own", t, ""),
                           lambda t=t: peers.mujoco_run(t, own_steps[t][0], hfield_dx=own_steps[t][1], interval=long_h)))
+            if long_stop > 0 and t == "flat":
+                for c in CONTACTS:
+                    cases.append((("ours fmpy long own stop", t, c), lambda t=t, c=c, own=own: fmu.run(
+                        c, t, stop=long_stop, extra_reals=own, step=long_h)))
+                    cases.append((("ours runner long own stop", t, c), lambda t=t, c=c, own=own: peers.runner(
+                        c, t, stop=long_stop, extra_reals=own, step=long_h)))
+                cases.append((("mujoco chosen long own stop", t, ""), lambda t=t: peers.mujoco_run(
+                    t, own_steps[t][0], stop=long_stop, hfield_dx=own_steps[t][1], interval=long_h)))
     runs: dict[tuple, list] = {k: [] for k, _ in cases}
     print(f"2. timed runs: {args.repeats} repeats x {len(cases)} cases, interleaved", flush=True)
     for r in range(args.repeats):
@@ -302,7 +320,8 @@ def main() -> int:
             budget = per(mj) / 5
             print(f"| {t}, {c} | {per(f):.1f} | {per(rn):.1f} | {own:.1f} | {per(mj):.1f} | {budget:.1f} "
                   f"| {'yes' if own < budget else 'no: unreachable through this loop at this step'} |")
-    def interval_table(heading: str, suffix: str, mj_steps: dict, our_max_step: dict | None = None) -> None:
+    def interval_table(heading: str, suffix: str, mj_steps: dict, our_max_step: dict | None = None,
+                       terrains: list[str] = TERRAINS) -> None:
         """Tables 5 and 6: the cases at the long interval (``suffix`` of their keys), MuJoCo at
         ``mj_steps``, ours at the FMU's default or at ``our_max_step``."""
         print()
@@ -311,7 +330,7 @@ def main() -> int:
         print("| case | ours, fmpy loop | ours, runner " + mine + "| MuJoCo at its step (nstep per interval) "
               "| ratio ours/MuJoCo (fmpy; runner) | target | distance ours / MuJoCo |")
         print("|---|---|---" + ("|---" if our_max_step else "") + "|---|---|---|---|")
-        for t in TERRAINS:
+        for t in terrains:
             for c in CONTACTS:
                 f, rn, mj, ratio_f, ratio_r, d_ours, d_mj, dev = compare(t, c, suffix)
                 ms = f"| {our_max_step[t] * 1e3:g} ms " if our_max_step else ""
@@ -327,9 +346,13 @@ def main() -> int:
         interval_table(f"6. at a {long_h * 1e3:g} ms communication interval, each side at its own largest step "
                        f"within 2 % (1b), real-time factor, median (min-max) of {args.repeats}", " long own",
                        own_steps, our_steps)
+    if long_stop > 0:
+        interval_table(f"7. as 6 on flat ground, over {long_stop:g} s instead of 10 s (not the issue's scenario: a long "
+                       f"traverse), real-time factor, median (min-max) of {args.repeats}", " long own stop", own_steps,
+                       our_steps, ["flat"])
     if args.compare_control:
         print()
-        print("7. ours: the FMU's default against fixed 2 ms steps (numerics.rtol = 0), same run")
+        print("8. ours: the FMU's default against fixed 2 ms steps (numerics.rtol = 0), same run")
         print("| case | fmpy: fixed 2 ms | fmpy: default | ratio | runner: fixed 2 ms | runner: default | ratio "
               "| default / MuJoCo at its step (fmpy; runner) | fixed / MuJoCo (fmpy; runner) | distance fixed / default |")
         print("|---|---|---|---|---|---|---|---|---|---|")

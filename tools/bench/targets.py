@@ -95,12 +95,15 @@ def mujoco_rows(text: str) -> list[Row]:
     rows = []
     interval = own = None
     for line in text.splitlines():
+        if re.match(r"\d+\. ", line):
+            # a numbered table starts: only tables 5 and 6 are read here (7, the long run, is not a target)
+            interval = own = None
         m = re.match(r"5\. at a ([0-9.]+) ms communication interval", line)
         if m:
             interval = m[1]
         m = re.match(r"6\. at a ([0-9.]+) ms communication interval, each side at its own largest step", line)
         if m:
-            interval, own = None, m[1]
+            own = m[1]
         c = cells(line)
         if own and len(c) == 8 and re.match(r"(flat|sinusoid), \w+$", c[0]) and ">= 5" in c[6]:
             rows.append((
