@@ -9,7 +9,7 @@ setting in tests/test_host_matrix.py (experiment rover_mer_long_steps, every hos
 What is asserted here, 10 s of MER from rest at 2 rad/s, flat and the 2 cm / 1 m sinusoid, Pacejka and
 Coulomb:
 1. at 100 ms calls, max_step 50 ms gives other internal steps than 10 ms (the outputs differ, so the
-   setting is not lost) and drives the distance of fixed 1 ms steps (the finest the FMU allows) to 0.1 %
+   setting is not lost) and drives the distance of fixed 1 ms steps (the finest the FMU allows) to 0.03 %
    (measured: 0.006-0.022 %);
 2. the six wheel loads stay within the bounds stated per terrain and max_step (LOADS): on the flat within
    5 % of the mean wheel load at every max_step, on the sinusoid up to 20 ms only (16 % at 50 ms);
@@ -77,7 +77,7 @@ def test_at_100_ms_calls_max_step_50_ms_takes_other_steps_and_drives_the_fine_di
     print(f"{terrain}, contact {contact}: x at 10 s: fixed 1 ms {x_fine:.6f} m, max_step 10 ms {x_bound:.6f} m "
           f"({(x_bound / x_fine - 1) * 100:+.4f} %), 50 ms {x_long:.6f} m ({(x_long / x_fine - 1) * 100:+.4f} %)")
     assert x_fine > 2.0, "the rover drove"
-    assert abs(x_long - x_fine) <= 1e-3 * x_fine
+    assert abs(x_long - x_fine) <= 3e-4 * x_fine
 
 
 def load_deviation(run_rows: np.ndarray, fine_rows: np.ndarray) -> float:

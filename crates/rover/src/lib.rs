@@ -457,7 +457,7 @@
 //! `tests/test_long_steps.py`; model output):
 //! - flat: 294 / 202 internal steps in 10 s against 1069, most of them in
 //!   the first second while the wheels spin up (from 2 s on one step per
-//!   call); the distance within 0.02 % of fixed 1 ms steps, the six wheel
+//!   call); the distance within 0.03 % of fixed 1 ms steps (asserted), the six wheel
 //!   loads within 3.7 % of the mean wheel load as with 10 ms (their largest
 //!   difference falls in the first 0.1 s); 3.4× fewer instructions per run
 //!   through the FMU at 100 ms (33.0 → 9.7 M);
