@@ -59,7 +59,7 @@ With --compare-control our side also runs with fixed 2 ms steps
 step-size control became its default), interleaved with the rest, and a
 second table shows fixed against the FMU's default.
 
-usage: .venv/bin/python tools/bench/rover_vs_mujoco.py [--repeats 5] [--compare-control] [--long-interval 0.1]
+usage: .venv/bin/python tools/bench/rover_vs_mujoco.py [--repeats 5] [--compare-control] [--long-interval 0.1] [--long-stop 60]
 """
 from __future__ import annotations
 
