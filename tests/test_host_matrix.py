@@ -4,7 +4,8 @@ For each FMU the same experiment (a non-default contact model, soil and
 terrain where the FMU has them, non-default Real and Integer parameters, an
 input held at a non-default value; 1 s at 10 ms; for rover_mer a second
 experiment, rover_mer_long_steps: 2 s at 100 ms with numerics.max_step =
-50 ms, the controlled step past 10 ms) runs through
+50 ms and numerics.load_tolerance = 0.02, the controlled step past 10 ms
+under the curvature limit) runs through
 
 1. ``fmpy``            fmpy's FMU2Slave, our step loop: the reference;
    ``fmpy_simulate``   fmpy.simulate_fmu with the values as start_values;
@@ -102,10 +103,11 @@ EXPERIMENTS: dict[str, dict] = {
         "inputs": {"cmd.left_speed": 3.0, "cmd.right_speed": 5.0},
     },
     # the step-size control's steps past 10 ms (numerics.max_step up to 0.1 s under the control): a
-    # 100 ms communication step with max_step 50 ms, a non-default contact model and terrain
+    # 100 ms communication step with max_step 50 ms and the curvature limit on (numerics.load_tolerance,
+    # off by default; it binds on these waves at 50 ms), a non-default contact model and terrain
     "rover_mer_long_steps": {
         "parameters": {"contact.model": COULOMB, "terrain.profile": PROFILE["sinusoid"], "terrain.amplitude": 0.02,
-                       "terrain.wavelength": 1.0, "numerics.max_step": 0.05},
+                       "terrain.wavelength": 1.0, "numerics.max_step": 0.05, "numerics.load_tolerance": 0.02},
         "inputs": {"cmd.speed.all": 2.0},
         "stop_time": 2.0, "step_size": 0.1,
     },

@@ -16,7 +16,11 @@ Coulomb:
 3. at 10 ms calls a max_step above 10 ms changes nothing, bit for bit (the contact Jacobian is reused
    below a max_step above 10 ms as at 10 ms, crates/rover model.rs REUSE_STEP);
 4. max_step above 10 ms with fixed steps, and above 0.1 s, are refused naming the variable, the value
-   and the bound.
+   and the bound;
+5. the curvature limit numerics.load_tolerance (off by default; 18 Dec 2026, nineteenth pass of issue 10)
+   keeps the wheel loads of max_step 100 ms on the sinusoid within 5 % of the mean wheel load (57 % without
+   it), drives the fine distance to 0.03 %, changes nothing on the flat (bit for bit), and is refused outside
+   [0, 1] and with fixed steps.
 """
 from __future__ import annotations
 
@@ -114,24 +118,68 @@ def test_at_10_ms_calls_a_max_step_above_10_ms_changes_nothing(mer, terrain):
     assert np.array_equal(a, b)
 
 
-def test_max_step_above_10_ms_with_fixed_steps_or_above_100_ms_is_refused_naming_it(mer):
+def refused_at_initialization(o, reals: dict[str, float]) -> str:
+    """The log of an instance whose exitInitializationMode refuses ``reals`` (asserted)."""
     log = LogCapture()
-    s = mer.slave(callbacks=log.callbacks)
+    s = o.slave(callbacks=log.callbacks)
     try:
         s.setupExperiment(startTime=0.0)
-        s.setReal([mer.vr["numerics.rtol"], mer.vr["numerics.max_step"]], [0.0, 0.05])
+        s.setReal([o.vr[n] for n in reals], list(reals.values()))
         s.enterInitializationMode()
         with pytest.raises(FMICallException):
             s.exitInitializationMode()
-        assert "numerics.max_step = 0.05" in log.text() and "<= 0.01 s with fixed steps" in log.text(), log.text()
+        return log.text()
     finally:
         s.freeInstance()
+
+
+def refused_at_set(o, name: str, value: float) -> str:
+    """The log of an instance whose setReal refuses ``value`` for ``name`` (asserted)."""
     log = LogCapture()
-    s = mer.slave(callbacks=log.callbacks)
+    s = o.slave(callbacks=log.callbacks)
     try:
-        assert float(mer.var["numerics.max_step"].max) == 0.1
         with pytest.raises(FMICallException):
-            s.setReal([mer.vr["numerics.max_step"]], [0.2])
-        assert "numerics.max_step" in log.text() and "0.2" in log.text(), log.text()
+            s.setReal([o.vr[name]], [value])
+        return log.text()
     finally:
         s.freeInstance()
+
+
+def test_max_step_above_10_ms_with_fixed_steps_or_above_100_ms_is_refused_naming_it(mer):
+    text = refused_at_initialization(mer, {"numerics.rtol": 0.0, "numerics.max_step": 0.05})
+    assert "numerics.max_step = 0.05" in text and "<= 0.01 s with fixed steps" in text, text
+    assert float(mer.var["numerics.max_step"].max) == 0.1
+    text = refused_at_set(mer, "numerics.max_step", 0.2)
+    assert "numerics.max_step" in text and "0.2" in text, text
+
+
+CURVED = {"numerics.max_step": 0.1, "numerics.load_tolerance": 0.02}
+
+
+@pytest.mark.parametrize("contact", [PACEJKA, COULOMB])
+def test_the_curvature_limit_keeps_the_wheel_loads_of_100_ms_steps_on_the_waves(mer, contact):
+    fine = run(mer, contact, "sinusoid", FINE, 0.01)[9::10]
+    off = run(mer, contact, "sinusoid", {"numerics.max_step": 0.1}, 0.1)
+    kept = run(mer, contact, "sinusoid", CURVED, 0.1)
+    dev_off, dev_kept = load_deviation(off, fine), load_deviation(kept, fine)
+    x_fine, x_kept = fine[-1, 0], kept[-1, 0]
+    print(f"contact {contact}: wheel loads within {dev_off * 100:.1f} % of the mean load at max_step 100 ms, "
+          f"{dev_kept * 100:.1f} % with load_tolerance 0.02; distance {(x_kept / x_fine - 1) * 100:+.4f} %")
+    assert dev_off > 0.4
+    assert dev_kept <= 0.05
+    assert abs(x_kept - x_fine) <= 3e-4 * x_fine
+
+
+def test_the_curvature_limit_changes_nothing_on_the_flat(mer):
+    a = run(mer, PACEJKA, "flat", {"numerics.max_step": 0.1}, 0.1)
+    b = run(mer, PACEJKA, "flat", CURVED, 0.1)
+    assert np.array_equal(a, b)
+
+
+def test_load_tolerance_is_refused_outside_0_1_and_with_fixed_steps_naming_it(mer):
+    var = mer.var["numerics.load_tolerance"]
+    assert (float(var.start), float(var.min), float(var.max)) == (0.0, 0.0, 1.0)
+    text = refused_at_set(mer, "numerics.load_tolerance", 1.5)
+    assert "numerics.load_tolerance" in text and "1.5" in text, text
+    text = refused_at_initialization(mer, {"numerics.rtol": 0.0, "numerics.load_tolerance": 0.02})
+    assert "numerics.load_tolerance = 0.02" in text and "with fixed steps" in text, text

@@ -658,8 +658,8 @@ struct Layout {
     soil: SoilBlock,
     /// Soil map, ruts and per-wheel contact (see [`MAPS`]).
     maps: u32,
-    /// `numerics.jacobian_reuse` (Integer), then `numerics.jacobian_angle`
-    /// and `numerics.iteration_joint_tolerance`.
+    /// `numerics.jacobian_reuse` (Integer), then `numerics.jacobian_angle`,
+    /// `numerics.iteration_joint_tolerance` and `numerics.load_tolerance`.
     jacobian: u32,
     len: u32,
 }
@@ -698,7 +698,7 @@ const fn layout() -> Layout {
         soil: SoilBlock { base: soil },
         maps,
         jacobian,
-        len: jacobian + 3,
+        len: jacobian + 4,
     }
 }
 
@@ -997,6 +997,17 @@ fn build_description<P: Preset>() -> ModelDescription {
         .range(0.0, 1e-3)
         .describe("Under the step-size control (numerics.rtol > 0) with a kept contact Jacobian: how far the differential and bogie angles may move before the step forms its iteration matrix afresh instead of reusing the kept one and its factorization; 0 = form it at every step"),
     );
+    vars.push(
+        Variable::real(
+            L.jacobian + 3,
+            "numerics.load_tolerance",
+            Parameter,
+            "1",
+            p.numerics.load_tolerance,
+        )
+        .range(0.0, 1.0)
+        .describe("Under the step-size control (numerics.rtol > 0): the largest estimated error of a contact's penetration over one internal step from the ground's curvature (1/2 x the angle its ground normal turned x the wheel centre's travel), as a share of the penetration (at least the mean one), i.e. of the normal force for the linear compliance of pacejka, coulomb and yoshida; it limits the next step. 0 = off (the default). For numerics.max_step above 10 ms on undulating ground: 0.02 keeps MER's wheel loads on the 2 cm / 1 m sinusoid at 100 ms calls within 3.7 % of fixed 1 ms steps (57 % without)"),
+    );
     assert_eq!(vars.len() as u32, L.len, "layout and table disagree");
 
     let mut enums = vec![
@@ -1076,6 +1087,7 @@ fn read_params(values: &Values, base: RoverParams) -> RoverParams {
     p.numerics.jacobian_reuse = values.integer(L.jacobian).clamp(1, 1000) as u32;
     p.numerics.jacobian_angle = values.real(L.jacobian + 1);
     p.numerics.iteration_joint_tolerance = values.real(L.jacobian + 2);
+    p.numerics.load_tolerance = values.real(L.jacobian + 3);
     p
 }
 

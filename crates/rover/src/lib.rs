@@ -468,13 +468,54 @@
 //!   waves, an error in the stiff contact modes that the estimate's filter
 //!   `A⁻¹ M e` leaves out by design (tightening `rtol` to 1e-6 does not
 //!   change it): past 20 ms, use it on smooth ground or for the chassis
-//!   motion only;
+//!   motion only, or turn on the curvature limit (below);
 //! - the robustness sweep (`examples/robustness.rs` with
 //!   `ROBUSTNESS_CALL=0.1`, 9 × 72 runs of 40 s): tip-overs
 //!   (Pacejka / Coulomb / Bekker–Wong) MER 0/0/0 at every bound, Tohoku
 //!   7/3/4 (50 ms) and 6/4/4 (100 ms) against 7/2/4 at 10 ms with the same
 //!   calls and 6/3/4 at 10 ms calls, ED4060 0/2/0 and 0/3/0 against 0/3/0;
 //!   every failure a tip-over of a steered run on the roughest waves.
+//!
+//! **The curvature limit, `numerics.load_tolerance` (18 Dec 2026, off by
+//! default).** Why the loads shift on the waves: the step is linear in the
+//! coordinates, so it moves each wheel as if the ground were the plane
+//! tangent at the step's start, and misses the penetration the ground's
+//! curvature adds over the step, `½ θ |Δc_t|` to second order (θ the angle
+//! the contact's ground normal turns, `Δc_t` the wheel centre's travel along
+//! the ground; the distance from a curved surface has the curvature of its
+//! offset `κ / (1 + κD)` across the surface, and θ = `κ |Δc_t| / (1 + κD)`).
+//! The compliance's stiffness turns that miss into a load error at every
+//! step's end, about `k ½ θ |Δc_t|`: on the 2 cm / 1 m sinusoid at 0.25 m/s,
+//! 0.25 mm at 100 ms steps, 43 % of MER's 0.57 mm static compression (the
+//! 57 % above; `∝ h²`, so 16 % at 50 ms). The estimate `½ θ |Δc_t|` of the
+//! last accepted step, divided by the larger of the contact's penetration
+//! and the mean penetration, is known at the next step's start from the two
+//! evaluations' normals and wheel centres (kept in
+//! [`StepControl::step_normal`], [`StepControl::step_centre`]); with
+//! `load_tolerance > 0` the control caps the next step at
+//! `0.9 h √(tol / defect)`. It limits the steps that follow, not the one that
+//! found the miss. Checked against the miss computed from the ground itself
+//! (the depth at the moved state minus the tangent-plane prediction): within
+//! 0.2–1.1 % at 5–25 mm of travel (unit test
+//! `the_curvature_defect_is_the_penetration_the_linearization_misses`).
+//! Measured at 100 ms calls, `max_step` 100 ms (MER from rest, 2 rad/s;
+//! `tests/step_control.rs`, `tests/test_long_steps.py`; model output):
+//! - 2 cm / 1 m sinusoid, tolerance 0.02: the wheel loads within 3.4–3.7 % of
+//!   fixed 1 ms steps (57 % without it; 3.7 % at the 10 ms bound) in 652–667
+//!   internal steps (1071–1083 at the 10 ms bound); 0.05: 6.6–6.8 % in
+//!   495–510 steps;
+//! - flat ground: no curvature, the run is bit for bit the one without it.
+//! It stays off by default: at the presets' 10 ms bound it would change, and
+//! slow, the runs on short, steep waves, where the wheels hop and no
+//! pointwise load comparison with a fine run holds anyway. The Tohoku on the
+//! 2 cm / 0.3 m sinusoid at 4 rad/s and 10 ms calls, tolerance 0.05: 18 %
+//! (Pacejka) and 16 % (Coulomb) more steps; its loads differ from fixed 1 ms
+//! steps by 262 % and 26 % without the limit, 306 % and 24 % with it. The
+//! robustness sweep at 0.05 (Pacejka): MER 0 tip-overs as without, the mean
+//! step 4.40 → 4.26 ms; ED4060 0 as without, 4.04 → 3.75 ms; Tohoku 7
+//! against 6, 1.42 → 1.37 ms. On the MER and ED4060 presets' other rtf
+//! cases (flat, 5 cm / 1 m sinusoid) it does not bind at 10 ms: the same
+//! runs bit for bit.
 //!
 //! # Use
 //! ```text

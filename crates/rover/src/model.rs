@@ -258,6 +258,15 @@ pub struct StepControl {
     /// included).
     #[serde(default)]
     pub restarts: u64,
+    /// World-frame ground normal of every contact (index `2·wheel + slot`)
+    /// at the start of the last accepted controlled step (zero where none),
+    /// for the curvature estimate of the next step (`numerics.load_tolerance`).
+    #[serde(default)]
+    pub step_normal: [[f64; 3]; 12],
+    /// World-frame wheel centres at the start of the last accepted
+    /// controlled step, m.
+    #[serde(default)]
+    pub step_centre: [[f64; 3]; 6],
 }
 
 /// Per-wheel outputs.
@@ -890,6 +899,8 @@ impl RoverState {
             last_step,
             last_err,
             restarts,
+            step_normal,
+            step_centre,
         } = control;
         let o = &other.jacobian;
         let oc = &o.control;
@@ -916,6 +927,8 @@ impl RoverState {
             && last_step.to_bits() == oc.last_step.to_bits()
             && last_err.to_bits() == oc.last_err.to_bits()
             && *restarts == oc.restarts
+            && same_f64_bits(step_normal.as_flattened(), oc.step_normal.as_flattened())
+            && same_f64_bits(step_centre.as_flattened(), oc.step_centre.as_flattened())
             && damping.same_bits(&o.damping)
             && stiffness.same_bits(&o.stiffness)
             && step.to_bits() == o.iteration.step.to_bits()
@@ -2422,6 +2435,68 @@ impl Rover {
         }
     }
 
+    /// The ground geometry of `ev` (at `st`) the next step's curvature
+    /// estimate compares with: every contact's world normal and every wheel's
+    /// world centre.
+    fn step_geometry(st: &RoverState, ev: &Evaluation) -> ([[f64; 3]; 12], [[f64; 3]; 6]) {
+        let pos = V3::new(st.position[0], st.position[1], st.position[2]);
+        let mut normal = [[0.0; 3]; 12];
+        for (i, pair) in ev.contacts.iter().enumerate() {
+            for (slot, c) in pair.iter().enumerate() {
+                if let Some(c) = c {
+                    let n = c.ground.normal;
+                    normal[2 * i + slot] = [n.x, n.y, n.z];
+                }
+            }
+        }
+        let centre = std::array::from_fn(|i| {
+            let c = pos + ev.rotation * ev.wheel_centre[i];
+            [c.x, c.y, c.z]
+        });
+        (normal, centre)
+    }
+
+    /// The curvature defect of the last accepted step, as a share of the
+    /// penetration: for every contact active at both ends, `½ θ |Δc_t|`
+    /// (θ the angle its ground normal turned, `Δc_t` the wheel centre's
+    /// displacement along the ground), the depth the step's linearization
+    /// (flat ground along the normal at its start) missed, divided by the
+    /// larger of its penetration and the mean penetration. The largest.
+    fn curvature_defect(&self, st: &RoverState, ev: &Evaluation) -> f64 {
+        let ctl = &st.jacobian.control;
+        let (normal, centre) = Self::step_geometry(st, ev);
+        let mut sum = 0.0;
+        let mut n = 0.0;
+        for pair in &ev.contacts {
+            for c in pair.iter().flatten() {
+                sum += c.ground.depth;
+                n += 1.0;
+            }
+        }
+        if n == 0.0 {
+            return 0.0;
+        }
+        let mean = sum / n;
+        let mut worst: f64 = 0.0;
+        for (i, pair) in ev.contacts.iter().enumerate() {
+            for (slot, c) in pair.iter().enumerate() {
+                let Some(c) = c else { continue };
+                let k = 2 * i + slot;
+                if ctl.pattern & (1 << k) == 0 {
+                    continue;
+                }
+                let n0 = V3::from(ctl.step_normal[k]);
+                let n1 = V3::from(normal[k]);
+                let theta = (n1 - n0).norm();
+                let dc = V3::from(centre[i]) - V3::from(ctl.step_centre[i]);
+                let dct = (dc - n1 * dc.dot(&n1)).norm();
+                let defect = 0.5 * theta * dct;
+                worst = worst.max(defect / c.ground.depth.max(mean));
+            }
+        }
+        worst
+    }
+
     /// `TippedOver` if `next` exceeds `limits.max_tilt` in roll or pitch.
     fn check_tilt(&self, next: &RoverState) -> Result<(), RoverError> {
         let (roll, pitch) = roll_pitch_of(&quat(&next.orientation));
@@ -2719,6 +2794,15 @@ impl Rover {
             if restart {
                 h_want = h_want.min(h_event);
             }
+            // the ground's curvature over the last step (opt-in,
+            // `numerics.load_tolerance`; crate docs, "Steps past 10 ms")
+            let load_tol = nm.load_tolerance;
+            if load_tol > 0.0 && !restart && ctl.last_step > 0.0 {
+                let r = self.curvature_defect(st, ev);
+                if r > 0.0 {
+                    h_want = h_want.min(STEP_SAFETY * ctl.last_step * (load_tol / r).sqrt());
+                }
+            }
             h_want = h_want.clamp(h_min, h_max);
             let mut rejected = false;
             let mut retried_fresh = false;
@@ -2796,7 +2880,12 @@ impl Rover {
                         self.keep_iteration(st, &next, input, &iteration, &a, h, ev);
                     }
                     drop(a);
+                    let geometry = (nm.load_tolerance > 0.0).then(|| Self::step_geometry(st, ev));
                     self.commit(st, &next, &du, h, None, ev);
+                    if let Some((normal, centre)) = geometry {
+                        st.jacobian.control.step_normal = normal;
+                        st.jacobian.control.step_centre = centre;
+                    }
                     let ctl = &mut st.jacobian.control;
                     ctl.next_step = proposal.clamp(h_min, h_max);
                     ctl.last_step = h;
@@ -3577,6 +3666,80 @@ mod tests {
             err <= 1e-10 * full.amax(),
             "max |Δx| = {err:e} of {}",
             full.amax()
+        );
+    }
+
+    /// `curvature_defect`'s estimate `½ θ |Δc_t|` against the penetration a
+    /// step's linearization misses, from the ground itself: MER on the
+    /// 2 cm / 1 m sinusoid, pressed 5 mm into it (every contact stays
+    /// active) and moved by `Δx` along x, the travel of 20 / 50 / 100 ms
+    /// steps at 0.25 m/s. Per contact the exact miss is its depth at the
+    /// moved state minus the first-order prediction from the start,
+    /// `d₀ − n₀·Δc` (the ground plane at the start's contact point): the
+    /// worst share of the penetration agrees with the estimate to 3 %
+    /// (measured 0.2–1.1 %), and both grow as `Δx²`.
+    #[test]
+    fn the_curvature_defect_is_the_penetration_the_linearization_misses() {
+        let contact = contact_pacejka::Pacejka::new(contact_pacejka::PacejkaParams::default());
+        let rover = mer(
+            Box::new(contact.unwrap()),
+            terrain::Profile::sinusoid(0.02, 1.0).unwrap(),
+        );
+        let input = RoverInput::default();
+        let mut st0 = rover.initial_state(0.3, 0.0, 0.0).unwrap();
+        st0.position[2] -= 0.005;
+        let ev0 = rover.evaluate(&st0, &input, Jac::No, None).unwrap();
+        assert_eq!(ev0.pattern.count_ones(), 6, "{:b}", ev0.pattern);
+        let (normal0, centre0) = Rover::step_geometry(&st0, &ev0);
+        let mut ratios = vec![];
+        for dx in [0.005, 0.0125, 0.025] {
+            let mut st1 = st0.clone();
+            st1.position[0] += dx;
+            let ev1 = rover.evaluate(&st1, &input, Jac::No, None).unwrap();
+            assert_eq!(ev1.pattern, ev0.pattern);
+            let (_, centre1) = Rover::step_geometry(&st1, &ev1);
+            let depths: Vec<f64> = ev1
+                .contacts
+                .iter()
+                .flatten()
+                .flatten()
+                .map(|c| c.ground.depth)
+                .collect();
+            let mean = depths.iter().sum::<f64>() / depths.len() as f64;
+            let mut exact: f64 = 0.0;
+            for (i, pair) in ev1.contacts.iter().enumerate() {
+                let (Some(c1), Some(c0)) = (&pair[0], &ev0.contacts[i][0]) else {
+                    panic!("wheel {i} lost its contact");
+                };
+                let n0 = V3::from(normal0[2 * i]);
+                let dc = V3::from(centre1[i]) - V3::from(centre0[i]);
+                let predicted = c0.ground.depth - n0.dot(&dc);
+                exact = exact.max((c1.ground.depth - predicted).abs() / c1.ground.depth.max(mean));
+            }
+            let ctl = &mut st1.jacobian.control;
+            ctl.step_normal = normal0;
+            ctl.step_centre = centre0;
+            ctl.pattern = ev0.pattern;
+            let estimate = rover.curvature_defect(&st1, &ev1);
+            println!("dx {dx}: exact {exact:.4e}, estimate {estimate:.4e}");
+            assert!(
+                exact > 1e-4,
+                "dx {dx}: the ground is curved under the wheels: {exact}"
+            );
+            assert!(
+                (estimate - exact).abs() <= 0.03 * exact,
+                "dx {dx}: estimate {estimate:e}, exact {exact:e}"
+            );
+            ratios.push(estimate);
+        }
+        // ∝ Δx²: 2.5² and 5² times the first
+        assert!(
+            (ratios[1] / ratios[0] / 6.25 - 1.0).abs() < 0.1,
+            "{ratios:?}"
+        );
+        assert!(
+            (ratios[2] / ratios[0] / 25.0 - 1.0).abs() < 0.1,
+            "{ratios:?}"
         );
     }
 

@@ -260,6 +260,22 @@ pub struct Numerics {
     /// it at every step. Not used by fixed steps.
     #[serde(default = "default_iteration_joint_tolerance")]
     pub iteration_joint_tolerance: f64,
+    /// Largest estimated error of a contact's penetration over one
+    /// error-controlled step from the ground's curvature, as a share of
+    /// that penetration (or of the mean penetration of the active contacts,
+    /// whichever is larger): for the linear compliance of the Pacejka,
+    /// Coulomb and Yoshida laws, the share of the wheel's normal force the
+    /// outputs miss at the step's end. Dimensionless, `0 ≤ tol ≤ 1`; 0 (the
+    /// default) leaves it out. The estimate `½ θ |Δc_t|` (θ the angle a
+    /// contact's ground normal turned over the step, `Δc_t` the wheel
+    /// centre's travel along the ground) limits the next step to
+    /// `0.9 h √(tol / defect)`; needs the step-size control (`rtol > 0`).
+    /// Meant for steps past 10 ms on undulating ground (crate docs, "Steps
+    /// past 10 ms": 0.02 keeps MER's wheel loads on the 2 cm / 1 m sinusoid
+    /// at 100 ms calls within 3.7 % of fixed 1 ms steps, against 57 %
+    /// without it).
+    #[serde(default)]
+    pub load_tolerance: f64,
 }
 
 fn default_atol_linear() -> f64 {
@@ -559,6 +575,19 @@ impl RoverParams {
             self.numerics.iteration_joint_tolerance,
             (0.0..=1e-3).contains(&self.numerics.iteration_joint_tolerance),
             "0 <= iteration_joint_tolerance <= 1e-3 rad",
+        )?;
+        let load = self.numerics.load_tolerance;
+        check(
+            "numerics.load_tolerance",
+            load,
+            (0.0..=1.0).contains(&load),
+            "0 <= load_tolerance <= 1 (0: off)",
+        )?;
+        check(
+            "numerics.load_tolerance",
+            load,
+            load == 0.0 || self.numerics.rtol > 0.0,
+            "0 with fixed steps (numerics.rtol = 0): the curvature limit acts on the controlled step only",
         )?;
         Ok(())
     }

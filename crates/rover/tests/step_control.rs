@@ -635,3 +635,116 @@ fn max_step_is_bounded_by_10_ms_with_fixed_steps_and_by_100_ms_under_the_control
         (0.01, 0.1)
     );
 }
+
+/// The six wheels' normal forces after every `call` s of 10 s from rest
+/// (MER, test Coulomb contact, 2 rad/s) on `terrain`, with `numerics` set
+/// by `f`; also the accepted internal steps.
+fn wheel_loads(terrain: &Profile, call: f64, f: impl Fn(&mut RoverParams)) -> (Vec<[f64; 6]>, u64) {
+    let mut p = common::params("mer");
+    f(&mut p);
+    let r = common::rover(p, terrain.clone());
+    let mut st = r.initial_state(0.0, 0.0, 0.0).unwrap();
+    let loads = run(&r, &mut st, call, 10.0)
+        .iter()
+        .map(|s| {
+            let o = r.outputs(s, &INPUT).unwrap();
+            std::array::from_fn(|i| o.wheels[i].normal_force)
+        })
+        .collect();
+    (loads, st.jacobian.control.accepted)
+}
+
+/// The largest difference of any wheel's load at any call from the
+/// reference's, as a share of the reference's mean wheel load.
+fn load_deviation(run: &[[f64; 6]], reference: &[[f64; 6]]) -> f64 {
+    let mean =
+        reference.iter().flatten().map(|f| f.abs()).sum::<f64>() / (6 * reference.len()) as f64;
+    run.iter()
+        .zip(reference)
+        .flat_map(|(a, b)| a.iter().zip(b).map(|(x, y)| (x - y).abs()))
+        .fold(0.0, f64::max)
+        / mean
+}
+
+/// `numerics.load_tolerance` (crate docs, "Steps past 10 ms"): at 100 ms
+/// calls on the 2 cm / 1 m sinusoid a `max_step` of 100 ms drives the
+/// distance but shifts the wheel loads (the steps' linearization misses the
+/// ground's curvature); the curvature limit keeps them, with fewer steps
+/// than the 10 ms bound, and on the flat (no curvature) it changes nothing,
+/// bit for bit. The reference: fixed 1 ms steps at 100 ms calls.
+///
+/// Measured (18 Dec 2026, nineteenth pass of issue 10; test Coulomb
+/// contact): without the limit the loads are off by 57.5 % of the mean
+/// wheel load; with 0.02 by 3.4 % in 667 steps (the 10 ms bound: 1.5 % in
+/// 1071); with 0.05 by 6.6 % in 495.
+#[test]
+fn the_curvature_limit_keeps_the_wheel_loads_of_long_steps_on_undulating_ground() {
+    let waves = Profile::sinusoid(0.02, 1.0).unwrap();
+    let long = |tol: f64| {
+        move |p: &mut RoverParams| {
+            controlled(p);
+            p.numerics.max_step = rover::MAX_CONTROLLED_STEP;
+            p.numerics.load_tolerance = tol;
+        }
+    };
+    let (fine, _) = wheel_loads(&waves, 0.1, fixed(1e-3));
+    let (bound, n_bound) = wheel_loads(&waves, 0.1, controlled);
+    let (off, _) = wheel_loads(&waves, 0.1, long(0.0));
+    let (kept, n_kept) = wheel_loads(&waves, 0.1, long(0.02));
+    let (loose, n_loose) = wheel_loads(&waves, 0.1, long(0.05));
+    let dev = |r: &[[f64; 6]]| load_deviation(r, &fine);
+    println!(
+        "wheel loads off the fixed 1 ms run by: 10 ms bound {:.2} % ({n_bound} steps), max_step 100 ms \
+         {:.2} %, with load_tolerance 0.02 {:.2} % ({n_kept} steps), 0.05 {:.2} % ({n_loose} steps)",
+        dev(&bound) * 100.0,
+        dev(&off) * 100.0,
+        dev(&kept) * 100.0,
+        dev(&loose) * 100.0
+    );
+    assert!(
+        dev(&off) > 0.3,
+        "without the limit the loads are off: {}",
+        dev(&off)
+    );
+    assert!(dev(&kept) < 0.05, "load_tolerance 0.02: {}", dev(&kept));
+    assert!(dev(&loose) < 0.10, "load_tolerance 0.05: {}", dev(&loose));
+    assert!(
+        (n_kept as f64) < 0.75 * n_bound as f64 && n_loose < n_kept,
+        "steps: {n_kept} (0.02), {n_loose} (0.05), the 10 ms bound {n_bound}"
+    );
+    let flat = Profile::flat(0.0).unwrap();
+    let (a, _) = wheel_loads(&flat, 0.1, long(0.0));
+    let (b, _) = wheel_loads(&flat, 0.1, long(0.02));
+    assert!(
+        a.iter()
+            .flatten()
+            .zip(b.iter().flatten())
+            .all(|(x, y)| x.to_bits() == y.to_bits()),
+        "on the flat the limit changed the run"
+    );
+}
+
+#[test]
+fn load_tolerance_is_refused_outside_0_1_and_with_fixed_steps() {
+    let check = |rtol: f64, tol: f64| {
+        let mut p = common::params("mer");
+        p.numerics.rtol = rtol;
+        p.numerics.load_tolerance = tol;
+        p.validate().map_err(|e| e.to_string())
+    };
+    assert!(check(1e-4, 0.0).is_ok() && check(1e-4, 1.0).is_ok() && check(0.0, 0.0).is_ok());
+    for (rtol, tol, rule) in [
+        (1e-4, -0.01, "0 <= load_tolerance <= 1"),
+        (1e-4, 1.5, "0 <= load_tolerance <= 1"),
+        (1e-4, f64::NAN, "0 <= load_tolerance <= 1"),
+        (0.0, 0.02, "with fixed steps"),
+    ] {
+        let e = check(rtol, tol).unwrap_err();
+        assert!(
+            e.contains("numerics.load_tolerance")
+                && e.contains(&tol.to_string())
+                && e.contains(rule),
+            "rtol {rtol}, load_tolerance {tol}: {e}"
+        );
+    }
+}
