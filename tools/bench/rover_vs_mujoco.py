@@ -40,7 +40,10 @@ tools/bench/mujoco_rover.py, which lists what MuJoCo's model simplifies).
    same rule as in 1 (within 2 % of its own fine run and of the other's):
    MuJoCo's time step among 10, 20, 25, 50, 100 ms (up to the interval;
    its reference the 0.5 ms run), ours `numerics.max_step` among 10, 20,
-   50, 100 ms (the step-size control grows its steps past 10 ms only at
+   50, 100 ms and, last, 100 ms with the curvature limit
+   `numerics.load_tolerance` = 0.02 (off by default; it caps the steps
+   where the ground's curvature would shift the wheel loads) (the
+   step-size control grows its steps past 10 ms only at
    calls longer than that; its reference fixed 1 ms steps,
    numerics.rtol = 0, max_step = 0.001, the smallest the FMU allows), ours
    also held to its six wheel loads within 5 % of the reference's mean
@@ -79,8 +82,19 @@ REFERENCE_STEP = 0.0005
 TOLERANCE = 0.02
 #: MuJoCo's candidate steps at the long interval (each divides 100 ms).
 LONG_CANDIDATE_STEPS = [0.01, 0.02, 0.025, 0.05, 0.1]
-#: Our candidate numerics.max_step at the long interval (the FMU allows up to 0.1 s under the control).
-OUR_MAX_STEPS = [0.01, 0.02, 0.05, 0.1]
+#: Our candidate settings at the long interval, in the order of preference (the last that passes is taken):
+#: numerics.max_step (the FMU allows up to 0.1 s under the control), and last 100 ms with the curvature limit
+#: numerics.load_tolerance (crates/rover docs, "Steps past 10 ms").
+OUR_CANDIDATES = [{"numerics.max_step": 0.01}, {"numerics.max_step": 0.02}, {"numerics.max_step": 0.05},
+                  {"numerics.max_step": 0.1}, {"numerics.max_step": 0.1, "numerics.load_tolerance": 0.02}]
+
+
+def setting(reals: dict[str, float]) -> str:
+    """A candidate setting as the tables print it."""
+    text = f"{reals['numerics.max_step'] * 1e3:g} ms"
+    if reals.get("numerics.load_tolerance"):
+        text += f", load_tolerance {reals['numerics.load_tolerance']:g}"
+    return text
 #: Our fine reference: fixed 1 ms steps.
 OUR_REFERENCE = {"numerics.rtol": 0.0, "numerics.max_step": 0.001}
 #: Height-field sample spacings tried on the sinusoid (linear interpolation
@@ -140,8 +154,8 @@ def wheel_loads(fmu: "peers.FmpyRover", contact: str, terrain: str, reals: dict[
     return x1 - x0, rows
 
 
-def choose_max_step(fmu: "peers.FmpyRover", terrain: str, interval: float, mujoco_ref: float) -> tuple[float, dict]:
-    """Our largest candidate numerics.max_step whose distance at the
+def choose_max_step(fmu: "peers.FmpyRover", terrain: str, interval: float, mujoco_ref: float) -> tuple[dict, dict]:
+    """Our last candidate setting (OUR_CANDIDATES) whose distance at the
     communication ``interval`` is within 2 % of our fixed 1 ms run and of
     MuJoCo's 0.5 ms run, for every contact model (the rule MuJoCo's step is
     chosen by), and, stricter, whose six wheel normal forces stay within 5 %
@@ -150,11 +164,11 @@ def choose_max_step(fmu: "peers.FmpyRover", terrain: str, interval: float, mujoc
     to 16 %: crates/rover docs, "Steps past 10 ms"); 10 ms (the default)
     when none is. Also our fine distances."""
     fine = {c: wheel_loads(fmu, c, terrain, OUR_REFERENCE, peers.STEP, interval) for c in CONTACTS}
-    chosen = 0.01
-    for ms in OUR_MAX_STEPS:
-        if ms > interval:
+    chosen = OUR_CANDIDATES[0]
+    for reals in OUR_CANDIDATES:
+        if reals["numerics.max_step"] > interval:
             break
-        got = {c: wheel_loads(fmu, c, terrain, {"numerics.max_step": ms}, interval, interval) for c in CONTACTS}
+        got = {c: wheel_loads(fmu, c, terrain, reals, interval, interval) for c in CONTACTS}
         load_dev = {}
         for c in CONTACTS:
             ref_rows, rows = fine[c][1], got[c][1]
@@ -164,13 +178,13 @@ def choose_max_step(fmu: "peers.FmpyRover", terrain: str, interval: float, mujoc
         f = {c: fine[c][0] for c in CONTACTS}
         ok = all(abs(d[c] - f[c]) <= TOLERANCE * abs(f[c]) and abs(d[c] - mujoco_ref) <= TOLERANCE * abs(mujoco_ref)
                  and load_dev[c] <= LOAD_TOLERANCE for c in CONTACTS)
-        print(f"  ours   {terrain:8} max_step = {ms * 1e3:5.1f} ms at {interval * 1e3:g} ms calls: "
+        print(f"  ours   {terrain:8} max_step = {setting(reals)} at {interval * 1e3:g} ms calls: "
               + ", ".join(f"{c} {d[c]:.4f} m ({(d[c] / f[c] - 1) * 100:+.3f} % vs its fixed 1 ms {f[c]:.4f} m, "
                           f"{(d[c] / mujoco_ref - 1) * 100:+.2f} % vs MuJoCo 0.5 ms), wheel loads within "
                           f"{load_dev[c] * 100:.1f} % of the mean load" for c in CONTACTS)
               + (" ok" if ok else ""), flush=True)
         if ok:
-            chosen = ms
+            chosen = reals
     return chosen, f
 
 
@@ -210,7 +224,7 @@ def main() -> int:
             own_steps[t] = hd or steps[t]
             print(f"  {t}: MuJoCo's step = {own_steps[t][0] * 1e3:g} ms"
                   + (f", height field every {own_steps[t][1] * 100:g} cm" if t == "sinusoid" else "")
-                  + f"; ours numerics.max_step = {our_steps[t] * 1e3:g} ms")
+                  + f"; ours numerics.max_step = {setting(our_steps[t])}")
 
     cases = []
     for t in TERRAINS:
@@ -230,7 +244,7 @@ def main() -> int:
                 cases.append((("ours runner long", t, c), lambda t=t, c=c: peers.runner(c, t, step=long_h)))
             cases.append((("mujoco chosen long", t, ""),
                           lambda t=t: peers.mujoco_run(t, steps[t][0], hfield_dx=steps[t][1], interval=long_h)))
-            own = {"numerics.max_step": our_steps[t]}
+            own = our_steps[t]
             for c in CONTACTS:
                 cases.append((("ours fmpy long own", t, c),
                               lambda t=t, c=c, own=own: fmu.run(c, t, extra_reals=own, step=long_h)))
@@ -333,7 +347,7 @@ def main() -> int:
         for t in terrains:
             for c in CONTACTS:
                 f, rn, mj, ratio_f, ratio_r, d_ours, d_mj, dev = compare(t, c, suffix)
-                ms = f"| {our_max_step[t] * 1e3:g} ms " if our_max_step else ""
+                ms = f"| {setting(our_max_step[t])} " if our_max_step else ""
                 grid = f", {mj_steps[t][1] * 100:g} cm grid " if t == "sinusoid" else " "
                 print(f"| {t}, {c} | {peers.summary(rtf(f))} | {peers.summary(rtf(rn))} {ms}"
                       f"| {peers.summary(rtf(mj), '{:.1f}')} at {mj_steps[t][0] * 1e3:g} ms{grid}"
