@@ -359,7 +359,7 @@ const PARAMS: &[Field<RoverParams>] = &[
         "numerics.max_step",
         "s",
         (MIN_STEP, rover::MAX_CONTROLLED_STEP),
-        "Largest internal integration step; a communication step is split into equal steps no larger. At most 0.01 s with fixed steps (numerics.rtol = 0), 0.1 s under the step-size control (steps above 10 ms only at communication intervals above 10 ms)",
+        "Largest internal integration step; a communication step is split into equal steps no larger. At most 0.01 s with fixed steps (numerics.rtol = 0), 0.1 s under the step-size control (steps above 10 ms only at communication intervals above 10 ms; past 20 ms on undulating ground they shift the wheel loads unless numerics.load_tolerance limits them)",
         |p| p.numerics.max_step
     ),
     field!(

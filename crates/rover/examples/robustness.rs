@@ -16,6 +16,8 @@
 //! (`ROBUSTNESS_CALL`: the communication step, s, default 0.01; the runs
 //! stay 40 s long. With `max_step` above 10 ms the internal steps can grow
 //! past 10 ms only at calls longer than that.)
+//! (`ROBUSTNESS_LOAD_TOLERANCE`: `numerics.load_tolerance`, the curvature
+//! limit, default the parameter file's, 0 = off.)
 use contact::{ContactModel, NormalCompliance};
 use contact_bekker::{BekkerWong, BekkerWongParams};
 use contact_coulomb::{Coulomb, CoulombParams};
@@ -69,6 +71,12 @@ fn main() {
                         .and_then(|m| m.parse().ok())
                     {
                         p.numerics.min_step = m;
+                    }
+                    if let Some(t) = std::env::var("ROBUSTNESS_LOAD_TOLERANCE")
+                        .ok()
+                        .and_then(|t| t.parse().ok())
+                    {
+                        p.numerics.load_tolerance = t;
                     }
                     if let Some(t) = std::env::var("ROBUSTNESS_ITERATION_TOLERANCE")
                         .ok()

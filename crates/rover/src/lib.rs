@@ -486,8 +486,9 @@
 //! offset `κ / (1 + κD)` across the surface, and θ = `κ |Δc_t| / (1 + κD)`).
 //! The compliance's stiffness turns that miss into a load error at every
 //! step's end, about `k ½ θ |Δc_t|`: on the 2 cm / 1 m sinusoid at 0.25 m/s,
-//! 0.25 mm at 100 ms steps, 43 % of MER's 0.57 mm static compression (the
-//! 57 % above; `∝ h²`, so 16 % at 50 ms). The estimate `½ θ |Δc_t|` of the
+//! up to 0.24 mm at 100 ms steps, 44 % of MER's 0.54 mm static compression
+//! (107 N per wheel at 2·10⁵ N/m; the 57 % above), `∝ h²`: 11 % at 50 ms
+//! (measured 16 %). The estimate `½ θ |Δc_t|` of the
 //! last accepted step, divided by the larger of the contact's penetration
 //! and the mean penetration, is known at the next step's start from the two
 //! evaluations' normals and wheel centres (kept in
@@ -499,12 +500,14 @@
 //! 0.2–1.1 % at 5–25 mm of travel (unit test
 //! `the_curvature_defect_is_the_penetration_the_linearization_misses`).
 //! Measured at 100 ms calls, `max_step` 100 ms (MER from rest, 2 rad/s;
-//! `tests/step_control.rs`, `tests/test_long_steps.py`; model output):
+//! `examples/load_tolerance.rs`, `tests/step_control.rs`,
+//! `tests/test_long_steps.py`; model output):
 //! - 2 cm / 1 m sinusoid, tolerance 0.02: the wheel loads within 3.4–3.7 % of
 //!   fixed 1 ms steps (57 % without it; 3.7 % at the 10 ms bound) in 652–667
 //!   internal steps (1071–1083 at the 10 ms bound); 0.05: 6.6–6.8 % in
 //!   495–510 steps;
 //! - flat ground: no curvature, the run is bit for bit the one without it.
+//!
 //! It stays off by default: at the presets' 10 ms bound it would change, and
 //! slow, the runs on short, steep waves, where the wheels hop and no
 //! pointwise load comparison with a fine run holds anyway. The Tohoku on the
