@@ -506,7 +506,10 @@
 //!   fixed 1 ms steps (57 % without it; 3.7 % at the 10 ms bound) in 652–667
 //!   internal steps (1071–1083 at the 10 ms bound); 0.05: 6.6–6.8 % in
 //!   495–510 steps;
-//! - flat ground: no curvature, the run is bit for bit the one without it.
+//! - flat ground: no curvature, the run is bit for bit the one without it;
+//! - the robustness sweep at 100 ms calls (`ROBUSTNESS_LOAD_TOLERANCE=0.02`):
+//!   tip-overs (Pacejka / Coulomb / Bekker–Wong) MER 0/0/0, Tohoku 5/2/4,
+//!   ED4060 0/2/0, against 0/0/0, 6/4/4 and 0/3/0 without it.
 //!
 //! It stays off by default: at the presets' 10 ms bound it would change, and
 //! slow, the runs on short, steep waves, where the wheels hop and no
