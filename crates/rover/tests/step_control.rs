@@ -748,3 +748,30 @@ fn load_tolerance_is_refused_outside_0_1_and_with_fixed_steps() {
         );
     }
 }
+
+/// The curvature limit reads the last step's ground geometry from the state
+/// (`StepControl::step_normal`, `step_centre`): a run continued from a clone
+/// or from the state serialized (postcard, as the FMU's state) is bit for
+/// bit the original; one continued with that geometry cleared is not (the
+/// geometry is what the next step's limit is computed from).
+#[test]
+fn the_curvature_limit_continues_bit_for_bit_from_a_saved_state() {
+    let mut p = common::params("mer");
+    controlled(&mut p);
+    p.numerics.max_step = rover::MAX_CONTROLLED_STEP;
+    p.numerics.load_tolerance = 0.02;
+    let r = common::rover(p, Profile::sinusoid(0.02, 1.0).unwrap());
+    let mut st = r.initial_state(0.0, 0.0, 0.0).unwrap();
+    run(&r, &mut st, 0.1, 2.0);
+    let bytes = postcard::to_allocvec(&st).unwrap();
+    let mut restored: RoverState = postcard::from_bytes(&bytes).unwrap();
+    let mut cloned = st.clone();
+    let mut cleared = st.clone();
+    cleared.jacobian.control.step_normal = [[0.0; 3]; 12];
+    cleared.jacobian.control.step_centre = [[0.0; 3]; 6];
+    for s in [&mut st, &mut restored, &mut cloned, &mut cleared] {
+        run(&r, s, 0.1, 1.0);
+    }
+    assert!(st.same_bits(&restored) && st.same_bits(&cloned));
+    assert!(!st.same_bits(&cleared), "the kept geometry made no difference");
+}
