@@ -773,5 +773,8 @@ fn the_curvature_limit_continues_bit_for_bit_from_a_saved_state() {
         run(&r, s, 0.1, 1.0);
     }
     assert!(st.same_bits(&restored) && st.same_bits(&cloned));
-    assert!(!st.same_bits(&cleared), "the kept geometry made no difference");
+    assert!(
+        !st.same_bits(&cleared),
+        "the kept geometry made no difference"
+    );
 }
