@@ -507,6 +507,11 @@
 //!   internal steps (1071–1083 at the 10 ms bound); 0.05: 6.6–6.8 % in
 //!   495–510 steps;
 //! - flat ground: no curvature, the run is bit for bit the one without it;
+//! - the shipped 2 cm map (bilinear cells; Pacejka, 20 s at 2 rad/s): wheel
+//!   loads off fixed 1 ms steps by at most / at the 95th percentile 81 / 21 %
+//!   without the limit, 54 / 3.8 % with 0.02 (the 10 ms bound: 31 / 1.8 %);
+//!   between cells the normal turns at a kink, where the miss grows with the
+//!   step rather than its square, so the limit holds less well there;
 //! - the robustness sweep at 100 ms calls (`ROBUSTNESS_LOAD_TOLERANCE=0.02`):
 //!   tip-overs (Pacejka / Coulomb / Bekker–Wong) MER 0/0/0, Tohoku 5/2/4,
 //!   ED4060 0/2/0, against 0/0/0, 6/4/4 and 0/3/0 without it.
