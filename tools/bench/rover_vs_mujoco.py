@@ -40,9 +40,9 @@ tools/bench/mujoco_rover.py, which lists what MuJoCo's model simplifies).
    same rule as in 1 (within 2 % of its own fine run and of the other's):
    MuJoCo's time step among 10, 20, 25, 50, 100 ms (up to the interval;
    its reference the 0.5 ms run), ours `numerics.max_step` among 10, 20,
-   50, 100 ms and, last, 100 ms with the curvature limit
-   `numerics.load_tolerance` = 0.02 (off by default; it caps the steps
-   where the ground's curvature would shift the wheel loads) (the
+   50 ms, 100 ms with the curvature limit `numerics.load_tolerance` = 0.02
+   (off by default; it caps the steps where the ground's curvature would
+   shift the wheel loads) and 100 ms without it, the last that passes (the
    step-size control grows its steps past 10 ms only at
    calls longer than that; its reference fixed 1 ms steps,
    numerics.rtol = 0, max_step = 0.001, the smallest the FMU allows), ours
@@ -83,10 +83,11 @@ TOLERANCE = 0.02
 #: MuJoCo's candidate steps at the long interval (each divides 100 ms).
 LONG_CANDIDATE_STEPS = [0.01, 0.02, 0.025, 0.05, 0.1]
 #: Our candidate settings at the long interval, in the order of preference (the last that passes is taken):
-#: numerics.max_step (the FMU allows up to 0.1 s under the control), and last 100 ms with the curvature limit
-#: numerics.load_tolerance (crates/rover docs, "Steps past 10 ms").
+#: numerics.max_step (the FMU allows up to 0.1 s under the control), 100 ms with the curvature limit
+#: numerics.load_tolerance (crates/rover docs, "Steps past 10 ms"), and last 100 ms without it where that
+#: passes (on the flat the limit changes no bit but costs ≈ 3 % more instructions per step).
 OUR_CANDIDATES = [{"numerics.max_step": 0.01}, {"numerics.max_step": 0.02}, {"numerics.max_step": 0.05},
-                  {"numerics.max_step": 0.1}, {"numerics.max_step": 0.1, "numerics.load_tolerance": 0.02}]
+                  {"numerics.max_step": 0.1, "numerics.load_tolerance": 0.02}, {"numerics.max_step": 0.1}]
 
 
 def setting(reals: dict[str, float]) -> str:

@@ -269,6 +269,11 @@ pub struct StepControl {
     pub step_centre: [[f64; 3]; 6],
 }
 
+/// Every contact's world ground normal (index `2·wheel + slot`, zero where
+/// none) and every wheel's world centre at one state (the curvature limit,
+/// [`StepControl::step_normal`], [`StepControl::step_centre`]).
+type StepGeometry = ([[f64; 3]; 12], [[f64; 3]; 6]);
+
 /// Per-wheel outputs.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct WheelOutput {
@@ -2435,10 +2440,10 @@ impl Rover {
         }
     }
 
-    /// The ground geometry of `ev` (at `st`) the next step's curvature
-    /// estimate compares with: every contact's world normal and every wheel's
-    /// world centre.
-    fn step_geometry(st: &RoverState, ev: &Evaluation) -> ([[f64; 3]; 12], [[f64; 3]; 6]) {
+    /// The ground geometry of `ev` (at `st`) the curvature estimate compares
+    /// across a step: every contact's world normal and every wheel's world
+    /// centre.
+    fn step_geometry(st: &RoverState, ev: &Evaluation) -> StepGeometry {
         let pos = V3::new(st.position[0], st.position[1], st.position[2]);
         let mut normal = [[0.0; 3]; 12];
         for (i, pair) in ev.contacts.iter().enumerate() {
@@ -2462,9 +2467,10 @@ impl Rover {
     /// displacement along the ground), the depth the step's linearization
     /// (flat ground along the normal at its start) missed, divided by the
     /// larger of its penetration and the mean penetration. The largest.
-    fn curvature_defect(&self, st: &RoverState, ev: &Evaluation) -> f64 {
+    /// `now` is [`Rover::step_geometry`] of `st` and `ev`.
+    fn curvature_defect(&self, st: &RoverState, ev: &Evaluation, now: &StepGeometry) -> f64 {
         let ctl = &st.jacobian.control;
-        let (normal, centre) = Self::step_geometry(st, ev);
+        let (normal, centre) = now;
         let mut sum = 0.0;
         let mut n = 0.0;
         for pair in &ev.contacts {
@@ -2796,9 +2802,15 @@ impl Rover {
             }
             // the ground's curvature over the last step (opt-in,
             // `numerics.load_tolerance`; crate docs, "Steps past 10 ms")
+            // (this state's geometry, kept for the next step if this one
+            // is accepted)
             let load_tol = nm.load_tolerance;
-            if load_tol > 0.0 && !restart && ctl.last_step > 0.0 {
-                let r = self.curvature_defect(st, ev);
+            let geometry = (load_tol > 0.0).then(|| Self::step_geometry(st, ev));
+            if let Some(now) = &geometry
+                && !restart
+                && ctl.last_step > 0.0
+            {
+                let r = self.curvature_defect(st, ev, now);
                 if r > 0.0 {
                     h_want = h_want.min(STEP_SAFETY * ctl.last_step * (load_tol / r).sqrt());
                 }
@@ -2880,7 +2892,6 @@ impl Rover {
                         self.keep_iteration(st, &next, input, &iteration, &a, h, ev);
                     }
                     drop(a);
-                    let geometry = (nm.load_tolerance > 0.0).then(|| Self::step_geometry(st, ev));
                     self.commit(st, &next, &du, h, None, ev);
                     if let Some((normal, centre)) = geometry {
                         st.jacobian.control.step_normal = normal;
@@ -3720,7 +3731,8 @@ mod tests {
             ctl.step_normal = normal0;
             ctl.step_centre = centre0;
             ctl.pattern = ev0.pattern;
-            let estimate = rover.curvature_defect(&st1, &ev1);
+            let now = Rover::step_geometry(&st1, &ev1);
+            let estimate = rover.curvature_defect(&st1, &ev1, &now);
             println!("dx {dx}: exact {exact:.4e}, estimate {estimate:.4e}");
             assert!(
                 exact > 1e-4,
