@@ -85,7 +85,7 @@ LONG_CANDIDATE_STEPS = [0.01, 0.02, 0.025, 0.05, 0.1]
 #: Our candidate settings at the long interval, in the order of preference (the last that passes is taken):
 #: numerics.max_step (the FMU allows up to 0.1 s under the control), 100 ms with the curvature limit
 #: numerics.load_tolerance (crates/rover docs, "Steps past 10 ms"), and last 100 ms without it where that
-#: passes (on the flat the limit changes no bit but costs ≈ 3 % more instructions per step).
+#: passes (on the flat the limit changes no bit but costs ≈ 4 % more instructions per step).
 OUR_CANDIDATES = [{"numerics.max_step": 0.01}, {"numerics.max_step": 0.02}, {"numerics.max_step": 0.05},
                   {"numerics.max_step": 0.1, "numerics.load_tolerance": 0.02}, {"numerics.max_step": 0.1}]
 

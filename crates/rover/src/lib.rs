@@ -492,7 +492,7 @@
 //! last accepted step, divided by the larger of the contact's penetration
 //! and the mean penetration, is known at the next step's start from the two
 //! evaluations' normals and wheel centres (kept in
-//! [`StepControl::step_normal`], [`StepControl::step_centre`]); with
+//! [`StepControl::step_geometry`], empty while the limit is off); with
 //! `load_tolerance > 0` the control caps the next step at
 //! `0.9 h √(tol / defect)`. It limits the steps that follow, not the one that
 //! found the miss. Checked against the miss computed from the ground itself

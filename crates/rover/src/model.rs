@@ -258,21 +258,23 @@ pub struct StepControl {
     /// included).
     #[serde(default)]
     pub restarts: u64,
-    /// World-frame ground normal of every contact (index `2·wheel + slot`)
-    /// at the start of the last accepted controlled step (zero where none),
-    /// for the curvature estimate of the next step (`numerics.load_tolerance`).
+    /// With `numerics.load_tolerance > 0`, the ground geometry at the start
+    /// of the last accepted controlled step, for the next step's curvature
+    /// estimate (flattened: the 12 contacts' world normals,
+    /// index `2·wheel + slot`, zero where none, then the 6 wheels' world
+    /// centres, m); empty otherwise (so that the default path copies
+    /// nothing more per state).
     #[serde(default)]
-    pub step_normal: [[f64; 3]; 12],
-    /// World-frame wheel centres at the start of the last accepted
-    /// controlled step, m.
-    #[serde(default)]
-    pub step_centre: [[f64; 3]; 6],
+    pub step_geometry: Vec<f64>,
 }
 
 /// Every contact's world ground normal (index `2·wheel + slot`, zero where
 /// none) and every wheel's world centre at one state (the curvature limit,
-/// [`StepControl::step_normal`], [`StepControl::step_centre`]).
+/// [`StepControl::step_geometry`]).
 type StepGeometry = ([[f64; 3]; 12], [[f64; 3]; 6]);
+
+/// Length of a [`StepGeometry`] flattened into [`StepControl::step_geometry`].
+const STEP_GEOMETRY_LEN: usize = 12 * 3 + 6 * 3;
 
 /// Per-wheel outputs.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
@@ -904,8 +906,7 @@ impl RoverState {
             last_step,
             last_err,
             restarts,
-            step_normal,
-            step_centre,
+            step_geometry,
         } = control;
         let o = &other.jacobian;
         let oc = &o.control;
@@ -932,8 +933,7 @@ impl RoverState {
             && last_step.to_bits() == oc.last_step.to_bits()
             && last_err.to_bits() == oc.last_err.to_bits()
             && *restarts == oc.restarts
-            && same_f64_bits(step_normal.as_flattened(), oc.step_normal.as_flattened())
-            && same_f64_bits(step_centre.as_flattened(), oc.step_centre.as_flattened())
+            && same_f64_bits(step_geometry, &oc.step_geometry)
             && damping.same_bits(&o.damping)
             && stiffness.same_bits(&o.stiffness)
             && step.to_bits() == o.iteration.step.to_bits()
@@ -2470,6 +2470,10 @@ impl Rover {
     /// `now` is [`Rover::step_geometry`] of `st` and `ev`.
     fn curvature_defect(&self, st: &RoverState, ev: &Evaluation, now: &StepGeometry) -> f64 {
         let ctl = &st.jacobian.control;
+        let then = &ctl.step_geometry;
+        if then.len() != STEP_GEOMETRY_LEN {
+            return 0.0;
+        }
         let (normal, centre) = now;
         let mut sum = 0.0;
         let mut n = 0.0;
@@ -2491,10 +2495,11 @@ impl Rover {
                 if ctl.pattern & (1 << k) == 0 {
                     continue;
                 }
-                let n0 = V3::from(ctl.step_normal[k]);
+                let n0 = V3::from_column_slice(&then[3 * k..3 * k + 3]);
                 let n1 = V3::from(normal[k]);
                 let theta = (n1 - n0).norm();
-                let dc = V3::from(centre[i]) - V3::from(ctl.step_centre[i]);
+                let c0 = V3::from_column_slice(&then[36 + 3 * i..36 + 3 * i + 3]);
+                let dc = V3::from(centre[i]) - c0;
                 let dct = (dc - n1 * dc.dot(&n1)).norm();
                 let defect = 0.5 * theta * dct;
                 worst = worst.max(defect / c.ground.depth.max(mean));
@@ -2894,8 +2899,9 @@ impl Rover {
                     drop(a);
                     self.commit(st, &next, &du, h, None, ev);
                     if let Some((normal, centre)) = geometry {
-                        st.jacobian.control.step_normal = normal;
-                        st.jacobian.control.step_centre = centre;
+                        let kept = &mut st.jacobian.control.step_geometry;
+                        kept.clear();
+                        kept.extend(normal.iter().chain(centre.iter()).flatten());
                     }
                     let ctl = &mut st.jacobian.control;
                     ctl.next_step = proposal.clamp(h_min, h_max);
@@ -3728,8 +3734,12 @@ mod tests {
                 exact = exact.max((c1.ground.depth - predicted).abs() / c1.ground.depth.max(mean));
             }
             let ctl = &mut st1.jacobian.control;
-            ctl.step_normal = normal0;
-            ctl.step_centre = centre0;
+            ctl.step_geometry = normal0
+                .iter()
+                .chain(centre0.iter())
+                .flatten()
+                .copied()
+                .collect();
             ctl.pattern = ev0.pattern;
             let now = Rover::step_geometry(&st1, &ev1);
             let estimate = rover.curvature_defect(&st1, &ev1, &now);

@@ -750,10 +750,11 @@ fn load_tolerance_is_refused_outside_0_1_and_with_fixed_steps() {
 }
 
 /// The curvature limit reads the last step's ground geometry from the state
-/// (`StepControl::step_normal`, `step_centre`): a run continued from a clone
-/// or from the state serialized (postcard, as the FMU's state) is bit for
-/// bit the original; one continued with that geometry cleared is not (the
-/// geometry is what the next step's limit is computed from).
+/// (`StepControl::step_geometry`): a run continued from a clone or from the
+/// state serialized (postcard, as the FMU's state) is bit for bit the
+/// original; one continued with that geometry cleared is not (the geometry
+/// is what the next step's limit is computed from; without it the next step
+/// goes uncapped).
 #[test]
 fn the_curvature_limit_continues_bit_for_bit_from_a_saved_state() {
     let mut p = common::params("mer");
@@ -767,8 +768,8 @@ fn the_curvature_limit_continues_bit_for_bit_from_a_saved_state() {
     let mut restored: RoverState = postcard::from_bytes(&bytes).unwrap();
     let mut cloned = st.clone();
     let mut cleared = st.clone();
-    cleared.jacobian.control.step_normal = [[0.0; 3]; 12];
-    cleared.jacobian.control.step_centre = [[0.0; 3]; 6];
+    assert_eq!(cleared.jacobian.control.step_geometry.len(), 12 * 3 + 6 * 3);
+    cleared.jacobian.control.step_geometry.clear();
     for s in [&mut st, &mut restored, &mut cloned, &mut cleared] {
         run(&r, s, 0.1, 1.0);
     }
