@@ -273,8 +273,10 @@ pub struct StepControl {
 /// [`StepControl::step_geometry`]).
 type StepGeometry = ([[f64; 3]; 12], [[f64; 3]; 6]);
 
-/// Length of a [`StepGeometry`] flattened into [`StepControl::step_geometry`].
-const STEP_GEOMETRY_LEN: usize = 12 * 3 + 6 * 3;
+/// Where the wheel centres start in [`StepControl::step_geometry`] (after
+/// the 12 normals), and its length: a [`StepGeometry`] flattened.
+const STEP_CENTRES: usize = 12 * 3;
+const STEP_GEOMETRY_LEN: usize = STEP_CENTRES + 6 * 3;
 
 /// Per-wheel outputs.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
@@ -2498,7 +2500,8 @@ impl Rover {
                 let n0 = V3::from_column_slice(&then[3 * k..3 * k + 3]);
                 let n1 = V3::from(normal[k]);
                 let theta = (n1 - n0).norm();
-                let c0 = V3::from_column_slice(&then[36 + 3 * i..36 + 3 * i + 3]);
+                let c0 =
+                    V3::from_column_slice(&then[STEP_CENTRES + 3 * i..STEP_CENTRES + 3 * i + 3]);
                 let dc = V3::from(centre[i]) - c0;
                 let dct = (dc - n1 * dc.dot(&n1)).norm();
                 let defect = 0.5 * theta * dct;
