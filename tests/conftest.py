@@ -125,6 +125,24 @@ class Opened:
         s.instantiate(callbacks=callbacks, loggingOn=logging)
         return s
 
+    def refused_at_initialization(self, values: dict, log: "LogCapture") -> None:
+        """Sets ``values`` on a new instance (setReal, setString or setInteger by each variable's type) and
+        asserts that fmi2ExitInitializationMode refuses them; the FMU's messages are in ``log``."""
+        from fmpy.fmi1 import FMICallException
+
+        s = self.slave(callbacks=log.callbacks)
+        try:
+            for name, value in values.items():
+                v = self.var[name]
+                set_ = {"Real": s.setReal, "String": s.setString}.get(v.type, s.setInteger)
+                set_([v.valueReference], [value])
+            s.setupExperiment(startTime=0.0)
+            s.enterInitializationMode()
+            with pytest.raises(FMICallException):
+                s.exitInitializationMode()
+        finally:
+            s.freeInstance()
+
     def cleanup(self):
         shutil.rmtree(self.dir, ignore_errors=True)
 

@@ -118,21 +118,6 @@ def test_at_10_ms_calls_a_max_step_above_10_ms_changes_nothing(mer, terrain):
     assert np.array_equal(a, b)
 
 
-def refused_at_initialization(o, reals: dict[str, float]) -> str:
-    """The log of an instance whose exitInitializationMode refuses ``reals`` (asserted)."""
-    log = LogCapture()
-    s = o.slave(callbacks=log.callbacks)
-    try:
-        s.setupExperiment(startTime=0.0)
-        s.setReal([o.vr[n] for n in reals], list(reals.values()))
-        s.enterInitializationMode()
-        with pytest.raises(FMICallException):
-            s.exitInitializationMode()
-        return log.text()
-    finally:
-        s.freeInstance()
-
-
 def refused_at_set(o, name: str, value: float) -> str:
     """The log of an instance whose setReal refuses ``value`` for ``name`` (asserted)."""
     log = LogCapture()
@@ -146,7 +131,9 @@ def refused_at_set(o, name: str, value: float) -> str:
 
 
 def test_max_step_above_10_ms_with_fixed_steps_or_above_100_ms_is_refused_naming_it(mer):
-    text = refused_at_initialization(mer, {"numerics.rtol": 0.0, "numerics.max_step": 0.05})
+    log = LogCapture()
+    mer.refused_at_initialization({"numerics.rtol": 0.0, "numerics.max_step": 0.05}, log)
+    text = log.text()
     assert "numerics.max_step = 0.05" in text and "<= 0.01 s with fixed steps" in text, text
     assert float(mer.var["numerics.max_step"].max) == 0.1
     text = refused_at_set(mer, "numerics.max_step", 0.2)
@@ -181,5 +168,7 @@ def test_load_tolerance_is_refused_outside_0_1_and_with_fixed_steps_naming_it(me
     assert (float(var.start), float(var.min), float(var.max)) == (0.0, 0.0, 1.0)
     text = refused_at_set(mer, "numerics.load_tolerance", 1.5)
     assert "numerics.load_tolerance" in text and "1.5" in text, text
-    text = refused_at_initialization(mer, {"numerics.rtol": 0.0, "numerics.load_tolerance": 0.02})
+    log = LogCapture()
+    mer.refused_at_initialization({"numerics.rtol": 0.0, "numerics.load_tolerance": 0.02}, log)
+    text = log.text()
     assert "numerics.load_tolerance = 0.02" in text and "with fixed steps" in text, text

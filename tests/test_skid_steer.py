@@ -244,19 +244,12 @@ def test_contact_model_wheels_match_the_wheel_rig_fmu_at_the_same_slip_and_load(
 
 
 def init_error(log, values: dict) -> str:
+    """The FMU's last message after exitInitializationMode refused ``values``."""
     o = open_fmu("skid_steer")
-    s = o.slave(callbacks=log.callbacks)
     try:
-        for name, value in values.items():
-            v = o.var[name]
-            (s.setReal if v.type == "Real" else s.setInteger)([v.valueReference], [value])
-        s.setupExperiment(startTime=0.0)
-        s.enterInitializationMode()
-        with pytest.raises(FMICallException):
-            s.exitInitializationMode()
+        o.refused_at_initialization(values, log)
         return log.last()
     finally:
-        s.freeInstance()
         o.cleanup()
 
 

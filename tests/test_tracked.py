@@ -253,22 +253,12 @@ def test_drive_energy_is_kinetic_energy_plus_dissipation_plus_drawbar_work(valid
 
 
 def init_error(log, values: dict) -> str:
+    """The FMU's last message after exitInitializationMode refused ``values``."""
     o = open_fmu("tracked_vehicle")
-    s = o.slave(callbacks=log.callbacks)
     try:
-        for name, value in values.items():
-            v = o.var[name]
-            if v.type == "Real":
-                s.setReal([v.valueReference], [value])
-            else:
-                s.setInteger([v.valueReference], [value])
-        s.setupExperiment(startTime=0.0)
-        s.enterInitializationMode()
-        with pytest.raises(FMICallException):
-            s.exitInitializationMode()
+        o.refused_at_initialization(values, log)
         return log.last()
     finally:
-        s.freeInstance()
         o.cleanup()
 
 

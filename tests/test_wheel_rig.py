@@ -195,24 +195,12 @@ def test_example_plugin_bundled_in_resources_runs_end_to_end():
 
 
 def exit_init_error(log, start_values: dict) -> str:
+    """The FMU's last message after exitInitializationMode refused ``start_values``."""
     o = open_fmu("wheel_rig")
-    s = o.slave(callbacks=log.callbacks)
     try:
-        for name, value in start_values.items():
-            v = o.var[name]
-            if v.type == "Real":
-                s.setReal([v.valueReference], [value])
-            elif v.type == "String":
-                s.setString([v.valueReference], [value])
-            else:
-                s.setInteger([v.valueReference], [value])
-        s.setupExperiment(startTime=0.0)
-        s.enterInitializationMode()
-        with pytest.raises(FMICallException):
-            s.exitInitializationMode()
+        o.refused_at_initialization(start_values, log)
         return log.last()
     finally:
-        s.freeInstance()
         o.cleanup()
 
 
